@@ -1,0 +1,73 @@
+"""Build script: an ament_python package that also installs with plain pip."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = 'walking_mpc'
+
+CORE_REQUIRES = [
+    'numpy>=1.24',
+    'scipy>=1.10',
+    'pyyaml>=6',
+    'daqp>=0.6',
+    'proxsuite>=0.6',
+    'pin>=3',
+    'example-robot-data>=4',
+    'matplotlib>=3.6',
+    'rosbags>=0.10',
+]
+
+ROS_REQUIRES = [
+    'ros-jazzy-rclpy[fastrtps]',
+    'ros-jazzy-std-msgs',
+    'ros-jazzy-geometry-msgs',
+    'ros-jazzy-nav-msgs',
+    'ros-jazzy-sensor-msgs',
+    'ros-jazzy-trajectory-msgs',
+    'ros-jazzy-visualization-msgs',
+    'ros-jazzy-diagnostic-msgs',
+    'ros-jazzy-ament-index-python',
+]
+
+TEST_REQUIRES = [
+    'pytest>=7',
+    'hypothesis>=6',
+    'flake8>=6',
+    'quadprog',
+    'colcon-core',
+    'colcon-ros',
+    'colcon-bash',
+    'colcon-python-setup-py',
+    'ros-jazzy-ament-package',
+]
+
+setup(
+    name=PACKAGE,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={PACKAGE: ['robots/*.urdf', 'config/*.yaml']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
+        ('share/' + PACKAGE, ['package.xml']),
+        ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/robots', glob('walking_mpc/robots/*.urdf')),
+    ],
+    python_requires='>=3.10',
+    install_requires=CORE_REQUIRES,
+    extras_require={'ros': ROS_REQUIRES, 'test': ROS_REQUIRES + TEST_REQUIRES},
+    zip_safe=True,
+    maintainer='walking_mpc developers',
+    maintainer_email='walking-mpc@example.com',
+    description='Walking pattern generator (LMPC, ZMP variable, l1/l-inf foot adaptation).',
+    license='BSD-3-Clause',
+    tests_require=['pytest'],
+    entry_points={
+        'console_scripts': [
+            'walking-mpc = walking_mpc.cli:main',
+            'walking_pattern_generator = walking_mpc.nodes.pattern_generator:main',
+            'lipm_simulator = walking_mpc.nodes.simulator:main',
+            'whole_body_ik = walking_mpc.nodes.ik:main',
+            'bag_recorder = walking_mpc.tools.recorder:main',
+        ],
+    },
+)
