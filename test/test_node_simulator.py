@@ -1,0 +1,260 @@
+"""
+Tests of the ``lipm_simulator`` node, in-process with simulated time.
+
+A driver node publishes ``/clock``; the simulator runs with ``use_sim_time`` so every tick is
+at a known time. The CoM state is compared with an independent closed form of constant-jerk
+motion p + v t + a t^2 / 2 + j t^3 / 6; a push must change the velocity by F / m * duration;
+malformed inputs are dropped while the node keeps publishing.
+"""
+import math
+import os
+
+import numpy as np
+import pytest
+
+from conftest import spin_until
+
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+
+pytestmark = pytest.mark.ros
+
+T0 = 100.0        # [s] simulated start time
+PERIOD = 0.1      # [s] MPC period T
+MASS = 5.305      # [kg]
+C_Z, G = 0.26, 9.8
+INITIAL = (0.1, -0.05)
+
+
+class Harness:
+    """Simulator, driver node publishing /clock, com_trajectory and push, collected outputs."""
+
+    def __init__(self, ctx, executor, overrides=()):
+        from geometry_msgs.msg import PointStamped, WrenchStamped
+        from nav_msgs.msg import Odometry
+        from rclpy.node import Node
+        from rclpy.parameter import Parameter
+        from rosgraph_msgs.msg import Clock
+        from trajectory_msgs.msg import MultiDOFJointTrajectory
+        from walking_mpc.nodes.simulator import LipmSimulator
+
+        params = [Parameter('use_sim_time', value=True),
+                  Parameter('substeps', value=2),
+                  Parameter('initial_com', value=list(INITIAL))] + list(overrides)
+        self.sim = LipmSimulator(context=ctx, parameter_overrides=params)
+        self.driver = Node('driver', context=ctx)
+        self.states, self.zmps = [], []
+        self.driver.create_subscription(Odometry, 'com_state', self.states.append, 50)
+        self.driver.create_subscription(PointStamped, 'zmp_measured', self.zmps.append, 50)
+        self.clock_pub = self.driver.create_publisher(Clock, '/clock', 10)
+        self.plan_pub = self.driver.create_publisher(MultiDOFJointTrajectory,
+                                                     'com_trajectory', 10)
+        self.push_pub = self.driver.create_publisher(WrenchStamped, 'push', 10)
+        self.executor = executor
+        executor.add_node(self.sim)
+        executor.add_node(self.driver)
+        self.now = T0
+        self._clock_cls = Clock
+        assert spin_until(executor, lambda: self.clock_pub.get_subscription_count() > 0
+                          and self.sim.count_publishers('com_trajectory') > 0, 5.0)
+        self.set_clock(T0)
+
+    def set_clock(self, t):
+        """Publish the simulated time ``t`` until a com_state stamped ``t`` arrives."""
+        from builtin_interfaces.msg import Time
+        self.now = t
+        sec = int(math.floor(t))
+        stamp = Time(sec=sec, nanosec=int(round((t - sec) * 1e9)))
+        msg = self._clock_cls(clock=stamp)
+
+        def arrived():
+            self.clock_pub.publish(msg)
+            return any(_t(s.header.stamp) == pytest.approx(t, abs=1e-9) for s in self.states)
+
+        assert spin_until(self.executor, arrived, 5.0), f'no com_state at t={t}'
+        return [s for s in self.states if _t(s.header.stamp) == pytest.approx(t, abs=1e-9)][-1]
+
+    def close(self):
+        self.executor.remove_node(self.sim)
+        self.executor.remove_node(self.driver)
+        self.sim.destroy_node()
+        self.driver.destroy_node()
+
+
+def _t(stamp):
+    return stamp.sec + stamp.nanosec * 1e-9
+
+
+def _stamp(t):
+    from builtin_interfaces.msg import Time
+    sec = int(math.floor(t))
+    return Time(sec=sec, nanosec=int(round((t - sec) * 1e9)))
+
+
+def closed_form(p0, v0, a0, jerk, t):
+    """Independent constant-jerk motion: position, velocity, acceleration (2,) each."""
+    p0, v0, a0, jerk = (np.asarray(x, dtype=float) for x in (p0, v0, a0, jerk))
+    return (p0 + v0 * t + a0 * t ** 2 / 2 + jerk * t ** 3 / 6,
+            v0 + a0 * t + jerk * t ** 2 / 2,
+            a0 + jerk * t)
+
+
+def make_plan(t0, jerk, n_points=10, frame='world', p0=INITIAL):
+    """A com_trajectory from rest at ``p0`` with constant ``jerk`` (2,)."""
+    from builtin_interfaces.msg import Duration
+    from geometry_msgs.msg import Transform, Twist
+    from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+
+    msg = MultiDOFJointTrajectory()
+    msg.header.frame_id = frame
+    msg.header.stamp = _stamp(t0)
+    msg.joint_names = ['com']
+    for k in range(n_points):
+        t = k * PERIOD
+        p, v, a = closed_form(p0, (0, 0), (0, 0), jerk, t)
+        tr, vel, acc = Transform(), Twist(), Twist()
+        tr.translation.x, tr.translation.y, tr.translation.z = float(p[0]), float(p[1]), C_Z
+        tr.rotation.w = 1.0
+        vel.linear.x, vel.linear.y = float(v[0]), float(v[1])
+        acc.linear.x, acc.linear.y = float(a[0]), float(a[1])
+        sec = int(t)
+        msg.points.append(MultiDOFJointTrajectoryPoint(
+            transforms=[tr], velocities=[vel], accelerations=[acc],
+            time_from_start=Duration(sec=sec, nanosec=int(round((t - sec) * 1e9)))))
+    return msg
+
+
+def make_push(t, force, frame='world'):
+    """A push message stamped ``t`` with force (x, y)."""
+    from geometry_msgs.msg import WrenchStamped
+    msg = WrenchStamped()
+    msg.header.frame_id = frame
+    msg.header.stamp = _stamp(t)
+    msg.wrench.force.x, msg.wrench.force.y = float(force[0]), float(force[1])
+    return msg
+
+
+@pytest.fixture
+def harness(ros_context, executor):
+    h = Harness(ros_context, executor)
+    try:
+        yield h
+    finally:
+        h.close()
+
+
+def test_constant_jerk_matches_closed_form(harness):
+    jerk = np.array([0.8, -0.4])
+    harness.plan_pub.publish(make_plan(T0, jerk))
+    assert spin_until(harness.executor, lambda: harness.sim._plan is not None, 5.0)
+    for k in range(1, 13):
+        t = T0 + 0.05 * k
+        msg = harness.set_clock(t)
+        tau = min(t - T0, 0.9)          # the plan ends at 0.9 s, zero jerk afterwards
+        p, v, a = closed_form(INITIAL, (0, 0), (0, 0), jerk, tau)
+        if t - T0 > 0.9:
+            dt = t - T0 - 0.9
+            p, v = p + v * dt + a * dt ** 2 / 2, v + a * dt
+        pos = msg.pose.pose.position
+        lin = msg.twist.twist.linear
+        np.testing.assert_allclose([pos.x, pos.y], p, atol=1e-12)
+        np.testing.assert_allclose([lin.x, lin.y], v, atol=1e-12)
+        assert pos.z == pytest.approx(C_Z)
+        assert msg.header.frame_id == 'world'
+        np.testing.assert_allclose(harness.sim.state[2], a, atol=1e-12)
+    assert spin_until(harness.executor, lambda: any(
+        _t(z.header.stamp) == pytest.approx(T0 + 0.3) for z in harness.zmps), 5.0)
+    zmp = [z for z in harness.zmps if _t(z.header.stamp) == pytest.approx(T0 + 0.3)][-1]
+    p, _, a = closed_form(INITIAL, (0, 0), (0, 0), jerk, 0.3)
+    np.testing.assert_allclose([zmp.point.x, zmp.point.y], p - C_Z / G * a, atol=1e-12)
+
+
+def test_push_changes_velocity_by_impulse(harness):
+    force = np.array([2.0, -1.0])
+    duration = 0.1          # the default push_duration
+    harness.push_pub.publish(make_push(T0, force))
+    assert spin_until(harness.executor, lambda: len(harness.sim._pushes) == 1, 5.0)
+    for k in range(1, 5):
+        msg = harness.set_clock(T0 + 0.05 * k)
+    lin = msg.twist.twist.linear
+    dv = force / MASS * duration
+    np.testing.assert_allclose([lin.x, lin.y], dv, atol=1e-12)
+    # Position: accelerated for `duration`, then coasting for 0.1 s.
+    expected = np.array(INITIAL) + force / MASS * duration ** 2 / 2 + dv * 0.1
+    pos = msg.pose.pose.position
+    np.testing.assert_allclose([pos.x, pos.y], expected, atol=1e-12)
+    np.testing.assert_allclose(harness.sim.state[2], 0.0)   # the ZMP is not pushed
+    t_end = _t(msg.header.stamp)
+    assert spin_until(harness.executor, lambda: any(
+        _t(z.header.stamp) == pytest.approx(t_end) for z in harness.zmps), 5.0)
+    z = [z for z in harness.zmps if _t(z.header.stamp) == pytest.approx(t_end)][-1].point
+    np.testing.assert_allclose([z.x, z.y], [pos.x, pos.y], atol=1e-12)
+
+
+def test_bad_inputs_dropped_and_node_keeps_publishing(harness):
+    nan_plan = make_plan(T0, (0.5, 0.5))
+    nan_plan.points[3].accelerations[0].linear.x = float('nan')
+    wrong_joint = make_plan(T0, (0.5, 0.5))
+    wrong_joint.joint_names = ['base']
+    bad_time = make_plan(T0, (0.5, 0.5))
+    bad_time.points[2].time_from_start = bad_time.points[1].time_from_start
+    bad = [nan_plan, make_plan(T0, (0.5, 0.5), frame='odom'), wrong_joint, bad_time,
+           make_plan(T0, (0.5, 0.5), n_points=1)]
+    for k, msg in enumerate(bad):   # depth 1 (keep the latest): one at a time
+        harness.plan_pub.publish(msg)
+        assert spin_until(harness.executor,
+                          lambda: harness.sim.dropped['com_trajectory'] == k + 1, 5.0)
+    harness.push_pub.publish(make_push(T0, (float('nan'), 0.0)))
+    harness.push_pub.publish(make_push(T0, (1.0, 0.0), frame='base_link'))
+    assert spin_until(harness.executor, lambda: harness.sim.dropped == {
+        'com_trajectory': len(bad), 'push': 2}, 5.0), harness.sim.dropped
+    assert harness.sim._plan is None and not harness.sim._pushes
+    n_before = len(harness.states)
+    for k in range(1, 4):
+        msg = harness.set_clock(T0 + 0.05 * k)
+    assert len(harness.states) > n_before
+    pos, lin = msg.pose.pose.position, msg.twist.twist.linear
+    assert (pos.x, pos.y, lin.x, lin.y) == pytest.approx((*INITIAL, 0.0, 0.0))
+
+
+def test_parameters_declared_and_validated(harness):
+    from rclpy.parameter import Parameter
+    sim = harness.sim
+    assert sim.get_parameter('lipm.mass').value == pytest.approx(MASS)
+    assert sim.get_parameter('period').value == pytest.approx(PERIOD)
+    assert sim.describe_parameters(['period'])[0].read_only
+    bad = sim.set_parameters([Parameter('push_duration', value=0.0)])[0]
+    assert not bad.successful and 'push_duration' in bad.reason
+    ok = sim.set_parameters([Parameter('lipm.mass', value=10.0)])[0]
+    assert ok.successful and sim._lipm.mass == 10.0
+    assert not sim.set_parameters([Parameter('lipm.com_height', value=0.3)])[0].successful
+
+
+def test_out_of_range_override_raises(ros_context):
+    from rclpy.exceptions import InvalidParameterValueException
+    from rclpy.parameter import Parameter
+    from walking_mpc.nodes.simulator import LipmSimulator
+
+    with pytest.raises(InvalidParameterValueException):
+        LipmSimulator(context=ros_context,
+                      parameter_overrides=[Parameter('lipm.mass', value=-1.0)])
+
+
+def test_wall_clock_timer_publishes(ros_context, executor):
+    """Wiring: the real timer at 0.1 s publishes at least 3 com_state in about 0.5 s."""
+    from nav_msgs.msg import Odometry
+    from rclpy.node import Node
+    from walking_mpc.nodes.simulator import LipmSimulator
+
+    sim = LipmSimulator(context=ros_context)
+    listener = Node('listener', context=ros_context)
+    got = []
+    listener.create_subscription(Odometry, 'com_state', got.append, 10)
+    executor.add_node(sim)
+    executor.add_node(listener)
+    try:
+        assert spin_until(executor, lambda: len(got) >= 3, 3.0)
+        stamps = [_t(m.header.stamp) for m in got]
+        assert all(b > a for a, b in zip(stamps, stamps[1:]))
+    finally:
+        sim.destroy_node()
+        listener.destroy_node()

@@ -1,0 +1,339 @@
+"""
+ROS 2 node ``lipm_simulator``: closes the walking loop on the LIPM, without a robot.
+
+Plant: per axis the state (c, c', c'') of eq. (1), integrated exactly by
+:func:`walking_mpc.lipm.integrate` with the piecewise-constant jerk of the latest plan.
+
+Input ``com_trajectory`` (trajectory_msgs/MultiDOFJointTrajectory, joint ``com``, frame
+``frame_id``): point j at ``header.stamp + time_from_start_j`` holds the planned CoM position,
+velocity and acceleration a_j; on [t_j, t_{j+1}) the jerk is (a_{j+1} - a_j) / (t_{j+1} - t_j).
+Outside the plan the jerk is zero.
+
+Input ``push`` (geometry_msgs/WrenchStamped, frame ``frame_id``): the force F (x, y) acts on the
+CoM from ``header.stamp`` (or the reception time if the stamp is zero or already past) for
+``push_duration`` seconds. F / m is integrated into velocity and position only, so the
+commanded acceleration and the ZMP are unchanged (an unmodelled disturbance).
+
+Outputs, every ``period / substeps`` seconds of ROS time (``use_sim_time`` works):
+``com_state`` (nav_msgs/Odometry, pose.position = (c_x, c_y, c_z), twist.linear = CoM velocity,
+child frame ``com`` axis-aligned with the world) and ``zmp_measured``
+(geometry_msgs/PointStamped, z = c - c_z / g c'' on the ground). Each tick integrates from the
+previous tick to now, splitting the interval at plan knots and push edges so the integration
+stays exact. Bad messages (non-finite values, wrong frame, malformed plans) are dropped with a
+throttled warning.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from geometry_msgs.msg import PointStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.time import Time
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+from walking_mpc.exceptions import ConfigError
+from walking_mpc.lipm import integrate, zmp_from_state
+from walking_mpc.nodes import ros_params
+from walking_mpc.params import _Validated, param, WalkingConfig
+
+NODE_NAME = 'lipm_simulator'
+WARN_PERIOD = 1.0  # [s] throttle of the dropped-message warnings
+
+
+@dataclass(frozen=True)
+class SimulatorParams(_Validated):
+    """Parameters of the LIPM simulator node itself (the plant uses the ``lipm`` group)."""
+
+    period: float = param(0.1, 'Publication period of com_state (default: the MPC period T)',
+                          's', 0.001, 10.0, read_only=True, positive=True)
+    substeps: int = param(1, 'Ticks per period: integrate and publish every period / substeps',
+                          '', 1, 1000, read_only=True)
+    initial_com: tuple = param((0.0, 0.0), 'Initial CoM position (x, y), world frame; at rest',
+                               'm', -1000.0, 1000.0, read_only=True)
+    push_duration: float = param(0.1, 'Duration a push force acts on the CoM', 's', 0.0, 10.0,
+                                 positive=True)
+    frame_id: str = param('world', 'World frame of com_trajectory, push and the outputs',
+                          read_only=True)
+
+    def _validate_cross(self) -> None:
+        if len(self.initial_com) != 2:
+            raise ConfigError('initial_com', self.initial_com, 'needs exactly (x, y)')
+        if not self.frame_id:
+            raise ConfigError('frame_id', self.frame_id, 'must not be empty')
+
+
+def simulator_specs() -> list[ros_params.Spec]:
+    """
+    Parameter specifications of the simulator: its own fields, then the ``lipm`` group.
+
+    :return: ``[(name, default, metadata)]``.
+    """
+    defaults = SimulatorParams()
+    own = [(f.name, getattr(defaults, f.name), dict(f.metadata))
+           for f in dataclasses.fields(SimulatorParams)]
+    return own + ros_params.group_specs('lipm')
+
+
+@dataclass
+class JerkPlan:
+    """
+    Piecewise-constant jerk of a CoM plan.
+
+    ``times_ns`` (K,) are absolute knot times [ns]; ``jerks`` (K - 1, 2) the jerk [m/s^3] on
+    [t_j, t_{j+1}).
+    """
+
+    times_ns: np.ndarray
+    jerks: np.ndarray
+
+    def jerk_at(self, t_ns: float) -> np.ndarray:
+        """
+        Jerk of the segment covering ``t_ns``; zero outside the plan.
+
+        :param t_ns: Absolute time [ns].
+        :return: Jerk (2,).
+        """
+        if t_ns < self.times_ns[0] or t_ns >= self.times_ns[-1]:
+            return np.zeros(2)
+        j = int(np.searchsorted(self.times_ns, t_ns, side='right')) - 1
+        return self.jerks[j]
+
+
+def plan_from_msg(msg: MultiDOFJointTrajectory, frame_id: str) -> JerkPlan:
+    """
+    Check a ``com_trajectory`` message and extract its jerk profile.
+
+    :param msg: The trajectory.
+    :param frame_id: The expected ``header.frame_id``.
+    :return: The plan.
+    :raises ValueError: If the frame, joint names, sizes, times or values are wrong.
+    """
+    if msg.header.frame_id != frame_id:
+        raise ValueError(f'frame {msg.header.frame_id!r} is not {frame_id!r}')
+    if list(msg.joint_names) != ['com']:
+        raise ValueError(f'joint_names {list(msg.joint_names)} is not [\'com\']')
+    if len(msg.points) < 2:
+        raise ValueError('needs at least 2 points')
+    stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+    times, accs = [], []
+    for k, point in enumerate(msg.points):
+        if not point.transforms or not point.accelerations:
+            raise ValueError(f'point {k} lacks a transform or an acceleration')
+        tr = point.transforms[0].translation
+        values = [tr.x, tr.y, tr.z]
+        if point.velocities:
+            lin = point.velocities[0].linear
+            values += [lin.x, lin.y, lin.z]
+        acc = point.accelerations[0].linear
+        values += [acc.x, acc.y, acc.z]
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f'point {k} has non-finite values')
+        times.append(stamp + point.time_from_start.sec * 1_000_000_000
+                     + point.time_from_start.nanosec)
+        accs.append((acc.x, acc.y))
+    times_ns = np.array(times, dtype=np.int64)
+    dt = np.diff(times_ns)
+    if np.any(dt <= 0):
+        raise ValueError('time_from_start must be strictly increasing')
+    accs_arr = np.array(accs, dtype=float)
+    jerks = np.diff(accs_arr, axis=0) / (dt[:, None] * 1e-9)
+    return JerkPlan(times_ns, jerks)
+
+
+def push_from_msg(msg: WrenchStamped, frame_id: str, mass: float) -> np.ndarray:
+    """
+    Check a ``push`` message and convert its force to an acceleration F / m.
+
+    :param msg: The wrench; only force x, y act on the LIPM.
+    :param frame_id: The expected ``header.frame_id``.
+    :param mass: Robot mass m [kg].
+    :return: Acceleration (2,) [m/s^2].
+    :raises ValueError: If the frame is wrong or the force is not finite.
+    """
+    if msg.header.frame_id != frame_id:
+        raise ValueError(f'frame {msg.header.frame_id!r} is not {frame_id!r}')
+    f = msg.wrench.force
+    if not all(math.isfinite(v) for v in (f.x, f.y, f.z)):
+        raise ValueError('force is not finite')
+    return np.array([f.x, f.y]) / mass
+
+
+def advance(state: np.ndarray, t0_ns: int, t1_ns: int, plan: JerkPlan | None,
+            pushes: list[tuple[int, int, np.ndarray]]) -> np.ndarray:
+    """
+    Integrate the LIPM exactly from ``t0_ns`` to ``t1_ns``.
+
+    The interval is split at plan knots and push edges, so jerk and push are constant on each
+    piece and :func:`walking_mpc.lipm.integrate` is exact.
+
+    :param state: (3, 2) state at ``t0_ns``: rows position, velocity, acceleration.
+    :param t0_ns: Start time [ns].
+    :param t1_ns: End time [ns], >= ``t0_ns``.
+    :param plan: Jerk plan, or None (zero jerk).
+    :param pushes: ``[(start_ns, end_ns, acceleration (2,))]``.
+    :return: (3, 2) state at ``t1_ns``.
+    """
+    cuts = {t0_ns, t1_ns}
+    if plan is not None:
+        cuts.update(int(t) for t in plan.times_ns if t0_ns < t < t1_ns)
+    for start, end, _ in pushes:
+        cuts.update(t for t in (start, end) if t0_ns < t < t1_ns)
+    edges = sorted(cuts)
+    for a, b in zip(edges[:-1], edges[1:]):
+        mid = 0.5 * (a + b)
+        jerk = plan.jerk_at(mid) if plan is not None else np.zeros(2)
+        extra = np.zeros(2)
+        for start, end, acc in pushes:
+            if start <= mid < end:
+                extra += acc
+        state = integrate(state, jerk, (b - a) * 1e-9, extra)
+    return state
+
+
+class LipmSimulator(Node):
+    """LIPM plant in the loop: plan jerk in, CoM state and measured ZMP out."""
+
+    def __init__(self, **kwargs: Any):
+        """
+        Declare the parameters, create the interfaces and the tick timer.
+
+        :param kwargs: Forwarded to ``rclpy.node.Node`` (``context``, ``parameter_overrides``).
+        :raises ConfigError: If the parameters break a validation rule.
+        """
+        super().__init__(NODE_NAME, **kwargs)
+        self._specs = simulator_specs()
+        ros_params.declare_specs(self, self._specs)
+        values = ros_params.read_values(self, self._specs)
+        self._sim = SimulatorParams.from_dict(
+            {k: v for k, v in values.items() if '.' not in k})
+        self._lipm = WalkingConfig.from_flat(
+            {k: v for k, v in values.items() if k.startswith('lipm.')}).lipm
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self._state = np.zeros((3, 2))
+        self._state[0] = self._sim.initial_com
+        self._t_ns: int | None = None
+        self._plan: JerkPlan | None = None
+        self._pushes: list[tuple[int, int, np.ndarray]] = []
+        self.dropped = {'com_trajectory': 0, 'push': 0}
+
+        self._odom_pub = self.create_publisher(Odometry, 'com_state', 10)
+        self._zmp_pub = self.create_publisher(PointStamped, 'zmp_measured', 10)
+        self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
+                                 self._on_com_trajectory, 1)
+        self.create_subscription(WrenchStamped, 'push', self._on_push, 10)
+        self._odom = Odometry()
+        self._odom.header.frame_id = self._sim.frame_id
+        self._odom.child_frame_id = 'com'
+        self._odom.pose.pose.orientation.w = 1.0
+        self._zmp = PointStamped()
+        self._zmp.header.frame_id = self._sim.frame_id
+        self._timer = self.create_timer(self._sim.period / self._sim.substeps, self._on_tick)
+
+    @property
+    def state(self) -> np.ndarray:
+        """Copy of the current (3, 2) CoM state."""
+        return self._state.copy()
+
+    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        changes = {p.name: ros_params.to_python(p.value) for p in parameters
+                   if p.type_ != Parameter.Type.NOT_SET}
+        try:
+            values = ros_params.read_values(self, self._specs)
+            values.update(changes)
+            sim = SimulatorParams.from_dict({k: v for k, v in values.items()
+                                             if '.' not in k})
+            lipm = WalkingConfig.from_flat(
+                {k: v for k, v in values.items() if k.startswith('lipm.')}).lipm
+        except ConfigError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self._sim, self._lipm = sim, lipm
+        return SetParametersResult(successful=True)
+
+    def _drop(self, topic: str, reason: str) -> None:
+        self.dropped[topic] += 1
+        self.get_logger().warning(f'dropped {topic} message: {reason}',
+                                  throttle_duration_sec=WARN_PERIOD)
+
+    def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+        try:
+            self._plan = plan_from_msg(msg, self._sim.frame_id)
+        except ValueError as exc:
+            self._drop('com_trajectory', str(exc))
+
+    def _on_push(self, msg: WrenchStamped) -> None:
+        try:
+            acc = push_from_msg(msg, self._sim.frame_id, self._lipm.mass)
+        except ValueError as exc:
+            self._drop('push', str(exc))
+            return
+        now = self.get_clock().now().nanoseconds
+        start = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        floor = self._t_ns if self._t_ns is not None else now
+        start = max(start, floor)
+        self._pushes.append((start, start + int(round(self._sim.push_duration * 1e9)), acc))
+
+    def _on_tick(self) -> None:
+        now = self.get_clock().now().nanoseconds
+        if now == 0:
+            return  # simulated time not received yet
+        if self._t_ns is None or now < self._t_ns:
+            if self._t_ns is not None:
+                self.get_logger().warning('time jumped back: restarting the integration',
+                                          throttle_duration_sec=WARN_PERIOD)
+                self._pushes.clear()
+            self._t_ns = now
+        else:
+            self._state = advance(self._state, self._t_ns, now, self._plan, self._pushes)
+            self._t_ns = now
+            self._pushes = [p for p in self._pushes if p[1] > now]
+        self._publish()
+
+    def _publish(self) -> None:
+        stamp = Time(nanoseconds=self._t_ns).to_msg()
+        c = self._state
+        odom = self._odom
+        odom.header.stamp = stamp
+        odom.pose.pose.position.x = float(c[0, 0])
+        odom.pose.pose.position.y = float(c[0, 1])
+        odom.pose.pose.position.z = self._lipm.com_height
+        odom.twist.twist.linear.x = float(c[1, 0])
+        odom.twist.twist.linear.y = float(c[1, 1])
+        self._odom_pub.publish(odom)
+        z = zmp_from_state(c, self._lipm.com_height, self._lipm.gravity)
+        self._zmp.header.stamp = stamp
+        self._zmp.point.x = float(z[0])
+        self._zmp.point.y = float(z[1])
+        self._zmp_pub.publish(self._zmp)
+
+
+def main(args: list[str] | None = None) -> None:
+    """
+    Run the ``lipm_simulator`` node until shutdown.
+
+    :param args: ROS command-line arguments (default ``sys.argv``).
+    """
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = LipmSimulator()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
