@@ -9,16 +9,31 @@ from step i-1 to step i, of ``ds_duration``), then is the single support for ``s
 while the other foot swings to step i+1. After the last step lands the robot stands in double
 support between the last two steps, ZMP reference at their midpoint.
 
+Safety zone (13): step i+1 must satisfy lo <= R_i^T (F_{i+1} - F_i) <= hi, the box d_f around
+the nominal offset O_L = (offset_x, +-step_width) in the frame of step i (see
+:func:`safety_zone_box`).
+
 Time is kept in integer samples of the MPC period T (durations are validated as multiples of
-T), so phases are exact and never depend on float rounding.
+T), so phases are exact and never depend on float rounding. A timeline step's double support
+normally begins at its touch-down; when the robot starts walking again from the open-ended
+standing double support, the double support of the last landed step is restarted at
+``ds_start`` (the standing double support becomes the initial double support), so
+
+    begin_i = ds_start_i (or touchdown_i),   touchdown_{i+1} = begin_i + ds_i + ss_i.
+
+Replanning (:meth:`Timeline.apply_plan`) never changes landed steps nor steps locked by being
+closer than ``lock_ticks`` to their touch-down; it validates the new timeline on a copy, so a
+refused plan leaves the timeline unchanged.
 """
 from __future__ import annotations
 
 import json
 import math
+import numbers
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+import yaml
 
 from .exceptions import PlanError
 from .params import GaitParams
@@ -104,75 +119,121 @@ def safety_zone_box(gait: GaitParams, side_prev: str) -> tuple[np.ndarray, np.nd
     return lo, hi
 
 
+MATCH_TOLERANCE = 1e-3   # [m] a plan step matches a timeline step closer than this
+YAW_TOLERANCE = 1e-2     # [rad] and with a yaw difference below this
+
+
+def _is_number(v) -> bool:
+    return isinstance(v, numbers.Real) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _is_multiple(v: float, T: float) -> bool:
+    return abs(v / T - round(v / T)) <= 1e-6
+
+
+def check_step_pair(prev_side: str, prev_position: np.ndarray, prev_yaw: float, step: Footstep,
+                    index: int, gait: GaitParams,
+                    max_relative_yaw: float = math.radians(30.0), prev_name: str = '') -> None:
+    """
+    Check that ``step`` may follow a foot: it alternates, is reachable (13), and turns little.
+
+    :param prev_side: Side of the previous foot.
+    :param prev_position: (2,) previous foot position, world frame [m].
+    :param prev_yaw: Previous foot yaw [rad].
+    :param step: The next step.
+    :param index: Index reported in the error.
+    :param gait: Gait parameters (safety zone).
+    :param max_relative_yaw: Largest yaw change [rad].
+    :param prev_name: How the previous foot is named in messages (default ``step index-1``).
+    :raises PlanError: Rules ``alternate``, ``reach`` or ``yaw``.
+    """
+    prev = prev_name or f'step {index - 1}'
+    if step.side == prev_side:
+        raise PlanError(f'step {index}: side {step.side} repeats the side of {prev} '
+                        '(sides must alternate)', index, 'alternate')
+    rel = rotation(prev_yaw).T @ (step.position - np.asarray(prev_position, dtype=float))
+    lo, hi = safety_zone_box(gait, prev_side)
+    if np.any(rel < lo - 1e-9) or np.any(rel > hi + 1e-9):
+        raise PlanError(f'step {index}: relative position ({rel[0]:.3f}, {rel[1]:.3f}) m is '
+                        f'outside the safety zone of {prev} (x in [{lo[0]:.3f}, {hi[0]:.3f}], '
+                        f'y in [{lo[1]:.3f}, {hi[1]:.3f}])', index, 'reach')
+    dyaw = abs(wrap_angle(step.yaw - prev_yaw))
+    if dyaw > max_relative_yaw + 1e-9:
+        raise PlanError(f'step {index}: yaw change {math.degrees(dyaw):.1f} deg from {prev} '
+                        f'exceeds {math.degrees(max_relative_yaw):.0f} deg', index, 'yaw')
+
+
 def validate_plan(plan: FootstepPlan, gait: GaitParams, sampling_period: float,
                   max_relative_yaw: float = math.radians(30.0)) -> None:
     """
     Check every rule of a footstep plan.
 
-    Rules: at least two steps; finite numbers; known sides that alternate; durations >= 0,
-    multiples of T, a positive step duration; each step inside the safety zone (13) of its
-    predecessor; relative yaw between successive steps at most ``max_relative_yaw`` (the
-    theta_max = 0.85 heuristic of Section III-B.1 holds up to 30 deg); the plan's frame equals
-    ``gait.frame_id``.
+    Rules (the ``rule`` attribute of the error): ``frame`` the plan's frame equals
+    ``gait.frame_id``; ``length`` at least two steps; ``type`` steps are Footsteps; ``finite``
+    finite numbers; ``side`` known sides; ``alternate`` sides alternate; ``time`` start time
+    and durations are >= 0 multiples of T and every step but the last lasts at least T (the
+    touch-down times increase; the last step's double support counts, its single support does
+    not); ``reach`` each step inside the safety zone (13) of its predecessor; ``yaw`` relative
+    yaw between successive steps at most ``max_relative_yaw`` (the theta_max = 0.85 heuristic of
+    Section III-B.1 holds up to 30 deg).
 
-    :raises PlanError: Naming the first step and rule broken.
+    :param plan: The plan.
+    :param gait: Gait parameters (safety zone, frame).
+    :param sampling_period: MPC period T [s].
+    :param max_relative_yaw: Largest yaw change between successive steps [rad].
+    :raises PlanError: Naming the first step (``step``, None for the whole plan) and rule broken.
     """
     steps = plan.steps
+    T = sampling_period
     if plan.frame_id != gait.frame_id:
         raise PlanError(f'plan frame {plan.frame_id!r} is not the world frame '
                         f'{gait.frame_id!r}', None, 'frame')
-    if not math.isfinite(plan.start_time):
+    if not _is_number(plan.start_time):
         raise PlanError(f'plan start time {plan.start_time} is not finite', None, 'finite')
+    if not _is_multiple(plan.start_time, T):
+        raise PlanError(f'plan start time {plan.start_time} is not a multiple of the sampling '
+                        f'period {T}', None, 'time')
     if len(steps) < 2:
         raise PlanError(f'a plan needs at least the two feet on the ground, got {len(steps)} '
                         'step(s)', None, 'length')
-    T = sampling_period
     for i, s in enumerate(steps):
         if not isinstance(s, Footstep):
             raise PlanError(f'step {i} is not a Footstep', i, 'type')
         values = (s.x, s.y, s.yaw, s.ds_duration, s.ss_duration)
-        if not all(isinstance(v, (int, float)) and math.isfinite(v) for v in values):
+        if not all(_is_number(v) for v in values):
             raise PlanError(f'step {i}: non-finite number in {values}', i, 'finite')
         if s.side not in SIDES:
             raise PlanError(f'step {i}: side {s.side!r} is not left or right', i, 'side')
-        if i > 0 and s.side == steps[i - 1].side:
-            raise PlanError(f'step {i}: side {s.side} repeats the side of step {i - 1} '
-                            '(sides must alternate)', i, 'alternate')
-        if i >= 1 and i < len(steps) - 1:
-            for name in ('ds_duration', 'ss_duration'):
+        if i >= 1:
+            names = ('ds_duration', 'ss_duration') if i < len(steps) - 1 else ('ds_duration',)
+            for name in names:
                 v = getattr(s, name)
                 if v < 0:
                     raise PlanError(f'step {i}: {name} = {v} is negative (times must '
                                     'increase)', i, 'time')
-                if abs(v / T - round(v / T)) > 1e-6:
+                if not _is_multiple(v, T):
                     raise PlanError(f'step {i}: {name} = {v} is not a multiple of the '
                                     f'sampling period {T}', i, 'time')
-            if s.ds_duration + s.ss_duration < T - 1e-9:
-                raise PlanError(f'step {i}: zero step duration (times must increase)', i,
-                                'time')
+            if i < len(steps) - 1 and s.ds_duration + s.ss_duration < T - 1e-9:
+                raise PlanError(f'step {i}: zero step duration, step {i + 1} would touch down '
+                                'at the same time (times must increase)', i, 'time')
         if i > 0:
             prev = steps[i - 1]
-            rel = rotation(prev.yaw).T @ (s.position - prev.position)
-            lo, hi = safety_zone_box(gait, prev.side)
-            if np.any(rel < lo - 1e-9) or np.any(rel > hi + 1e-9):
-                raise PlanError(f'step {i}: relative position ({rel[0]:.3f}, {rel[1]:.3f}) m '
-                                f'is outside the safety zone of step {i - 1} (x in '
-                                f'[{lo[0]:.3f}, {hi[0]:.3f}], y in [{lo[1]:.3f}, {hi[1]:.3f}])',
-                                i, 'reach')
-            dyaw = abs(wrap_angle(s.yaw - prev.yaw))
-            if dyaw > max_relative_yaw + 1e-9:
-                raise PlanError(f'step {i}: yaw change {math.degrees(dyaw):.1f} deg from step '
-                                f'{i - 1} exceeds {math.degrees(max_relative_yaw):.0f} deg', i,
-                                'yaw')
+            check_step_pair(prev.side, prev.position, prev.yaw, s, i, gait, max_relative_yaw)
 
 
 def plan_from_dict(data: dict, gait: GaitParams) -> FootstepPlan:
     """
-    Build a plan from ``{'start_time': s, 'frame_id': f, 'steps': [{side, x, y, yaw, ds, ss}]}``.
+    Build a plan from ``{'start_time': s, 'frame_id': f, 'steps': [{side, x, y, yaw, ...}]}``.
 
-    Missing durations take the gait defaults. Not validated here: see :func:`validate_plan`.
+    Missing durations take the gait defaults (``ds_duration`` of step 1, the double support
+    before the first step, defaults to ``initial_double_support_duration``). Not validated
+    here: see :func:`validate_plan`.
 
-    :raises PlanError: If the structure is malformed.
+    :param data: The mapping (as read from YAML or JSON).
+    :param gait: Gait parameters giving the defaults.
+    :return: The (unvalidated) plan.
+    :raises PlanError: If the structure is malformed (rule ``structure``).
     """
     if not isinstance(data, dict) or not isinstance(data.get('steps'), list):
         raise PlanError("a plan is a mapping with a list 'steps'", None, 'structure')
@@ -180,31 +241,39 @@ def plan_from_dict(data: dict, gait: GaitParams) -> FootstepPlan:
     for i, d in enumerate(data['steps']):
         if not isinstance(d, dict):
             raise PlanError(f'step {i} is not a mapping', i, 'structure')
+        ds_default = (gait.initial_double_support_duration if i == 1
+                      else gait.double_support_duration)
         try:
             steps.append(Footstep(
                 side=str(d['side']), x=float(d['x']), y=float(d['y']),
                 yaw=float(d.get('yaw', 0.0)),
-                ds_duration=float(d.get('ds_duration', gait.double_support_duration)),
+                ds_duration=float(d.get('ds_duration', ds_default)),
                 ss_duration=float(d.get('ss_duration', gait.single_support_duration))))
         except (KeyError, TypeError, ValueError) as exc:
             raise PlanError(f'step {i}: {exc!r} (needs side, x, y; optional yaw, '
                             'ds_duration, ss_duration)', i, 'structure') from None
     try:
-        start = float(data.get('start_time', gait.initial_double_support_duration * 0.0))
+        start = float(data.get('start_time', 0.0))
     except (TypeError, ValueError):
         raise PlanError('start_time is not a number', None, 'structure') from None
     return FootstepPlan(tuple(steps), start, str(data.get('frame_id', gait.frame_id)))
 
 
 def load_plan(path: str, gait: GaitParams) -> FootstepPlan:
-    """Read a plan from a YAML or JSON file (same structure as :func:`plan_from_dict`)."""
+    """
+    Read a plan from a YAML (``.yaml``/``.yml``) or JSON (``.json``) file.
+
+    :param path: File path; same structure as :func:`plan_from_dict`.
+    :param gait: Gait parameters giving the defaults.
+    :return: The (unvalidated) plan.
+    :raises PlanError: If the file cannot be parsed or is malformed (rule ``structure``).
+    """
     with open(path, encoding='utf-8') as fh:
         text = fh.read()
-    if path.endswith('.json'):
-        data = json.loads(text)
-    else:
-        import yaml
-        data = yaml.safe_load(text)
+    try:
+        data = json.loads(text) if path.endswith('.json') else yaml.safe_load(text)
+    except (ValueError, yaml.YAMLError) as exc:
+        raise PlanError(f'cannot parse plan file {path}: {exc}', None, 'structure') from None
     return plan_from_dict(data, gait)
 
 
@@ -219,6 +288,8 @@ def straight_plan(n_steps: int, step_length: float, gait: GaitParams, yaw_rate: 
 
     With ``step_length = 0`` it walks in place. The first swinging foot is the one on
     ``first_side``, so the first single support is on the other foot.
+
+    :return: The (unvalidated) plan.
     """
     w = gait.step_width / 2.0
     other = 'right' if first_side == 'left' else 'left'
@@ -259,11 +330,27 @@ class TimelineStep:
     landed: bool = False
     first_contact: int | None = None    # first sample in contact (for reports)
     last_contact: int | None = None     # last sample in contact
+    ds_start: int | None = None     # tick the double support (re)starts; None = touchdown
 
     @property
     def yaw(self) -> float:
         """Sole yaw [rad]."""
         return float(self.ref[2])
+
+    @property
+    def ds_begin(self) -> int:
+        """Tick at which this step's double support begins (``ds_start`` or ``touchdown``)."""
+        return self.touchdown if self.ds_start is None else self.ds_start
+
+    @property
+    def next_touchdown(self) -> int:
+        """Touch-down tick of the step after this one: begin + ds_ticks + ss_ticks."""
+        return self.ds_begin + self.ds_ticks + self.ss_ticks
+
+    def footstep(self, use_actual: bool = True) -> Footstep:
+        """This step as a :class:`Footstep` (actual or reference position)."""
+        p = self.actual if use_actual else self.ref[:2]
+        return Footstep(self.side, float(p[0]), float(p[1]), self.yaw)
 
 
 @dataclass
@@ -277,31 +364,37 @@ class Timeline:
 
     sampling_period: float
     steps: list = field(default_factory=list)
+    gait: GaitParams = field(default_factory=GaitParams)
 
     @classmethod
-    def from_plan(cls, plan: FootstepPlan, sampling_period: float) -> 'Timeline':
-        """Timeline of a validated plan; steps 0 and 1 are landed at the plan start."""
+    def from_plan(cls, plan: FootstepPlan, sampling_period: float,
+                  gait: GaitParams | None = None) -> 'Timeline':
+        """
+        Timeline of a validated plan; steps 0 and 1 are landed at the plan start.
+
+        :param plan: A plan that passed :func:`validate_plan`.
+        :param sampling_period: MPC period T [s].
+        :param gait: Gait parameters kept for replanning (default ``GaitParams()``).
+        :return: The timeline; step 1 touches down at tick ``start_time / T``.
+        """
         T = sampling_period
         td = plan.touchdown_times()
-        tl = cls(T)
+        tl = cls(T, [], gait if gait is not None else GaitParams())
         for i, s in enumerate(plan.steps):
             tick = _to_tick(td[i], T) if i > 0 else _to_tick(td[1], T) - 1
-            tl.steps.append(TimelineStep(
-                side=s.side, ref=np.array([s.x, s.y, s.yaw], dtype=float),
-                actual=np.array([s.x, s.y], dtype=float), touchdown=tick,
-                ds_ticks=int(round(s.ds_duration / T)), ss_ticks=int(round(s.ss_duration / T)),
-                landed=i <= 1))
+            tl.steps.append(_timeline_step(s, tick, T, landed=i <= 1))
         return tl
 
     def copy(self) -> 'Timeline':
         """Deep copy (arrays copied), used to keep the previous state on refusal."""
         return Timeline(self.sampling_period, [
-            replace(s, ref=s.ref.copy(), actual=s.actual.copy()) for s in self.steps])
+            replace(s, ref=s.ref.copy(), actual=s.actual.copy()) for s in self.steps], self.gait)
 
     def phase_at(self, tick: int) -> tuple[str, int, int, int, int]:
         """
         Phase of sample ``tick``.
 
+        :param tick: Sample index k (time k T).
         :return: (kind, a, b, j, n): kind 'single' (support a = b) or 'double' (from step a to
             step b), j the index of the sample inside the double support and n its length
             (n = 0 for the open-ended standing double support).
@@ -311,8 +404,11 @@ class Timeline:
         if i <= 0:
             return 'double', 0, 1, 0, 0
         s = steps[i]
-        if tick < s.touchdown + s.ds_ticks:
-            return 'double', i - 1, i, tick - s.touchdown, s.ds_ticks
+        begin = s.ds_begin
+        if tick < begin:
+            return 'double', i - 1, i, 0, 0
+        if tick < begin + s.ds_ticks:
+            return 'double', i - 1, i, tick - begin, s.ds_ticks
         if i == len(steps) - 1:
             return 'double', i - 1, i, 0, 0
         return 'single', i, i, 0, 0
@@ -347,7 +443,132 @@ class Timeline:
     def end_tick(self) -> int:
         """Tick at which the last step's double support ends (walking is over)."""
         s = self.steps[-1]
-        return s.touchdown + s.ds_ticks
+        return s.ds_begin + s.ds_ticks
+
+    def last_landed(self, tick: int) -> int:
+        """Index of the last step on the ground at ``tick`` (landed flag or touchdown <= tick)."""
+        return max(max((i for i, s in enumerate(self.steps) if s.landed), default=1),
+                   self._last_touchdown(tick), 1)
+
+    def swing_target(self, tick: int) -> int | None:
+        """Index of the first step with touchdown > ``tick`` (the swing foot's goal), or None."""
+        i = self.last_landed(tick) + 1
+        return i if i < len(self.steps) else None
+
+    def heading(self, tick: int) -> float:
+        """
+        Robot heading [rad] at ``tick``: yaw of the midpoint frame between the feet.
+
+        The heading h_i = mean(yaw_{i-1}, yaw_i) of the pair of step i is reached at the start
+        of its double support and interpolated linearly to h_{i+1}; constant before step 1 and
+        after the last step.
+        """
+        steps = self.steps
+        if len(steps) < 2:
+            return steps[0].yaw if steps else 0.0
+
+        def h(i):
+            return steps[i - 1].yaw + wrap_angle(steps[i].yaw - steps[i - 1].yaw) / 2.0
+
+        i = self._last_touchdown(tick)
+        if i <= 0:
+            return h(1)
+        if i == len(steps) - 1:
+            return h(i)
+        begin, end = steps[i].ds_begin, steps[i + 1].touchdown
+        if tick <= begin or end <= begin:
+            return h(i)
+        r = (tick - begin) / (end - begin)
+        return h(i) + r * wrap_angle(h(i + 1) - h(i))
+
+    def apply_plan(self, plan: FootstepPlan, tick: int, lock_ticks: int = 0,
+                   gait: GaitParams | None = None,
+                   max_relative_yaw: float = math.radians(30.0)) -> None:
+        """
+        Replace the future of the timeline by a plan, or refuse it and change nothing.
+
+        The plan's steps 0 and 1 name the feet it starts from and must match (same sides,
+        positions within 1 mm, yaws within 0.01 rad) two successive timeline steps k-1, k that
+        are on the ground or otherwise kept; its steps 2.. replace every timeline step after k.
+        Landed steps and steps touching down at or before ``tick + lock_ticks`` are kept, so
+        k must be at least the last kept step. The first new step must alternate with and lie
+        in the safety zone of step k (its actual position).
+
+        When standing (open-ended double support), k is the last step and the plan starts a
+        fresh walk: the standing double support becomes the plan's initial double support
+        (step 1's ``ds_duration``) from tick + start_time / T (start_time is an offset from now
+        here), then the plan's steps follow. When walking, the kept steps keep their timing
+        and the plan's durations apply from its step 2 on; ``start_time`` is ignored.
+
+        :param plan: The new plan (validated here with :func:`validate_plan`).
+        :param tick: Current tick.
+        :param lock_ticks: Steps touching down within this many ticks are kept.
+        :param gait: Gait parameters (default: the timeline's).
+        :param max_relative_yaw: Largest yaw change between successive steps [rad].
+        :raises PlanError: Naming the plan step and rule (``connect``, ``locked``, ``time``
+            and the rules of :func:`validate_plan`); the timeline is then unchanged.
+        """
+        gait = gait if gait is not None else self.gait
+        T = self.sampling_period
+        validate_plan(plan, gait, T, max_relative_yaw)
+        new = self.copy()
+        steps = new.steps
+        if len(steps) < 2:
+            raise PlanError('the timeline has no feet on the ground to connect to', None,
+                            'connect')
+        standing = new.swing_target(tick) is None and new.standing(tick)
+        landed = new.last_landed(tick)
+        kept = max([landed] + [i for i, s in enumerate(steps) if s.touchdown <= tick + lock_ticks])
+        candidates = [len(steps) - 1] if standing else range(1, len(steps))
+        match = [k for k in candidates if _matches(steps[k - 1], plan.steps[0])
+                 and _matches(steps[k], plan.steps[1])]
+        if not match:
+            feet = ', '.join(f'{s.side} ({s.actual[0]:.3f}, {s.actual[1]:.3f})'
+                             for s in steps[landed - 1:landed + 1])
+            raise PlanError('step 0: the plan does not connect to the current feet: its steps '
+                            f'0 and 1 must match {feet} within 1 mm, in this order', 0,
+                            'connect')
+        k = match[-1]
+        if k < kept:
+            raise PlanError(f'step 2: the plan would replace timeline step {k + 1}, which is '
+                            f'landed or locked (touches down within {lock_ticks} ticks)', 2,
+                            'locked')
+        if len(plan.steps) > 2:
+            s = steps[k]
+            check_step_pair(s.side, s.actual, s.yaw, plan.steps[2], 2, gait, max_relative_yaw,
+                            prev_name=f'the current foot (timeline step {k})')
+        del steps[k + 1:]
+        if standing:
+            start = _to_tick(plan.start_time, T)
+            if start < 0:
+                raise PlanError(f'plan start time {plan.start_time} is in the past (a fresh walk '
+                                'starts at tick + start_time / T)', None, 'time')
+            last = steps[k]
+            first = plan.steps[1]
+            last.ds_start = tick + start
+            last.ds_ticks = _to_tick(first.ds_duration, T)
+            last.ss_ticks = _to_tick(first.ss_duration, T)
+            if last.ds_ticks + last.ss_ticks < 1 and len(plan.steps) > 2:
+                raise PlanError('step 1: zero step duration (times must increase)', 1, 'time')
+        for s in plan.steps[2:]:
+            steps.append(_timeline_step(s, steps[-1].next_touchdown, T, landed=False))
+        self.steps = steps
+
+
+def _matches(ts: TimelineStep, fs: Footstep) -> bool:
+    """True if a plan step names a timeline step (side, position within 1 mm, yaw)."""
+    return (ts.side == fs.side
+            and float(np.hypot(*(ts.actual - fs.position))) <= MATCH_TOLERANCE
+            and abs(wrap_angle(ts.yaw - fs.yaw)) <= YAW_TOLERANCE)
+
+
+def _timeline_step(s: Footstep, tick: int, T: float, landed: bool) -> TimelineStep:
+    """Timeline step of a footstep touching down at ``tick``."""
+    return TimelineStep(
+        side=s.side, ref=np.array([s.x, s.y, s.yaw], dtype=float),
+        actual=np.array([s.x, s.y], dtype=float), touchdown=tick,
+        ds_ticks=_to_tick(s.ds_duration, T), ss_ticks=_to_tick(s.ss_duration, T),
+        landed=landed)
 
 
 def _to_tick(t: float, T: float) -> int:
