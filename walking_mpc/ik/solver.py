@@ -1,0 +1,475 @@
+"""
+Whole-body inverse kinematics as a small QP, solved with ProxSuite (dense, box constraints).
+
+Per control tick the configuration q (nq,) is refined by Gauss-Newton steps. One step solves,
+in the reduced tangent space u (nr,) of :class:`~walking_mpc.ik.model.RobotModel` (v = S u,
+so the coupled NAO hip yaw-pitch is one DoF):
+
+    min_u  sum_k w_k || J_k S u - e_k ||^2 + w_p || u_j - (q_nom - q)_j ||^2 + lambda ||u||^2
+    s.t.   lo <= u <= hi                                                             (box)
+
+with the tasks k (errors e_k in the world frame, Jacobians LOCAL_WORLD_ALIGNED):
+
+- CoM: e = c* - c(q), J = J_com (3 x nv);
+- left and right sole: e = (p* - p, R log3(R^T R*)), J = J_frame (6 x nv);
+- torso orientation: e = R log3(R^T R*), R* = Rz(torso_yaw), J = angular rows of J_frame;
+- posture (joints only): the regularisation towards the nominal walking posture q_nom.
+
+So H = 2 (sum_k w_k S^T J_k^T J_k S + w_p P + lambda I) and g = -2 sum_k w_k S^T J_k^T e_k
+(P selects joint coordinates). The bounds keep q + u inside the joint position limits and the
+whole tick's motion inside the velocity limits: for a joint with tick start q0,
+
+    lo = max(q_min - q, q0 - v_max dt - q),  hi = min(q_max - q, q0 + v_max dt - q);
+
+the free-flyer coordinates are unbounded (+-1e3). Building the QP (:func:`build_ik_qp`, in
+place in preallocated arrays) is separate from solving it (:meth:`WholeBodyIk.solve_qp`).
+Unreachable targets are never an error: the QP clamps them at the limits and the result
+reports the remaining errors, the active limits and a status.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+import proxsuite
+
+from ..exceptions import StateError
+from ..params import _Validated, param
+from .model import RobotModel
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+FREE_FLYER_BOUND = 1e3   # [m or rad] per Gauss-Newton step: no bound in practice
+
+STATUS_CONVERGED = 'converged'
+STATUS_LIMITED = 'limited'           # targets not reached, limits active (clamped)
+STATUS_NOT_CONVERGED = 'not_converged'
+STATUS_SOLVER_FAILED = 'solver_failed'
+
+
+@dataclass(frozen=True)
+class IkParams(_Validated):
+    """Weights, iteration and solver settings of the whole-body IK."""
+
+    com_weight: float = param(1.0, 'Weight of the CoM position task', '1/m^2', 0.0, 1e6)
+    sole_position_weight: float = param(1.0, 'Weight of the sole position tasks', '1/m^2',
+                                        0.0, 1e6)
+    sole_orientation_weight: float = param(0.1, 'Weight of the sole orientation tasks',
+                                           '1/rad^2', 0.0, 1e6)
+    torso_weight: float = param(0.01, 'Weight of the torso orientation task', '1/rad^2',
+                                0.0, 1e6)
+    posture_weight: float = param(1e-6, 'Weight of the regularisation to the nominal posture',
+                                  '1/rad^2', 0.0, 1e3)
+    damping: float = param(1e-9, 'Levenberg-Marquardt damping lambda on the step', '',
+                           1e-14, 1.0, positive=True)
+    max_iterations: int = param(8, 'Gauss-Newton iterations per control tick', '', 1, 1000)
+    init_iterations: int = param(100, 'Gauss-Newton iterations of the first (unbounded '
+                                 'velocity) solve', '', 1, 10000)
+    step_tolerance: float = param(1e-9, 'Stop when the step norm falls below this', 'rad',
+                                  0.0, 1.0)
+    position_tolerance: float = param(1e-3, 'CoM/sole position error reported as reached',
+                                      'm', 0.0, 1.0, positive=True)
+    orientation_tolerance: float = param(1e-3, 'Sole orientation error reported as reached',
+                                         'rad', 0.0, 1.0, positive=True)
+    limit_margin: float = param(0.0, 'Margin kept from the joint position limits', 'rad',
+                                0.0, 0.5)
+    velocity_scale: float = param(1.0, 'Fraction of the URDF velocity limits allowed', '',
+                                  0.0, 1.0, positive=True)
+    qp_eps_abs: float = param(1e-9, 'ProxQP absolute tolerance', '', 1e-14, 1e-2,
+                              positive=True)
+    qp_eps_rel: float = param(0.0, 'ProxQP relative tolerance', '', 0.0, 1e-2)
+    qp_max_iter: int = param(1000, 'ProxQP iteration cap', '', 1, 1000000)
+
+
+@dataclass
+class IkTargets:
+    """Targets of one tick, world frame: CoM (3,) [m], sole poses, torso yaw [rad]."""
+
+    com: np.ndarray
+    left_sole: pin.SE3
+    right_sole: pin.SE3
+    torso_yaw: float
+
+
+@dataclass
+class IkQp:
+    """The QP of one Gauss-Newton step: min 1/2 u^T H u + g^T u, lo <= u <= hi (nr,)."""
+
+    H: np.ndarray
+    g: np.ndarray
+    lo: np.ndarray
+    hi: np.ndarray
+
+
+@dataclass
+class IkResult:
+    """Result of one control tick of :meth:`WholeBodyIk.solve`."""
+
+    q: np.ndarray                # (nq,) configuration, free flyer first
+    dq: np.ndarray               # (nv,) tangent increment over the tick, pin.difference
+    velocity: np.ndarray         # (nv,) dq / dt [rad/s, m/s]
+    com_error: np.ndarray        # (3,) c* - c(q) [m]
+    left_sole_error: np.ndarray  # (6,) position [m], orientation [rad], world axes
+    right_sole_error: np.ndarray
+    torso_error: np.ndarray      # (3,) [rad]
+    limits_active: tuple         # joint names at a position or velocity bound
+    status: str                  # converged | limited | not_converged | solver_failed
+    iterations: int
+    solve_time: float            # [s] wall time of the tick
+
+    @property
+    def sole_position_error(self) -> float:
+        """Largest sole position error norm [m]."""
+        return float(max(np.linalg.norm(self.left_sole_error[:3]),
+                         np.linalg.norm(self.right_sole_error[:3])))
+
+    @property
+    def sole_orientation_error(self) -> float:
+        """Largest sole orientation error norm [rad]."""
+        return float(max(np.linalg.norm(self.left_sole_error[3:]),
+                         np.linalg.norm(self.right_sole_error[3:])))
+
+
+def as_se3(pose, name: str = 'pose') -> pin.SE3:
+    """
+    Convert a 4x4 homogeneous matrix or ``pin.SE3`` into ``pin.SE3``.
+
+    :raises StateError: If it is not a finite rigid transform.
+    """
+    if isinstance(pose, pin.SE3):
+        M = pose.homogeneous
+    else:
+        try:
+            M = np.asarray(pose, dtype=float)
+        except (TypeError, ValueError):
+            raise StateError(f'{name} is not numeric') from None
+    if M.shape != (4, 4) or not np.all(np.isfinite(M)):
+        raise StateError(f'{name} must be a finite 4x4 transform')
+    R = M[:3, :3]
+    if np.max(np.abs(R.T @ R - np.eye(3))) > 1e-6 or np.linalg.det(R) < 0:
+        raise StateError(f'{name} rotation is not orthonormal')
+    return pin.SE3(R.copy(), M[:3, 3].copy())
+
+
+def yaw_rotation(yaw: float) -> np.ndarray:
+    """(3, 3) rotation about z by ``yaw`` [rad]."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def compute_task_errors(robot: RobotModel, q: np.ndarray, targets: IkTargets):
+    """
+    Task errors at ``q`` (forward kinematics done here).
+
+    :return: (com (3,), left sole (6,), right sole (6,), torso (3,)), world axes.
+    """
+    model, data = robot.model, robot.data
+    pin.framesForwardKinematics(model, data, q)
+    com = pin.centerOfMass(model, data, q, False)
+    e_com = targets.com - com
+    return (e_com, _pose_error(data.oMf[robot.left_sole_id], targets.left_sole),
+            _pose_error(data.oMf[robot.right_sole_id], targets.right_sole),
+            _rotation_error(data.oMf[robot.torso_id].rotation, yaw_rotation(targets.torso_yaw)))
+
+
+def _pose_error(oMf: pin.SE3, target: pin.SE3) -> np.ndarray:
+    e = np.empty(6)
+    e[:3] = target.translation - oMf.translation
+    e[3:] = _rotation_error(oMf.rotation, target.rotation)
+    return e
+
+
+def _rotation_error(R: np.ndarray, R_target: np.ndarray) -> np.ndarray:
+    return R @ pin.log3(R.T @ R_target)
+
+
+def compute_task_jacobians(robot: RobotModel, q: np.ndarray) -> dict[str, np.ndarray]:
+    """
+    Task Jacobians at ``q`` in the reduced coordinates u (v = S u).
+
+    :return: ``{'com': (3, nr), 'left_sole': (6, nr), 'right_sole': (6, nr),
+        'torso': (3, nr)}``; sole and torso rows are (linear, angular) in world axes, the
+        derivative of (position, orientation) under q <- integrate(q, S u).
+    """
+    model, data = robot.model, robot.data
+    J_com = pin.jacobianCenterOfMass(model, data, q, False)
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    S = robot.S
+    return {
+        'com': J_com @ S,
+        'left_sole': pin.getFrameJacobian(model, data, robot.left_sole_id, LWA) @ S,
+        'right_sole': pin.getFrameJacobian(model, data, robot.right_sole_id, LWA) @ S,
+        'torso': pin.getFrameJacobian(model, data, robot.torso_id, LWA)[3:] @ S,
+    }
+
+
+class WholeBodyIk:
+    """
+    Whole-body IK of a humanoid: CoM, both soles, torso yaw, nominal posture.
+
+    The ProxQP workspace is created once (nr variables, box constraints); each tick starts from
+    the previous configuration (the warm start of the IK), runs up to ``max_iterations``
+    Gauss-Newton steps and returns an :class:`IkResult`.
+    """
+
+    def __init__(self, robot: RobotModel, params: IkParams | None = None):
+        """
+        Allocate the QP and the solver workspace.
+
+        :param robot: The robot model.
+        :param params: IK parameters (validated here); default :class:`IkParams`.
+        """
+        self.robot = robot
+        self.params = params or IkParams()
+        self.params.validate()
+        model = robot.model
+        nr = robot.nr
+        self.nr = nr
+        self.qp = IkQp(np.zeros((nr, nr)), np.zeros(nr), np.zeros(nr), np.zeros(nr))
+        # Joint limits and velocity limits in reduced coordinates (joints only).
+        v_idx = robot.reduced_v[6:]
+        q_idx = v_idx + 1                   # 1-DoF joints after the 7-coordinate free flyer
+        self._q_idx = q_idx
+        self._q_min = np.array(model.lowerPositionLimit)[q_idx]
+        self._q_max = np.array(model.upperPositionLimit)[q_idx]
+        self._v_max = np.array(model.velocityLimit)[v_idx]
+        self._joint_names = [_joint_name_of_v(model, int(i)) for i in v_idx]
+        self._solver = proxsuite.proxqp.dense.QP(nr, 0, 0, True)
+        s = self._solver.settings
+        s.eps_abs = self.params.qp_eps_abs
+        s.eps_rel = self.params.qp_eps_rel
+        s.max_iter = self.params.qp_max_iter
+        s.check_duality_gap = True
+        s.initial_guess = proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
+        s.verbose = False
+        self._solver_ready = False
+        self.q = None
+        self.consecutive_failures = 0
+
+    def set_params(self, params: IkParams) -> None:
+        """Replace the weights/settings (validated); applied at the next tick."""
+        params.validate()
+        self.params = params
+        s = self._solver.settings
+        s.eps_abs, s.eps_rel, s.max_iter = params.qp_eps_abs, params.qp_eps_rel, \
+            params.qp_max_iter
+
+    def reset(self, q: np.ndarray | None = None) -> None:
+        """Set the configuration the next tick starts from (default: the nominal posture)."""
+        q = np.array(self.robot.q_nominal if q is None else q, dtype=float)
+        if q.shape != (self.robot.model.nq,) or not np.all(np.isfinite(q)):
+            raise StateError(f'q must be finite with shape ({self.robot.model.nq},)')
+        self.q = self.robot.enforce_coupling(q)
+
+    def build_qp(self, q: np.ndarray, q_start: np.ndarray, targets: IkTargets,
+                 dt: float | None) -> IkQp:
+        """
+        Fill :attr:`qp` for one Gauss-Newton step at ``q`` (see the module docstring).
+
+        :param q: Current iterate (nq,).
+        :param q_start: Configuration at the start of the tick (velocity bounds).
+        :param targets: Targets of the tick.
+        :param dt: Tick duration [s]; ``None`` disables the velocity bounds.
+        :return: :attr:`qp`, updated in place.
+        """
+        return build_ik_qp(self.qp, self.robot, self.params, q, q_start, targets, dt,
+                           self._q_idx, self._q_min, self._q_max, self._v_max)
+
+    def solve_qp(self, qp: IkQp) -> np.ndarray | None:
+        """
+        Solve ``qp`` with the ProxQP workspace and verify the result.
+
+        :return: The step u (nr,), clipped onto the box, or ``None`` if the solver failed or
+            returned a non-finite or infeasible point.
+        """
+        if not self._solver_ready:
+            self._solver.init(qp.H, qp.g, None, None, None, None, None, qp.lo, qp.hi)
+            self._solver_ready = True
+        else:
+            self._solver.update(H=qp.H, g=qp.g, l_box=qp.lo, u_box=qp.hi)
+        self._solver.solve()
+        res = self._solver.results
+        if res.info.status != proxsuite.proxqp.PROXQP_SOLVED:
+            return None
+        u = np.array(res.x)
+        if not np.all(np.isfinite(u)):
+            return None
+        tol = 1e-6
+        if np.any(u < qp.lo - tol) or np.any(u > qp.hi + tol):
+            return None
+        return np.clip(u, qp.lo, qp.hi)
+
+    def initialize(self, com, left_sole, right_sole, torso_yaw: float) -> IkResult:
+        """
+        First solve: nominal posture moved under the targets, then IK without velocity bounds.
+
+        :return: The result; its ``q`` is where the next tick starts.
+        """
+        targets = self._targets(com, left_sole, right_sole, torso_yaw)
+        q = np.array(self.robot.q_nominal, dtype=float)
+        mid = 0.5 * (targets.left_sole.translation + targets.right_sole.translation)
+        pin.framesForwardKinematics(self.robot.model, self.robot.data, q)
+        d = self.robot.data
+        mid0 = 0.5 * (d.oMf[self.robot.left_sole_id].translation
+                      + d.oMf[self.robot.right_sole_id].translation)
+        R = yaw_rotation(targets.torso_yaw)
+        q[:3] = R @ (q[:3] - mid0) + mid
+        q[3:7] = pin.Quaternion(R).coeffs()
+        self.q = q
+        return self._run(targets, None, self.params.init_iterations)
+
+    def solve(self, com, left_sole, right_sole, torso_yaw: float, dt: float) -> IkResult:
+        """
+        One control tick.
+
+        :param com: CoM target (3,) [m], world frame (x, y from the plan, z = c_z).
+        :param left_sole: Left sole target, 4x4 or ``pin.SE3``, world frame.
+        :param right_sole: Right sole target.
+        :param torso_yaw: Torso yaw target [rad] (roll = pitch = 0).
+        :param dt: Tick duration [s] > 0, bounds the joint motion by the velocity limits.
+        :return: :class:`IkResult`; a failed or unreachable solve is reported in ``status``.
+        :raises StateError: If an input is malformed (shape, not finite, dt <= 0).
+        """
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0.0):
+            raise StateError(f'dt must be finite and > 0, got {dt!r}')
+        targets = self._targets(com, left_sole, right_sole, torso_yaw)
+        if self.q is None:
+            return self.initialize(com, left_sole, right_sole, torso_yaw)
+        return self._run(targets, float(dt), self.params.max_iterations)
+
+    def _targets(self, com, left_sole, right_sole, torso_yaw) -> IkTargets:
+        try:
+            c = np.array(com, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise StateError('CoM target is not numeric') from None
+        if c.shape != (3,) or not np.all(np.isfinite(c)):
+            raise StateError('CoM target must be finite with shape (3,)')
+        if not isinstance(torso_yaw, (int, float, np.floating)) or not math.isfinite(torso_yaw):
+            raise StateError('torso yaw must be a finite number')
+        return IkTargets(c, as_se3(left_sole, 'left sole'), as_se3(right_sole, 'right sole'),
+                         float(torso_yaw))
+
+    def _run(self, targets: IkTargets, dt: float | None, iterations: int) -> IkResult:
+        t_start = time.perf_counter()
+        robot = self.robot
+        q_start = self.q.copy()
+        q = q_start.copy()
+        status = STATUS_NOT_CONVERGED
+        done = 0
+        for it in range(iterations):
+            qp = self.build_qp(q, q_start, targets, dt)
+            u = self.solve_qp(qp)
+            done = it + 1
+            if u is None:
+                status = STATUS_SOLVER_FAILED
+                break
+            q = robot.enforce_coupling(pin.integrate(robot.model, q, robot.S @ u))
+            if np.linalg.norm(u) < self.params.step_tolerance:
+                break
+        if status == STATUS_SOLVER_FAILED:
+            self.consecutive_failures += 1
+            q = q_start.copy()        # hold the last command
+        else:
+            self.consecutive_failures = 0
+            q = self._clip_limits(q, q_start, dt)
+        e_com, e_l, e_r, e_t = compute_task_errors(robot, q, targets)
+        active = self._active_limits(q, q_start, dt)
+        if status != STATUS_SOLVER_FAILED:
+            p = self.params
+            reached = (np.linalg.norm(e_com) <= p.position_tolerance
+                       and max(np.linalg.norm(e_l[:3]), np.linalg.norm(e_r[:3]))
+                       <= p.position_tolerance
+                       and max(np.linalg.norm(e_l[3:]), np.linalg.norm(e_r[3:]))
+                       <= p.orientation_tolerance)
+            if reached:
+                status = STATUS_CONVERGED
+            elif active:
+                status = STATUS_LIMITED
+        dq = pin.difference(robot.model, q_start, q)
+        self.q = q
+        return IkResult(q.copy(), dq, dq / dt if dt else np.zeros_like(dq), e_com, e_l, e_r,
+                        e_t, active, status, done, time.perf_counter() - t_start)
+
+    def _clip_limits(self, q: np.ndarray, q_start: np.ndarray, dt: float | None) -> np.ndarray:
+        lo, hi = self._joint_box(q_start, dt)
+        q[self._q_idx] = np.clip(q[self._q_idx], lo, hi)
+        return self.robot.enforce_coupling(q)
+
+    def _joint_box(self, q_start: np.ndarray, dt: float | None):
+        m = self.params.limit_margin
+        lo, hi = self._q_min + m, self._q_max - m
+        if dt is not None:
+            step = self._v_max * self.params.velocity_scale * dt
+            qs = q_start[self._q_idx]
+            lo = np.maximum(lo, qs - step)
+            hi = np.minimum(hi, qs + step)
+        return lo, np.maximum(hi, lo)
+
+    def _active_limits(self, q: np.ndarray, q_start: np.ndarray, dt: float | None) -> tuple:
+        lo, hi = self._joint_box(q_start, dt)
+        qj = q[self._q_idx]
+        tol = 1e-7
+        hit = (qj <= lo + tol) | (qj >= hi - tol)
+        return tuple(n for n, h in zip(self._joint_names, hit) if h)
+
+    def joint_positions(self, q: np.ndarray | None = None) -> dict[str, float]:
+        """``{joint name: angle [rad]}`` of ``q`` (default: the last solution)."""
+        return self.robot.joint_positions(self.q if q is None else q)
+
+
+def _joint_name_of_v(model: pin.Model, v_index: int) -> str:
+    for j in range(1, model.njoints):
+        if model.joints[j].idx_v == v_index:
+            return model.names[j]
+    raise StateError(f'no joint at velocity index {v_index}')
+
+
+def build_ik_qp(qp: IkQp, robot: RobotModel, params: IkParams, q: np.ndarray,
+                q_start: np.ndarray, targets: IkTargets, dt: float | None,
+                q_idx: np.ndarray, q_min: np.ndarray, q_max: np.ndarray,
+                v_max: np.ndarray) -> IkQp:
+    """
+    Fill ``qp`` (in place) with the Gauss-Newton QP at ``q``; see the module docstring.
+
+    :return: ``qp``.
+    """
+    J = compute_task_jacobians(robot, q)
+    e_com, e_l, e_r, e_t = compute_task_errors(robot, q, targets)
+    H, g = qp.H, qp.g
+    H[:] = 0.0
+    g[:] = 0.0
+    w_lin, w_ang = params.sole_position_weight, params.sole_orientation_weight
+    sole_w = np.array([w_lin] * 3 + [w_ang] * 3)
+    for Jk, ek, wk in ((J['com'], e_com, params.com_weight),
+                       (J['left_sole'], e_l, sole_w),
+                       (J['right_sole'], e_r, sole_w),
+                       (J['torso'], e_t, params.torso_weight)):
+        WJ = (np.reshape(wk, (-1, 1)) * Jk) if np.ndim(wk) else wk * Jk
+        H += Jk.T @ WJ
+        g -= WJ.T @ ek
+    # Posture regularisation on the joint coordinates (reduced index 6: ...).
+    wp = params.posture_weight
+    if wp > 0.0:
+        diag = np.arange(6, robot.nr)
+        H[diag, diag] += wp
+        g[6:] -= wp * (robot.q_nominal[q_idx] - q[q_idx])
+    H[np.diag_indices_from(H)] += params.damping
+    H *= 2.0
+    g *= 2.0
+    # Bounds: position limits and the tick's velocity limits.
+    m = params.limit_margin
+    lo_q, hi_q = q_min + m, q_max - m
+    if dt is not None:
+        step = v_max * params.velocity_scale * dt
+        qs = q_start[q_idx]
+        lo_q = np.maximum(lo_q, qs - step)
+        hi_q = np.minimum(hi_q, qs + step)
+    qj = q[q_idx]
+    qp.lo[:6] = -FREE_FLYER_BOUND
+    qp.hi[:6] = FREE_FLYER_BOUND
+    qp.lo[6:] = np.minimum(lo_q - qj, 0.0)
+    qp.hi[6:] = np.maximum(hi_q - qj, 0.0)
+    return qp

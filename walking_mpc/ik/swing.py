@@ -1,0 +1,181 @@
+"""
+Swing-foot trajectories between footsteps.
+
+A swing lifts off at t0 from pose (x0, y0, z0, yaw0) and touches down at t1 at (x1, y1, z1,
+yaw1); the sole stays parallel to the ground (roll = pitch = 0). Per coordinate
+p in (x, y, z_base, yaw) a quintic polynomial joins the boundary states
+
+    p(t0) = p0, p'(t0) = v0, p''(t0) = a0;   p(t1) = p1, p'(t1) = 0, p''(t1) = 0,
+
+(v0 = a0 = 0 at lift-off: the minimum-jerk profile). The height is z = z_base + h b(s) with
+s = (t - t0) / (t1 - t0) and the bump b(s) = 64 s^3 (1 - s)^3, which peaks at b(1/2) = 1 and has
+zero first and second derivatives at s = 0 and s = 1, so the apex is ``step_height`` h above
+the straight line and the foot leaves and lands with zero velocity and acceleration.
+
+Re-planning: when the landing target changes mid-swing (online foot adaptation), the quintic
+is rebuilt from the current state (p, p', p'') at time t to the new target over [t, t1]; the
+bump keeps its original timing, so position, velocity and acceleration stay continuous.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pinocchio as pin
+
+from ..exceptions import StateError
+
+
+def quintic_coefficients(p0: np.ndarray, v0: np.ndarray, a0: np.ndarray, p1: np.ndarray,
+                         duration: float) -> np.ndarray:
+    """
+    Coefficients of the quintic from (p0, v0, a0) to (p1, 0, 0) over ``duration``.
+
+    :param p0: Start positions (k,).
+    :param v0: Start velocities (k,).
+    :param a0: Start accelerations (k,).
+    :param p1: End positions (k,).
+    :param duration: D > 0 [s].
+    :return: (6, k) array c with p(tau) = sum_i c[i] tau^i, tau in [0, D].
+    """
+    D = float(duration)
+    p0, v0, a0, p1 = (np.asarray(a, dtype=float) for a in (p0, v0, a0, p1))
+    c = np.zeros((6, p0.size))
+    c[0], c[1], c[2] = p0, v0, a0 / 2.0
+    # Remaining conditions at tau = D: p = p1, p' = 0, p'' = 0.
+    M = np.array([[D ** 3, D ** 4, D ** 5],
+                  [3 * D ** 2, 4 * D ** 3, 5 * D ** 4],
+                  [6 * D, 12 * D ** 2, 20 * D ** 3]])
+    rhs = np.vstack([p1 - (p0 + v0 * D + a0 * D * D / 2.0), -(v0 + a0 * D), -a0])
+    c[3:] = np.linalg.solve(M, rhs)
+    return c
+
+
+def _poly(c: np.ndarray, tau: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    powers = tau ** np.arange(6)
+    d1 = np.array([0.0, 1.0, 2 * tau, 3 * tau ** 2, 4 * tau ** 3, 5 * tau ** 4])
+    d2 = np.array([0.0, 0.0, 2.0, 6 * tau, 12 * tau ** 2, 20 * tau ** 3])
+    return powers @ c, d1 @ c, d2 @ c
+
+
+def pose_to_xyzyaw(pose) -> np.ndarray:
+    """
+    (x, y, z, yaw) of a sole pose.
+
+    :param pose: ``pin.SE3`` or a 4x4 homogeneous matrix.
+    :return: (4,) array [m, m, m, rad]; yaw = atan2(R10, R00).
+    """
+    M = pose.homogeneous if isinstance(pose, pin.SE3) else np.asarray(pose, dtype=float)
+    if M.shape != (4, 4) or not np.all(np.isfinite(M)):
+        raise StateError('sole pose must be a finite 4x4 matrix or pin.SE3')
+    return np.array([M[0, 3], M[1, 3], M[2, 3], math.atan2(M[1, 0], M[0, 0])])
+
+
+def xyzyaw_to_pose(p: np.ndarray) -> pin.SE3:
+    """Flat sole pose (rotation about z by p[3]) at position p[:3]."""
+    c, s = math.cos(p[3]), math.sin(p[3])
+    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return pin.SE3(R, np.asarray(p[:3], dtype=float).copy())
+
+
+class SwingTrajectory:
+    """
+    Swing-foot trajectory from lift-off at ``t0`` to touch-down at ``t1``.
+
+    ``evaluate(t)`` returns the sole pose and its (x, y, z, yaw) velocity and acceleration;
+    before t0 it holds the start pose, after t1 the target.
+    """
+
+    def __init__(self, start, target, t0: float, t1: float, step_height: float):
+        """
+        Plan a swing.
+
+        :param start: Lift-off sole pose (pin.SE3 or 4x4).
+        :param target: Touch-down sole pose (pin.SE3 or 4x4); only x, y, z, yaw are used.
+        :param t0: Lift-off time [s].
+        :param t1: Touch-down time [s], > t0.
+        :param step_height: Apex height h above the straight line [m], >= 0.
+        :raises StateError: On non-finite input or t1 <= t0.
+        """
+        if not (math.isfinite(t0) and math.isfinite(t1) and t1 > t0):
+            raise StateError(f'swing needs finite t0 < t1, got {t0}, {t1}')
+        if not (math.isfinite(step_height) and step_height >= 0.0):
+            raise StateError(f'step height must be finite and >= 0, got {step_height}')
+        self.t0 = float(t0)
+        self.t1 = float(t1)
+        self.step_height = float(step_height)
+        self.start = pose_to_xyzyaw(start)
+        self.target = pose_to_xyzyaw(target)
+        self.target[3] = self.start[3] + _wrap(self.target[3] - self.start[3])
+        self._t_plan = self.t0
+        zero = np.zeros(4)
+        self._c = quintic_coefficients(self.start, zero, zero, self.target, self.t1 - self.t0)
+        self.replans = 0
+
+    def _base(self, t: float):
+        tau = min(max(t, self._t_plan), self.t1) - self._t_plan
+        return _poly(self._c, tau)
+
+    def _bump(self, t: float):
+        D = self.t1 - self.t0
+        s = min(max((t - self.t0) / D, 0.0), 1.0)
+        h = self.step_height
+        b = 64.0 * s ** 3 * (1 - s) ** 3
+        db = 64.0 * (3 * s ** 2 * (1 - s) ** 3 - 3 * s ** 3 * (1 - s) ** 2) / D
+        ddb = 64.0 * (6 * s * (1 - s) ** 3 - 18 * s ** 2 * (1 - s) ** 2
+                      + 6 * s ** 3 * (1 - s)) / (D * D)
+        return h * b, h * db, h * ddb
+
+    def evaluate(self, t: float) -> tuple[pin.SE3, np.ndarray, np.ndarray]:
+        """
+        Sample the trajectory.
+
+        :param t: Time [s].
+        :return: (pose, velocity (4,), acceleration (4,)); velocity and acceleration are the
+            time derivatives of (x, y, z, yaw), zero outside [t0, t1].
+        """
+        p, v, a = self._base(t)
+        p, v, a = p.copy(), v.copy(), a.copy()
+        if self.t0 < t < self.t1:
+            b, db, ddb = self._bump(t)
+            p[2] += b
+            v[2] += db
+            a[2] += ddb
+        else:
+            v[:] = 0.0
+            a[:] = 0.0
+        return xyzyaw_to_pose(p), v, a
+
+    def replan(self, t: float, target, min_duration: float = 0.05) -> bool:
+        """
+        Move the landing target at time ``t``, keeping position/velocity/acceleration continuous.
+
+        :param t: Current time [s].
+        :param target: New touch-down pose (pin.SE3 or 4x4).
+        :param min_duration: Below this remaining time [s] the target is not changed (the
+            accelerations needed would be unbounded).
+        :return: Whether the trajectory was re-planned.
+        """
+        new = pose_to_xyzyaw(target)
+        new[3] = self.start[3] + _wrap(new[3] - self.start[3])
+        if np.allclose(new, self.target, atol=1e-9, rtol=0.0):
+            return False
+        if t <= self.t0:
+            zero = np.zeros(4)
+            self.target = new
+            self._t_plan = self.t0
+            self._c = quintic_coefficients(self.start, zero, zero, new, self.t1 - self.t0)
+            self.replans += 1
+            return True
+        if self.t1 - t < min_duration:
+            return False
+        p, v, a = self._base(t)
+        self._c = quintic_coefficients(p, v, a, new, self.t1 - t)
+        self._t_plan = float(t)
+        self.target = new
+        self.replans += 1
+        return True
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2 * math.pi) - math.pi
