@@ -1,0 +1,192 @@
+"""
+rosbag2 recorder and reader without the rosbag2 C++ stack.
+
+The recorder node subscribes with ``raw=True``, so each callback receives the serialized CDR
+bytes exactly as published, and appends them unchanged through :class:`rosbags.rosbag2.Writer`
+to a standard rosbag2 bag: MCAP storage, metadata version 9 and, per connection, the message
+definition and RIHS01 type hash of the ROS 2 Jazzy typestore. Such a bag opens in
+``ros2 bag info``/``play``, Foxglove and PlotJuggler. Timestamps are the node's ROS time at
+reception [ns] (simulated time with ``use_sim_time``).
+
+:func:`read_bag` reads any bag back with :class:`rosbags.highlevel.AnyReader` and deserializes
+it, for plots and tests.
+
+CLI::
+
+    bag_recorder -o OUTDIR TOPIC[:TYPE] ...   # TYPE like geometry_msgs/msg/PointStamped
+    bag_recorder -o OUTDIR --all              # the walking_mpc topics below
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+from pathlib import Path
+import sys
+from typing import Any, Mapping
+
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.utilities import remove_ros_args
+from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import get_typestore, Stores
+
+NODE_NAME = 'bag_recorder'
+
+#: Topics of the walking_mpc stack and their types (relative names, resolved in the namespace).
+WALKING_MPC_TOPICS: dict[str, str] = {
+    'cmd_vel': 'geometry_msgs/msg/Twist',
+    'com_state': 'nav_msgs/msg/Odometry',
+    'com_trajectory': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
+    'zmp_measured': 'geometry_msgs/msg/PointStamped',
+    'zmp_reference': 'geometry_msgs/msg/PointStamped',
+    'push': 'geometry_msgs/msg/WrenchStamped',
+    'footstep_markers': 'visualization_msgs/msg/MarkerArray',
+    'motion/sole_poses': 'geometry_msgs/msg/PoseArray',
+    'effectors/joint_positions': 'sensor_msgs/msg/JointState',
+    '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+}
+
+
+def message_class(msgtype: str):
+    """
+    Import the rclpy message class of a type name.
+
+    :param msgtype: ``pkg/msg/Name``.
+    :return: The generated Python class.
+    :raises ValueError: If the name is malformed or the package is not installed.
+    """
+    parts = msgtype.split('/')
+    if len(parts) != 3 or parts[1] != 'msg':
+        raise ValueError(f'message type {msgtype!r} is not of the form pkg/msg/Name')
+    try:
+        return getattr(importlib.import_module(f'{parts[0]}.msg'), parts[2])
+    except (ImportError, AttributeError):
+        raise ValueError(f'message type {msgtype!r} is not installed') from None
+
+
+class BagRecorder(Node):
+    """Record serialized messages of the given topics into an MCAP rosbag2 bag."""
+
+    def __init__(self, output: str | Path, topics: Mapping[str, str],
+                 depth: int = 100, **kwargs: Any):
+        """
+        Open the bag and subscribe to every topic with ``raw=True``.
+
+        :param output: Bag directory to create (must not exist).
+        :param topics: ``{topic: 'pkg/msg/Name'}``; relative names resolve in the namespace.
+        :param depth: History depth of the reliable subscriptions.
+        :param kwargs: Forwarded to ``rclpy.node.Node``.
+        :raises ValueError: For an unknown message type.
+        """
+        super().__init__(NODE_NAME, **kwargs)
+        self._typestore = get_typestore(Stores.ROS2_JAZZY)
+        self.counts: dict[str, int] = {}
+        classes = {topic: message_class(msgtype) for topic, msgtype in topics.items()}
+        self._writer = Writer(Path(output), version=9, storage_plugin=StoragePlugin.MCAP)
+        self._writer.open()
+        self._closed = False
+        qos = QoSProfile(depth=depth, reliability=ReliabilityPolicy.RELIABLE)
+        for topic, msgtype in topics.items():
+            name = self.resolve_topic_name(topic)
+            connection = self._writer.add_connection(name, msgtype, typestore=self._typestore)
+            self.counts[name] = 0
+            self.create_subscription(classes[topic], topic, self._make_callback(name, connection),
+                                     qos, raw=True)
+
+    def _make_callback(self, name: str, connection):
+        def on_message(data: bytes) -> None:
+            if self._closed:
+                return
+            self._writer.write(connection, self.get_clock().now().nanoseconds, data)
+            self.counts[name] += 1
+        return on_message
+
+    def close(self) -> None:
+        """Finish the bag (writes ``metadata.yaml``); idempotent."""
+        if not self._closed:
+            self._closed = True
+            self._writer.close()
+
+    def destroy_node(self) -> None:
+        """Close the bag, then destroy the node."""
+        self.close()
+        super().destroy_node()
+
+
+def read_bag(path: str | Path) -> dict[str, list[tuple[float, Any]]]:
+    """
+    Read and deserialize every message of a rosbag2 bag.
+
+    :param path: Bag directory.
+    :return: ``{topic: [(t [s], message)]}`` in log-time order; messages are rosbags
+        dataclasses with the ROS field names.
+    """
+    out: dict[str, list[tuple[float, Any]]] = {}
+    with AnyReader([Path(path)], default_typestore=get_typestore(Stores.ROS2_JAZZY)) as reader:
+        for connection in reader.connections:
+            out.setdefault(connection.topic, [])
+        for connection, timestamp, rawdata in reader.messages():
+            msg = reader.deserialize(rawdata, connection.msgtype)
+            out[connection.topic].append((timestamp * 1e-9, msg))
+    return out
+
+
+def parse_topics(specs: list[str], record_all: bool) -> dict[str, str]:
+    """
+    Turn CLI topic arguments into ``{topic: type}``.
+
+    :param specs: ``TOPIC`` (a walking_mpc topic) or ``TOPIC:pkg/msg/Name``.
+    :param record_all: Add every topic of :data:`WALKING_MPC_TOPICS`.
+    :return: The topics to record.
+    :raises ValueError: For a topic without a known type.
+    """
+    topics = dict(WALKING_MPC_TOPICS) if record_all else {}
+    for spec in specs:
+        topic, _, msgtype = spec.partition(':')
+        if not msgtype:
+            msgtype = WALKING_MPC_TOPICS.get(topic) or WALKING_MPC_TOPICS.get(topic.lstrip('/'))
+            if msgtype is None:
+                raise ValueError(f'no type known for {topic!r}: write {topic}:pkg/msg/Name')
+        topics[topic] = msgtype
+    return topics
+
+
+def main(args: list[str] | None = None) -> int:
+    """
+    Record topics until Ctrl-C.
+
+    :param args: Command line (default ``sys.argv``), ROS arguments allowed after --ros-args.
+    :return: Exit status.
+    """
+    argv = sys.argv if args is None else args
+    parser = argparse.ArgumentParser(prog='bag_recorder', description=__doc__.split('\n\n')[0])
+    parser.add_argument('-o', '--output', required=True, help='bag directory to create')
+    parser.add_argument('--all', action='store_true', help='record every walking_mpc topic')
+    parser.add_argument('topics', nargs='*', help='TOPIC or TOPIC:pkg/msg/Name')
+    options = parser.parse_args(remove_ros_args(argv)[1:])
+    try:
+        topics = parse_topics(options.topics, options.all)
+    except ValueError as exc:
+        parser.error(str(exc))
+    if not topics:
+        parser.error('give topics or --all')
+    rclpy.init(args=argv)
+    node = None
+    try:
+        node = BagRecorder(options.output, topics)
+        node.get_logger().info(f'recording {sorted(node.counts)} to {options.output}')
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
