@@ -179,3 +179,115 @@ class SwingTrajectory:
 
 def _wrap(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
+
+
+class StepTarget:
+    """A footstep for the sole scheduler: side, sole pose (world) and touch-down time [s]."""
+
+    __slots__ = ('side', 'pose', 'touchdown')
+
+    def __init__(self, side: str, pose, touchdown: float):
+        """
+        Store one step.
+
+        :param side: ``'left'`` or ``'right'``.
+        :param pose: Sole pose at touch-down (pin.SE3 or 4x4).
+        :param touchdown: Touch-down time [s].
+        :raises StateError: On an unknown side or a non-finite value.
+        """
+        if side not in ('left', 'right'):
+            raise StateError(f'unknown side {side!r}')
+        if not math.isfinite(touchdown):
+            raise StateError('touch-down time must be finite')
+        self.side = side
+        self.pose = xyzyaw_to_pose(pose_to_xyzyaw(pose)) if not isinstance(pose, pin.SE3) \
+            else pin.SE3(pose)
+        self.touchdown = float(touchdown)
+
+
+class SoleScheduler:
+    """
+    Sole targets over time from a footstep sequence with touch-down times.
+
+    Step i (side s) touches down at t_i; the double support after it lasts
+    ``double_support_duration``; the foot s then swings from its last landed pose, lifting off
+    at t_{i-1} + double_support_duration (end of the double support of the step before), and
+    lands at t_i. Outside a swing a foot stays on its last landed step (or, before any, where
+    it was given by ``initial``). A new sequence with a moved landing re-plans the running
+    swing (:meth:`SwingTrajectory.replan`).
+    """
+
+    def __init__(self, double_support_duration: float, step_height: float,
+                 min_replan_duration: float = 0.05):
+        """
+        Configure the scheduler.
+
+        :param double_support_duration: [s] >= 0.
+        :param step_height: Swing apex height [m] >= 0.
+        :param min_replan_duration: No re-planning closer than this to touch-down [s].
+        """
+        self.double_support_duration = float(double_support_duration)
+        self.step_height = float(step_height)
+        self.min_replan_duration = float(min_replan_duration)
+        self.steps: list = []
+        self.swings: dict = {}      # side -> SwingTrajectory
+        self.landed: dict = {}      # side -> pose where the last swing ended
+        self._landed_times: dict = {}   # side -> touch-down time of that swing
+
+    def set_steps(self, steps) -> None:
+        """Replace the step sequence (sorted by touch-down time here)."""
+        self.steps = sorted(steps, key=lambda s: s.touchdown)
+
+    def sample(self, t: float, initial: dict) -> dict:
+        """
+        Sole targets at time ``t``.
+
+        :param t: Time [s], same clock as the touch-down times.
+        :param initial: ``{side: pin.SE3}`` current sole poses, used for a foot that has no
+            landed step in the sequence yet.
+        :return: ``{side: (pose pin.SE3, in_contact bool)}`` for 'left' and 'right'.
+        """
+        out = {}
+        for side in ('left', 'right'):
+            out[side] = self._sample_side(t, side, initial[side])
+        return out
+
+    def _sample_side(self, t: float, side: str, initial: pin.SE3):
+        steps = self.steps
+        last = None
+        nxt = None
+        for i, s in enumerate(steps):
+            if s.side != side:
+                continue
+            if s.touchdown <= t:
+                last = i
+            elif nxt is None:
+                nxt = i
+        swing = self.swings.get(side)
+        if swing is not None and t >= swing.t1:
+            self.landed[side] = xyzyaw_to_pose(swing.target)
+            del self.swings[side]
+            swing = None
+        if last is not None:
+            stance = steps[last].pose
+            if side in self.landed and abs(steps[last].touchdown - self._landed_t(side)) < 1e-6:
+                stance = self.landed[side]
+        else:
+            stance = self.landed.get(side, initial)
+        if nxt is None or nxt == 0:
+            return stance, True
+        t_lo = steps[nxt - 1].touchdown + self.double_support_duration
+        t_td = steps[nxt].touchdown
+        if t < t_lo or t_lo >= t_td:
+            return stance, True
+        if swing is None or abs(swing.t1 - t_td) > 1e-6:
+            swing = SwingTrajectory(stance, steps[nxt].pose, t_lo, t_td, self.step_height)
+            self.swings[side] = swing
+            self._landed_times[side] = t_td
+        else:
+            swing.replan(t, steps[nxt].pose, self.min_replan_duration)
+        pose, _, _ = swing.evaluate(t)
+        return pose, False
+
+    def _landed_t(self, side: str) -> float:
+        return self._landed_times.get(side, math.nan)
