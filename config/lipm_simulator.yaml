@@ -1,0 +1,14 @@
+# lipm_simulator parameters: the LIPM plant that closes the walking loop without a robot.
+# Run: lipm_simulator --ros-args --params-file config/lipm_simulator.yaml
+# The lipm group must match the generator's (config/walking_mpc.yaml).
+lipm_simulator:
+  ros__parameters:
+    period: 0.1          # [s] publication period of com_state (the MPC period T)
+    substeps: 1          # ticks per period
+    initial_com: [0.0, 0.0]  # [m] initial CoM (x, y), at rest
+    push_duration: 0.1   # [s] duration a push force acts
+    frame_id: 'world'
+    lipm:
+      gravity: 9.8
+      com_height: 0.26
+      mass: 5.305

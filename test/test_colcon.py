@@ -1,0 +1,124 @@
+"""
+Packaging: ``colcon build`` of the package in a temporary workspace, then the installed node.
+
+The repository (without VCS and build directories) is copied to ``tmp_path/src/walking_mpc``
+and built with ``colcon --log-level debug build``; the debug log must identify the package as
+``ros.ament_python`` (colcon-ros silently falls back to plain Python when package.xml does not
+parse). The install must hold the console scripts, the ament index marker, package.xml and the
+config files; the installed ``lipm_simulator``, run with the install environment from
+``install/setup.bash`` on a private domain, must publish ``com_state``.
+"""
+import os
+from pathlib import Path
+import shutil
+import signal
+import subprocess
+
+import pytest
+
+from conftest import spin_until
+
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+
+pytestmark = [pytest.mark.slow, pytest.mark.ros]
+
+REPO = Path(__file__).resolve().parents[1]
+PACKAGE = 'walking_mpc'
+CONSOLE_SCRIPTS = ['walking-mpc', 'walking_pattern_generator', 'lipm_simulator',
+                   'whole_body_ik', 'bag_recorder']
+IGNORE = shutil.ignore_patterns('.git', 'build', 'install', 'log', '__pycache__', '*.egg-info',
+                                '.pytest_cache', '.hypothesis')
+
+
+@pytest.fixture(scope='module')
+def workspace(tmp_path_factory):
+    """Build the package with colcon once per module; return (workspace, build output)."""
+    if shutil.which('colcon') is None:
+        pytest.skip('colcon is not installed')
+    ws = tmp_path_factory.mktemp('colcon_ws')
+    shutil.copytree(REPO, ws / 'src' / PACKAGE, ignore=IGNORE)
+    result = subprocess.run(
+        ['colcon', '--log-level', 'debug', 'build', '--event-handlers', 'console_direct-'],
+        cwd=ws, capture_output=True, text=True, timeout=300)
+    output = result.stdout + result.stderr
+    assert result.returncode == 0, output[-4000:]
+    return ws, output
+
+
+def install_environment(ws: Path) -> dict:
+    """Environment after ``source install/setup.bash``, as ``ros2 run`` would see it."""
+    out = subprocess.run(['bash', '-c', 'source install/setup.bash && env -0'], cwd=ws,
+                         capture_output=True, timeout=60, check=True).stdout
+    env = dict(item.split('=', 1) for item in out.decode().split('\0') if '=' in item)
+    return env
+
+
+def test_package_xml_parsed_as_ament_python(workspace):
+    _, output = workspace
+    assert 'Failed to parse potential ROS package manifest' not in output, output[-4000:]
+    assert f"with type 'ros.ament_python' and name '{PACKAGE}'" in output, output[:4000]
+
+
+def test_install_layout(workspace):
+    ws, _ = workspace
+    prefix = ws / 'install' / PACKAGE
+    for script in CONSOLE_SCRIPTS:
+        assert (prefix / 'lib' / PACKAGE / script).is_file(), script
+    assert (prefix / 'share' / 'ament_index' / 'resource_index' / 'packages' / PACKAGE).is_file()
+    assert (prefix / 'share' / PACKAGE / 'package.xml').is_file()
+    configs = sorted(p.name for p in (prefix / 'share' / PACKAGE / 'config').glob('*.yaml'))
+    assert configs == sorted(p.name for p in (REPO / 'config').glob('*.yaml'))
+    assert 'lipm_simulator.yaml' in configs and 'walking_mpc.yaml' in configs
+
+
+def test_ament_index_finds_package(workspace):
+    ws, _ = workspace
+    env = install_environment(ws)
+    assert str(ws / 'install' / PACKAGE) in env.get('AMENT_PREFIX_PATH', '').split(os.pathsep)
+    out = subprocess.run(
+        ['python3', '-c', 'from ament_index_python.packages import '
+         f'get_package_share_directory as g; print(g("{PACKAGE}"))'],
+        env=env, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert Path(out.stdout.strip()) == ws / 'install' / PACKAGE / 'share' / PACKAGE
+
+
+def test_installed_simulator_publishes(workspace, ros_context, executor, domain_id):
+    from nav_msgs.msg import Odometry
+    from rclpy.node import Node
+
+    ws, _ = workspace
+    prefix = ws / 'install' / PACKAGE
+    env = install_environment(ws)
+    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONUNBUFFERED='1')
+    config = prefix / 'share' / PACKAGE / 'config'
+    cmd = [str(prefix / 'lib' / PACKAGE / 'lipm_simulator'), '--ros-args',
+           '--params-file', str(config / 'walking_mpc.yaml'),
+           '--params-file', str(config / 'lipm_simulator.yaml'),
+           '-p', 'initial_com:=[0.3, -0.1]', '-p', 'period:=0.05']
+    listener = Node('colcon_listener', context=ros_context)
+    got = []
+    listener.create_subscription(Odometry, 'com_state', got.append, 10)
+    executor.add_node(listener)
+    proc = subprocess.Popen(cmd, env=env, cwd=ws, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        ok = spin_until(executor, lambda: len(got) >= 3 or proc.poll() is not None, 30.0)
+        assert ok and proc.poll() is None, f'simulator exited: {proc.poll()}'
+        assert len(got) >= 3
+        pos = got[-1].pose.pose.position
+        assert (pos.x, pos.y, pos.z) == pytest.approx((0.3, -0.1, 0.26))
+        assert got[-1].header.frame_id == 'world'
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(timeout=10)
+        output = proc.stdout.read() if proc.stdout else ''
+        listener.destroy_node()
+    assert proc.returncode in (0, -signal.SIGINT), output
+    assert 'Traceback' not in output, output
