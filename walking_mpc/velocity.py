@@ -242,17 +242,7 @@ class VelocityPlanner:
             the sample is in the standing double support.
         :raises StateError: If the goal is not three finite numbers.
         """
-        vx, vy, _ = self.achievable_goal(goal)
-        out = np.zeros((N, 2))
-        v = np.array([vx, vy])
-        if not v.any():
-            return out
-        for j in range(N):
-            k = tick + 1 + j
-            if timeline.swing_target(k) is None and timeline.standing(k):
-                continue
-            out[j] = rotation(timeline.heading(k)) @ v
-        return out
+        return reference_velocity(timeline, tick, N, goal, self)
 
 
 def _numeric(goal) -> bool:
@@ -261,3 +251,40 @@ def _numeric(goal) -> bool:
     except (TypeError, ValueError):
         return False
     return True
+
+
+def reference_velocity(timeline: Timeline, tick: int, N: int, goal,
+                       planner: VelocityPlanner | None = None) -> npt.NDArray[np.float64]:
+    """
+    World-frame CoM velocity reference of the preview samples tick + 1 .. tick + N.
+
+    C'_ref(k + j) = R(heading(k + j)) (v_x, v_y), zero in the standing double support; the
+    heading is :meth:`~walking_mpc.footsteps.Timeline.heading`. With a ``planner`` the goal is
+    first clamped to what its step limits achieve (:meth:`VelocityPlanner.achievable_goal`).
+
+    :param timeline: The timeline (after :meth:`VelocityPlanner.update`).
+    :param tick: Current tick k.
+    :param N: Number of preview samples.
+    :param goal: (v_x, v_y, w_z) in the robot frame [m/s, m/s, rad/s].
+    :param planner: Optional planner whose limits clamp the goal.
+    :return: (N, 2) reference velocities [m/s].
+    :raises StateError: If the goal is not three finite numbers.
+    """
+    if planner is not None:
+        vx, vy, _ = planner.achievable_goal(goal)
+    else:
+        g = np.array(goal, dtype=float).ravel() if _numeric(goal) else None
+        if g is None or g.shape != (3,) or not np.all(np.isfinite(g)):
+            raise StateError(f'velocity goal must be three finite numbers (vx, vy, wz), got '
+                             f'{goal!r}')
+        vx, vy = float(g[0]), float(g[1])
+    out = np.zeros((N, 2))
+    v = np.array([vx, vy])
+    if not v.any():
+        return out
+    for j in range(N):
+        k = tick + 1 + j
+        if timeline.swing_target(k) is None and timeline.standing(k):
+            continue
+        out[j] = rotation(timeline.heading(k)) @ v
+    return out
