@@ -158,3 +158,49 @@ def test_parse_topics():
     assert parse_topics([], True) == WALKING_MPC_TOPICS
     with pytest.raises(ValueError):
         parse_topics(['unknown_topic'], False)
+
+
+def test_cli_records_until_sigint(ros_context, executor, tmp_path, domain_id):
+    import signal
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from geometry_msgs.msg import PointStamped
+    from rclpy.node import Node
+    from walking_mpc.tools.recorder import read_bag
+
+    repo = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONPATH=os.pathsep.join([str(repo), os.environ.get('PYTHONPATH', '')]))
+    bag = tmp_path / 'cli_bag'
+    proc = subprocess.Popen([sys.executable, '-m', 'walking_mpc.tools.recorder', '-o', str(bag),
+                             'zmp_measured'], env=env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    talker = Node('cli_talker', context=ros_context)
+    pub = talker.create_publisher(PointStamped, 'zmp_measured', 10)
+    executor.add_node(talker)
+    try:
+        assert spin_until(executor, lambda: pub.get_subscription_count() > 0
+                          or proc.poll() is not None, 30.0)
+        assert proc.poll() is None, proc.stdout.read()
+        for k in range(5):
+            msg = PointStamped()
+            msg.header.frame_id = 'world'
+            msg.point.x = float(k)
+            pub.publish(msg)
+            spin_until(executor, lambda: False, 0.05)
+        spin_until(executor, lambda: False, 0.5)
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(timeout=10)
+        talker.destroy_node()
+    output = proc.stdout.read()
+    assert proc.returncode == 0, output
+    data = read_bag(bag)
+    assert [m.point.x for _, m in data['/zmp_measured']] == [0.0, 1.0, 2.0, 3.0, 4.0]
