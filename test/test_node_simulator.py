@@ -258,3 +258,25 @@ def test_wall_clock_timer_publishes(ros_context, executor):
     finally:
         sim.destroy_node()
         listener.destroy_node()
+
+
+def test_config_file_matches_declared_parameters():
+    """config/lipm_simulator.yaml names only declared parameters, at their defaults."""
+    from pathlib import Path
+
+    import yaml
+    from walking_mpc.nodes.simulator import simulator_specs
+
+    path = Path(__file__).resolve().parents[1] / 'config' / 'lipm_simulator.yaml'
+    params = yaml.safe_load(path.read_text())['lipm_simulator']['ros__parameters']
+    flat = {}
+    for key, value in params.items():
+        if isinstance(value, dict):
+            flat.update({f'{key}.{k}': v for k, v in value.items()})
+        else:
+            flat[key] = value
+    defaults = {name: default for name, default, _ in simulator_specs()}
+    assert set(flat) == set(defaults)
+    for name, value in flat.items():
+        assert type(value) is type(defaults[name]) or isinstance(defaults[name], tuple), name
+        assert (tuple(value) if isinstance(value, list) else value) == defaults[name], name

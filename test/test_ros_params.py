@@ -155,3 +155,29 @@ def test_parameter_table_has_every_field():
     assert all(len(r.split(' | ')) == 7 for r in rows)
     assert '| `mpc.horizon_steps` | integer | `15` |  | [2, 200] | yes |' in table
     assert '| `mpc.theta_profile` | double[] | `[]` |' in table
+
+
+def test_update_readme_regenerates_marked_tables():
+    from walking_mpc.nodes import ros_params
+
+    text = ('# x\n<!-- BEGIN PARAMETERS lipm_simulator -->\nstale\n'
+            '<!-- END PARAMETERS lipm_simulator -->\ntail\n')
+    new = ros_params.update_readme(text)
+    assert 'stale' not in new and '| `push_duration` | double | `0.1` | s |' in new
+    assert '| `lipm.mass` |' in new and new.endswith('tail\n')
+    assert ros_params.update_readme(new) == new
+    assert ros_params.update_readme('no markers\n') == 'no markers\n'
+
+
+def test_readme_parameter_tables_in_sync():
+    """README tables between the markers must equal the rendering from the dataclasses."""
+    from pathlib import Path
+    from walking_mpc.nodes import ros_params
+
+    readme = Path(__file__).resolve().parents[1] / 'README.md'
+    if not readme.is_file() or 'BEGIN PARAMETERS' not in readme.read_text(encoding='utf-8'):
+        pytest.skip('README has no parameter table markers yet')
+    text = readme.read_text(encoding='utf-8')
+    assert ros_params.update_readme(text) == text, (
+        'README parameter tables are stale: run '
+        'python -m walking_mpc.nodes.ros_params --update-readme README.md')

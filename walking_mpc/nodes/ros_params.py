@@ -300,14 +300,77 @@ def render_parameter_table(specs: Sequence[Spec] | None = None) -> str:
     return '\n'.join(lines) + '\n'
 
 
+README_BEGIN = '<!-- BEGIN PARAMETERS {node} -->'
+README_END = '<!-- END PARAMETERS {node} -->'
+
+
+def render_node_table(node: str) -> str:
+    """
+    Parameter table of a node of the package.
+
+    :param node: ``lipm_simulator``, or any other name for the generator (all groups).
+    :return: Markdown table.
+    """
+    if node == 'lipm_simulator':
+        from walking_mpc.nodes.simulator import parameter_table
+        return parameter_table()
+    return render_parameter_table(config_specs())
+
+
+def update_readme(text: str) -> str:
+    """
+    Replace every marked parameter table of a README by the current rendering.
+
+    A table sits between ``<!-- BEGIN PARAMETERS <node> -->`` and
+    ``<!-- END PARAMETERS <node> -->`` lines.
+
+    :param text: README contents.
+    :return: The contents with the tables regenerated (unchanged if there is no marker).
+    """
+    lines = text.splitlines(keepends=True)
+    out, k = [], 0
+    while k < len(lines):
+        line = lines[k]
+        out.append(line)
+        stripped = line.strip()
+        prefix = README_BEGIN.split('{node}')[0]
+        if stripped.startswith(prefix) and stripped.endswith('-->'):
+            node = stripped[len(prefix):-len(' -->')].strip()
+            end = README_END.format(node=node)
+            j = k + 1
+            while j < len(lines) and lines[j].strip() != end:
+                j += 1
+            if j == len(lines):
+                raise ValueError(f'README: {stripped} has no matching {end}')
+            out.append(render_node_table(node))
+            out.append(lines[j])
+            k = j
+        k += 1
+    return ''.join(out)
+
+
 def main(argv: list[str] | None = None) -> int:
     """
-    Print the parameter table of the given groups (default all) to stdout.
+    Print parameter tables, or regenerate the marked tables of a README in place.
 
-    :param argv: Group names; default ``sys.argv[1:]``.
+    ``python -m walking_mpc.nodes.ros_params [GROUP ...]`` prints the table of the groups
+    (default all); ``--node lipm_simulator`` prints a node's table; ``--update-readme PATH``
+    rewrites the tables between the README markers.
+
+    :param argv: Arguments; default ``sys.argv[1:]``.
     :return: Exit status.
     """
-    groups = (argv if argv is not None else sys.argv[1:]) or list(WalkingConfig.GROUPS)
+    args = list(sys.argv[1:] if argv is None else argv)
+    if args[:1] == ['--update-readme'] and len(args) == 2:
+        with open(args[1], encoding='utf-8') as fh:
+            text = fh.read()
+        with open(args[1], 'w', encoding='utf-8') as fh:
+            fh.write(update_readme(text))
+        return 0
+    if args[:1] == ['--node'] and len(args) == 2:
+        sys.stdout.write(render_node_table(args[1]))
+        return 0
+    groups = args or list(WalkingConfig.GROUPS)
     sys.stdout.write(render_parameter_table(config_specs(groups)))
     return 0
 

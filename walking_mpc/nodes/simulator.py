@@ -83,6 +83,15 @@ def simulator_specs() -> list[ros_params.Spec]:
     return own + ros_params.group_specs('lipm')
 
 
+def parameter_table() -> str:
+    """
+    Markdown table of the simulator parameters, for the README.
+
+    :return: The table of :func:`walking_mpc.nodes.ros_params.render_parameter_table`.
+    """
+    return ros_params.render_parameter_table(simulator_specs())
+
+
 @dataclass
 class JerkPlan:
     """
