@@ -184,15 +184,17 @@ def _wrap(a: float) -> float:
 class StepTarget:
     """A footstep for the sole scheduler: side, sole pose (world) and touch-down time [s]."""
 
-    __slots__ = ('side', 'pose', 'touchdown')
+    __slots__ = ('side', 'pose', 'touchdown', 'ds_duration')
 
-    def __init__(self, side: str, pose, touchdown: float):
+    def __init__(self, side: str, pose, touchdown: float, ds_duration: float | None = None):
         """
         Store one step.
 
         :param side: ``'left'`` or ``'right'``.
         :param pose: Sole pose at touch-down (pin.SE3 or 4x4).
         :param touchdown: Touch-down time [s].
+        :param ds_duration: Double support after this touch-down [s]; ``None`` uses the
+            scheduler's default.
         :raises StateError: On an unknown side or a non-finite value.
         """
         if side not in ('left', 'right'):
@@ -203,6 +205,7 @@ class StepTarget:
         self.pose = xyzyaw_to_pose(pose_to_xyzyaw(pose)) if not isinstance(pose, pin.SE3) \
             else pin.SE3(pose)
         self.touchdown = float(touchdown)
+        self.ds_duration = None if ds_duration is None else float(ds_duration)
 
 
 class SoleScheduler:
@@ -233,6 +236,7 @@ class SoleScheduler:
         self.swings: dict = {}      # side -> SwingTrajectory
         self.landed: dict = {}      # side -> pose where the last swing ended
         self._landed_times: dict = {}   # side -> touch-down time of that swing
+        self.replans = 0            # mid-swing re-plannings so far
 
     def set_steps(self, steps) -> None:
         """Replace the step sequence (sorted by touch-down time here)."""
@@ -276,7 +280,9 @@ class SoleScheduler:
             stance = self.landed.get(side, initial)
         if nxt is None or nxt == 0:
             return stance, True
-        t_lo = steps[nxt - 1].touchdown + self.double_support_duration
+        before = steps[nxt - 1]
+        ds = self.double_support_duration if before.ds_duration is None else before.ds_duration
+        t_lo = before.touchdown + ds
         t_td = steps[nxt].touchdown
         if t < t_lo or t_lo >= t_td:
             return stance, True
@@ -284,8 +290,8 @@ class SoleScheduler:
             swing = SwingTrajectory(stance, steps[nxt].pose, t_lo, t_td, self.step_height)
             self.swings[side] = swing
             self._landed_times[side] = t_td
-        else:
-            swing.replan(t, steps[nxt].pose, self.min_replan_duration)
+        elif swing.replan(t, steps[nxt].pose, self.min_replan_duration):
+            self.replans += 1
         pose, _, _ = swing.evaluate(t)
         return pose, False
 
