@@ -19,8 +19,7 @@ walking_pattern_generator:
       ff_mode: 'theta'
       theta_max: 0.85
       # theta_profile: []  # per double-support sample; empty (default) = linear (j+1)/(n+1)
-      theta_regularization: 0.001
-      lock_time: 0.1
+      lock_time: 0.0
       solver: 'daqp'
       solver_tolerance: 1.0e-09
       max_iterations: 1000

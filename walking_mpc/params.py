@@ -175,9 +175,7 @@ class MpcParams(_Validated):
                              0.0, 1.0)
     theta_profile: tuple = param((), 'Predefined theta per double-support sample, eq. (12); '
                                  'empty = linear (j+1)/(n+1)', '', 0.0, 1.0)
-    theta_regularization: float = param(1e-3, 'Weight on (theta - theta_ref)^2 making the F-F '
-                                        'variables unique', '', 1e-12, 1e3, positive=True)
-    lock_time: float = param(0.1, 'A step whose touch-down is closer than this is fixed', 's',
+    lock_time: float = param(0.0, 'A step whose touch-down is closer than this is fixed', 's',
                              0.0, 10.0)
     solver: str = param('daqp', 'QP solver backend', choices=SOLVERS)
     solver_tolerance: float = param(1e-9, 'Primal/dual tolerance handed to the solver', '',

@@ -1,0 +1,368 @@
+"""
+The walking pattern generator: one LMPC solve per tick.
+
+``WalkingMpc.step(state)`` takes the CoM state c_k (3 x 2: position, velocity, acceleration;
+columns x, y) at tick k, builds the preview window from the timeline, solves the selected
+formulation, and returns an :class:`MpcResult`: the ZMP Z = (z_{k+1} .. z_{k+N}), the jerks
+U = P_zu^-1 (Z - P_zs c_k), the CoM trajectory, the footsteps with their adapted positions
+F_i = F_i^ref + S dV_i (8), and the solver report. The first jerk is the command for [k, k+1].
+
+A failed solve never raises out of ``step``: the result is the previous plan shifted by one
+sample (``fallback = True``) and says why. With fixed feet (``bounded``/``jerk``) the QP is
+always feasible (boxes); a push the feet cannot absorb shows up as divergence, detected by
+the capture point at the end of the window leaving the last support (``diverging``).
+
+Exact penalty (Section V-E): with the fixed-feet optimum Z*, the gradient of the optimal
+value with respect to the centre of sample j's rectangle is (H Z* + g)_j (envelope theorem).
+Through T of (17) this gives the gradient G_i with respect to each variable foot; (20) keeps
+the feet fixed iff xi >= max_(i, s) -(S^T G_i)_s and (21) iff xi >= sum |S^T G| (the dual
+norms of l1 and l-inf). Both bounds are reported each tick.
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .exceptions import ConfigError, PlanError, StateError, WalkingMpcError
+from .footsteps import FootstepPlan, Timeline, straight_plan, validate_plan
+from .lipm import capture_point, check_state, omega, state_matrices
+from .params import WalkingConfig
+from .qp.problem import (LmpcProblem, QpData, convex_hull, hull_halfplanes,
+                         rectangle_corners)
+from .qp.solvers import make_backend
+from .window import SINGLE, Window, build_window
+
+ADAPTIVE = ('l2', 'l1', 'linf')
+
+
+@dataclass
+class StepReport:
+    """A footstep as reported in a result (reference and actual pose, timing)."""
+
+    index: int
+    side: str
+    ref: np.ndarray        # (3,) x, y, yaw
+    actual: np.ndarray     # (3,) x, y, yaw (yaw is not adapted)
+    touchdown_time: float  # [s]
+    ds_duration: float     # [s]
+    ss_duration: float     # [s]
+    landed: bool
+    variable: bool
+
+
+@dataclass
+class MpcResult:
+    """Outcome of one tick."""
+
+    tick: int
+    time: float                      # [s] time of the state c_k
+    ok: bool                         # QP solved and checked
+    status: str                      # solver status or 'fallback: <reason>'
+    formulation: str
+    zmp: np.ndarray                  # (N, 2) z_{k+1..k+N}
+    zmp_now: np.ndarray              # (2,) C_z c_k
+    jerk: np.ndarray                 # (N, 2)
+    com: np.ndarray                  # (N + 1, 3, 2) states c_k .. c_{k+N}
+    footsteps: list                  # StepReport of every step of the timeline
+    window: Window | None
+    solve_time: float = 0.0          # [s] backend call(s)
+    update_time: float = 0.0         # [s] building the QP
+    iterations: int = 0
+    fallback: bool = False
+    diverging: bool = False
+    capture_point_error: float = 0.0  # [m] terminal capture point outside the last support
+    xi_bound_l1: float = float('nan')
+    xi_bound_linf: float = float('nan')
+    foot_displacement: dict = field(default_factory=dict)   # step -> (2,) dF
+    residual: float = 0.0
+    message: str = ''
+
+
+class WalkingMpc:
+    """
+    Walking pattern generator around :class:`~walking_mpc.qp.problem.LmpcProblem`.
+
+    :param config: validated configuration.
+    :param plan: footstep plan (footstep mode); without plan and goal the robot stands on feet
+        placed symmetrically about the origin.
+    """
+
+    def __init__(self, config: WalkingConfig | None = None, plan: FootstepPlan | None = None):
+        self.config = config or WalkingConfig()
+        self.config.validate()
+        self.T = self.config.mpc.sampling_period
+        self.N = self.config.mpc.horizon_steps
+        self.problem = LmpcProblem(self.config)
+        self._backend = make_backend(self.config.mpc.solver, self.config.mpc.solver_tolerance,
+                                     self.config.mpc.max_iterations)
+        self._bound_backend = make_backend(self.config.mpc.solver,
+                                           self.config.mpc.solver_tolerance,
+                                           self.config.mpc.max_iterations)
+        self.tick = 0
+        self.velocity_goal: np.ndarray | None = None
+        self._planner = None
+        self._last: MpcResult | None = None
+        self.failures = 0
+        self.fallbacks = 0
+        A, B, _, _, _ = state_matrices(self.T, self.config.lipm.com_height,
+                                       self.config.lipm.gravity)
+        self._A, self._B = A, B
+        if plan is None:
+            plan = straight_plan(0, 0.0, self.config.gait, start_time=0.0)
+            plan = FootstepPlan(plan.steps[:2], 0.0, plan.frame_id)
+        self.set_plan(plan, restart=True)
+
+    # ------------------------------------------------------------------ inputs
+    @property
+    def time(self) -> float:
+        """Time of the current tick [s]."""
+        return self.tick * self.T
+
+    def set_plan(self, plan: FootstepPlan, restart: bool = False) -> None:
+        """
+        Use a footstep plan (footstep mode). The previous plan stays if this one is refused.
+
+        :param restart: replace the whole timeline (at construction); otherwise landed steps
+            are kept and the plan must connect to the current feet.
+        :raises PlanError: If the plan breaks a rule.
+        """
+        validate_plan(plan, self.config.gait, self.T)
+        if restart:
+            self.timeline = Timeline.from_plan(plan, self.T)
+        else:
+            lock = int(np.floor(self.config.mpc.lock_time / self.T + 1e-9))
+            new = self.timeline.copy()
+            new.apply_plan(plan, self.tick, lock)
+            self.timeline = new
+        self.problem.bind_timeline(self.timeline)
+        self.velocity_goal = None
+
+    def set_velocity_goal(self, vx: float, vy: float, wz: float) -> None:
+        """
+        Follow a velocity goal (velocity mode, Herdt et al. 2010) from the next step on.
+
+        :raises StateError: If a component is not finite.
+        """
+        goal = np.array([vx, vy, wz], dtype=float)
+        if goal.shape != (3,) or not np.all(np.isfinite(goal)):
+            raise StateError(f'velocity goal {goal} is not finite')
+        if self._planner is None:
+            from .velocity import VelocityPlanner
+            self._planner = VelocityPlanner(self.config.gait, self.T)
+        self.velocity_goal = goal
+
+    def update_config(self, config: WalkingConfig) -> None:
+        """
+        Apply runtime parameter changes (formulation, gains, margins, solver).
+
+        :raises ConfigError: If a read-only parameter (QP sizes, model) changes.
+        """
+        config.validate()
+        for g, name in (('mpc', 'sampling_period'), ('mpc', 'horizon_steps'),
+                        ('lipm', 'com_height'), ('lipm', 'gravity')):
+            if getattr(getattr(config, g), name) != getattr(getattr(self.config, g), name):
+                raise ConfigError(f'{g}.{name}', getattr(getattr(config, g), name),
+                                  'read-only: it changes the QP dimensions or model')
+        old = self.config
+        self.config = config
+        self.problem.config = config
+        m, o = config.mpc, old.mpc
+        if (m.alpha, m.beta, m.gamma) != (o.alpha, o.beta, o.gamma):
+            self.problem.set_gains(m.alpha, m.beta, m.gamma)
+        if (m.solver, m.solver_tolerance, m.max_iterations) != (o.solver, o.solver_tolerance,
+                                                               o.max_iterations):
+            self._backend = make_backend(m.solver, m.solver_tolerance, m.max_iterations)
+            self._bound_backend = make_backend(m.solver, m.solver_tolerance, m.max_iterations)
+        if config.gait != old.gait and self._planner is not None:
+            from .velocity import VelocityPlanner
+            self._planner = VelocityPlanner(config.gait, self.T)
+
+    # ------------------------------------------------------------------ the tick
+    def predicted_state(self) -> np.ndarray | None:
+        """The state c_{k} predicted by the previous tick's plan (open loop), if any."""
+        if self._last is None:
+            return None
+        return self._last.com[1].copy()
+
+    def step(self, state=None) -> MpcResult:
+        """
+        Solve one tick and advance the clock by T.
+
+        :param state: (3, 2) CoM state at the current tick; None runs open loop on the
+            previous prediction (or rest at the feet' midpoint at the first tick).
+        :return: MpcResult (never raises for solver failures).
+        :raises StateError: If ``state`` is malformed (nothing is changed then).
+        """
+        if state is None:
+            state = self.predicted_state()
+            if state is None:
+                state = np.zeros((3, 2))
+                st = self.timeline.steps
+                state[0] = 0.5 * (st[0].actual + st[1].actual)
+        state = check_state(state)
+        t_start = time.perf_counter()
+        k = self.tick
+        cfg = self.config
+        formulation = cfg.mpc.formulation
+        velocity_ref = None
+        if self.velocity_goal is not None:
+            self._planner.update(self.timeline, k, tuple(self.velocity_goal), self.N)
+            self.problem.bind_timeline(self.timeline)
+            from .velocity import reference_velocity
+            velocity_ref = reference_velocity(self.timeline, k, self.N, tuple(self.velocity_goal))
+        self.timeline.land_steps(k)
+        win = build_window(self.timeline, k, self.N, cfg.mpc,
+                           adapt_feet=formulation in ADAPTIVE)
+        g = self.problem.gradient(state, win.zmp_ref, velocity_ref)
+        try:
+            result = self._solve(win, state, g, velocity_ref, formulation, t_start)
+        except WalkingMpcError as exc:
+            result = self._fallback(win, state, f'{type(exc).__name__}: {exc}', formulation)
+        self._finish(result, win, state)
+        self.tick += 1
+        return result
+
+    def _solve(self, win, state, g, velocity_ref, formulation, t_start) -> MpcResult:
+        prob = self.problem
+        pen = self.config.penalty
+        iterations = 0
+        solve_time = 0.0
+        Zfixed = None
+        if formulation in ('bounded', 'l1', 'linf') or formulation == 'l2':
+            if formulation == 'bounded' or formulation in ('l1', 'linf'):
+                qpb = prob.build_bounded(win, g)
+                solb = self._bound_backend.solve(qpb.P, qpb.q, qpb.lb, qpb.ub, qpb.A, qpb.lo,
+                                                 qpb.hi)
+                solve_time += solb.solve_time
+                iterations += solb.iterations
+                if formulation == 'bounded':
+                    qp, sol = qpb, solb
+                elif solb.ok:
+                    Zfixed = prob.decode_zmp(qpb, solb.x)
+        if formulation == 'jerk':
+            qp = prob.build_jerk(win, state, win.zmp_ref, velocity_ref)
+            sol = self._backend.solve(qp.P, qp.q, qp.lb, qp.ub, qp.A, qp.lo, qp.hi)
+            solve_time += sol.solve_time
+            iterations += sol.iterations
+        elif formulation in ADAPTIVE:
+            S = pen.directions(formulation)
+            qp = prob.build_general(win, g, formulation, S)
+            sol = self._backend.solve(qp.P, qp.q, qp.lb, qp.ub, qp.A, qp.lo, qp.hi)
+            solve_time += sol.solve_time
+            iterations += sol.iterations
+        update_time = time.perf_counter() - t_start - solve_time
+        if not sol.ok:
+            res = self._fallback(win, state, f'solver {sol.status} (residual '
+                                 f'{sol.residual:.2e})', formulation)
+            res.solve_time, res.iterations, res.update_time = solve_time, iterations, update_time
+            return res
+        Z = prob.decode_zmp(qp, sol.x)
+        dF = {}
+        if formulation in ADAPTIVE:
+            S = pen.directions(formulation)
+            dF = {st: S @ dv for st, dv in prob.decode_dv(qp, sol.x).items()}
+        jerk = np.stack([prob.pv.jerk_from_zmp(Z[:, ax], state[:, ax]) for ax in range(2)],
+                        axis=1)
+        res = self._result(win, state, Z, jerk, formulation, True, sol.status)
+        res.solve_time, res.update_time, res.iterations = solve_time, update_time, iterations
+        res.residual = sol.residual
+        res.foot_displacement = dF
+        if formulation == 'bounded':
+            Zfixed = Z
+        if Zfixed is not None and win.variable:
+            self._exact_penalty_bounds(res, win, Zfixed, g)
+        elif Zfixed is not None:
+            res.xi_bound_l1 = res.xi_bound_linf = 0.0
+        return res
+
+    def _exact_penalty_bounds(self, res: MpcResult, win: Window, Zfixed, g) -> None:
+        """Section V-E bounds on xi from the fixed-feet optimum (see module docstring)."""
+        prob = self.problem
+        N = self.N
+        Zs = np.concatenate([Zfixed[:, 0], Zfixed[:, 1]])
+        grad = np.concatenate([prob.Hh @ Zs[:N], prob.Hh @ Zs[N:]]) + g
+        G = {st: np.zeros(2) for st in win.variable}
+        for j in range(N):
+            if win.ff[j]:
+                continue
+            for st, w in win.coefficients(j):
+                if st in G:
+                    G[st] += w * np.array([grad[j], grad[N + j]])
+        pen = self.config.penalty
+        S1 = pen.directions('l1')
+        Sinf = pen.directions('linf')
+        res.xi_bound_l1 = float(max(0.0, max(np.max(-(S1.T @ v)) for v in G.values())))
+        res.xi_bound_linf = float(sum(np.sum(np.abs(Sinf.T @ v)) for v in G.values()))
+
+    def _rollout(self, state, jerk) -> np.ndarray:
+        N = self.N
+        com = np.empty((N + 1, 3, 2))
+        com[0] = state
+        for j in range(N):
+            com[j + 1] = self._A @ com[j] + np.outer(self._B, jerk[j])
+        return com
+
+    def _result(self, win, state, Z, jerk, formulation, ok, status) -> MpcResult:
+        lp = self.config.lipm
+        return MpcResult(
+            tick=self.tick, time=self.time, ok=ok, status=status, formulation=formulation,
+            zmp=Z, zmp_now=state[0] - lp.com_height / lp.gravity * state[2], jerk=jerk,
+            com=self._rollout(state, jerk), footsteps=[], window=win)
+
+    def _fallback(self, win, state, reason, formulation) -> MpcResult:
+        """The previous plan shifted by one sample (or zero jerk without one)."""
+        self.failures += 1
+        self.fallbacks += 1
+        jerk = np.zeros((self.N, 2))
+        if self._last is not None:
+            jerk[:-1] = self._last.jerk[1:]
+        res = self._result(win, state, np.zeros((self.N, 2)), jerk, formulation, False,
+                           f'fallback: {reason}')
+        lp = self.config.lipm
+        res.zmp = res.com[1:, 0] - lp.com_height / lp.gravity * res.com[1:, 2]
+        res.fallback = True
+        res.message = reason
+        return res
+
+    def _finish(self, res: MpcResult, win: Window, state) -> None:
+        """Adapt feet, report footsteps and divergence, remember the plan."""
+        steps = self.timeline.steps
+        for st, dF in res.foot_displacement.items():
+            steps[st].actual = steps[st].ref[:2] + dF
+        T = self.T
+        var = set(win.variable) if res.formulation in ADAPTIVE else set()
+        res.footsteps = [StepReport(i, s.side, s.ref.copy(),
+                                    np.array([s.actual[0], s.actual[1], s.ref[2]]),
+                                    s.touchdown * T, s.ds_ticks * T, s.ss_ticks * T, s.landed,
+                                    i in var) for i, s in enumerate(steps)]
+        lp = self.config.lipm
+        # Divergence: the ZMP can only be in the window's supports and the capture point
+        # runs away from it (xi' = omega (xi - z)); once xi is outside the hull of every
+        # support of the window, no ZMP plan of this window brings the CoM back.
+        cp = capture_point(state, lp.com_height, lp.gravity)
+        feet = sorted(set(win.step_a.tolist()) | set(win.step_b.tolist()))
+        corners = np.vstack([rectangle_corners(steps[s].actual, steps[s].yaw,
+                                               self.config.mpc.zmp_bounds) for s in feet])
+        normals, offs = hull_halfplanes(convex_hull(corners))
+        outside = float(np.max(normals @ cp - offs))
+        res.capture_point_error = max(0.0, outside)
+        res.diverging = outside > self.config.mpc.divergence_margin
+        if res.ok:
+            self.failures = 0
+            self._last = res
+        elif self._last is not None:
+            self._last = res
+
+    def state_after(self, res: MpcResult) -> np.ndarray:
+        """Predicted c_{k+1} of a result (what open loop uses)."""
+        return res.com[1].copy()
+
+
+def omega_of(config: WalkingConfig) -> float:
+    """Natural frequency of the configured LIPM [1/s]."""
+    return omega(config.lipm.com_height, config.lipm.gravity)
+
+
+__all__ = ['WalkingMpc', 'MpcResult', 'StepReport', 'PlanError', 'SINGLE', 'QpData']

@@ -1,0 +1,245 @@
+"""
+QP solver backends behind one interface.
+
+Every formulation is handed over as
+
+    minimize 1/2 x^T P x + q^T x   s.t.  lb <= x <= ub,   lo <= A x <= hi
+
+(infinite entries allowed), and every backend returns a :class:`QpSolution` whose status is
+checked independently of the solver's own word: finite x, bounds and rows satisfied within a
+tolerance. Multipliers ``lam`` follow the DAQP sign convention for bounds then rows
+(P x + q + [I; A]^T lam = 0, lam > 0 on an active upper bound, < 0 on an active lower bound).
+
+Backends: ``daqp`` (dual active set; a persistent workspace reused across ticks, warm active
+set), ``proxsuite`` (ProxQP dense with native box constraints, duality-gap check and explicit
+tolerances, see SOLVERS notes in the README), ``quadprog`` (Goldfarb-Idnani, cold).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..exceptions import ConfigError
+
+INF = 1e20   # what "no bound" becomes for the backends
+
+
+@dataclass
+class QpSolution:
+    """Result of one QP solve."""
+
+    x: np.ndarray
+    ok: bool
+    status: str                 # 'solved' | 'max_iterations' | 'infeasible' | 'inaccurate' | ...
+    iterations: int
+    solve_time: float           # [s] wall time of the backend call
+    lam: np.ndarray | None = None
+    residual: float = 0.0       # largest bound/row violation [same units as the rows]
+
+
+def check_solution(x, lb, ub, A, lo, hi, tol: float) -> float:
+    """
+    Largest violation of lb <= x <= ub and lo <= A x <= hi (inf if x is not finite).
+
+    Written independently of the backends so that no solver's word is trusted alone.
+    """
+    if x is None or not np.all(np.isfinite(x)):
+        return float('inf')
+    viol = max(0.0, float(np.max(lb - x, initial=0.0)), float(np.max(x - ub, initial=0.0)))
+    if A is not None and A.shape[0]:
+        Ax = A @ x
+        viol = max(viol, float(np.max(lo - Ax, initial=0.0)), float(np.max(Ax - hi,
+                                                                           initial=0.0)))
+    return viol
+
+
+class Backend:
+    """Interface: ``solve(P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution``."""
+
+    name = 'base'
+
+    def __init__(self, tolerance: float = 1e-9, max_iterations: int = 1000):
+        self.tolerance = tolerance
+        self.max_iterations = max_iterations
+        self.feasibility_tol = max(1e-6, 10 * tolerance)
+
+    def solve(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
+        """Solve the QP; ``warm`` is an optional DAQP-style active-set sense array."""
+        raise NotImplementedError
+
+    def _finish(self, x, ok, status, iterations, elapsed, lam, lb, ub, A, lo, hi):
+        residual = check_solution(x, lb, ub, A, lo, hi, 0.0)
+        if ok and residual > self.feasibility_tol:
+            ok, status = False, 'inaccurate'
+        if x is None or not np.all(np.isfinite(x)):
+            x = np.full(len(lb), np.nan) if x is None else x
+            ok, status = False, status if status != 'solved' else 'non_finite'
+        return QpSolution(np.asarray(x, dtype=float), ok, status, int(iterations), elapsed, lam,
+                          residual)
+
+
+class DaqpBackend(Backend):
+    """DAQP through its persistent ``daqp.Model``: set up once per size, then ``update``."""
+
+    name = 'daqp'
+    _STATUS = {1: 'solved', 2: 'solved', -1: 'infeasible', -2: 'cycling', -3: 'unbounded',
+               -4: 'max_iterations', -5: 'nonconvex', -6: 'overdetermined'}
+
+    def __init__(self, tolerance: float = 1e-9, max_iterations: int = 1000):
+        super().__init__(tolerance, max_iterations)
+        import daqp
+        self._daqp = daqp
+        self._model = None
+        self._shape = None
+
+    def reset(self) -> None:
+        """Drop the workspace (next solve sets up from scratch: a cold start)."""
+        self._model = None
+        self._shape = None
+
+    def solve(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
+        """Solve with the warm workspace when sizes are unchanged."""
+        n = len(q)
+        m = 0 if A is None else A.shape[0]
+        A_ = A if m else np.zeros((0, n))
+        bu = np.concatenate([np.minimum(ub, INF), np.minimum(hi, INF)]) if m else \
+            np.minimum(ub, INF)
+        bl = np.concatenate([np.maximum(lb, -INF), np.maximum(lo, -INF)]) if m else \
+            np.maximum(lb, -INF)
+        t0 = time.perf_counter()
+        if self._model is None or self._shape != (n, m):
+            self._model = self._daqp.Model()
+            self._model.settings = {'primal_tol': self.feasibility_tol * 0.1,
+                                    'iter_limit': self.max_iterations}
+            flag = self._model.setup(np.ascontiguousarray(P), q, A_, bu, bl,
+                                     None if warm is None else warm.astype(np.int32))
+            self._shape = (n, m)
+            if isinstance(flag, tuple):
+                flag = flag[0]
+            if flag < 0:
+                self.reset()
+                return QpSolution(np.full(n, np.nan), False, 'setup_failed', 0,
+                                  time.perf_counter() - t0)
+        else:
+            kwargs = {}
+            if warm is not None:
+                kwargs['sense'] = warm.astype(np.int32)
+            self._model.update(H=np.ascontiguousarray(P), f=q, A=A_ if m else None, bupper=bu,
+                               blower=bl, **kwargs)
+        x, _, flag, info = self._model.solve()
+        elapsed = time.perf_counter() - t0
+        status = self._STATUS.get(int(flag), f'daqp_{int(flag)}')
+        if int(flag) < 0:
+            self.reset()
+        return self._finish(x, int(flag) > 0, status, info.get('iterations', 0), elapsed,
+                            np.asarray(info.get('lam')), lb, ub, A, lo, hi)
+
+
+class ProxsuiteBackend(Backend):
+    """
+    ProxQP dense with native box constraints (``box_constraints=True``).
+
+    Explicit eps_abs/eps_rel/max_iter and ``check_duality_gap`` (without it, points reported
+    "solved" were seen to be wrong on this problem class); cold start from the equality-
+    constrained guess each tick, as warm starts from the previous result were seen to return
+    wrong points.
+    """
+
+    name = 'proxsuite'
+
+    def __init__(self, tolerance: float = 1e-9, max_iterations: int = 1000):
+        super().__init__(tolerance, max_iterations)
+        import proxsuite
+        self._px = proxsuite
+        self._qp = None
+        self._shape = None
+
+    def _make(self, n, m):
+        px = self._px
+        qp = px.proxqp.dense.QP(n, 0, m, True)
+        s = qp.settings
+        s.eps_abs = self.tolerance
+        s.eps_rel = 0.0
+        s.max_iter = max(self.max_iterations, 10000)
+        s.check_duality_gap = True
+        s.eps_duality_gap_abs = self.tolerance
+        s.eps_duality_gap_rel = 0.0
+        s.initial_guess = px.proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
+        s.verbose = False
+        return qp
+
+    def solve(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
+        """Solve (re-initialised each call: ProxQP's own warm start is not trusted here)."""
+        n = len(q)
+        m = 0 if A is None else A.shape[0]
+        t0 = time.perf_counter()
+        qp = self._make(n, m)
+        l_box, u_box = np.maximum(lb, -INF), np.minimum(ub, INF)
+        if m:
+            qp.init(P, q, None, None, A, np.maximum(lo, -INF), np.minimum(hi, INF), l_box, u_box)
+        else:
+            qp.init(P, q, None, None, None, None, None, l_box, u_box)
+        qp.solve()
+        elapsed = time.perf_counter() - t0
+        r = qp.results
+        st = r.info.status
+        solved = st == self._px.proxqp.QPSolverOutput.PROXQP_SOLVED
+        status = 'solved' if solved else str(st).split('.')[-1].lower()
+        z = np.asarray(r.z)
+        lam = np.concatenate([z[m:], z[:m]]) if m else z
+        return self._finish(np.array(r.x), solved, status, r.info.iter, elapsed, lam,
+                            lb, ub, A, lo, hi)
+
+
+class QuadprogBackend(Backend):
+    """quadprog (Goldfarb-Idnani dual active set), cold start; bounds become rows."""
+
+    name = 'quadprog'
+
+    def __init__(self, tolerance: float = 1e-9, max_iterations: int = 1000):
+        super().__init__(tolerance, max_iterations)
+        import quadprog
+        self._qp = quadprog
+
+    def solve(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
+        """Solve with C^T x >= b built from the finite bounds and rows."""
+        n = len(q)
+        rows, rhs = [], []
+        eye = np.eye(n)
+        for M, low, high in ((eye, lb, ub), (A, lo, hi)):
+            if M is None or M.shape[0] == 0:
+                continue
+            fl = np.isfinite(low) & (low > -INF)
+            fh = np.isfinite(high) & (high < INF)
+            rows += [M[fl], -M[fh]]
+            rhs += [low[fl], -high[fh]]
+        C = np.vstack(rows).T if rows else np.zeros((n, 0))
+        b = np.concatenate(rhs) if rhs else np.zeros(0)
+        t0 = time.perf_counter()
+        try:
+            x, _, _, iters, _, _ = self._qp.solve_qp(np.ascontiguousarray(P), -q, C, b, 0)
+            ok, status, it = True, 'solved', int(iters[0])
+        except ValueError as exc:
+            x, ok, status, it = np.full(n, np.nan), False, 'infeasible' if 'constraints' in \
+                str(exc) else 'failed', 0
+        elapsed = time.perf_counter() - t0
+        return self._finish(x, ok, status, it, elapsed, None, lb, ub, A, lo, hi)
+
+
+BACKENDS = {'daqp': DaqpBackend, 'proxsuite': ProxsuiteBackend, 'quadprog': QuadprogBackend}
+
+
+def make_backend(name: str, tolerance: float = 1e-9, max_iterations: int = 1000) -> Backend:
+    """
+    Create a backend by name.
+
+    :raises ConfigError: If the name is unknown or its package is not installed.
+    """
+    if name not in BACKENDS:
+        raise ConfigError('mpc.solver', name, f'unknown backend, expected one of {list(BACKENDS)}')
+    try:
+        return BACKENDS[name](tolerance, max_iterations)
+    except ImportError as exc:
+        raise ConfigError('mpc.solver', name, f'backend not installed: {exc}') from None
