@@ -179,7 +179,7 @@ def test_plan_files_yaml_and_json(tmp_path):
         assert plan.steps[2].ds_duration == 0.2        # gait default
         assert plan.steps[1].ds_duration == 0.4        # initial double support default
         assert plan.steps[3].ds_duration == 0.3
-        np.testing.assert_allclose(plan.touchdown_times()[1:], [0.2, 1.0, 1.7])   # 0.2 + 0.4 + 0.4, + 0.2 + 0.5
+        np.testing.assert_allclose(plan.touchdown_times()[1:], [0.2, 1.0, 1.7])
 
 
 @pytest.mark.parametrize('text, suffix', [('steps: 3\n', '.yaml'), ('[1, 2]', '.json'),
