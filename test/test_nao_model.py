@@ -243,9 +243,10 @@ def test_urdf_has_no_meshes_and_mimic():
     assert '<mimic joint="LHipYawPitch"' in text
 
 
-@pytest.mark.parametrize('name, left, right, nv', [('talos', 'left_sole_link', 'right_sole_link',
-                                                     38),
-                                                    ('romeo', 'l_sole', 'r_sole', 37)])
+@pytest.mark.parametrize('name, left, right, nv', [
+    ('talos', 'left_sole_link', 'right_sole_link', 38),
+    ('romeo', 'l_sole', 'r_sole', 37),
+])
 def test_other_humanoids(name, left, right, nv):
     robot = load_robot(name)
     assert robot.model.nv == nv
