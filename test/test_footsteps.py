@@ -301,6 +301,15 @@ def test_fresh_walk_with_start_offset():
     assert tl.steps[2].touchdown == 21
 
 
+def test_fresh_walk_cannot_start_in_the_past():
+    tl = standing_timeline()
+    before = snapshot(tl)
+    with pytest.raises(PlanError) as err:
+        tl.apply_plan(FootstepPlan(tuple(feet() + [Footstep('left', 0.05, 0.05)]), -0.1), 10, 1)
+    assert (err.value.step, err.value.rule) == (None, 'time')
+    assert snapshot(tl) == before
+
+
 def test_fresh_walk_must_match_feet_within_1mm():
     tl = standing_timeline()
     before = snapshot(tl)

@@ -537,12 +537,12 @@ class Timeline:
             s = steps[k]
             check_step_pair(s.side, s.actual, s.yaw, plan.steps[2], 2, gait, max_relative_yaw,
                             prev_name=f'the current foot (timeline step {k})')
+        start = _to_tick(plan.start_time, T)
+        if standing and start < 0:
+            raise PlanError(f'plan start time {plan.start_time} is in the past (a fresh walk '
+                            'starts at tick + start_time / T)', None, 'time')
         del steps[k + 1:]
         if standing:
-            start = _to_tick(plan.start_time, T)
-            if start < 0:
-                raise PlanError(f'plan start time {plan.start_time} is in the past (a fresh walk '
-                                'starts at tick + start_time / T)', None, 'time')
             last = steps[k]
             first = plan.steps[1]
             last.ds_start = tick + start
