@@ -1,0 +1,423 @@
+"""
+ROS 2 node ``walking_pattern_generator``: the LMPC walking pattern generator on ROS topics.
+
+Every ``mpc.sampling_period`` T of ROS time (``use_sim_time`` works) the node builds the CoM
+state from the latest estimates, calls :meth:`walking_mpc.mpc.WalkingMpc.step` once and
+publishes the result. All maths is in the core; the node converts messages
+(:mod:`walking_mpc.nodes.conversions`, which also documents the footstep and CoM trajectory
+conventions), calls, publishes and logs.
+
+State at tick k (rows position, velocity, acceleration; columns x, y; world frame
+``gait.frame_id``): position and velocity of the latest ``com_state`` not yet used; the
+acceleration from ``zmp_measured`` by c'' = g / c_z (c - z) (1) when it is at most
+``state_timeout`` old, otherwise the acceleration the previous plan predicted
+(``predicted_state()``), or zero before any plan. Each ``com_state`` is used once; a tick
+without a new one runs open loop on the previous prediction (``step(None)``). An estimate
+older than ``state_timeout`` at the tick is dropped.
+
+Topics (relative names; inputs keep only the latest, reliable, volatile):
+
+===================  ==========================================  ===========  ===============
+topic                type                                        rate         QoS
+===================  ==========================================  ===========  ===============
+``com_state``        nav_msgs/Odometry (in)                      estimator    keep last 1
+``zmp_measured``     geometry_msgs/PointStamped (in)             estimator    keep last 1
+``cmd_vel``          geometry_msgs/Twist (in): velocity mode     any          keep last 1
+``footsteps``        trajectory_msgs/MultiDOFJointTrajectory     on change    keep last 5
+                     (in): footstep plan
+``zmp``              geometry_msgs/PointStamped: ZMP of c_k      1 / T        keep last 10
+``zmp_preview``      nav_msgs/Path: z_{k+1} .. z_{k+N}           1 / T        keep last 10
+``com``              nav_msgs/Odometry: CoM state c_k            1 / T        keep last 10
+``com_trajectory``   trajectory_msgs/MultiDOFJointTrajectory:    1 / T        keep last 10
+                     c_k .. c_{k+N}, constant jerk in between
+``footsteps/ref``    MultiDOFJointTrajectory: reference steps    1 / T        keep last 10
+``footsteps/actual`` MultiDOFJointTrajectory: adapted steps      1 / T        keep last 10
+``markers``          visualization_msgs/MarkerArray              1 / T        keep last 10
+``/diagnostics``     diagnostic_msgs/DiagnosticArray             1 / T        keep last 10
+===================  ==========================================  ===========  ===============
+
+Robustness: a message with non-finite values, a frame other than ``gait.frame_id``, a stamp
+older than the last accepted one on its topic or older than ``state_timeout``, or a plan the
+core refuses (:class:`~walking_mpc.exceptions.PlanError`; the previous plan stays) is dropped
+with a throttled warning and counted in the diagnostics with its reason; the node keeps
+ticking. A failed solve yields the core's fallback (the previous plan shifted), which is
+published, logged and reported (diagnostics level ERROR).
+
+Parameters: every field of :class:`~walking_mpc.params.WalkingConfig` as ``group.field``
+(:mod:`walking_mpc.nodes.ros_params`; QP sizes and the model are read-only), plus the node's
+own ``state_timeout`` and ``plan_file``. Changes are validated like the YAML and applied with
+:meth:`~walking_mpc.mpc.WalkingMpc.update_config` at the next tick; refusals return
+``SetParametersResult(successful=False, reason=...)``.
+
+Run::
+
+    walking_pattern_generator --ros-args --params-file <share>/walking_mpc/config/walking_mpc.yaml
+"""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+import os
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PointStamped, Twist
+from nav_msgs.msg import Odometry, Path
+import numpy as np
+from rcl_interfaces.msg import SetParametersResult
+import rclpy
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+from walking_mpc.exceptions import ConfigError, PlanError, StateError
+from walking_mpc.footsteps import load_plan
+from walking_mpc.mpc import MpcResult, WalkingMpc
+from walking_mpc.nodes import conversions as conv
+from walking_mpc.nodes import ros_params
+from walking_mpc.params import _Validated, find_config, param, WalkingConfig
+
+NODE_NAME = 'walking_pattern_generator'
+WARN_PERIOD = 1.0  # [s] throttle of the warnings
+INPUTS = ('com_state', 'zmp_measured', 'cmd_vel', 'footsteps')
+
+
+@dataclass(frozen=True)
+class GeneratorParams(_Validated):
+    """Parameters of the pattern generator node itself (the core uses WalkingConfig)."""
+
+    state_timeout: float = param(0.3, 'A com_state or zmp_measured older than this is dropped',
+                                 's', 0.001, 60.0, positive=True)
+    plan_file: str = param('', 'Footstep plan (YAML/JSON) walked from start-up; a relative path '
+                           'is looked up in the config directory; empty = stand',
+                           read_only=True)
+
+
+def generator_specs() -> list[ros_params.Spec]:
+    """
+    Parameter specifications of the node: its own fields, then every WalkingConfig group.
+
+    :return: ``[(name, default, metadata)]``.
+    """
+    defaults = GeneratorParams()
+    own = [(f.name, getattr(defaults, f.name), dict(f.metadata))
+           for f in dataclasses.fields(GeneratorParams)]
+    return own + ros_params.config_specs()
+
+
+def parameter_table() -> str:
+    """
+    Markdown table of the generator parameters, for the README.
+
+    :return: The table of :func:`walking_mpc.nodes.ros_params.render_parameter_table`.
+    """
+    return ros_params.render_parameter_table(generator_specs())
+
+
+def _input_qos(depth: int) -> QoSProfile:
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                      reliability=ReliabilityPolicy.RELIABLE)
+
+
+class PatternGenerator(Node):
+    """Walking pattern generator: estimates, velocity goals and plans in; plans out."""
+
+    def __init__(self, **kwargs: Any):
+        """
+        Declare the parameters, build the core, create the interfaces and the tick timer.
+
+        :param kwargs: Forwarded to ``rclpy.node.Node`` (``context``, ``parameter_overrides``).
+        :raises ConfigError: If the parameters break a validation rule or the plan file is
+            not found.
+        :raises PlanError: If the plan file is malformed or breaks a plan rule.
+        :raises rclpy.exceptions.InvalidParameterValueException: For an out-of-range override.
+        """
+        super().__init__(NODE_NAME, **kwargs)
+        self._specs = generator_specs()
+        self._own_names = {f.name for f in dataclasses.fields(GeneratorParams)}
+        ros_params.declare_specs(self, self._specs)
+        values = ros_params.read_values(self, self._specs)
+        self._params = GeneratorParams.from_dict(
+            {k: v for k, v in values.items() if k in self._own_names})
+        config = WalkingConfig.from_flat(
+            {k: v for k, v in values.items() if k not in self._own_names})
+        self._mpc = WalkingMpc(config, self._initial_plan(config))
+        self._staged: WalkingConfig | None = None
+        self._check_parameters = ros_params.make_on_set_parameters_callback(
+            self, on_change=self._stage_config, extra_check=self._check_own)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+
+        self._com: tuple[int, np.ndarray] | None = None     # (stamp [ns], (2, 2)), unused
+        self._zmp: tuple[int, np.ndarray] | None = None     # (stamp [ns], (2,))
+        self._last_stamp: dict[str, int] = {}
+        self.dropped = {topic: 0 for topic in INPUTS}
+        self.drop_reasons = {topic: '' for topic in INPUTS}
+        self.last_result: MpcResult | None = None
+        self.open_loop_ticks = 0
+
+        self.create_subscription(Odometry, 'com_state', self._on_com_state, _input_qos(1))
+        self.create_subscription(PointStamped, 'zmp_measured', self._on_zmp_measured,
+                                 _input_qos(1))
+        self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, _input_qos(1))
+        self.create_subscription(MultiDOFJointTrajectory, 'footsteps', self._on_footsteps,
+                                 _input_qos(5))
+        self._zmp_pub = self.create_publisher(PointStamped, 'zmp', 10)
+        self._preview_pub = self.create_publisher(Path, 'zmp_preview', 10)
+        self._com_pub = self.create_publisher(Odometry, 'com', 10)
+        self._trajectory_pub = self.create_publisher(MultiDOFJointTrajectory, 'com_trajectory',
+                                                     10)
+        self._ref_pub = self.create_publisher(MultiDOFJointTrajectory, 'footsteps/ref', 10)
+        self._actual_pub = self.create_publisher(MultiDOFJointTrajectory, 'footsteps/actual',
+                                                 10)
+        self._markers_pub = self.create_publisher(MarkerArray, 'markers', 10)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self._zmp_msg = PointStamped()
+        self._com_msg = Odometry()
+        self._timer = self.create_timer(config.mpc.sampling_period, self._on_tick)
+
+    def _initial_plan(self, config: WalkingConfig):
+        path = self._params.plan_file
+        if not path:
+            return None
+        if not os.path.isfile(path):
+            path = find_config(path)
+        self.get_logger().info(f'walking the plan {path}')
+        return load_plan(path, config.gait)
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def mpc(self) -> WalkingMpc:
+        """The core pattern generator (read it, do not drive it from outside the node)."""
+        return self._mpc
+
+    @property
+    def config(self) -> WalkingConfig:
+        """The configuration in force."""
+        return self._mpc.config
+
+    @property
+    def params(self) -> GeneratorParams:
+        """The node's own parameters."""
+        return self._params
+
+    # ------------------------------------------------------------------ parameters
+    def _check_own(self, changes: dict[str, Any]) -> None:
+        mine = {k: v for k, v in changes.items() if k in self._own_names}
+        if mine:
+            GeneratorParams.from_dict({**self._params.to_dict(), **mine})
+
+    def _stage_config(self, config: WalkingConfig) -> None:
+        self._staged = config
+
+    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        self._staged = None
+        result = self._check_parameters(parameters)
+        if not result.successful:
+            return result
+        if self._staged is not None:
+            try:
+                self._mpc.update_config(self._staged)
+            except ConfigError as exc:
+                return SetParametersResult(successful=False, reason=str(exc))
+            finally:
+                self._staged = None
+        mine = {p.name: ros_params.to_python(p.value) for p in parameters
+                if p.name in self._own_names}
+        if mine:
+            self._params = GeneratorParams.from_dict({**self._params.to_dict(), **mine})
+        return result
+
+    # ------------------------------------------------------------------ inputs
+    def _drop(self, topic: str, reason: str) -> None:
+        self.dropped[topic] += 1
+        self.drop_reasons[topic] = reason
+        self.get_logger().warning(f'dropped {topic}: {reason}', throttle_duration_sec=WARN_PERIOD)
+
+    def _check_header(self, topic: str, header) -> int | None:
+        """Return the stamp [ns] of an acceptable header, or drop the message and None."""
+        frame = self.config.gait.frame_id
+        if header.frame_id != frame:
+            self._drop(topic, f'frame {header.frame_id!r} is not {frame!r}')
+            return None
+        stamp = conv.stamp_to_ns(header.stamp)
+        last = self._last_stamp.get(topic)
+        if last is not None and stamp < last:
+            self._drop(topic, f'stamp {stamp * 1e-9:.3f} s is older than the last accepted '
+                       f'{last * 1e-9:.3f} s (out of order)')
+            return None
+        return stamp
+
+    def _check_age(self, topic: str, stamp: int, now: int) -> bool:
+        age = (now - stamp) * 1e-9
+        if age > self._params.state_timeout:
+            self._drop(topic, f'stale: {age:.3f} s old > state_timeout '
+                       f'{self._params.state_timeout} s')
+            return False
+        return True
+
+    def _on_com_state(self, msg: Odometry) -> None:
+        stamp = self._check_header('com_state', msg.header)
+        if stamp is None:
+            return
+        try:
+            com = conv.com_from_odometry(msg)
+        except StateError as exc:
+            self._drop('com_state', str(exc))
+            return
+        if not self._check_age('com_state', stamp, self.get_clock().now().nanoseconds):
+            return
+        self._last_stamp['com_state'] = stamp
+        self._com = (stamp, com)
+
+    def _on_zmp_measured(self, msg: PointStamped) -> None:
+        stamp = self._check_header('zmp_measured', msg.header)
+        if stamp is None:
+            return
+        try:
+            zmp = conv.zmp_from_point(msg)
+        except StateError as exc:
+            self._drop('zmp_measured', str(exc))
+            return
+        if not self._check_age('zmp_measured', stamp, self.get_clock().now().nanoseconds):
+            return
+        self._last_stamp['zmp_measured'] = stamp
+        self._zmp = (stamp, zmp)
+
+    def _on_cmd_vel(self, msg: Twist) -> None:
+        try:
+            self._mpc.set_velocity_goal(*conv.velocity_goal_from_twist(msg))
+        except StateError as exc:
+            self._drop('cmd_vel', str(exc))
+
+    def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
+        stamp = self._check_header('footsteps', msg.header)
+        if stamp is None:
+            return
+        try:
+            plan = conv.plan_from_msg(msg, self.config.gait, self.get_clock().now().nanoseconds,
+                                      self.config.mpc.sampling_period)
+            self._mpc.set_plan(plan)
+        except PlanError as exc:
+            self._drop('footsteps', f'plan refused (rule {exc.rule or "?"}): {exc}')
+            return
+        self._last_stamp['footsteps'] = stamp
+        self.get_logger().info(f'new footstep plan of {len(plan.steps)} steps')
+
+    # ------------------------------------------------------------------ the tick
+    def _estimate(self, now: int) -> np.ndarray | None:
+        """(3, 2) state of this tick from the estimates, or None (open loop)."""
+        if self._zmp is not None and not self._check_age('zmp_measured', self._zmp[0], now):
+            self._zmp = None
+        if self._com is None:
+            return None
+        stamp, com = self._com
+        self._com = None
+        if not self._check_age('com_state', stamp, now):
+            return None
+        lipm = self.config.lipm
+        if self._zmp is not None:
+            acc = conv.acceleration_from_zmp(com[0], self._zmp[1], lipm.com_height,
+                                             lipm.gravity)
+        else:
+            predicted = self._mpc.predicted_state()
+            acc = predicted[2] if predicted is not None else np.zeros(2)
+        return np.vstack([com, acc[None, :]])
+
+    def _on_tick(self) -> None:
+        now = self.get_clock().now().nanoseconds
+        state = self._estimate(now)
+        if state is None:
+            self.open_loop_ticks += 1
+        try:
+            result = self._mpc.step(state)
+        except StateError as exc:
+            self._drop('com_state', str(exc))
+            result = self._mpc.step(None)
+        if result.fallback:
+            self.get_logger().warning(f'tick {result.tick}: solve failed, publishing the '
+                                      f'fallback plan ({result.status})',
+                                      throttle_duration_sec=WARN_PERIOD)
+        if result.diverging:
+            self.get_logger().warning(f'tick {result.tick}: diverging, capture point '
+                                      f'{result.capture_point_error:.3f} m outside the supports',
+                                      throttle_duration_sec=WARN_PERIOD)
+        self.last_result = result
+        self._publish(result, now)
+
+    def _publish(self, res: MpcResult, now: int) -> None:
+        cfg = self.config
+        frame = cfg.gait.frame_id
+        T = cfg.mpc.sampling_period
+        c_z = cfg.lipm.com_height
+        self._zmp_pub.publish(conv.fill_point(self._zmp_msg, now, frame, res.zmp_now))
+        self._preview_pub.publish(conv.path_msg(res.zmp, now, frame, T))
+        self._com_pub.publish(conv.fill_com_odometry(self._com_msg, now, frame, res.com[0],
+                                                     c_z))
+        self._trajectory_pub.publish(conv.com_trajectory_msg(res.com, now, frame, T, c_z))
+        origin = now - conv.seconds_to_ns(res.time)
+        self._ref_pub.publish(conv.footsteps_to_msg(res.footsteps, now, origin, frame, False))
+        self._actual_pub.publish(conv.footsteps_to_msg(res.footsteps, now, origin, frame, True))
+        self._markers_pub.publish(conv.markers_msg(res, cfg, now))
+        self._diagnostics_pub.publish(self._diagnostics(res, now))
+
+    def _diagnostics(self, res: MpcResult, now: int) -> DiagnosticArray:
+        pen = self.config.penalty
+        level = DiagnosticStatus.OK
+        message = f'{res.formulation}: {res.status}'
+        if res.fallback:
+            level = DiagnosticStatus.ERROR
+            message = f'{res.formulation}: solve failed, fallback published ({res.message})'
+        elif res.diverging:
+            level = DiagnosticStatus.WARN
+            message += '; diverging'
+        values = {
+            'tick': res.tick, 'time': f'{res.time:.3f}', 'formulation': res.formulation,
+            'qp_status': res.status, 'ok': res.ok, 'fallback': res.fallback,
+            'solve_time': f'{res.solve_time:.6f}', 'update_time': f'{res.update_time:.6f}',
+            'iterations': res.iterations, 'residual': f'{res.residual:.3e}',
+            'xi_bound_l1': f'{res.xi_bound_l1:.6g}', 'l1_xi': pen.l1_xi,
+            'l1_exact': bool(res.xi_bound_l1 <= pen.l1_xi),
+            'xi_bound_linf': f'{res.xi_bound_linf:.6g}', 'linf_xi': pen.linf_xi,
+            'linf_exact': bool(res.xi_bound_linf <= pen.linf_xi),
+            'fallbacks': self._mpc.fallbacks, 'consecutive_failures': self._mpc.failures,
+            'diverging': res.diverging,
+            'capture_point_error': f'{res.capture_point_error:.6f}',
+            'open_loop_ticks': self.open_loop_ticks,
+            'mode': 'velocity' if self._mpc.velocity_goal is not None else 'footsteps',
+        }
+        for topic in INPUTS:
+            values[f'dropped.{topic}'] = self.dropped[topic]
+            values[f'dropped.{topic}.reason'] = self.drop_reasons[topic]
+        status = DiagnosticStatus(
+            level=level, name=f'{self.get_name()}: mpc', message=message,
+            hardware_id='walking_mpc',
+            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = conv.ns_to_stamp(now)
+        return array
+
+
+def main(args: list[str] | None = None) -> None:
+    """
+    Run the ``walking_pattern_generator`` node until shutdown.
+
+    :param args: ROS command-line arguments (default ``sys.argv``).
+    """
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = PatternGenerator()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    main()
