@@ -407,3 +407,26 @@ def test_support_polygon():
     double = support_polygon([('left', left), ('right', right)])
     assert polygon_margin([0.0, 0.0], double) == pytest.approx(0.05)
     assert polygon_margin([0.2, 0.0], double) == pytest.approx(-0.1)
+
+
+# ----------------------------------------------------------------------------- core purity
+def test_core_ik_does_not_import_rclpy():
+    import subprocess
+    import sys
+    code = ('import sys, walking_mpc.ik.model, walking_mpc.ik.solver, walking_mpc.ik.swing, '
+            'walking_mpc.ik.zmp, walking_mpc.ik.com_plan, walking_mpc.ik.demo; '
+            'assert "rclpy" not in sys.modules')
+    subprocess.run([sys.executable, '-c', code], check=True)
+
+
+def test_com_plan_rejects_bad_knots():
+    from walking_mpc.ik.com_plan import CubicComPlan
+    z = np.zeros((2, 3))
+    with pytest.raises(StateError):
+        CubicComPlan(np.array([0.0, 0.0]), z, z, z)        # times must increase
+    with pytest.raises(StateError):
+        CubicComPlan(np.array([0.0, 1.0]), np.full((2, 3), np.nan), z, z)
+    with pytest.raises(StateError):
+        CubicComPlan(np.array([0.0, 1.0]), np.zeros((2, 2)), z, z)
+    plan = CubicComPlan(np.array([0.0]), np.ones((1, 3)), z[:1], z[:1])
+    assert not plan.sample(-1.0).stale and plan.sample(1.0).stale

@@ -1,0 +1,294 @@
+"""
+ROS 2 node ``whole_body_ik``: conversions, bad messages, parameters, one tick, the wiring.
+
+Uses the private-context fixtures of ``conftest.py`` (``ros_context``, ``executor``,
+``spin_until``).
+"""
+import math
+import time
+
+from builtin_interfaces.msg import Duration
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import Transform, Twist
+import numpy as np
+import pinocchio as pin
+import pytest
+from rclpy.exceptions import InvalidParameterValueException
+from rclpy.parameter import Parameter
+from sensor_msgs.msg import JointState
+from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
+
+from walking_mpc.ik.model import load_robot
+from walking_mpc.ik.solver import WholeBodyIk
+from walking_mpc.nodes.ik import com_plan_from_msg, steps_from_msg, WholeBodyIkNode
+
+COM_HEIGHT = 0.26
+
+
+def duration(t: float) -> Duration:
+    sec = math.floor(t)
+    return Duration(sec=int(sec), nanosec=int(round((t - sec) * 1e9)))
+
+
+def com_msg(knots, stamp=None, frame='world', T=0.1):
+    """Knots [(p, v, a)] at j * T."""
+    msg = MultiDOFJointTrajectory()
+    msg.header.frame_id = frame
+    if stamp is not None:
+        msg.header.stamp = stamp
+    msg.joint_names = ['com']
+    for j, (p, v, a) in enumerate(knots):
+        pt = MultiDOFJointTrajectoryPoint()
+        tr = Transform()
+        tr.translation.x, tr.translation.y, tr.translation.z = (float(x) for x in p)
+        tr.rotation.w = 1.0
+        vel, acc = Twist(), Twist()
+        vel.linear.x, vel.linear.y, vel.linear.z = (float(x) for x in v)
+        acc.linear.x, acc.linear.y, acc.linear.z = (float(x) for x in a)
+        pt.transforms, pt.velocities, pt.accelerations = [tr], [vel], [acc]
+        pt.time_from_start = duration(j * T)
+        msg.points.append(pt)
+    return msg
+
+
+def steps_msg(steps, stamp=None, frame='world'):
+    """Steps [(name, x, y, yaw, t)]."""
+    msg = MultiDOFJointTrajectory()
+    msg.header.frame_id = frame
+    if stamp is not None:
+        msg.header.stamp = stamp
+    for name, x, y, yaw, t in steps:
+        msg.joint_names.append(name)
+        pt = MultiDOFJointTrajectoryPoint()
+        tr = Transform()
+        tr.translation.x, tr.translation.y = float(x), float(y)
+        tr.rotation.z, tr.rotation.w = math.sin(yaw / 2), math.cos(yaw / 2)
+        pt.transforms = [tr]
+        pt.time_from_start = duration(t)
+        msg.points.append(pt)
+    return msg
+
+
+STANDING = [('left_sole', 0.0, 0.05, 0.0, 0.0), ('right_sole', 0.0, -0.05, 0.0, 0.0)]
+STILL = [((0.01, 0.0, COM_HEIGHT), (0, 0, 0), (0, 0, 0))]
+
+
+def cubic_knots(n=6, T=0.1, seed=0):
+    """Knots of a random constant-jerk-per-segment trajectory, and the jerks."""
+    rng = np.random.default_rng(seed)
+    p = np.array([0.0, 0.0, COM_HEIGHT])
+    v = np.zeros(3)
+    a = np.zeros(3)
+    knots, jerks = [(p.copy(), v.copy(), a.copy())], []
+    for _ in range(n - 1):
+        j = np.append(rng.normal(0, 2.0, 2), 0.0)
+        p = p + v * T + a * T * T / 2 + j * T ** 3 / 6
+        v = v + a * T + j * T * T / 2
+        a = a + j * T
+        knots.append((p.copy(), v.copy(), a.copy()))
+        jerks.append(j)
+    return knots, jerks
+
+
+def test_com_plan_from_msg_is_the_exact_cubic():
+    knots, jerks = cubic_knots()
+    msg = com_msg(knots)
+    msg.header.stamp.sec = 10
+    plan = com_plan_from_msg(msg, 'world')
+    T = 0.1
+    for j, jerk in enumerate(jerks):
+        tau = 0.037
+        p0, v0, a0 = knots[j]
+        expected = p0 + v0 * tau + a0 * tau ** 2 / 2 + jerk * tau ** 3 / 6
+        s = plan.sample(10.0 + j * T + tau)
+        np.testing.assert_allclose(s.position, expected, atol=1e-12)
+        np.testing.assert_allclose(s.acceleration, a0 + jerk * tau, atol=1e-9)
+    assert plan.sample(11.0).stale
+
+
+def test_steps_from_msg():
+    msg = steps_msg([('left_sole', 0.1, 0.05, 0.3, 0.0), ('right_sole', 0.2, -0.05, 0.0, 0.6)])
+    msg.header.stamp.sec = 5
+    steps = steps_from_msg(msg, 'world')
+    assert [s.side for s in steps] == ['left', 'right']
+    assert steps[1].touchdown == pytest.approx(5.6)
+    np.testing.assert_allclose(steps[0].pose.rotation, pin.utils.rpyToMatrix(0, 0, 0.3),
+                               atol=1e-12)
+    np.testing.assert_allclose(steps[0].pose.translation, [0.1, 0.05, 0.0])
+
+
+def _nan_com(msg):
+    msg.points[0].transforms[0].translation.x = float('nan')
+
+
+def _nan_step(msg):
+    msg.points[0].transforms[0].translation.y = float('nan')
+
+
+def _bad_quat(msg):
+    msg.points[0].transforms[0].rotation.w = 3.0
+
+
+BAD_COM = [
+    ('nan', _nan_com),
+    ('frame', lambda m: setattr(m.header, 'frame_id', 'odom')),
+    ('empty', lambda m: m.points.clear()),
+    ('name', lambda m: setattr(m, 'joint_names', ['base'])),
+    ('no velocity', lambda m: m.points[0].velocities.clear()),
+]
+BAD_STEPS = [
+    ('nan', _nan_step),
+    ('frame', lambda m: setattr(m.header, 'frame_id', '')),
+    ('empty', lambda m: (m.points.clear(), m.joint_names.clear())),
+    ('side', lambda m: m.joint_names.__setitem__(0, 'left_foot')),
+    ('sizes', lambda m: m.joint_names.pop()),
+    ('quaternion', _bad_quat),
+    ('order', lambda m: setattr(m.points[1], 'time_from_start', duration(0.0))
+     or setattr(m.points[0], 'time_from_start', duration(1.0))),
+]
+
+
+@pytest.fixture
+def node(ros_context):
+    n = WholeBodyIkNode(context=ros_context)
+    try:
+        yield n
+    finally:
+        n.destroy_node()
+
+
+@pytest.mark.parametrize('label, mutate', BAD_COM, ids=[b[0] for b in BAD_COM])
+def test_bad_com_trajectory_dropped(node, label, mutate):
+    msg = com_msg(STILL * 2)
+    mutate(msg)
+    node._on_com_trajectory(msg)
+    assert node.dropped['com_trajectory'] == 1
+    assert node._com_plan is None
+
+
+@pytest.mark.parametrize('label, mutate', BAD_STEPS, ids=[b[0] for b in BAD_STEPS])
+def test_bad_footsteps_dropped(node, label, mutate):
+    good = steps_msg([('left_sole', 0.0, 0.05, 0.0, 0.0), ('right_sole', 0.0, -0.05, 0.0, 0.5)])
+    node._on_footsteps(good)
+    assert node.dropped['footsteps/actual'] == 0
+    kept = list(node.scheduler.steps)
+    msg = steps_msg([('left_sole', 0.0, 0.05, 0.0, 0.0), ('right_sole', 0.0, -0.05, 0.0, 0.5)])
+    mutate(msg)
+    node._on_footsteps(msg)
+    assert node.dropped['footsteps/actual'] == 1
+    assert node.scheduler.steps == kept          # the last good message stays
+
+
+def test_tick_matches_direct_core_call(node):
+    published = []
+    node._joint_pub.publish = published.append
+    node._on_tick()                                   # no inputs yet: nothing published
+    assert not published
+    node._on_com_trajectory(com_msg(STILL))
+    node._on_footsteps(steps_msg(STANDING))
+    node._on_tick()
+    assert len(published) == 1
+    robot = load_robot('nao')
+    ik = WholeBodyIk(robot)
+    left = pin.SE3(np.eye(3), np.array([0.0, 0.05, 0.0]))
+    right = pin.SE3(np.eye(3), np.array([0.0, -0.05, 0.0]))
+    res = ik.solve(np.array([0.01, 0.0, COM_HEIGHT]), left, right, 0.0, 0.01)
+    msg = published[0]
+    assert list(msg.name) == robot.joint_names
+    np.testing.assert_allclose(msg.position, res.q[7:], atol=1e-12)
+    assert node.last_result.status == 'converged'
+    # Second tick, standing still: joint velocities ~ 0.
+    node._on_tick()
+    assert np.max(np.abs(published[-1].velocity)) < 1e-3
+
+
+def test_parameters(ros_context):
+    with pytest.raises(InvalidParameterValueException):
+        WholeBodyIkNode(context=ros_context,
+                        parameter_overrides=[Parameter('control_rate', value=5000.0)])
+    n = WholeBodyIkNode(context=ros_context, parameter_overrides=[
+        Parameter('control_rate', value=50.0), Parameter('ik.com_weight', value=2.0)])
+    try:
+        assert n.dt == pytest.approx(0.02)
+        assert n.ik.params.com_weight == 2.0
+        res = n.set_parameters([Parameter('double_support_duration', value=-1.0)])
+        assert not res[0].successful
+        res = n.set_parameters([Parameter('control_rate', value=10.0)])
+        assert not res[0].successful                      # read-only
+        direct = n._on_set_parameters([Parameter('ik.max_iterations', value=0)])
+        assert not direct.successful and 'max_iterations' in direct.reason
+        res = n.set_parameters([Parameter('ik.posture_weight', value=1e-4),
+                                Parameter('step_height', value=0.03)])
+        assert all(r.successful for r in res)
+        assert n.ik.params.posture_weight == 1e-4
+        assert n.scheduler.step_height == 0.03
+    finally:
+        n.destroy_node()
+
+
+def test_wiring_publishes_joint_targets_at_control_rate(ros_context, executor, spin_until):
+    node = WholeBodyIkNode(context=ros_context)
+    peer = None
+    try:
+        import rclpy.node
+        peer = rclpy.node.Node('ik_test_peer', context=ros_context)
+        received, diagnostics = [], []
+        peer.create_subscription(JointState, 'joint_targets',
+                                 lambda m: received.append((time.monotonic(), m)), 50)
+        peer.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
+        com_pub = peer.create_publisher(MultiDOFJointTrajectory, 'com_trajectory', 1)
+        steps_pub = peer.create_publisher(MultiDOFJointTrajectory, 'footsteps/actual', 1)
+        executor.add_node(node)
+        executor.add_node(peer)
+        now = node.get_clock().now().to_msg()
+        knots, _ = cubic_knots(n=20)
+        com = com_msg(knots, stamp=now)
+        steps = steps_msg(STANDING, stamp=now)
+
+        def inputs_arrived():
+            if node._com_plan is None or not node._have_steps:
+                com_pub.publish(com)
+                steps_pub.publish(steps)
+                return False
+            return True
+
+        assert spin_until(executor, inputs_arrived, timeout=5.0)
+        start = len(received)
+        t0 = time.monotonic()
+        spin_until(executor, lambda: time.monotonic() - t0 > 0.5, timeout=1.0)
+        got = received[start:]
+        assert len(got) >= 3
+        names = got[-1][1].name
+        assert 'LHipYawPitch' in names and len(names) == 24
+        assert all(np.all(np.isfinite(m.position)) for _, m in got)
+        gaps = np.diff([t for t, _ in got])
+        assert 0.004 < np.median(gaps) < 0.03            # 100 Hz on a shared machine
+        assert diagnostics
+        keys = {kv.key for kv in diagnostics[-1].status[0].values}
+        assert {'com_error_m', 'limits_active', 'left_sole_position_error_m'} <= keys
+        assert node.last_result.status == 'converged'
+    finally:
+        executor.remove_node(node)
+        node.destroy_node()
+        if peer is not None:
+            executor.remove_node(peer)
+            peer.destroy_node()
+
+
+def test_tick_during_a_swing_lifts_the_foot(node):
+    now = node.get_clock().now()
+    stamp = now.to_msg()
+    node._on_com_trajectory(com_msg(STILL, stamp=stamp))
+    # Right landed 0.3 s ago, its double support ended 0.1 s ago: the left foot swings
+    # towards x = 0.04 until its touch-down 0.3 s from now.
+    node._on_footsteps(steps_msg([('left_sole', 0.0, 0.05, 0.0, -1.0),
+                                  ('right_sole', 0.0, -0.05, 0.0, -0.3),
+                                  ('left_sole', 0.04, 0.05, 0.0, 0.3)], stamp=stamp))
+    node._on_tick()
+    robot = node.robot
+    q = node.last_result.q
+    left = robot.frame_pose(q, robot.left_sole_id).translation
+    right = robot.frame_pose(q, robot.right_sole_id).translation
+    assert 0.002 < left[2] < 0.02                        # in the air, below the apex
+    assert 0.0 < left[0] < 0.04
+    np.testing.assert_allclose(right, [0.0, -0.05, 0.0], atol=1e-4)

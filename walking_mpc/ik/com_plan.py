@@ -1,0 +1,84 @@
+"""
+A CoM plan sampled at knots with constant jerk in between, evaluated exactly.
+
+Knot j at time t_j holds the CoM position p_j, velocity v_j and acceleration a_j (3,) in the
+world frame. On [t_j, t_{j+1}) the jerk is constant, J_j = (a_{j+1} - a_j) / (t_{j+1} - t_j),
+so with tau = t - t_j
+
+    p(t) = p_j + v_j tau + a_j tau^2 / 2 + J_j tau^3 / 6,
+    v(t) = v_j + a_j tau + J_j tau^2 / 2,      a(t) = a_j + J_j tau.
+
+Before t_0 the plan holds p_0; after the last knot it holds the last position (velocity and
+acceleration zero) and reports ``stale``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..exceptions import StateError
+
+
+@dataclass
+class ComSample:
+    """The plan at one time: position, velocity, acceleration (3,) and whether it is stale."""
+
+    position: np.ndarray
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    stale: bool
+
+
+class CubicComPlan:
+    """Constant-jerk interpolation of CoM knots (see the module docstring)."""
+
+    def __init__(self, times: np.ndarray, positions: np.ndarray, velocities: np.ndarray,
+                 accelerations: np.ndarray):
+        """
+        Check and store the knots.
+
+        :param times: (K,) strictly increasing knot times [s], K >= 1.
+        :param positions: (K, 3) [m].
+        :param velocities: (K, 3) [m/s].
+        :param accelerations: (K, 3) [m/s^2].
+        :raises StateError: On wrong shapes, non-finite values or non-increasing times.
+        """
+        t = np.asarray(times, dtype=float)
+        arrays = [np.asarray(a, dtype=float) for a in (positions, velocities, accelerations)]
+        if t.ndim != 1 or t.size < 1:
+            raise StateError('a CoM plan needs at least one knot')
+        for a in arrays:
+            if a.shape != (t.size, 3):
+                raise StateError(f'CoM knots must have shape ({t.size}, 3), got {a.shape}')
+        if not all(np.all(np.isfinite(a)) for a in [t] + arrays):
+            raise StateError('CoM plan has non-finite values')
+        if np.any(np.diff(t) <= 0.0):
+            raise StateError('CoM knot times must increase strictly')
+        self.times = t
+        self.p, self.v, self.a = arrays
+        dt = np.diff(t)
+        self.jerk = (np.diff(self.a, axis=0) / dt[:, None]) if t.size > 1 else np.zeros((0, 3))
+
+    def sample(self, t: float) -> ComSample:
+        """
+        Evaluate the plan at time ``t`` [s].
+
+        :return: :class:`ComSample`.
+        """
+        times = self.times
+        if t <= times[0]:
+            return ComSample(self.p[0].copy(), self.v[0].copy(), self.a[0].copy(), False)
+        if t >= times[-1]:
+            stale = t > times[-1]
+            zero = np.zeros(3)
+            if stale:
+                return ComSample(self.p[-1].copy(), zero, zero.copy(), True)
+            return ComSample(self.p[-1].copy(), self.v[-1].copy(), self.a[-1].copy(), False)
+        j = int(np.searchsorted(times, t, side='right')) - 1
+        tau = t - times[j]
+        J = self.jerk[j]
+        p = self.p[j] + self.v[j] * tau + self.a[j] * tau ** 2 / 2.0 + J * tau ** 3 / 6.0
+        v = self.v[j] + self.a[j] * tau + J * tau ** 2 / 2.0
+        a = self.a[j] + J * tau
+        return ComSample(p, v, a, False)
