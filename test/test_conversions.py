@@ -1,0 +1,240 @@
+"""
+Tests of :mod:`walking_mpc.nodes.conversions`: message conventions shared by the nodes.
+
+No node is created: the conversions are pure functions of messages and core objects. Checked:
+times and quaternions, the footstep convention both ways (a core result written as
+``footsteps/actual`` reads back as a plan the core accepts), malformed plans refused with a
+rule, the CoM trajectory read back by the simulator's own parser gives the core's jerks, the
+ZMP/acceleration relation, and the marker array.
+"""
+import math
+
+import numpy as np
+import pytest
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.fixture
+def config():
+    from walking_mpc.params import find_config, WalkingConfig
+    return WalkingConfig.from_yaml(find_config())
+
+
+def test_time_conversions_round_trip_and_normalise_negative_durations():
+    from walking_mpc.nodes import conversions as conv
+
+    for t in (0, 1, 999_999_999, 1_000_000_000, 1234_567_890_123):
+        assert conv.stamp_to_ns(conv.ns_to_stamp(t)) == t
+    for d in (-1, -1_000_000_000, -1_500_000_000, 0, 2_300_000_000):
+        msg = conv.ns_to_duration(d)
+        assert 0 <= msg.nanosec < 1_000_000_000
+        assert conv.duration_to_ns(msg) == d
+    assert conv.seconds_to_ns(0.3) == 300_000_000
+
+
+@pytest.mark.parametrize('yaw', [0.0, 0.3, -1.2, math.pi - 1e-9, -math.pi + 1e-6])
+def test_yaw_quaternion_round_trip(yaw):
+    from walking_mpc.nodes import conversions as conv
+
+    assert conv.quaternion_to_yaw(conv.yaw_to_quaternion(yaw)) == pytest.approx(yaw, abs=1e-9)
+
+
+@pytest.mark.parametrize('q', [(0.1, 0.0, 0.0, 0.995), (0.0, 0.0, 0.0, 0.5),
+                               (0.0, 0.0, float('nan'), 1.0), (0.0, 0.0, 0.0, 0.0)])
+def test_non_yaw_quaternion_refused(q):
+    from geometry_msgs.msg import Quaternion
+    from walking_mpc.nodes import conversions as conv
+
+    with pytest.raises(ValueError):
+        conv.quaternion_to_yaw(Quaternion(x=q[0], y=q[1], z=q[2], w=q[3]))
+
+
+def forward_steps(gait, n=4):
+    from walking_mpc.footsteps import straight_plan
+    from dataclasses import replace
+    plan = straight_plan(n, 0.05, gait)
+    return [replace(s, ds_duration=gait.double_support_duration) for s in plan.steps]
+
+
+def test_plan_from_msg_reads_the_convention(config):
+    from walking_mpc.footsteps import validate_plan
+    from walking_mpc.nodes import conversions as conv
+
+    gait, T = config.gait, config.mpc.sampling_period
+    steps = forward_steps(gait)
+    stamp = 50 * conv.NS
+    msg = conv.footsteps_msg(steps, stamp, 0.4, 'world')
+    assert list(msg.joint_names) == ['left_sole', 'right_sole'] * 3
+    times = [conv.duration_to_ns(p.time_from_start) for p in msg.points]
+    assert times[1] == 400_000_000 and times[2] == 1_000_000_000
+    plan = conv.plan_from_msg(msg, gait, now_ns=stamp + 100_000_000, sampling_period=T)
+    assert plan.start_time == pytest.approx(0.3)
+    assert plan.frame_id == 'world'
+    validate_plan(plan, gait, T)
+    for a, b in zip(plan.steps, steps):
+        assert (a.side, a.x, a.y) == (b.side, pytest.approx(b.x), pytest.approx(b.y))
+        assert a.yaw == pytest.approx(b.yaw, abs=1e-12)
+        assert a.ds_duration == gait.double_support_duration
+    for a in plan.steps[1:-1]:
+        assert a.ss_duration == pytest.approx(gait.single_support_duration)
+    # a start in the past is clamped to now
+    late = conv.plan_from_msg(msg, gait, now_ns=stamp + 5 * conv.NS, sampling_period=T)
+    assert late.start_time == 0.0
+
+
+def test_free_single_support_durations(config):
+    from walking_mpc.nodes import conversions as conv
+
+    gait = config.gait
+    msg = conv.footsteps_msg(forward_steps(gait, 3), 0, 0.0, 'world')
+    for point in msg.points[3:]:   # step 2's single support lasts 0.8 s instead of 0.4 s
+        point.time_from_start = conv.ns_to_duration(
+            conv.duration_to_ns(point.time_from_start) + 400_000_000)
+    plan = conv.plan_from_msg(msg, gait)
+    assert plan.steps[2].ss_duration == pytest.approx(0.8)
+    assert plan.steps[3].ss_duration == pytest.approx(0.4)
+
+
+def _bad_side(msg):
+    msg.joint_names[2] = 'left_foot'
+
+
+def _no_transform(msg):
+    msg.points[2].transforms = []
+
+
+def _nan(msg):
+    msg.points[3].transforms[0].translation.x = float('nan')
+
+
+def _tilted(msg):
+    msg.points[2].transforms[0].rotation.x = 0.3
+
+
+def _names(msg):
+    msg.joint_names.pop()
+
+
+def _too_soon(msg):
+    from walking_mpc.nodes import conversions as conv
+    msg.points[3].time_from_start = conv.ns_to_duration(
+        conv.duration_to_ns(msg.points[2].time_from_start) + 100_000_000)
+
+
+def _one_step(msg):
+    del msg.points[1:]
+    del msg.joint_names[1:]
+
+
+@pytest.mark.parametrize('corrupt, rule', [
+    (_bad_side, 'side'), (_no_transform, 'structure'), (_nan, 'finite'),
+    (_tilted, 'structure'), (_names, 'structure'), (_too_soon, 'time'), (_one_step, 'length')])
+def test_malformed_plan_messages_raise_plan_error(config, corrupt, rule):
+    from walking_mpc.exceptions import PlanError
+    from walking_mpc.nodes import conversions as conv
+
+    msg = conv.footsteps_msg(forward_steps(config.gait), 0, 0.0, 'world')
+    corrupt(msg)
+    with pytest.raises(PlanError) as info:
+        conv.plan_from_msg(msg, config.gait)
+    assert info.value.rule == rule
+
+
+def test_footsteps_to_msg_starts_at_stance_feet_and_reads_back(config):
+    from walking_mpc.footsteps import load_plan
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.params import find_config
+
+    mpc = WalkingMpc(config, load_plan(find_config('plans/forward.yaml'), config.gait))
+    for _ in range(9):    # step 2 has landed at tick 8 (0.4 s initial DS + 0.4 s SS)
+        res = mpc.step(None)
+    stamp = 7 * conv.NS
+    origin = stamp - conv.seconds_to_ns(res.time)
+    msg = conv.footsteps_to_msg(res.footsteps, stamp, origin, 'world', use_actual=True)
+    landed = [r.index for r in res.footsteps if r.landed]
+    first = landed[-1] - 1
+    assert len(msg.points) == len(res.footsteps) - first
+    assert msg.joint_names[0] == conv.SOLE_NAMES[res.footsteps[first].side]
+    p0 = msg.points[0].transforms[0].translation
+    assert (p0.x, p0.y) == pytest.approx(tuple(res.footsteps[first].actual[:2]))
+    # step 1 of the message is the begin of its double support; later ones the touch-downs
+    t = [conv.duration_to_ns(p.time_from_start) * 1e-9 for p in msg.points]
+    assert t[1] == pytest.approx(res.footsteps[first + 1].touchdown_time - res.time)
+    assert t[2] == pytest.approx(res.footsteps[first + 2].touchdown_time - res.time)
+    # the message is a valid plan connecting to the current feet
+    plan = conv.plan_from_msg(msg, config.gait, stamp, config.mpc.sampling_period)
+    before = [s.ref.copy() for s in mpc.timeline.steps]
+    mpc.set_plan(plan)
+    after = [s.ref for s in mpc.timeline.steps]
+    assert len(before) == len(after)
+    for a, b in zip(before, after):
+        np.testing.assert_allclose(a, b, atol=1e-9)
+
+
+def test_com_trajectory_read_by_the_simulator_gives_the_core_jerks(config):
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes.simulator import plan_from_msg
+
+    mpc = WalkingMpc(config)
+    mpc.set_velocity_goal(0.05, 0.0, 0.0)
+    res = mpc.step(None)
+    res = mpc.step(None)
+    msg = conv.com_trajectory_msg(res.com, 10 * conv.NS, 'world', 0.1, 0.26)
+    assert len(msg.points) == config.mpc.horizon_steps + 1
+    assert msg.points[3].transforms[0].translation.z == 0.26
+    jp = plan_from_msg(msg, 'world')
+    np.testing.assert_allclose(jp.jerks, res.jerk, atol=1e-6)
+    np.testing.assert_array_equal(jp.times_ns, 10 * conv.NS + np.arange(16) * 100_000_000)
+
+
+def test_acceleration_from_zmp_inverts_the_lipm():
+    from walking_mpc.lipm import zmp_from_state
+    from walking_mpc.nodes import conversions as conv
+
+    state = np.array([[0.1, -0.02], [0.3, 0.1], [0.5, -0.7]])
+    z = zmp_from_state(state, 0.26, 9.8)
+    np.testing.assert_allclose(conv.acceleration_from_zmp(state[0], z, 0.26, 9.8), state[2],
+                               atol=1e-12)
+
+
+def test_state_inputs_refuse_non_finite():
+    from geometry_msgs.msg import PointStamped
+    from nav_msgs.msg import Odometry
+    from walking_mpc.exceptions import StateError
+    from walking_mpc.nodes import conversions as conv
+
+    odom = Odometry()
+    odom.twist.twist.linear.y = float('inf')
+    with pytest.raises(StateError):
+        conv.com_from_odometry(odom)
+    point = PointStamped()
+    point.point.x = float('nan')
+    with pytest.raises(StateError):
+        conv.zmp_from_point(point)
+
+
+def test_markers(config):
+    from visualization_msgs.msg import Marker
+    from walking_mpc.footsteps import load_plan
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.params import find_config
+
+    mpc = WalkingMpc(config, load_plan(find_config('plans/forward.yaml'), config.gait))
+    for _ in range(3):
+        res = mpc.step(None)
+    msg = conv.markers_msg(res, config, 5 * conv.NS)
+    assert msg.markers[0].action == Marker.DELETEALL
+    rest = msg.markers[1:]
+    assert all(m.type == Marker.LINE_STRIP and m.header.frame_id == 'world' for m in rest)
+    namespaces = {m.ns for m in rest}
+    assert {'footsteps/ref', 'footsteps/actual', 'safety_zones', 'zmp_preview',
+            'com_preview', 'ff_polygon', 'double_support'} <= namespaces
+    keys = [(m.ns, m.id) for m in rest]
+    assert len(keys) == len(set(keys))
+    com = [m for m in rest if m.ns == 'com_preview'][0]
+    assert len(com.points) == config.mpc.horizon_steps + 1
+    assert com.points[0].z == config.lipm.com_height
