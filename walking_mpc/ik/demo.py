@@ -168,7 +168,7 @@ def run_walk(n_steps: int = 10, step_length: float = 0.04, dt: float = 0.01,
 
 def walk_figures(log: WalkLog, robot_name: str = 'nao') -> dict:
     """
-    Figures of a walk: tracking errors, limits, timing, ZMP comparison and margins.
+    Compute the figures of a walk: tracking errors, limits, timing, ZMP comparison and margins.
 
     :return: A dict of floats/ints (see the keys).
     """

@@ -245,7 +245,7 @@ class RobotModel:
         return {n: float(q[self.joint_index_q(n)]) for n in self.joint_names}
 
     def joint_vector(self, q: np.ndarray) -> np.ndarray:
-        """Actuated joint angles (nq - 7,) of ``q``, in :attr:`joint_names` order."""
+        """Return the actuated joint angles (nq - 7,) of ``q`` in :attr:`joint_names` order."""
         return np.asarray(q[7:], dtype=float).copy()
 
     def com(self, q: np.ndarray) -> np.ndarray:

@@ -166,7 +166,7 @@ def support_polygon(contacts, rectangle=NAO_FOOT_RECTANGLE) -> np.ndarray:
 
 def polygon_margin(point: np.ndarray, polygon: np.ndarray) -> float:
     """
-    Signed distance [m] from ``point`` to the edges of a CCW convex polygon.
+    Compute the signed distance [m] from ``point`` to the edges of a CCW convex polygon.
 
     :return: min over edges of the distance to the edge line, positive inside.
     """
