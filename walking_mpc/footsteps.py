@@ -447,8 +447,15 @@ class Timeline:
 
     def last_landed(self, tick: int) -> int:
         """Index of the last step on the ground at ``tick`` (landed flag or touchdown <= tick)."""
-        return max(max((i for i, s in enumerate(self.steps) if s.landed), default=1),
-                   self._last_touchdown(tick), 1)
+        steps = self.steps
+        lo, hi = 1, len(steps) - 1          # landed steps form a prefix: binary search
+        while lo < hi:
+            mid = (lo + hi + 1) // 2
+            if steps[mid].landed:
+                lo = mid
+            else:
+                hi = mid - 1
+        return max(lo, self._last_touchdown(tick), 1)
 
     def swing_target(self, tick: int) -> int | None:
         """Index of the first step with touchdown > ``tick`` (the swing foot's goal), or None."""
