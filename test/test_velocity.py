@@ -271,6 +271,6 @@ def test_non_default_timing():
 
 
 def test_config_checks():
-    from walking_mpc.params import ConfigError
+    from walking_mpc.exceptions import ConfigError
     with pytest.raises(ConfigError):
         VelocityPlanner(GaitParams(single_support_duration=0.45), T)

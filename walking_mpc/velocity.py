@@ -36,10 +36,10 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from .exceptions import StateError
+from .exceptions import ConfigError, StateError
 from .footsteps import (Footstep, rotation, safety_zone_box, Timeline, TimelineStep,
                         wrap_angle, YAW_TOLERANCE)
-from .params import ConfigError, GaitParams
+from .params import GaitParams
 
 MAX_RELATIVE_YAW = math.radians(30.0)   # [rad] yaw rule of validate_plan
 STOP_TOLERANCE = 1e-3                   # [m] feet closer than this to side by side are stopped
