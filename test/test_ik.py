@@ -13,7 +13,7 @@ import pytest
 import quadprog
 
 from walking_mpc.exceptions import StateError
-from walking_mpc.ik.demo import run_walk, walk_figures
+from walking_mpc.ik.demo import run_mpc_walk, run_walk, walk_figures
 from walking_mpc.ik.model import load_robot
 from walking_mpc.ik.solver import (compute_task_jacobians, IkParams, IkTargets,
                                    STATUS_CONVERGED, STATUS_LIMITED, WholeBodyIk)
@@ -282,6 +282,33 @@ def test_walk_zmp_multibody_vs_lipm(walk):
     assert fig['zmp_multibody_vs_lipm_rms'] < 0.02
     assert fig['zmp_support_margin_min'] > 0.0     # inside the support polygon
     assert fig['zmp_samples_excluded_at_push'] == 2
+
+
+@pytest.fixture(scope='module')
+def mpc_walk():
+    log = run_mpc_walk(n_steps=10, formulation='l1', push_time=3.5)
+    return log, walk_figures(log)
+
+
+def test_mpc_walk_with_push(nao, mpc_walk):
+    # WalkingMpc in the loop (l1 foot adaptation) on a LIPM plant with a lateral push.
+    log, fig = mpc_walk
+    print(f'\nMPC walk: CoM {fig["com_error_max"] * 1e3:.4f} mm, sole '
+          f'{fig["sole_position_error_max"] * 1e3:.4f} mm / '
+          f'{fig["sole_orientation_error_max"] * 1e3:.4f} mrad, ZMP multibody vs LIPM max '
+          f'{fig["zmp_multibody_vs_lipm_max"] * 1e3:.2f} mm rms '
+          f'{fig["zmp_multibody_vs_lipm_rms"] * 1e3:.2f} mm, margin '
+          f'{fig["zmp_support_margin_min"] * 1e3:.2f} mm, MPC fallbacks {log.mpc_fallbacks}')
+    assert log.replans >= 1                  # the MPC moved a landing during its swing
+    assert fig['com_error_max'] <= 1e-3
+    assert fig['sole_position_error_max'] <= 1e-3
+    assert fig['sole_orientation_error_max'] <= 1e-3
+    assert fig['joint_limit_violation_max'] <= 0.0
+    assert fig['velocity_limit_ratio_max'] <= 1.0 + 1e-9
+    assert fig['zmp_support_margin_min'] > 0.0
+    qs = np.array(log.q)[:, 7:]
+    m = nao.model
+    assert np.all(qs >= m.lowerPositionLimit[7:]) and np.all(qs <= m.upperPositionLimit[7:])
 
 
 # ----------------------------------------------------------------------------- clamping

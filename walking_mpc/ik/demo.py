@@ -47,6 +47,8 @@ class WalkLog:
     sole_targets: list = field(default_factory=list)   # (left, right) SE3
     replans: int = 0
     push_index: int = -1       # sample of the push (velocity impulse), -1 without
+    push_samples: list = field(default_factory=list)   # samples with a push force acting
+    mpc_fallbacks: int = 0
 
 
 def zmp_reference(steps, times: np.ndarray, t_samples: np.ndarray, ds: float) -> np.ndarray:
@@ -166,6 +168,77 @@ def run_walk(n_steps: int = 10, step_length: float = 0.04, dt: float = 0.01,
     return log
 
 
+def run_mpc_walk(n_steps: int = 10, step_length: float = 0.04, dt: float = 0.01,
+                 formulation: str = 'l1', push_time: float | None = 3.5,
+                 push_acceleration=(0.0, 1.0), push_duration: float = 0.1,
+                 settle: float = 1.0) -> WalkLog:
+    """
+    Walk with :class:`walking_mpc.mpc.WalkingMpc` in the loop on a LIPM plant, through the IK.
+
+    Every MPC period T the MPC solves from the plant state; its first jerk drives the plant
+    (integrated exactly at the control period ``dt``), its adapted footsteps feed the sole
+    scheduler. The push is an external acceleration F / m on the plant for ``push_duration``
+    (not a ground force: those samples are left out of the multibody ZMP comparison).
+
+    :return: The log.
+    """
+    from ..mpc import WalkingMpc
+    from ..params import WalkingConfig
+
+    cfg = WalkingConfig().replace(mpc={'formulation': formulation})
+    plan = straight_plan(n_steps, step_length, cfg.gait)
+    mpc = WalkingMpc(cfg, plan)
+    T = cfg.mpc.sampling_period
+    ratio = int(round(T / dt))
+    com_height = cfg.lipm.com_height
+    robot = load_robot('nao')
+    ik = WholeBodyIk(robot)
+    sched = SoleScheduler(cfg.gait.double_support_duration, cfg.gait.step_height)
+    state = None
+    jerk = np.zeros(2)
+    log = WalkLog(dt)
+    t_end = plan.touchdown_times()[-1] + cfg.gait.double_support_duration + settle
+    push = np.asarray(push_acceleration, dtype=float)
+    initial = None
+    for k in range(int(round(t_end / dt)) + 1):
+        t = k * dt
+        if k % ratio == 0:
+            res = mpc.step(state)
+            if state is None:
+                state = res.com[0].copy()
+            jerk = res.jerk[0]
+            steps = [StepTarget(f.side, xyzyaw_to_pose(np.array([f.actual[0], f.actual[1],
+                                                                 0.0, f.actual[2]])),
+                                f.touchdown_time, f.ds_duration) for f in res.footsteps]
+            sched.set_steps(steps)
+            if initial is None:
+                initial = {st.side: st.pose for st in steps[1::-1]}
+        targets = sched.sample(t, initial)
+        com = np.array([state[0, 0], state[0, 1], com_height])
+        left, right = targets['left'][0], targets['right'][0]
+        out = ik.solve(com, left, right, _mean_yaw(left, right), dt)
+        pushing = push_time is not None and push_time <= t + 1e-9 < push_time + push_duration
+        if pushing:
+            log.push_samples.append(k)
+        log.t.append(t)
+        log.q.append(out.q)
+        log.com_target.append(com)
+        log.com_acc.append(np.array([state[2, 0], state[2, 1], 0.0]))
+        log.contacts.append([(side, pose) for side, (pose, c) in targets.items() if c])
+        log.results.append(out)
+        log.sole_targets.append((left, right))
+        state = integrate(state, jerk, dt, push if pushing else None)
+    log.replans = sched.replans
+    log.mpc_fallbacks = mpc.fallbacks
+    return log
+
+
+def _mean_yaw(left, right) -> float:
+    a = np.arctan2(left.rotation[1, 0], left.rotation[0, 0])
+    b = np.arctan2(right.rotation[1, 0], right.rotation[0, 0])
+    return float(np.arctan2(np.sin(a) + np.sin(b), np.cos(a) + np.cos(b)))
+
+
 def walk_figures(log: WalkLog, robot_name: str = 'nao') -> dict:
     """
     Compute the figures of a walk: tracking errors, limits, timing, ZMP comparison and margins.
@@ -194,6 +267,8 @@ def walk_figures(log: WalkLog, robot_name: str = 'nao') -> dict:
     keep = np.ones(len(zmp_mb), dtype=bool)
     if log.push_index >= 0:
         keep[max(log.push_index - 2, 0):log.push_index] = False
+    for k in log.push_samples:          # a push force is not a ground reaction
+        keep[max(k - 2, 0):min(k + 1, len(keep))] = False
     cmp_all = compare_zmp(zmp_mb[keep], zmp_lp[keep])
     margins = np.array([polygon_margin(z, support_polygon(c, NAO_FOOT_RECTANGLE))
                         for z, c in zip(zmp_mb, log.contacts[1:-1])])
@@ -221,9 +296,18 @@ def walk_figures(log: WalkLog, robot_name: str = 'nao') -> dict:
 
 
 def main(argv=None) -> int:
-    """Run the walk and print its figures; ``--no-push`` walks without the push."""
+    """
+    Run the walk and print its figures.
+
+    ``--no-push`` walks without the push; ``--mpc`` drives the walk with the MPC (l1 foot
+    adaptation) on a LIPM plant instead of the least-squares CoM plan.
+    """
     argv = sys.argv[1:] if argv is None else argv
-    log = run_walk(push_time=None if '--no-push' in argv else 3.55)
+    if '--mpc' in argv:
+        log = run_mpc_walk(push_time=None if '--no-push' in argv else 3.5)
+        print(f'mpc_fallbacks: {log.mpc_fallbacks}')
+    else:
+        log = run_walk(push_time=None if '--no-push' in argv else 3.55)
     for key, value in walk_figures(log).items():
         print(f'{key}: {value}')
     return 0
@@ -233,4 +317,4 @@ if __name__ == '__main__':
     sys.exit(main())
 
 
-__all__ = ['run_walk', 'walk_figures', 'plan_com', 'zmp_reference', 'WalkLog']
+__all__ = ['run_walk', 'run_mpc_walk', 'walk_figures', 'plan_com', 'zmp_reference', 'WalkLog']
