@@ -290,6 +290,9 @@ def test_fresh_walk_from_standing():
         ('double', 1, 2, 1, 2), ('single', 2, 2, 0, 0)]
     assert [s.touchdown for s in tl.steps] == [-1, 0, 18, 24]
     assert tl.end_tick() == 26
+    # consumers reading touchdown + ds_ticks find the lift-off of the first swing at 14
+    assert tl.steps[1].touchdown + tl.steps[1].ds_ticks == 14
+    assert tl.steps[1].touchdown + tl.steps[1].ds_ticks + tl.steps[1].ss_ticks == 18
 
 
 def test_fresh_walk_with_start_offset():

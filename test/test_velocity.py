@@ -141,6 +141,7 @@ def test_start_from_standstill():
     assert tl.phase_at(13) == ('double', 0, 1, 3, 4)
     assert tl.phase_at(14) == ('single', 1, 1, 0, 0)
     assert tl.steps[2].touchdown == 18 and tl.steps[2].side == 'left'
+    assert tl.steps[1].touchdown + tl.steps[1].ds_ticks == 14      # lift-off of the swing
     assert [s[:3] for s in snapshot(tl.steps[:2])] == [s[:3] for s in feet]
     # covers tick + N = 25 plus one step
     tds = [s.touchdown for s in tl.steps]
@@ -149,6 +150,17 @@ def test_start_from_standstill():
     tl = standing()
     assert planner.update(tl, 10, (0.0, 0.0, 0.0), N) == 2
     assert snapshot(tl.steps) == feet
+
+
+def test_start_before_a_plan_started():
+    # feet plan whose initial double support would only start at tick 5; goal given at tick 2
+    tl = Timeline.from_plan(FootstepPlan((Footstep('left', 0.0, 0.05),
+                                          Footstep('right', 0.0, -0.05, 0.0, 0.4)), 0.5), T, GAIT)
+    VelocityPlanner(GAIT, T).update(tl, 2, (0.05, 0.0, 0.0), N)
+    expected = [('double', 0, 1, 0, 4), ('double', 0, 1, 3, 4), ('single', 1, 1, 0, 0)]
+    assert [tl.phase_at(k) for k in (2, 5, 6)] == expected
+    assert [s.touchdown for s in tl.steps[:3]] == [1, 2, 10]
+    validate_plan(as_plan(tl), GAIT, T)
 
 
 def test_stop_brings_feet_side_by_side_and_ends():

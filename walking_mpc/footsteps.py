@@ -15,11 +15,15 @@ the nominal offset O_L = (offset_x, +-step_width) in the frame of step i (see
 
 Time is kept in integer samples of the MPC period T (durations are validated as multiples of
 T), so phases are exact and never depend on float rounding. A timeline step's double support
-normally begins at its touch-down; when the robot starts walking again from the open-ended
-standing double support, the double support of the last landed step is restarted at
-``ds_start`` (the standing double support becomes the initial double support), so
+runs from its touch-down for ``ds_ticks``, then its single support for ``ss_ticks``:
 
-    begin_i = ds_start_i (or touchdown_i),   touchdown_{i+1} = begin_i + ds_i + ss_i.
+    touchdown_{i+1} = touchdown_i + ds_i + ss_i.
+
+When the robot starts walking again from the open-ended standing double support (see
+:meth:`Timeline.restart_double_support`), the last step's double support is extended to end
+``initial ds`` after now and its sample counter j restarts at ``ds_start``, so the standing
+double support becomes the initial double support; everyone reading ``touchdown`` and
+``ds_ticks`` still finds its end (lift-off of the next swing) at touchdown + ds_ticks.
 
 Replanning (:meth:`Timeline.apply_plan`) never changes landed steps nor steps locked by being
 closer than ``lock_ticks`` to their touch-down; it validates the new timeline on a copy, so a
@@ -330,7 +334,7 @@ class TimelineStep:
     landed: bool = False
     first_contact: int | None = None    # first sample in contact (for reports)
     last_contact: int | None = None     # last sample in contact
-    ds_start: int | None = None     # tick the double support (re)starts; None = touchdown
+    ds_start: int | None = None     # tick j = 0 of a restarted double support; None = touchdown
 
     @property
     def yaw(self) -> float:
@@ -339,13 +343,18 @@ class TimelineStep:
 
     @property
     def ds_begin(self) -> int:
-        """Tick at which this step's double support begins (``ds_start`` or ``touchdown``)."""
+        """Tick of sample j = 0 of this step's double support (``ds_start`` or ``touchdown``)."""
         return self.touchdown if self.ds_start is None else self.ds_start
 
     @property
+    def ds_end(self) -> int:
+        """First tick after this step's double support: touchdown + ds_ticks."""
+        return self.touchdown + self.ds_ticks
+
+    @property
     def next_touchdown(self) -> int:
-        """Touch-down tick of the step after this one: begin + ds_ticks + ss_ticks."""
-        return self.ds_begin + self.ds_ticks + self.ss_ticks
+        """Touch-down tick of the step after this one: touchdown + ds_ticks + ss_ticks."""
+        return self.touchdown + self.ds_ticks + self.ss_ticks
 
     def footstep(self, use_actual: bool = True) -> Footstep:
         """This step as a :class:`Footstep` (actual or reference position)."""
@@ -407,8 +416,8 @@ class Timeline:
         begin = s.ds_begin
         if tick < begin:
             return 'double', i - 1, i, 0, 0
-        if tick < begin + s.ds_ticks:
-            return 'double', i - 1, i, tick - begin, s.ds_ticks
+        if tick < s.ds_end:
+            return 'double', i - 1, i, tick - begin, s.ds_end - begin
         if i == len(steps) - 1:
             return 'double', i - 1, i, 0, 0
         return 'single', i, i, 0, 0
@@ -443,7 +452,7 @@ class Timeline:
     def end_tick(self) -> int:
         """Tick at which the last step's double support ends (walking is over)."""
         s = self.steps[-1]
-        return s.ds_begin + s.ds_ticks
+        return s.ds_end
 
     def last_landed(self, tick: int) -> int:
         """Index of the last step on the ground at ``tick`` (landed flag or touchdown <= tick)."""
@@ -487,6 +496,29 @@ class Timeline:
             return h(i)
         r = (tick - begin) / (end - begin)
         return h(i) + r * wrap_angle(h(i + 1) - h(i))
+
+    def restart_double_support(self, tick: int, ds_ticks: int, ss_ticks: int) -> None:
+        """
+        Turn the standing double support into an initial double support starting at ``tick``.
+
+        The last step's double support is extended to end at tick + ``ds_ticks`` (its sample
+        counter restarts at ``tick``: phase_at gives j = 0 .. ds_ticks - 1 of n = ds_ticks),
+        followed by ``ss_ticks`` of single support; steps appended after it touch down at
+        tick + ds_ticks + ss_ticks. Before ``tick`` the robot still stands (n = 0).
+
+        :param tick: First tick of the initial double support (>= the last touch-down unless
+            the plan has not started yet, then the feet's touch-downs move to ``tick``).
+        :param ds_ticks: Initial double support length [samples].
+        :param ss_ticks: Following single support length [samples].
+        """
+        last = self.steps[-1]
+        if tick < last.touchdown:       # the plan had not started: start it now
+            last.touchdown = tick
+            for i in range(len(self.steps) - 1):
+                self.steps[i].touchdown = min(self.steps[i].touchdown, tick - 1)
+        last.ds_start = None if tick == last.touchdown else tick
+        last.ds_ticks = tick + ds_ticks - last.touchdown
+        last.ss_ticks = ss_ticks
 
     def apply_plan(self, plan: FootstepPlan, tick: int, lock_ticks: int = 0,
                    gait: GaitParams | None = None,
@@ -550,13 +582,8 @@ class Timeline:
                             'starts at tick + start_time / T)', None, 'time')
         del steps[k + 1:]
         if standing:
-            last = steps[k]
-            first = plan.steps[1]
-            last.ds_start = tick + start
-            last.ds_ticks = _to_tick(first.ds_duration, T)
-            last.ss_ticks = _to_tick(first.ss_duration, T)
-            if last.ds_ticks + last.ss_ticks < 1 and len(plan.steps) > 2:
-                raise PlanError('step 1: zero step duration (times must increase)', 1, 'time')
+            new.restart_double_support(tick + start, _to_tick(plan.steps[1].ds_duration, T),
+                                       _to_tick(plan.steps[1].ss_duration, T))
         for s in plan.steps[2:]:
             steps.append(_timeline_step(s, steps[-1].next_touchdown, T, landed=False))
         self.steps = steps

@@ -202,10 +202,7 @@ class VelocityPlanner:
             if not moving and timeline.standing(tick):
                 return len(steps)
             if moving and timeline.standing(tick):
-                last = steps[keep]
-                last.ds_start = tick
-                last.ds_ticks = self.initial_ds_ticks
-                last.ss_ticks = self.ss_ticks
+                timeline.restart_double_support(tick, self.initial_ds_ticks, self.ss_ticks)
         else:
             keep = target
         del steps[keep + 1:]
