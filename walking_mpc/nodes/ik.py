@@ -13,8 +13,10 @@ Inputs (frame ``frame_id``; times are ``header.stamp + time_from_start``):
   double support after a touch-down lasts ``double_support_duration``; the swing foot follows
   :class:`walking_mpc.ik.swing.SoleScheduler`, re-planned mid-swing when a landing moves.
 
-Outputs, every 1 / ``control_rate`` seconds: ``joint_targets`` (sensor_msgs/JointState, the NAO
-joint names, positions [rad], velocities [rad/s]) and, at 10 Hz, ``/diagnostics``
+Outputs, every 1 / ``control_rate`` seconds: ``joint_targets`` (sensor_msgs/JointState, the 24
+revolute NAO joints in model order, RHipYawPitch equal to LHipYawPitch; the LHand/RHand
+pseudo-joints are not commanded; positions [rad], velocities [rad/s]) and, at 10 Hz,
+``/diagnostics``
 (diagnostic_msgs/DiagnosticArray: tracking errors, active limits, IK status and timing).
 
 Bad messages (non-finite values, wrong frame, empty or inconsistent) are dropped with a
