@@ -119,3 +119,16 @@ def test_restart_after_stop():
     v = local_velocity(states, headings, WARMUP, 5)
     assert v == pytest.approx([0.08, 0.0], abs=0.004)
     assert states[-1, 0, 0] > x_stop + 0.3
+
+
+def test_goal_change_mid_walk_keeps_current_steps():
+    mpc, states, _ = run((0.08, 0.0, 0.0), 33, 'l1')
+    tl = mpc.timeline
+    target = tl.swing_target(mpc.tick)
+    kept = [(s.side, s.ref.tolist(), s.touchdown) for s in tl.steps[:target + 1]]
+    mpc, more, headings = run((0.03, 0.0, 0.3), WARMUP + 4 * CYCLE, mpc=mpc, state=states[-1])
+    assert [(s.side, s.ref.tolist(), s.touchdown) for s in mpc.timeline.steps[:target + 1]] == kept
+    # the CoM state is continuous across the change and the new goal is followed
+    assert np.linalg.norm(more[1, 1] - states[-1, 1]) < 0.05
+    v = local_velocity(more, headings, WARMUP, 4)
+    assert np.linalg.norm(v - [0.03, 0.0]) <= 0.05 * 0.03
