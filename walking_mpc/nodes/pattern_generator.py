@@ -11,30 +11,33 @@ State at tick k (rows position, velocity, acceleration; columns x, y; world fram
 ``gait.frame_id``): position and velocity of the latest ``com_state`` not yet used; the
 acceleration from ``zmp_measured`` by c'' = g / c_z (c - z) (1) when it is at most
 ``state_timeout`` old, otherwise the acceleration the previous plan predicted
-(``predicted_state()``), or zero before any plan. Each ``com_state`` is used once; a tick
-without a new one runs open loop on the previous prediction (``step(None)``). An estimate
-older than ``state_timeout`` at the tick is dropped.
+(``predicted_state()``), or zero before any plan. The estimate, stamped t_s, is advanced to
+the tick time t with the jerk the node commanded on that interval (the first jerk of the
+previous result, :func:`walking_mpc.lipm.integrate`, exact for the LIPM), so the latency
+between estimator and tick does not act as a delay in the loop. Each ``com_state`` is used
+once; a tick without a new one runs open loop on the previous prediction (``step(None)``). An
+estimate older than ``state_timeout`` at the tick is dropped.
 
 Topics (relative names; inputs keep only the latest, reliable, volatile):
 
-===================  ==========================================  ===========  ===============
-topic                type                                        rate         QoS
-===================  ==========================================  ===========  ===============
-``com_state``        nav_msgs/Odometry (in)                      estimator    keep last 1
-``zmp_measured``     geometry_msgs/PointStamped (in)             estimator    keep last 1
-``cmd_vel``          geometry_msgs/Twist (in): velocity mode     any          keep last 1
-``footsteps``        trajectory_msgs/MultiDOFJointTrajectory     on change    keep last 5
-                     (in): footstep plan
-``zmp``              geometry_msgs/PointStamped: ZMP of c_k      1 / T        keep last 10
-``zmp_preview``      nav_msgs/Path: z_{k+1} .. z_{k+N}           1 / T        keep last 10
-``com``              nav_msgs/Odometry: CoM state c_k            1 / T        keep last 10
-``com_trajectory``   trajectory_msgs/MultiDOFJointTrajectory:    1 / T        keep last 10
-                     c_k .. c_{k+N}, constant jerk in between
-``footsteps/ref``    MultiDOFJointTrajectory: reference steps    1 / T        keep last 10
-``footsteps/actual`` MultiDOFJointTrajectory: adapted steps      1 / T        keep last 10
-``markers``          visualization_msgs/MarkerArray              1 / T        keep last 10
-``/diagnostics``     diagnostic_msgs/DiagnosticArray             1 / T        keep last 10
-===================  ==========================================  ===========  ===============
+======================  =========================================  =========  ============
+topic                   type                                       rate       QoS
+======================  =========================================  =========  ============
+``com_state``           nav_msgs/Odometry (in)                     estimator  keep last 1
+``zmp_measured``        geometry_msgs/PointStamped (in)            estimator  keep last 1
+``cmd_vel``             geometry_msgs/Twist (in): velocity mode    any        keep last 1
+``footsteps``           trajectory_msgs/MultiDOFJointTrajectory    on change  keep last 5
+                        (in): footstep plan
+``zmp``                 geometry_msgs/PointStamped: ZMP of c_k     1 / T      keep last 10
+``zmp_preview``         nav_msgs/Path: z_{k+1} .. z_{k+N}          1 / T      keep last 10
+``com``                 nav_msgs/Odometry: CoM state c_k           1 / T      keep last 10
+``com_trajectory``      trajectory_msgs/MultiDOFJointTrajectory:   1 / T      keep last 10
+                        c_k .. c_{k+N}, constant jerk in between
+``footsteps/ref``       MultiDOFJointTrajectory: reference steps   1 / T      keep last 10
+``footsteps/actual``    MultiDOFJointTrajectory: adapted steps     1 / T      keep last 10
+``markers``             visualization_msgs/MarkerArray             1 / T      keep last 10
+``/diagnostics``        diagnostic_msgs/DiagnosticArray            1 / T      keep last 10
+======================  =========================================  =========  ============
 
 Robustness: a message with non-finite values, a frame other than ``gait.frame_id``, a stamp
 older than the last accepted one on its topic or older than ``state_timeout``, or a plan the
@@ -51,7 +54,9 @@ own ``state_timeout`` and ``plan_file``. Changes are validated like the YAML and
 
 Run::
 
-    walking_pattern_generator --ros-args --params-file <share>/walking_mpc/config/walking_mpc.yaml
+    walking_pattern_generator --ros-args \
+        --params-file <share>/walking_mpc/config/walking_mpc.yaml \
+        --params-file <share>/walking_mpc/config/walking_pattern_generator.yaml
 """
 from __future__ import annotations
 
@@ -75,6 +80,7 @@ from visualization_msgs.msg import MarkerArray
 
 from walking_mpc.exceptions import ConfigError, PlanError, StateError
 from walking_mpc.footsteps import load_plan
+from walking_mpc.lipm import integrate
 from walking_mpc.mpc import MpcResult, WalkingMpc
 from walking_mpc.nodes import conversions as conv
 from walking_mpc.nodes import ros_params
@@ -308,7 +314,7 @@ class PatternGenerator(Node):
 
     # ------------------------------------------------------------------ the tick
     def _estimate(self, now: int) -> np.ndarray | None:
-        """(3, 2) state of this tick from the estimates, or None (open loop)."""
+        """(3, 2) state at ``now`` from the estimates, or None (open loop)."""
         if self._zmp is not None and not self._check_age('zmp_measured', self._zmp[0], now):
             self._zmp = None
         if self._com is None:
@@ -324,10 +330,17 @@ class PatternGenerator(Node):
         else:
             predicted = self._mpc.predicted_state()
             acc = predicted[2] if predicted is not None else np.zeros(2)
-        return np.vstack([com, acc[None, :]])
+        state = np.vstack([com, acc[None, :]])
+        latency = (now - stamp) * 1e-9
+        if latency > 0.0 and self.last_result is not None:
+            # the estimate is advanced to the tick with the jerk commanded meanwhile
+            state = integrate(state, self.last_result.jerk[0], latency)
+        return state
 
     def _on_tick(self) -> None:
         now = self.get_clock().now().nanoseconds
+        if now == 0:
+            return  # simulated time not received yet
         state = self._estimate(now)
         if state is None:
             self.open_loop_ticks += 1

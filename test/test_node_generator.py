@@ -1,0 +1,635 @@
+"""
+Tests of the ``walking_pattern_generator`` node, in-process on a private context.
+
+The node is built from the installed parameter file (``--params-file walking_mpc.yaml``) as in
+production. Logic tests call ``_on_tick()`` and the input callbacks directly and capture the
+publishers; the outputs must equal a direct call of the core (:class:`WalkingMpc` with the same
+configuration and inputs) to 1e-9. Wiring tests spin the real timer: a Twist in, ``zmp``,
+``com``, ``footsteps/actual`` and ``/diagnostics`` out at 10 Hz; the loop closed with the
+``lipm_simulator`` on the same executor; the topics recorded with the bag recorder and read back.
+Every kind of bad input is refused, counted and reported while the node keeps ticking with the
+previous plan; parameter changes are validated.
+"""
+import copy
+import math
+import time
+
+import numpy as np
+import pytest
+
+from conftest import spin_until
+
+pytestmark = pytest.mark.ros
+
+G, C_Z = 9.8, 0.26
+OUTPUTS = ('zmp', 'zmp_preview', 'com', 'com_trajectory', 'footsteps/ref', 'footsteps/actual',
+           'markers', '/diagnostics')
+PUBLISHERS = {'zmp': '_zmp_pub', 'zmp_preview': '_preview_pub', 'com': '_com_pub',
+              'com_trajectory': '_trajectory_pub', 'footsteps/ref': '_ref_pub',
+              'footsteps/actual': '_actual_pub', 'markers': '_markers_pub',
+              '/diagnostics': '_diagnostics_pub'}
+
+
+def make_node(ctx, overrides=()):
+    """The generator with the production parameter file and ``overrides``."""
+    from walking_mpc.nodes.pattern_generator import PatternGenerator
+    from walking_mpc.params import find_config
+
+    return PatternGenerator(context=ctx, cli_args=['--ros-args', '--params-file', find_config()],
+                            parameter_overrides=list(overrides))
+
+
+def plan_override(name='plans/forward.yaml'):
+    from rclpy.parameter import Parameter
+    return Parameter('plan_file', value=name)
+
+
+class Capture:
+    """Stands in for a publisher: keeps deep copies of what is published."""
+
+    def __init__(self):
+        self.msgs = []
+
+    def publish(self, msg):
+        self.msgs.append(copy.deepcopy(msg))
+
+    @property
+    def last(self):
+        return self.msgs[-1]
+
+
+def capture(node):
+    """Replace the node's publishers by captures; ``{topic: Capture}``."""
+    caps = {}
+    for topic, attr in PUBLISHERS.items():
+        caps[topic] = Capture()
+        setattr(node, attr, caps[topic])
+    return caps
+
+
+def now_ns(node):
+    return node.get_clock().now().nanoseconds
+
+
+def odometry(node, pos, vel, stamp=None, frame='world'):
+    from nav_msgs.msg import Odometry
+    from walking_mpc.nodes import conversions as conv
+    msg = Odometry()
+    msg.header.frame_id = frame
+    msg.header.stamp = conv.ns_to_stamp(now_ns(node) if stamp is None else stamp)
+    msg.pose.pose.position.x, msg.pose.pose.position.y = pos
+    msg.pose.pose.position.z = C_Z
+    msg.pose.pose.orientation.w = 1.0
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y = vel
+    return msg
+
+
+def zmp_point(node, xy, stamp=None, frame='world'):
+    from geometry_msgs.msg import PointStamped
+    from walking_mpc.nodes import conversions as conv
+    msg = PointStamped()
+    msg.header.frame_id = frame
+    msg.header.stamp = conv.ns_to_stamp(now_ns(node) if stamp is None else stamp)
+    msg.point.x, msg.point.y = xy
+    return msg
+
+
+def twist(vx, vy=0.0, wz=0.0):
+    from geometry_msgs.msg import Twist
+    msg = Twist()
+    msg.linear.x, msg.linear.y, msg.angular.z = vx, vy, wz
+    return msg
+
+
+def diag_values(array):
+    status = array.status[0]
+    return status, {kv.key: kv.value for kv in status.values}
+
+
+def assert_outputs_equal_result(caps, res, config):
+    """Every captured output of the last tick equals the core result ``res`` to 1e-9."""
+    from walking_mpc.nodes import conversions as conv
+    tol = 1e-9
+    z = caps['zmp'].last
+    assert z.header.frame_id == 'world'
+    np.testing.assert_allclose([z.point.x, z.point.y], res.zmp_now, atol=tol)
+    path = caps['zmp_preview'].last
+    np.testing.assert_allclose([[p.pose.position.x, p.pose.position.y] for p in path.poses],
+                               res.zmp, atol=tol)
+    com = caps['com'].last
+    np.testing.assert_allclose([com.pose.pose.position.x, com.pose.pose.position.y,
+                                com.twist.twist.linear.x, com.twist.twist.linear.y],
+                               np.concatenate([res.com[0, 0], res.com[0, 1]]), atol=tol)
+    traj = caps['com_trajectory'].last
+    assert list(traj.joint_names) == ['com']
+    got = np.array([[[p.transforms[0].translation.x, p.transforms[0].translation.y],
+                     [p.velocities[0].linear.x, p.velocities[0].linear.y],
+                     [p.accelerations[0].linear.x, p.accelerations[0].linear.y]]
+                    for p in traj.points])
+    np.testing.assert_allclose(got, res.com, atol=tol)
+    T_ns = conv.seconds_to_ns(config.mpc.sampling_period)
+    assert [conv.duration_to_ns(p.time_from_start) for p in traj.points] == \
+        [j * T_ns for j in range(len(res.com))]
+    for topic, use_actual in (('footsteps/actual', True), ('footsteps/ref', False)):
+        msg = caps[topic].last
+        reports = res.footsteps[len(res.footsteps) - len(msg.points):]
+        for point, name, r in zip(msg.points, msg.joint_names, reports):
+            pose = r.actual if use_actual else r.ref
+            tr = point.transforms[0]
+            np.testing.assert_allclose([tr.translation.x, tr.translation.y,
+                                        conv.quaternion_to_yaw(tr.rotation)], pose, atol=tol)
+            assert name == conv.SOLE_NAMES[r.side]
+    status, values = diag_values(caps['/diagnostics'].last)
+    assert values['formulation'] == res.formulation
+    assert values['qp_status'] == res.status
+    assert int(values['iterations']) == res.iterations
+
+
+# ------------------------------------------------------------------------------ logic
+def set_time(node, t_ns):
+    """Set the node's simulated ROS time (the node runs with ``use_sim_time``)."""
+    from rclpy.time import Time
+    node.get_clock().set_ros_time_override(Time(nanoseconds=t_ns))
+
+
+def test_output_equals_direct_core_call(ros_context):
+    from rclpy.parameter import Parameter
+    from walking_mpc.lipm import integrate
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.params import find_config, WalkingConfig
+
+    node = make_node(ros_context, [Parameter('use_sim_time', value=True)])
+    try:
+        config = WalkingConfig.from_yaml(find_config())
+        assert node.config == config
+        core = WalkingMpc(config)
+        caps = capture(node)
+        T_ns = 100_000_000
+        t = 100 * T_ns
+        set_time(node, t)
+        # open loop at rest
+        node._on_tick()
+        res = core.step(None)
+        assert_outputs_equal_result(caps, res, config)
+        # velocity goal
+        node._on_cmd_vel(twist(0.05))
+        core.set_velocity_goal(0.05, 0.0, 0.0)
+        t += T_ns
+        set_time(node, t)
+        node._on_tick()
+        res = core.step(None)
+        assert_outputs_equal_result(caps, res, config)
+        # CoM estimate and measured ZMP at the tick time: c'' = g / c_z (c - z)
+        t += T_ns
+        set_time(node, t)
+        pos, vel, zmp = (0.004, -0.003), (0.02, -0.01), (0.001, 0.002)
+        node._on_com_state(odometry(node, pos, vel))
+        node._on_zmp_measured(zmp_point(node, zmp))
+        node._on_tick()
+        state = np.array([pos, vel, G / C_Z * (np.array(pos) - np.array(zmp))])
+        res = core.step(state)
+        assert_outputs_equal_result(caps, res, config)
+        # CoM estimate without ZMP, 40 ms old: the acceleration of the previous plan, and the
+        # state advanced to the tick with the jerk commanded meanwhile
+        node._zmp = None
+        pos, vel = (0.006, -0.002), (0.03, -0.012)
+        node._on_com_state(odometry(node, pos, vel, stamp=t + 60_000_000))
+        t += T_ns
+        set_time(node, t)
+        node._on_tick()
+        state = integrate(np.array([pos, vel, core.predicted_state()[2]]), res.jerk[0], 0.04)
+        res = core.step(state)
+        assert_outputs_equal_result(caps, res, config)
+        # no new estimate: open loop on the prediction
+        t += T_ns
+        set_time(node, t)
+        node._on_tick()
+        assert_outputs_equal_result(caps, core.step(None), config)
+        assert node.open_loop_ticks == 3
+        assert sum(node.dropped.values()) == 0
+        # the stamps are the tick times
+        assert _stamp_ns(caps['zmp'].last) == t
+        assert _stamp_ns(caps['com_trajectory'].last) == t
+    finally:
+        node.destroy_node()
+
+
+def _stamp_ns(msg):
+    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+
+
+def test_footsteps_topic_sets_the_plan(ros_context):
+    from walking_mpc.nodes import conversions as conv
+
+    node = make_node(ros_context, [plan_override()])
+    try:
+        caps = capture(node)
+        for _ in range(9):
+            node._on_tick()
+        n_steps = len(node.mpc.timeline.steps)
+        # send back footsteps/actual with the last two steps shortened: accepted
+        msg = caps['footsteps/actual'].last
+        msg.header.stamp = conv.ns_to_stamp(now_ns(node))
+        del msg.points[-2:]
+        del msg.joint_names[-2:]
+        node._on_footsteps(msg)
+        assert node.dropped['footsteps'] == 0
+        assert len(node.mpc.timeline.steps) == n_steps - 2
+        node._on_tick()
+        assert node.last_result.ok
+    finally:
+        node.destroy_node()
+
+
+def snapshot(node):
+    tl = node.mpc.timeline
+    goal = node.mpc.velocity_goal
+    return ([(s.side, tuple(s.ref), tuple(s.actual), s.touchdown, s.ds_ticks, s.ss_ticks)
+             for s in tl.steps], None if goal is None else tuple(goal))
+
+
+def _footsteps(node, caps, stamp=None):
+    """A valid plan: the node's own footsteps/actual, restamped."""
+    from walking_mpc.nodes import conversions as conv
+    msg = copy.deepcopy(caps['footsteps/actual'].last)
+    msg.header.stamp = conv.ns_to_stamp(now_ns(node) if stamp is None else stamp)
+    return msg
+
+
+def bad_com_nan(node, caps):
+    node._on_com_state(odometry(node, (float('nan'), 0.0), (0.0, 0.0)))
+
+
+def bad_com_inf_velocity(node, caps):
+    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, float('inf'))))
+
+
+def bad_com_frame(node, caps):
+    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), frame='odom'))
+
+
+def bad_com_out_of_order(node, caps):
+    t = now_ns(node)
+    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=t))
+    node._on_tick()
+    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=t - 50_000_000))
+
+
+def bad_com_stale_on_arrival(node, caps):
+    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=now_ns(node) - 10 ** 9))
+
+
+def bad_com_stale_at_tick(node, caps):
+    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0),
+                                stamp=now_ns(node) - 280_000_000))
+    time.sleep(0.05)
+
+
+def bad_zmp_nan(node, caps):
+    node._on_zmp_measured(zmp_point(node, (0.0, float('nan'))))
+
+
+def bad_zmp_frame(node, caps):
+    node._on_zmp_measured(zmp_point(node, (0.0, 0.0), frame=''))
+
+
+def bad_cmd_vel_nan(node, caps):
+    node._on_cmd_vel(twist(float('nan')))
+
+
+def bad_cmd_vel_inf(node, caps):
+    node._on_cmd_vel(twist(0.0, 0.0, float('-inf')))
+
+
+def bad_footsteps_frame(node, caps):
+    msg = _footsteps(node, caps)
+    msg.header.frame_id = 'map'
+    node._on_footsteps(msg)
+
+
+def bad_footsteps_side(node, caps):
+    msg = _footsteps(node, caps)
+    msg.joint_names[2] = 'left_hand'
+    node._on_footsteps(msg)
+
+
+def bad_footsteps_nan(node, caps):
+    msg = _footsteps(node, caps)
+    msg.points[3].transforms[0].translation.y = float('nan')
+    node._on_footsteps(msg)
+
+
+def bad_footsteps_reach(node, caps):
+    msg = _footsteps(node, caps)
+    msg.points[3].transforms[0].translation.x += 0.5
+    node._on_footsteps(msg)
+
+
+def bad_footsteps_connect(node, caps):
+    msg = _footsteps(node, caps)
+    for point in msg.points:
+        point.transforms[0].translation.y += 0.05
+    node._on_footsteps(msg)
+
+
+def bad_footsteps_alternate(node, caps):
+    msg = _footsteps(node, caps)
+    msg.joint_names[3] = msg.joint_names[2]
+    node._on_footsteps(msg)
+
+
+def bad_footsteps_out_of_order(node, caps):
+    t = now_ns(node)
+    node._on_footsteps(_footsteps(node, caps, stamp=t))
+    assert node.dropped['footsteps'] == 0
+    node._on_footsteps(_footsteps(node, caps, stamp=t - 10 ** 8))
+
+
+BAD_INPUTS = [
+    ('com_state', bad_com_nan, 'non-finite'),
+    ('com_state', bad_com_inf_velocity, 'non-finite'),
+    ('com_state', bad_com_frame, "frame 'odom'"),
+    ('com_state', bad_com_out_of_order, 'out of order'),
+    ('com_state', bad_com_stale_on_arrival, 'stale'),
+    ('com_state', bad_com_stale_at_tick, 'stale'),
+    ('zmp_measured', bad_zmp_nan, 'not finite'),
+    ('zmp_measured', bad_zmp_frame, "frame ''"),
+    ('cmd_vel', bad_cmd_vel_nan, 'not finite'),
+    ('cmd_vel', bad_cmd_vel_inf, 'not finite'),
+    ('footsteps', bad_footsteps_frame, "frame 'map'"),
+    ('footsteps', bad_footsteps_side, 'rule side'),
+    ('footsteps', bad_footsteps_nan, 'rule finite'),
+    ('footsteps', bad_footsteps_reach, 'rule reach'),
+    ('footsteps', bad_footsteps_connect, 'rule connect'),
+    ('footsteps', bad_footsteps_alternate, 'rule alternate'),
+    ('footsteps', bad_footsteps_out_of_order, 'out of order'),
+]
+
+
+@pytest.mark.parametrize('topic, corrupt, reason', BAD_INPUTS,
+                         ids=[c.__name__[4:] for _, c, _ in BAD_INPUTS])
+def test_bad_input_is_refused_and_the_node_keeps_ticking(ros_context, topic, corrupt, reason):
+    node = make_node(ros_context, [plan_override()])
+    try:
+        caps = capture(node)
+        for _ in range(3):
+            node._on_tick()
+        before = snapshot(node)
+        tick = node.mpc.tick
+        open_loop = node.open_loop_ticks
+        corrupt(node, caps)
+        for _ in range(2):
+            node._on_tick()
+        assert node.dropped[topic] >= 1
+        assert reason in node.drop_reasons[topic], node.drop_reasons[topic]
+        assert sum(node.dropped.values()) == node.dropped[topic]
+        # the node kept ticking, on its own prediction, with the previous plan
+        assert node.mpc.tick >= tick + 2
+        assert node.last_result.ok and not node.last_result.fallback
+        assert node.open_loop_ticks >= open_loop + 1
+        assert snapshot(node) == before
+        status, values = diag_values(caps['/diagnostics'].last)
+        assert values[f'dropped.{topic}'] == str(node.dropped[topic])
+        assert reason in values[f'dropped.{topic}.reason']
+        assert len(caps['zmp'].msgs) == node.mpc.tick
+    finally:
+        node.destroy_node()
+
+
+def test_solver_failure_publishes_the_fallback_and_says_so(ros_context, monkeypatch):
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from walking_mpc.exceptions import InfeasibleError
+
+    node = make_node(ros_context, [plan_override()])
+    try:
+        caps = capture(node)
+        for _ in range(4):
+            node._on_tick()
+        previous = node.last_result
+
+        class Failing:
+            def solve(self, *args, **kwargs):
+                raise InfeasibleError('injected failure', 'infeasible')
+
+        with monkeypatch.context() as patch:
+            patch.setattr(node.mpc, '_backend', Failing())
+            patch.setattr(node.mpc, '_bound_backend', Failing())
+            node._on_tick()
+        res = node.last_result
+        assert res.fallback and not res.ok
+        # the previous plan shifted by one sample is what is published
+        np.testing.assert_allclose(res.jerk[:-1], previous.jerk[1:], atol=1e-12)
+        path = caps['zmp_preview'].last
+        np.testing.assert_allclose([[p.pose.position.x, p.pose.position.y]
+                                    for p in path.poses], res.zmp, atol=1e-9)
+        status, values = diag_values(caps['/diagnostics'].last)
+        assert status.level == DiagnosticStatus.ERROR
+        assert 'fallback' in status.message and 'injected failure' in status.message
+        assert values['fallbacks'] == '1' and values['fallback'] == 'True'
+        node._on_tick()
+        assert node.last_result.ok
+        status, values = diag_values(caps['/diagnostics'].last)
+        assert status.level != DiagnosticStatus.ERROR and values['fallbacks'] == '1'
+    finally:
+        node.destroy_node()
+
+
+# ------------------------------------------------------------------------------ parameters
+def test_parameter_changes_accepted_and_refused(ros_context):
+    from rclpy.parameter import Parameter
+
+    node = make_node(ros_context)
+    try:
+        capture(node)
+        node._on_tick()
+        ok = node.set_parameters([Parameter('mpc.formulation', value='l1')])[0]
+        assert ok.successful, ok.reason
+        node._on_tick()
+        assert node.last_result.formulation == 'l1' and node.last_result.ok
+        assert node.set_parameters([Parameter('penalty.l1_xi', value=10.0)])[0].successful
+        assert node.mpc.config.penalty.l1_xi == 10.0
+        refused = {
+            'range': Parameter('mpc.alpha', value=-1.0),
+            'read_only': Parameter('mpc.horizon_steps', value=10),
+            'model': Parameter('lipm.com_height', value=0.3),
+            'choice': Parameter('mpc.formulation', value='l3'),
+            'cross': Parameter('mpc.ds_margin', value=0.05),
+            'own': Parameter('state_timeout', value=0.0),
+            'plan': Parameter('plan_file', value='plans/side.yaml'),
+        }
+        for why, parameter in refused.items():
+            result = node.set_parameters([parameter])[0]
+            assert not result.successful, why
+            assert result.reason, why
+        assert node.config.mpc.formulation == 'l1'
+        assert node.config.mpc.horizon_steps == 15
+        assert node.get_parameter('mpc.formulation').value == 'l1'
+        assert node.set_parameters([Parameter('state_timeout', value=0.5)])[0].successful
+        assert node.params.state_timeout == 0.5
+        node._on_tick()
+        assert node.last_result.ok
+    finally:
+        node.destroy_node()
+
+
+def test_out_of_range_override_at_construction_raises(ros_context):
+    from rclpy.exceptions import InvalidParameterValueException
+    from rclpy.parameter import Parameter
+    from walking_mpc.exceptions import ConfigError
+
+    with pytest.raises(InvalidParameterValueException):
+        make_node(ros_context, [Parameter('mpc.alpha', value=-5.0)])
+    with pytest.raises(InvalidParameterValueException):
+        make_node(ros_context, [Parameter('state_timeout', value=100.0)])
+    with pytest.raises(ConfigError):
+        make_node(ros_context, [Parameter('mpc.ds_margin', value=0.05)])
+
+
+def test_node_parameter_file(ros_context):
+    from walking_mpc.nodes.pattern_generator import PatternGenerator
+    from walking_mpc.params import find_config
+
+    node = PatternGenerator(context=ros_context, cli_args=[
+        '--ros-args', '--params-file', find_config(),
+        '--params-file', find_config('walking_pattern_generator.yaml')])
+    try:
+        assert node.params.state_timeout == 0.3
+        assert node.params.plan_file == ''
+    finally:
+        node.destroy_node()
+
+
+# ------------------------------------------------------------------------------ wiring
+def _stamp_s(msg):
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+def test_twist_in_outputs_at_10_hz(ros_context, executor):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import PointStamped, Twist
+    from nav_msgs.msg import Odometry
+    from rclpy.node import Node
+    from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+    node = make_node(ros_context)
+    probe = Node('probe', context=ros_context)
+    got = {'zmp': [], 'com': [], 'footsteps/actual': [], '/diagnostics': []}
+    probe.create_subscription(PointStamped, 'zmp', got['zmp'].append, 10)
+    probe.create_subscription(Odometry, 'com', got['com'].append, 10)
+    probe.create_subscription(MultiDOFJointTrajectory, 'footsteps/actual',
+                              got['footsteps/actual'].append, 10)
+    probe.create_subscription(DiagnosticArray, '/diagnostics', got['/diagnostics'].append, 10)
+    pub = probe.create_publisher(Twist, 'cmd_vel', 1)
+    executor.add_node(node)
+    executor.add_node(probe)
+    try:
+        assert spin_until(executor, lambda: pub.get_subscription_count() > 0, 5.0)
+        pub.publish(twist(0.05))
+        assert spin_until(executor, lambda: node.mpc.velocity_goal is not None, 2.0)
+        for msgs in got.values():
+            msgs.clear()
+        start = time.monotonic()
+        assert spin_until(executor, lambda: all(len(m) >= 4 for m in got.values()), 3.0), \
+            {k: len(v) for k, v in got.items()}
+        spin_until(executor, lambda: time.monotonic() - start > 0.5, 1.0)
+        for topic, msgs in got.items():
+            assert len(msgs) >= 3, topic
+        stamps = [_stamp_s(m) for m in got['zmp']]
+        rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
+        assert rate == pytest.approx(10.0, rel=0.2)
+        assert np.all(np.diff(stamps) > 0.05)
+        assert got['footsteps/actual'][-1].joint_names[0] in ('left_sole', 'right_sole')
+        assert got['/diagnostics'][-1].status[0].name == 'walking_pattern_generator: mpc'
+        assert len(got['footsteps/actual'][-1].points) > 2     # velocity mode planned steps
+    finally:
+        executor.remove_node(node)
+        executor.remove_node(probe)
+        node.destroy_node()
+        probe.destroy_node()
+
+
+@pytest.mark.slow
+def test_closed_loop_with_the_lipm_simulator(ros_context, executor):
+    from nav_msgs.msg import Odometry
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+    from walking_mpc.footsteps import load_plan
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.nodes.simulator import LipmSimulator
+    from walking_mpc.params import find_config
+
+    node = make_node(ros_context, [plan_override()])
+    # the estimator runs at 10 / T, as a real one would; each tick uses the latest state
+    sim = LipmSimulator(context=ros_context, parameter_overrides=[Parameter('substeps', value=10)])
+    probe = Node('probe', context=ros_context)
+    states = []
+    probe.create_subscription(Odometry, 'com_state', states.append, 50)
+    for n in (node, sim, probe):
+        executor.add_node(n)
+    try:
+        spin_until(executor, lambda: False, 3.0)
+        assert node.mpc.tick >= 25
+        assert states
+        # the loop was closed: estimates were used, nothing was dropped, nothing failed
+        assert node.open_loop_ticks <= node.mpc.tick // 3, node.open_loop_ticks
+        assert sum(node.dropped.values()) == 0, node.drop_reasons
+        assert node.mpc.fallbacks == 0
+        assert not node.last_result.diverging
+        # the simulated CoM follows the plan: compare with the open-loop core at the same tick
+        config = node.config
+        core = WalkingMpc(config, load_plan(find_config('plans/forward.yaml'), config.gait))
+        ticks = node.mpc.tick
+        for _ in range(ticks):
+            core.step(None)
+        expected = core.predicted_state()[0]
+        last = states[-1].pose.pose.position
+        assert last.x > 0.08
+        assert math.hypot(last.x - expected[0], last.y - expected[1]) < 0.03
+    finally:
+        for n in (node, sim, probe):
+            executor.remove_node(n)
+            n.destroy_node()
+
+
+def _key(msg):
+    if hasattr(msg, 'header'):
+        return (msg.header.stamp.sec, msg.header.stamp.nanosec)
+    return (msg.markers[0].header.stamp.sec, msg.markers[0].header.stamp.nanosec)
+
+
+def test_recording_round_trip(ros_context, executor, tmp_path):
+    from rclpy.node import Node
+    from test_recorder import assert_same
+    from walking_mpc.tools.recorder import BagRecorder, message_class, read_bag, \
+        WALKING_MPC_TOPICS
+
+    topics = {t: WALKING_MPC_TOPICS[t] for t in OUTPUTS}
+    node = make_node(ros_context, [plan_override()])
+    probe = Node('probe', context=ros_context)
+    got = {t: [] for t in topics}
+    for t, msgtype in topics.items():
+        probe.create_subscription(message_class(msgtype), t, got[t].append, 100)
+    bag = tmp_path / 'bag'
+    recorder = BagRecorder(bag, topics, context=ros_context)
+    for n in (node, probe, recorder):
+        executor.add_node(n)
+    try:
+        assert spin_until(executor, lambda: all(len(m) >= 5 for m in got.values()), 5.0)
+        executor.remove_node(node)
+        node.destroy_node()
+        node = None
+        spin_until(executor, lambda: False, 0.3)
+    finally:
+        for n in (node, probe, recorder):
+            if n is not None:
+                executor.remove_node(n)
+                n.destroy_node()
+    data = read_bag(bag)
+    for t in topics:
+        name = '/' + t.lstrip('/')
+        recorded = {_key(m): m for _, m in data[name]}
+        received = {_key(m): m for m in got[t]}
+        common = sorted(set(recorded) & set(received))
+        assert len(common) >= 4, t
+        for k in common:
+            assert_same(received[k], recorded[k], t)
