@@ -285,7 +285,7 @@ def footsteps_msg(steps: Sequence[Footstep], stamp_ns: int, start_time: float,
 # ---------------------------------------------------------------------------- CoM state
 def com_from_odometry(msg: Odometry) -> np.ndarray:
     """
-    CoM position and velocity of a ``com_state`` message.
+    Read the CoM position and velocity of a ``com_state`` message.
 
     :param msg: Odometry: pose.position x, y and twist.twist.linear x, y, world frame.
     :return: (2, 2) rows position, velocity; columns x, y.
@@ -315,7 +315,7 @@ def zmp_from_point(msg: PointStamped) -> np.ndarray:
 def acceleration_from_zmp(com: np.ndarray, zmp: np.ndarray, com_height: float,
                           gravity: float) -> np.ndarray:
     """
-    CoM acceleration c'' = g / c_z (c - z) of the LIPM (1) for a measured ZMP.
+    Compute the CoM acceleration c'' = g / c_z (c - z) of the LIPM (1) for a measured ZMP.
 
     :param com: (2,) CoM position [m].
     :param zmp: (2,) ZMP [m].
@@ -372,7 +372,7 @@ def fill_com_odometry(msg: Odometry, stamp_ns: int, frame_id: str, state: np.nda
 def com_trajectory_msg(com: np.ndarray, stamp_ns: int, frame_id: str, period: float,
                        com_height: float) -> MultiDOFJointTrajectory:
     """
-    CoM trajectory message (module convention) of a predicted state sequence.
+    Build the CoM trajectory message (module convention) of a predicted state sequence.
 
     :param com: (N + 1, 3, 2) states c_k .. c_{k+N}.
     :param stamp_ns: ``header.stamp`` [ns], the time of c_k.
@@ -471,7 +471,7 @@ def _strip(ns: str, marker_id: int, stamp_ns: int, frame_id: str, points: np.nda
 
 def markers_msg(result, config: WalkingConfig, stamp_ns: int) -> MarkerArray:
     """
-    RViz markers of a result, all LINE_STRIPs in ``gait.frame_id`` after one DELETEALL.
+    Build the RViz markers of a result, all LINE_STRIPs in ``gait.frame_id`` after one DELETEALL.
 
     Namespaces: ``footsteps/ref`` (reference ZMP rectangles d_z of the steps from the stance
     feet on), ``footsteps/actual`` (adapted rectangles, blue left, red right), ``double_support``
