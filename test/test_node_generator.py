@@ -237,6 +237,11 @@ def test_footsteps_topic_sets_the_plan(ros_context):
         assert len(node.mpc.timeline.steps) == n_steps - 2
         node._on_tick()
         assert node.last_result.ok
+        # an unstamped plan counts as stamped now, so it is not refused as out of order
+        msg = copy.deepcopy(caps['footsteps/actual'].last)
+        msg.header.stamp = conv.ns_to_stamp(0)
+        node._on_footsteps(msg)
+        assert node.dropped['footsteps'] == 0, node.drop_reasons
     finally:
         node.destroy_node()
 
@@ -283,6 +288,10 @@ def bad_com_stale_at_tick(node, caps):
     node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0),
                                 stamp=now_ns(node) - 280_000_000))
     time.sleep(0.05)
+
+
+def bad_com_future(node, caps):
+    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=now_ns(node) + 3600 * 10 ** 9))
 
 
 def bad_zmp_nan(node, caps):
@@ -338,6 +347,10 @@ def bad_footsteps_alternate(node, caps):
     node._on_footsteps(msg)
 
 
+def bad_footsteps_future(node, caps):
+    node._on_footsteps(_footsteps(node, caps, stamp=now_ns(node) + 3600 * 10 ** 9))
+
+
 def bad_footsteps_out_of_order(node, caps):
     t = now_ns(node)
     node._on_footsteps(_footsteps(node, caps, stamp=t))
@@ -352,6 +365,7 @@ BAD_INPUTS = [
     ('com_state', bad_com_out_of_order, 'out of order'),
     ('com_state', bad_com_stale_on_arrival, 'stale'),
     ('com_state', bad_com_stale_at_tick, 'stale'),
+    ('com_state', bad_com_future, 'in the future'),
     ('zmp_measured', bad_zmp_nan, 'not finite'),
     ('zmp_measured', bad_zmp_frame, "frame ''"),
     ('cmd_vel', bad_cmd_vel_nan, 'not finite'),
@@ -362,6 +376,7 @@ BAD_INPUTS = [
     ('footsteps', bad_footsteps_reach, 'rule reach'),
     ('footsteps', bad_footsteps_connect, 'rule connect'),
     ('footsteps', bad_footsteps_alternate, 'rule alternate'),
+    ('footsteps', bad_footsteps_future, 'in the future'),
     ('footsteps', bad_footsteps_out_of_order, 'out of order'),
 ]
 
@@ -633,3 +648,44 @@ def test_recording_round_trip(ros_context, executor, tmp_path):
         assert len(common) >= 4, t
         for k in common:
             assert_same(received[k], recorded[k], t)
+
+
+def test_main_runs_with_the_params_files_and_stops_on_sigint(ros_context, executor, domain_id):
+    import os
+    import signal
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    from geometry_msgs.msg import PointStamped
+    from rclpy.node import Node
+    from walking_mpc.params import find_config
+
+    repo = Path(__file__).resolve().parents[1]
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONPATH=os.pathsep.join([str(repo), os.environ.get('PYTHONPATH', '')]))
+    proc = subprocess.Popen(
+        [sys.executable, '-m', 'walking_mpc.nodes.pattern_generator', '--ros-args',
+         '--params-file', find_config(), '--params-file',
+         find_config('walking_pattern_generator.yaml')],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    probe = Node('main_probe', context=ros_context)
+    got = []
+    probe.create_subscription(PointStamped, 'zmp', got.append, 10)
+    executor.add_node(probe)
+    try:
+        assert spin_until(executor, lambda: len(got) >= 3 or proc.poll() is not None, 30.0)
+        assert proc.poll() is None and len(got) >= 3
+    finally:
+        if proc.poll() is None:
+            proc.send_signal(signal.SIGINT)
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait(timeout=10)
+        executor.remove_node(probe)
+        probe.destroy_node()
+    output = proc.stdout.read()
+    assert proc.returncode == 0, output
+    assert 'Traceback' not in output, output

@@ -40,11 +40,14 @@ topic                   type                                       rate       Qo
 ======================  =========================================  =========  ============
 
 Robustness: a message with non-finite values, a frame other than ``gait.frame_id``, a stamp
-older than the last accepted one on its topic or older than ``state_timeout``, or a plan the
+older than the last accepted one on its topic, older than ``state_timeout`` (estimates) or
+more than ``state_timeout`` in the future (so that one badly stamped message cannot block a
+topic), or a plan the
 core refuses (:class:`~walking_mpc.exceptions.PlanError`; the previous plan stays) is dropped
 with a throttled warning and counted in the diagnostics with its reason; the node keeps
 ticking. A failed solve yields the core's fallback (the previous plan shifted), which is
-published, logged and reported (diagnostics level ERROR).
+published, logged and reported (diagnostics level ERROR). A ``footsteps`` message stamped
+zero is taken as stamped at its reception.
 
 Parameters: every field of :class:`~walking_mpc.params.WalkingConfig` as ``group.field``
 (:mod:`walking_mpc.nodes.ros_params`; QP sizes and the model are read-only), plus the node's
@@ -242,13 +245,20 @@ class PatternGenerator(Node):
         self.drop_reasons[topic] = reason
         self.get_logger().warning(f'dropped {topic}: {reason}', throttle_duration_sec=WARN_PERIOD)
 
-    def _check_header(self, topic: str, header) -> int | None:
+    def _check_header(self, topic: str, header, zero_is_now: bool = False) -> int | None:
         """Return the stamp [ns] of an acceptable header, or drop the message and None."""
         frame = self.config.gait.frame_id
         if header.frame_id != frame:
             self._drop(topic, f'frame {header.frame_id!r} is not {frame!r}')
             return None
+        now = self.get_clock().now().nanoseconds
         stamp = conv.stamp_to_ns(header.stamp)
+        if stamp == 0 and zero_is_now:
+            stamp = now
+        if stamp - now > conv.seconds_to_ns(self._params.state_timeout):
+            self._drop(topic, f'stamp {stamp * 1e-9:.3f} s is in the future (now '
+                       f'{now * 1e-9:.3f} s, tolerance state_timeout)')
+            return None
         last = self._last_stamp.get(topic)
         if last is not None and stamp < last:
             self._drop(topic, f'stamp {stamp * 1e-9:.3f} s is older than the last accepted '
@@ -299,10 +309,12 @@ class PatternGenerator(Node):
             self._drop('cmd_vel', str(exc))
 
     def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
-        stamp = self._check_header('footsteps', msg.header)
+        stamp = self._check_header('footsteps', msg.header, zero_is_now=True)
         if stamp is None:
             return
         try:
+            if conv.stamp_to_ns(msg.header.stamp) == 0:
+                msg.header.stamp = conv.ns_to_stamp(stamp)
             plan = conv.plan_from_msg(msg, self.config.gait, self.get_clock().now().nanoseconds,
                                       self.config.mpc.sampling_period)
             self._mpc.set_plan(plan)
