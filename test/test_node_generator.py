@@ -53,6 +53,9 @@ class Capture:
     def publish(self, msg):
         self.msgs.append(copy.deepcopy(msg))
 
+    def get_subscription_count(self):
+        return 1
+
     @property
     def last(self):
         return self.msgs[-1]

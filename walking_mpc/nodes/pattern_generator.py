@@ -35,9 +35,11 @@ topic                   type                                       rate       Qo
                         c_k .. c_{k+N}, constant jerk in between
 ``footsteps/ref``       MultiDOFJointTrajectory: reference steps   1 / T      keep last 10
 ``footsteps/actual``    MultiDOFJointTrajectory: adapted steps     1 / T      keep last 10
-``markers``             visualization_msgs/MarkerArray             1 / T      keep last 10
+``markers``             visualization_msgs/MarkerArray             1 / T (*)  keep last 10
 ``/diagnostics``        diagnostic_msgs/DiagnosticArray            1 / T      keep last 10
 ======================  =========================================  =========  ============
+
+(*) Only built and published while someone subscribes (about half of the tick's cost).
 
 Robustness: a message with non-finite values, a frame other than ``gait.frame_id``, a stamp
 older than the last accepted one on its topic, older than ``state_timeout`` (estimates) or
@@ -385,7 +387,8 @@ class PatternGenerator(Node):
         origin = now - conv.seconds_to_ns(res.time)
         self._ref_pub.publish(conv.footsteps_to_msg(res.footsteps, now, origin, frame, False))
         self._actual_pub.publish(conv.footsteps_to_msg(res.footsteps, now, origin, frame, True))
-        self._markers_pub.publish(conv.markers_msg(res, cfg, now))
+        if self._markers_pub.get_subscription_count() > 0:   # the costliest message to build
+            self._markers_pub.publish(conv.markers_msg(res, cfg, now))
         self._diagnostics_pub.publish(self._diagnostics(res, now))
 
     def _diagnostics(self, res: MpcResult, now: int) -> DiagnosticArray:
