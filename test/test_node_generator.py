@@ -503,16 +503,32 @@ def test_out_of_range_override_at_construction_raises(ros_context):
         make_node(ros_context, [Parameter('mpc.ds_margin', value=0.05)])
 
 
-def test_node_parameter_file(ros_context):
-    from walking_mpc.nodes.pattern_generator import PatternGenerator
+def test_node_parameter_file(ros_context, tmp_path):
+    from pathlib import Path
+
+    import yaml
+    from walking_mpc.nodes.pattern_generator import GeneratorParams, PatternGenerator
     from walking_mpc.params import find_config
 
+    path = find_config('walking_pattern_generator.yaml')
+    data = yaml.safe_load(Path(path).read_text())
+    values = data['walking_pattern_generator']['ros__parameters']
+    assert set(values) == set(GeneratorParams().to_dict())
     node = PatternGenerator(context=ros_context, cli_args=[
-        '--ros-args', '--params-file', find_config(),
-        '--params-file', find_config('walking_pattern_generator.yaml')])
+        '--ros-args', '--params-file', find_config(), '--params-file', path])
     try:
-        assert node.params.state_timeout == 0.3
-        assert node.params.plan_file == ''
+        assert node.params.to_dict() == values
+    finally:
+        node.destroy_node()
+    # a file overriding them is applied (the plan is walked from start-up)
+    custom = tmp_path / 'custom.yaml'
+    custom.write_text(yaml.safe_dump({'walking_pattern_generator': {'ros__parameters': {
+        'state_timeout': 0.5, 'plan_file': 'plans/side.yaml'}}}))
+    node = PatternGenerator(context=ros_context, cli_args=[
+        '--ros-args', '--params-file', find_config(), '--params-file', str(custom)])
+    try:
+        assert node.params.state_timeout == 0.5
+        assert len(node.mpc.timeline.steps) > 2
     finally:
         node.destroy_node()
 
