@@ -217,6 +217,27 @@ def test_output_equals_direct_core_call(ros_context):
         node.destroy_node()
 
 
+def test_time_jump_back_resets_the_input_stamps(ros_context):
+    from rclpy.parameter import Parameter
+
+    node = make_node(ros_context, [Parameter('use_sim_time', value=True)])
+    try:
+        capture(node)
+        t = 1000 * 10 ** 9
+        set_time(node, t)
+        node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
+        node._on_tick()
+        assert node.open_loop_ticks == 0
+        set_time(node, 10 ** 9)                # the simulation restarted
+        node._on_tick()
+        node._on_com_state(odometry(node, (0.001, 0.0), (0.0, 0.0)))
+        assert node.dropped['com_state'] == 0, node.drop_reasons
+        node._on_tick()
+        assert node.open_loop_ticks == 1 and node.last_result.ok
+    finally:
+        node.destroy_node()
+
+
 def _stamp_ns(msg):
     return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 

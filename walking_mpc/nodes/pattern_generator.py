@@ -49,7 +49,8 @@ core refuses (:class:`~walking_mpc.exceptions.PlanError`; the previous plan stay
 with a throttled warning and counted in the diagnostics with its reason; the node keeps
 ticking. A failed solve yields the core's fallback (the previous plan shifted), which is
 published, logged and reported (diagnostics level ERROR). A ``footsteps`` message stamped
-zero is taken as stamped at its reception.
+zero is taken as stamped at its reception. When ROS time jumps back (a simulation or a bag
+restarted) the last accepted stamps and the pending estimates are forgotten.
 
 Parameters: every field of :class:`~walking_mpc.params.WalkingConfig` as ``group.field``
 (:mod:`walking_mpc.nodes.ros_params`; QP sizes and the model are read-only), plus the node's
@@ -164,6 +165,7 @@ class PatternGenerator(Node):
         self._com: tuple[int, np.ndarray] | None = None     # (stamp [ns], (2, 2)), unused
         self._zmp: tuple[int, np.ndarray] | None = None     # (stamp [ns], (2,))
         self._last_stamp: dict[str, int] = {}
+        self._tick_ns: int | None = None                    # ROS time of the last tick [ns]
         self.dropped = {topic: 0 for topic in INPUTS}
         self.drop_reasons = {topic: '' for topic in INPUTS}
         self.last_result: MpcResult | None = None
@@ -355,6 +357,12 @@ class PatternGenerator(Node):
         now = self.get_clock().now().nanoseconds
         if now == 0:
             return  # simulated time not received yet
+        if self._tick_ns is not None and now < self._tick_ns:
+            self.get_logger().warning('ROS time jumped back: input stamps and estimates reset',
+                                      throttle_duration_sec=WARN_PERIOD)
+            self._last_stamp.clear()
+            self._com = self._zmp = None
+        self._tick_ns = now
         state = self._estimate(now)
         if state is None:
             self.open_loop_ticks += 1
