@@ -1,0 +1,519 @@
+"""
+``walking-mpc bench``: time the LMPC formulations and QP backends on recorded walking windows.
+
+Instances: for each horizon N a closed-loop walk is simulated once (``WalkingMpc`` with the
+``l1`` formulation and quadprog, the plant :func:`walking_mpc.lipm.integrate`, 10 steps of
+4 cm, a lateral push of ``--push`` N during 0.4 s of a single support). At every tick k the
+timeline (a deep copy) and the CoM state c_k are stored. The same instances are then replayed,
+in walking order, through ``WalkingMpc.step`` for every formulation (bounded (16), the jerk
+reference, l2 (18), l1 (20), linf (21)) and every backend (daqp, proxsuite, quadprog):
+
+* ``tick``: wall time of ``step`` (window, QP update, solve, decoding, divergence check);
+* ``update``: building the QP from window and state (``MpcResult.update_time``);
+* ``solve``: the backend call(s) (``MpcResult.solve_time``), the bare solver cost;
+* ``warm``: one backend kept across ticks (daqp updates its workspace and keeps its active
+  set); ``cold``: a fresh backend for every tick (daqp sets up from scratch). proxsuite and
+  quadprog are re-initialised on every call by design, so they are measured cold only;
+* accuracy: max |Z - Z_ref| [m] of the ZMP against quadprog on the same formulation, plus
+  bounded vs jerk on the same instance (two different QPs with the same optimum).
+
+Optionally the node latency (``walking_pattern_generator``: ``com_state`` received ->
+``_on_tick`` computed and every output published) and the whole-body IK tick are timed.
+Run on one core for stable figures: ``taskset -c 0 walking-mpc bench`` or ``--pin-core``.
+"""
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import json
+import os
+import platform
+import pstats
+import sys
+import time
+
+import numpy as np
+
+from walking_mpc.footsteps import straight_plan
+from walking_mpc.lipm import integrate
+from walking_mpc.mpc import WalkingMpc
+from walking_mpc.params import WalkingConfig
+from walking_mpc.qp.solvers import make_backend
+
+FORMULATIONS = ('bounded', 'jerk', 'l2', 'l1', 'linf')
+BACKENDS = ('daqp', 'proxsuite', 'quadprog')
+PUSH_TICKS = (30, 34)         # push on [3.0, 3.4) s: the single support of step 5
+TARGETS = {'bounded_tick_ms': 0.1, 'bounded_tick_over_solve': 3.0, 'adaptive_tick_ms': 0.3,
+           'node_latency_ms': 1.0, 'ik_tick_ms': 1.0}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the ``bench`` options to ``parser``."""
+    parser.add_argument('--n', type=int, nargs='+', default=[15, 30, 60],
+                        help='horizon lengths N (default 15 30 60)')
+    parser.add_argument('--repeats', type=int, default=3,
+                        help='replays of the instance sequence per combination')
+    parser.add_argument('--ticks', type=int, default=80, help='ticks of the recorded walk')
+    parser.add_argument('--budget', type=float, default=4.0,
+                        help='seconds per combination at most (slow solvers replay fewer '
+                        'instances)')
+    parser.add_argument('--formulations', nargs='+', default=list(FORMULATIONS),
+                        choices=FORMULATIONS)
+    parser.add_argument('--backends', nargs='+', default=list(BACKENDS), choices=BACKENDS)
+    parser.add_argument('--push', type=float, default=1.5, help='lateral push force [N]')
+    parser.add_argument('--json', metavar='OUT', help='write the results as JSON')
+    parser.add_argument('--markdown', metavar='OUT', help='write a markdown report')
+    parser.add_argument('--pin-core', action='store_true', help='run on CPU 0 only')
+    parser.add_argument('--no-node', action='store_true', help='skip the node latency')
+    parser.add_argument('--no-ik', action='store_true', help='skip the IK tick')
+    parser.add_argument('--no-profile', action='store_true',
+                        help='do not profile the combinations that miss a target')
+
+
+# ---------------------------------------------------------------------- instances
+def make_config(N: int, formulation: str = 'l1', solver: str = 'quadprog') -> WalkingConfig:
+    """The default configuration with horizon ``N``, a formulation and a backend."""
+    return WalkingConfig().replace(mpc={'horizon_steps': N, 'formulation': formulation,
+                                        'solver': solver})
+
+
+def record_instances(N: int, ticks: int = 80, push: float = 1.5) -> list[dict]:
+    """
+    Simulate a closed-loop walk with a push and store every tick's timeline and state.
+
+    :param N: Horizon length.
+    :param ticks: Number of ticks.
+    :param push: Lateral force [N] on the CoM during ``PUSH_TICKS``.
+    :return: ``[{'tick', 'timeline', 'state'}]`` in walking order.
+    """
+    cfg = make_config(N)
+    mpc = WalkingMpc(cfg, straight_plan(10, 0.04, cfg.gait))
+    T = cfg.mpc.sampling_period
+    acc = np.array([0.0, push / cfg.lipm.mass])
+    state = None
+    out = []
+    for k in range(ticks):
+        timeline = mpc.timeline.copy()
+        res = mpc.step(state)
+        out.append({'tick': k, 'timeline': timeline, 'state': res.com[0].copy()})
+        extra = acc if PUSH_TICKS[0] <= k < PUSH_TICKS[1] else None
+        state = integrate(res.com[0], res.jerk[0], T, extra)
+    return out
+
+
+def replay(instances: list[dict], formulation: str, backend: str, cold: bool,
+           repeats: int = 1, budget: float = float('inf')) -> dict:
+    """
+    Replay instances through ``WalkingMpc.step``; collect times, iterations and ZMPs.
+
+    :return: ``{'tick', 'update', 'solve': [s], 'iterations': [int], 'ok': [bool],
+        'zmp': {tick: (N, 2)}, 'instances': int}``.
+    """
+    cfg = make_config(len_of(instances), formulation, backend)
+    mpc = WalkingMpc(cfg)
+    out = {'tick': [], 'update': [], 'solve': [], 'iterations': [], 'ok': [], 'zmp': {},
+           'instances': 0}
+    t_end = time.perf_counter() + budget
+    for _ in range(max(1, repeats)):
+        for inst in instances:
+            if time.perf_counter() > t_end:
+                break
+            mpc.timeline = inst['timeline'].copy()
+            mpc.problem.bind_timeline(mpc.timeline)
+            mpc.tick = inst['tick']
+            if cold:
+                mpc._backend = make_backend(backend, cfg.mpc.solver_tolerance,
+                                            cfg.mpc.max_iterations)
+                mpc._bound_backend = make_backend(backend, cfg.mpc.solver_tolerance,
+                                                  cfg.mpc.max_iterations)
+            t0 = time.perf_counter()
+            res = mpc.step(inst['state'])
+            elapsed = time.perf_counter() - t0
+            out['tick'].append(elapsed)
+            out['update'].append(res.update_time)
+            out['solve'].append(res.solve_time)
+            out['iterations'].append(res.iterations)
+            out['ok'].append(bool(res.ok))
+            if res.ok:
+                out['zmp'][inst['tick']] = res.zmp.copy()
+        out['instances'] = max(out['instances'], len(out['zmp']))
+    return out
+
+
+def len_of(instances: list[dict]) -> int:
+    """Horizon N the instances were recorded with (stored on the first one)."""
+    return instances[0]['N']
+
+
+def _stats(values) -> dict:
+    a = np.asarray(values, dtype=float)
+    if not a.size:
+        return {'median': float('nan'), 'p90': float('nan'), 'max': float('nan')}
+    return {'median': float(np.median(a)), 'p90': float(np.percentile(a, 90)),
+            'max': float(np.max(a))}
+
+
+def zmp_error(a: dict, b: dict) -> float:
+    """Max |Z_a - Z_b| [m] over the instances both solved (nan if none)."""
+    common = sorted(set(a) & set(b))
+    if not common:
+        return float('nan')
+    return float(max(np.max(np.abs(a[k] - b[k])) for k in common))
+
+
+# ---------------------------------------------------------------------- the runs
+def machine_info() -> dict:
+    """CPU model, core count, Python and NumPy versions, affinity."""
+    cpu = platform.processor() or platform.machine()
+    try:
+        with open('/proc/cpuinfo', encoding='utf-8') as fh:
+            for line in fh:
+                if line.startswith('model name'):
+                    cpu = line.split(':', 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    try:
+        affinity = sorted(os.sched_getaffinity(0))
+    except AttributeError:
+        affinity = []
+    return {'cpu': cpu, 'cores': os.cpu_count(), 'affinity': affinity,
+            'python': platform.python_version(), 'numpy': np.__version__,
+            'platform': platform.platform()}
+
+
+def modes_of(backend: str) -> tuple[str, ...]:
+    """Start modes measured for a backend (only daqp keeps a warm workspace)."""
+    return ('warm', 'cold') if backend == 'daqp' else ('cold',)
+
+
+def run_bench(ns=(15, 30, 60), repeats: int = 3, ticks: int = 80, budget: float = 4.0,
+              formulations=FORMULATIONS, backends=BACKENDS, push: float = 1.5,
+              log=print) -> dict:
+    """
+    Record the instances and time every (N, formulation, backend, mode).
+
+    :return: ``{'machine', 'settings', 'results': [row], 'cross': [row]}``; each row has the
+        N, formulation, backend, mode, instances, success rate, tick/update/solve statistics
+        [ms], iterations and accuracy [m].
+    """
+    rows, cross = [], []
+    for N in ns:
+        t0 = time.perf_counter()
+        instances = record_instances(N, ticks, push)
+        for inst in instances:
+            inst['N'] = N
+        log(f'N={N}: recorded {len(instances)} instances in {time.perf_counter() - t0:.1f} s')
+        reference = {}
+        for f in formulations:
+            reference[f] = replay(instances, f, 'quadprog', True, 1, budget)['zmp']
+        if 'bounded' in formulations and 'jerk' in formulations:
+            cross.append({'N': N, 'backend': 'quadprog',
+                          'bounded_vs_jerk_zmp': zmp_error(reference['bounded'],
+                                                           reference['jerk'])})
+        for f in formulations:
+            for b in backends:
+                for mode in modes_of(b):
+                    r = replay(instances, f, b, mode == 'cold', repeats, budget)
+                    row = {'N': N, 'formulation': f, 'backend': b, 'mode': mode,
+                           'instances': r['instances'], 'samples': len(r['tick']),
+                           'success': float(np.mean(r['ok'])) if r['ok'] else 0.0}
+                    for key in ('tick', 'update', 'solve'):
+                        row[key + '_ms'] = {k: v * 1e3 for k, v in _stats(r[key]).items()}
+                    row['iterations'] = {k: v for k, v in _stats(r['iterations']).items()}
+                    row['zmp_error_vs_quadprog'] = zmp_error(r['zmp'], reference[f])
+                    row['_zmp'] = r['zmp']
+                    rows.append(row)
+                    log(format_row(row))
+        for b in backends:
+            zb = next((r['_zmp'] for r in rows if (r['N'], r['formulation'], r['backend'],
+                                                   r['mode']) == (N, 'bounded', b, 'cold')),
+                      None)
+            zj = next((r['_zmp'] for r in rows if (r['N'], r['formulation'], r['backend'],
+                                                   r['mode']) == (N, 'jerk', b, 'cold')),
+                      None)
+            if zb is not None and zj is not None:
+                cross.append({'N': N, 'backend': b, 'bounded_vs_jerk_zmp': zmp_error(zb, zj)})
+    for r in rows:
+        r.pop('_zmp', None)
+    return {'machine': machine_info(),
+            'settings': {'n': list(ns), 'repeats': repeats, 'ticks': ticks, 'budget': budget,
+                         'push': push, 'push_ticks': list(PUSH_TICKS)},
+            'results': rows, 'cross': cross}
+
+
+def format_row(r: dict) -> str:
+    """One terminal line of a result row."""
+    return (f"N={r['N']:<3d} {r['formulation']:<8s} {r['backend']:<9s} {r['mode']:<4s} "
+            f"tick {r['tick_ms']['median']:8.3f} ms (p90 {r['tick_ms']['p90']:8.3f}) "
+            f"update {r['update_ms']['median']:7.3f} solve {r['solve_ms']['median']:8.3f} "
+            f"it {r['iterations']['median']:5.0f} ok {100 * r['success']:5.1f}% "
+            f"err {r['zmp_error_vs_quadprog']:.1e} m  n={r['instances']}")
+
+
+# ---------------------------------------------------------------------- node and IK
+def bench_node(formulation: str = 'bounded', ticks: int = 60, log=print) -> dict:
+    """
+    Latency of ``walking_pattern_generator``: a ``com_state`` is published, spun until the
+    node has received it, then ``_on_tick`` (estimate, step, every publish) is timed.
+
+    :return: ``{'available', 'latency_ms': stats, 'tick_ms': stats}`` (``available`` False
+        with ``reason`` if the node or ROS is missing).
+    """
+    try:
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        from nav_msgs.msg import Odometry
+        from trajectory_msgs.msg import MultiDOFJointTrajectory
+        from rclpy.parameter import Parameter
+        from walking_mpc.nodes.pattern_generator import PatternGenerator
+    except ImportError as exc:
+        return {'available': False, 'reason': str(exc)}
+    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=(os.getpid() % 200) + 20)
+    latencies, tick_times = [], []
+    try:
+        gen = PatternGenerator(context=ctx, parameter_overrides=[
+            Parameter('mpc.formulation', value=formulation)])
+        gen._timer.cancel()
+        helper = rclpy.create_node('bench_helper', context=ctx)
+        pub = helper.create_publisher(Odometry, 'com_state', 1)
+        got = []
+        helper.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
+                                   lambda m: got.append(time.perf_counter()), 10)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(gen)
+        ex.add_node(helper)
+        deadline = time.monotonic() + 3.0
+        while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+            ex.spin_once(timeout_sec=0.01)
+        state = None
+        for k in range(ticks):
+            msg = Odometry()
+            msg.header.frame_id = gen.config.gait.frame_id
+            msg.header.stamp = gen.get_clock().now().to_msg()
+            msg.pose.pose.orientation.w = 1.0
+            if state is not None:
+                msg.pose.pose.position.x, msg.pose.pose.position.y = map(float, state[0])
+                msg.twist.twist.linear.x, msg.twist.twist.linear.y = map(float, state[1])
+            t_pub = time.perf_counter()
+            pub.publish(msg)
+            deadline = time.monotonic() + 1.0
+            while gen._com is None and time.monotonic() < deadline:
+                ex.spin_once(timeout_sec=0.01)
+            t0 = time.perf_counter()
+            gen._on_tick()
+            t1 = time.perf_counter()
+            n_got = len(got)
+            deadline = time.monotonic() + 1.0
+            while len(got) == n_got and time.monotonic() < deadline:
+                ex.spin_once(timeout_sec=0.01)
+            res = gen.last_result
+            state = integrate(res.com[0], res.jerk[0], gen.config.mpc.sampling_period)
+            if k >= 3:
+                tick_times.append(t1 - t0)
+                latencies.append(t1 - t_pub)
+        ex.shutdown(timeout_sec=1.0)
+        gen.destroy_node()
+        helper.destroy_node()
+    except Exception as exc:   # report, do not crash the solver benchmark
+        return {'available': False, 'reason': f'{type(exc).__name__}: {exc}'}
+    finally:
+        rclpy.try_shutdown(context=ctx)
+    out = {'available': True, 'formulation': formulation,
+           'latency_ms': {k: v * 1e3 for k, v in _stats(latencies).items()},
+           'tick_ms': {k: v * 1e3 for k, v in _stats(tick_times).items()}}
+    log(f"node ({formulation}): com_state -> outputs published "
+        f"{out['latency_ms']['median']:.3f} ms median, _on_tick "
+        f"{out['tick_ms']['median']:.3f} ms")
+    return out
+
+
+def bench_ik(steps: int = 3, log=print) -> dict:
+    """Wall time of ``WholeBodyIk.solve`` per 100 Hz tick along a short walk with a push."""
+    try:
+        from walking_mpc.ik.demo import run_walk
+    except ImportError as exc:
+        return {'available': False, 'reason': str(exc)}
+    walk = run_walk(n_steps=steps, push_time=1.55, settle=0.2)
+    times = [r.solve_time for r in walk.results[1:]]
+    iters = [r.iterations for r in walk.results[1:]]
+    out = {'available': True, 'ticks': len(times),
+           'tick_ms': {k: v * 1e3 for k, v in _stats(times).items()},
+           'iterations': _stats(iters)}
+    log(f"IK tick: {out['tick_ms']['median']:.3f} ms median, p90 {out['tick_ms']['p90']:.3f}, "
+        f"max {out['tick_ms']['max']:.3f} ({len(times)} ticks)")
+    return out
+
+
+# ---------------------------------------------------------------------- targets, profile
+def _row(rows, N, f, b, mode):
+    return next((r for r in rows if (r['N'], r['formulation'], r['backend'], r['mode'])
+                 == (N, f, b, mode)), None)
+
+
+def check_targets(data: dict) -> list[dict]:
+    """
+    Compare the measurements with the targets of issue 7.
+
+    :return: ``[{'target', 'value', 'met', 'combination'}]``.
+    """
+    rows = data['results']
+    out = []
+    ns = sorted({r['N'] for r in rows})
+    if not ns:
+        return out
+    n0 = 15 if 15 in ns else ns[0]
+    b0 = _row(rows, n0, 'bounded', 'daqp', 'warm')
+    if b0:
+        tick = b0['tick_ms']['median']
+        out.append({'target': f'bounded tick <= 0.1 ms median (N={n0}, daqp warm)',
+                    'value': tick, 'met': tick <= TARGETS['bounded_tick_ms'],
+                    'combination': (n0, 'bounded', 'daqp', 'warm')})
+        ratio = tick / max(b0['solve_ms']['median'], 1e-12)
+        out.append({'target': 'bounded tick within 3x of the bare solver call',
+                    'value': ratio, 'met': ratio <= TARGETS['bounded_tick_over_solve'],
+                    'combination': (n0, 'bounded', 'daqp', 'warm')})
+    for b in {r['backend'] for r in rows}:
+        for N in ns:
+            rb = _row(rows, N, 'bounded', b, 'cold')
+            rj = _row(rows, N, 'jerk', b, 'cold')
+            if rb and rj:
+                ratio = rj['tick_ms']['median'] / max(rb['tick_ms']['median'], 1e-12)
+                out.append({'target': f'bounded faster than jerk (N={N}, {b}, cold): '
+                            'jerk/bounded tick', 'value': ratio, 'met': ratio > 1.0,
+                            'combination': (N, 'bounded', b, 'cold')})
+    for f in ('l1', 'linf'):
+        r = _row(rows, n0, f, 'daqp', 'warm')
+        if r:
+            out.append({'target': f'{f} tick <= 0.3 ms median (N={n0}, daqp warm)',
+                        'value': r['tick_ms']['median'],
+                        'met': r['tick_ms']['median'] <= TARGETS['adaptive_tick_ms'],
+                        'combination': (n0, f, 'daqp', 'warm')})
+    if len(ns) >= 2:
+        for b in {r['backend'] for r in rows}:
+            mode = 'warm' if b == 'daqp' else 'cold'
+            lo, hi = _row(rows, ns[0], 'bounded', b, mode), _row(rows, ns[-1], 'bounded', b,
+                                                                 mode)
+            if lo and hi and lo['success'] > 0 and hi['success'] > 0:
+                exponent = float(np.log(hi['tick_ms']['median'] / lo['tick_ms']['median'])
+                                 / np.log(ns[-1] / ns[0]))
+                out.append({'target': f'bounded growth <= O(N^2) ({b} {mode}, N {ns[0]}..'
+                            f'{ns[-1]}): exponent', 'value': exponent, 'met': exponent <= 2.0,
+                            'combination': (ns[-1], 'bounded', b, mode)})
+    node = data.get('node') or {}
+    if node.get('available'):
+        v = node['latency_ms']['median']
+        out.append({'target': 'node latency <= 1 ms median', 'value': v,
+                    'met': v <= TARGETS['node_latency_ms'], 'combination': None})
+    ik = data.get('ik') or {}
+    if ik.get('available'):
+        v = ik['tick_ms']['median']
+        out.append({'target': 'IK tick <= 1 ms median', 'value': v,
+                    'met': v <= TARGETS['ik_tick_ms'], 'combination': None})
+    return out
+
+
+def profile_combination(instances: list[dict], formulation: str, backend: str, cold: bool,
+                        top: int = 8) -> str:
+    """cProfile of a replay; the ``top`` functions by own time, as text."""
+    prof = cProfile.Profile()
+    prof.enable()
+    replay(instances, formulation, backend, cold, 1, 3.0)
+    prof.disable()
+    buf = io.StringIO()
+    pstats.Stats(prof, stream=buf).sort_stats('tottime').print_stats(top)
+    lines = [ln for ln in buf.getvalue().splitlines() if ln.strip()]
+    start = next((i for i, ln in enumerate(lines) if 'ncalls' in ln), 0)
+    return '\n'.join(lines[start:start + top + 1])
+
+
+# ---------------------------------------------------------------------- output
+def markdown_report(data: dict) -> str:
+    """Markdown: machine, the results table, cross-checks, node/IK, targets."""
+    m = data['machine']
+    s = data['settings']
+    lines = [f"Machine: {m['cpu']} ({m['cores']} cores, affinity {m['affinity']}), "
+             f"Python {m['python']}, NumPy {m['numpy']}.",
+             f"Instances: closed-loop walk of {s['ticks']} ticks, push {s['push']} N on ticks "
+             f"{s['push_ticks'][0]}..{s['push_ticks'][1] - 1}; {s['repeats']} replays, at most "
+             f"{s['budget']} s per combination. Times in ms (median, p90 in brackets).", '',
+             '| N | formulation | backend | start | tick | update | solve | iterations | '
+             'solved | max dZ vs quadprog [m] |',
+             '|---|---|---|---|---|---|---|---|---|---|']
+    for r in data['results']:
+        lines.append(
+            f"| {r['N']} | {r['formulation']} | {r['backend']} | {r['mode']} | "
+            f"{r['tick_ms']['median']:.3f} ({r['tick_ms']['p90']:.3f}) | "
+            f"{r['update_ms']['median']:.3f} | {r['solve_ms']['median']:.3f} | "
+            f"{r['iterations']['median']:.0f} | {100 * r['success']:.0f} % | "
+            f"{r['zmp_error_vs_quadprog']:.1e} |")
+    if data.get('cross'):
+        lines += ['', '| N | backend | max dZ bounded vs jerk [m] |', '|---|---|---|']
+        lines += [f"| {c['N']} | {c['backend']} | {c['bounded_vs_jerk_zmp']:.1e} |"
+                  for c in data['cross']]
+    node, ik = data.get('node') or {}, data.get('ik') or {}
+    lines.append('')
+    if node.get('available'):
+        lines.append(f"Node ({node['formulation']}): com_state published -> all outputs "
+                     f"published {node['latency_ms']['median']:.3f} ms median "
+                     f"(p90 {node['latency_ms']['p90']:.3f}); `_on_tick` "
+                     f"{node['tick_ms']['median']:.3f} ms.")
+    elif node:
+        lines.append(f"Node latency: not measured ({node.get('reason')}).")
+    if ik.get('available'):
+        lines.append(f"Whole-body IK tick (100 Hz, NAO): {ik['tick_ms']['median']:.3f} ms "
+                     f"median (p90 {ik['tick_ms']['p90']:.3f}, max {ik['tick_ms']['max']:.3f}).")
+    if data.get('targets'):
+        lines += ['', '| target | measured | met |', '|---|---|---|']
+        lines += [f"| {t['target']} | {t['value']:.3g} | {'yes' if t['met'] else 'no'} |"
+                  for t in data['targets']]
+    return '\n'.join(lines) + '\n'
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the benchmark from parsed arguments; print, and write JSON/markdown if asked."""
+    if args.pin_core:
+        try:
+            os.sched_setaffinity(0, {0})
+        except (AttributeError, OSError) as exc:
+            print(f'cannot pin to CPU 0: {exc}', file=sys.stderr)
+    data = run_bench(args.n, args.repeats, args.ticks, args.budget, args.formulations,
+                     args.backends, args.push)
+    if not args.no_node:
+        data['node'] = bench_node('bounded')
+        data['node_l1'] = bench_node('l1')
+    if not args.no_ik:
+        data['ik'] = bench_ik()
+    data['targets'] = check_targets(data)
+    print('\nTargets:')
+    profiled = set()
+    for t in data['targets']:
+        print(f"  [{'met ' if t['met'] else 'MISS'}] {t['target']}: {t['value']:.3g}")
+        combo = t['combination']
+        if t['met'] or args.no_profile or combo is None or combo in profiled:
+            continue
+        profiled.add(combo)
+        N, f, b, mode = combo
+        r = _row(data['results'], N, f, b, mode)
+        if r:
+            tick, upd, sol = (r[k]['median'] for k in ('tick_ms', 'update_ms', 'solve_ms'))
+            print(f'    split of the median tick {tick:.3f} ms: update (window + QP build) '
+                  f'{upd:.3f}, solve {sol:.3f}, rest (decode, rollout, divergence check) '
+                  f'{max(tick - upd - sol, 0.0):.3f}')
+        instances = record_instances(N, args.ticks, args.push)
+        for inst in instances:
+            inst['N'] = N
+        text = profile_combination(instances, f, b, mode == 'cold')
+        t['profile'] = text
+        print(f'    profile of {combo} (top functions by own time):')
+        print('    ' + text.replace('\n', '\n    '))
+    if args.json:
+        with open(args.json, 'w', encoding='utf-8') as fh:
+            json.dump(data, fh, indent=1, default=str)
+    if args.markdown:
+        with open(args.markdown, 'w', encoding='utf-8') as fh:
+            fh.write(markdown_report(data))
+    return 0
