@@ -168,6 +168,46 @@ def test_constant_jerk_matches_closed_form(harness):
     np.testing.assert_allclose([zmp.point.x, zmp.point.y], p - C_Z / G * a, atol=1e-12)
 
 
+def test_plan_between_ticks_keeps_old_jerk_until_its_stamp(harness):
+    """A plan stamped between two ticks: old jerk up to its stamp, new jerk after (exact)."""
+    j_old, j_new = np.array([0.8, -0.4]), np.array([-1.5, 2.0])
+    t_new = T0 + 0.07                   # between the ticks at T0 + 0.05 and T0 + 0.1
+    harness.plan_pub.publish(make_plan(T0, j_old))
+    assert spin_until(harness.executor, lambda: harness.sim._plan is not None, 5.0)
+    harness.set_clock(T0 + 0.05)
+    old_plan = harness.sim._plan
+    harness.plan_pub.publish(make_plan(t_new, j_new))
+    assert spin_until(harness.executor, lambda: harness.sim._plan is not old_plan, 5.0)
+    msg = harness.set_clock(T0 + 0.1)
+    # Independent closed form: constant j_old on [T0, t_new], then constant j_new.
+    p, v, a = closed_form(INITIAL, (0, 0), (0, 0), j_old, t_new - T0)
+    p, v, a = closed_form(p, v, a, j_new, T0 + 0.1 - t_new)
+    pos, lin = msg.pose.pose.position, msg.twist.twist.linear
+    np.testing.assert_allclose([pos.x, pos.y], p, atol=1e-12)
+    np.testing.assert_allclose([lin.x, lin.y], v, atol=1e-12)
+    np.testing.assert_allclose(harness.sim.state[2], a, atol=1e-12)
+    # Later ticks follow the new plan only.
+    msg = harness.set_clock(T0 + 0.2)
+    p, v, a = closed_form(p, v, a, j_new, 0.1)
+    pos = msg.pose.pose.position
+    np.testing.assert_allclose([pos.x, pos.y], p, atol=1e-12)
+    np.testing.assert_allclose(harness.sim.state[2], a, atol=1e-12)
+
+
+def test_splice_plans_is_piecewise():
+    """Old jerk before the new stamp (zero past the old end), new jerk from the stamp on."""
+    from walking_mpc.nodes.simulator import JerkPlan, splice_plans
+    ns = 1_000_000_000
+    old = JerkPlan(np.array([0, ns, 2 * ns]), np.array([[1.0, 2.0], [3.0, 4.0]]), 0)
+    new = JerkPlan(np.array([3 * ns, 4 * ns]), np.array([[5.0, 6.0]]), int(2.5 * ns))
+    plan = splice_plans(old, new, start_ns=ns // 2)
+    for t, jerk in ((0.6, (1, 2)), (1.5, (3, 4)), (2.2, (0, 0)), (2.7, (0, 0)),
+                    (3.5, (5, 6)), (4.5, (0, 0))):
+        np.testing.assert_array_equal(plan.jerk_at(t * ns), jerk, err_msg=str(t))
+    assert plan.stamp_ns == int(2.5 * ns)
+    assert splice_plans(None, new) is new
+
+
 def test_push_changes_velocity_by_impulse(harness):
     force = np.array([2.0, -1.0])
     duration = 0.1          # the default push_duration

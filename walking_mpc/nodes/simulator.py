@@ -7,7 +7,9 @@ Plant: per axis the state (c, c', c'') of eq. (1), integrated exactly by
 Input ``com_trajectory`` (trajectory_msgs/MultiDOFJointTrajectory, joint ``com``, frame
 ``frame_id``): point j at ``header.stamp + time_from_start_j`` holds the planned CoM position,
 velocity and acceleration a_j; on [t_j, t_{j+1}) the jerk is (a_{j+1} - a_j) / (t_{j+1} - t_j).
-Outside the plan the jerk is zero.
+A new plan applies from its ``header.stamp`` on: before that stamp the previous plan's jerk
+still acts (:func:`splice_plans`), so a plan stamped between two ticks does not zero the jerk
+of the stretch from the last tick to the stamp. Outside the (spliced) plan the jerk is zero.
 
 Input ``push`` (geometry_msgs/WrenchStamped, frame ``frame_id``): the force F (x, y) acts on the
 CoM from ``header.stamp`` (or the reception time if the stamp is zero or already past) for
@@ -103,6 +105,7 @@ class JerkPlan:
 
     times_ns: np.ndarray
     jerks: np.ndarray
+    stamp_ns: int | None = None  # [ns] header.stamp: the plan applies from here on
 
     def jerk_at(self, t_ns: float) -> np.ndarray:
         """
@@ -155,7 +158,38 @@ def plan_from_msg(msg: MultiDOFJointTrajectory, frame_id: str) -> JerkPlan:
         raise ValueError('time_from_start must be strictly increasing')
     accs_arr = np.array(accs, dtype=float)
     jerks = np.diff(accs_arr, axis=0) / (dt[:, None] * 1e-9)
-    return JerkPlan(times_ns, jerks)
+    return JerkPlan(times_ns, jerks, stamp)
+
+
+def splice_plans(old: JerkPlan | None, new: JerkPlan, start_ns: int | None = None) -> JerkPlan:
+    """
+    Piecewise plan: ``old`` before the new plan's stamp s, ``new`` from s on.
+
+    The jerk of the result is ``old.jerk_at(t)`` for t < s and ``new.jerk_at(t)`` for t >= s
+    (each zero outside its own knots). Its knots are the old knots before s, s itself and the
+    new knots after s, so every segment has one constant jerk and the integration split at
+    the knots stays exact. Old knots before ``start_ns`` (already integrated) are dropped.
+
+    :param old: The plan in force, or None (zero jerk before s).
+    :param new: The plan just received; s = ``new.stamp_ns`` (default its first knot).
+    :param start_ns: Time [ns] from which the result is needed (the last tick), or None.
+    :return: The spliced plan, with ``stamp_ns`` = s.
+    """
+    s = int(new.times_ns[0] if new.stamp_ns is None else new.stamp_ns)
+    if old is None:
+        return new
+    lo = s if start_ns is None else min(int(start_ns), s)
+    before = [int(t) for t in old.times_ns if lo <= t < s]
+    if start_ns is not None and start_ns < s and (not before or before[0] > start_ns):
+        before.insert(0, int(start_ns))   # the old segment covering the last tick
+    after = [int(t) for t in new.times_ns if t > s]
+    knots = before + [s] + after
+    if len(knots) < 2:
+        return new
+    times_ns = np.array(knots, dtype=np.int64)
+    mids = 0.5 * (times_ns[:-1] + times_ns[1:])
+    jerks = np.array([old.jerk_at(m) if m < s else new.jerk_at(m) for m in mids])
+    return JerkPlan(times_ns, jerks.reshape(-1, 2), s)
 
 
 def push_from_msg(msg: WrenchStamped, frame_id: str, mass: float) -> np.ndarray:
@@ -275,9 +309,11 @@ class LipmSimulator(Node):
 
     def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
         try:
-            self._plan = plan_from_msg(msg, self._sim.frame_id)
+            plan = plan_from_msg(msg, self._sim.frame_id)
         except ValueError as exc:
             self._drop('com_trajectory', str(exc))
+            return
+        self._plan = splice_plans(self._plan, plan, self._t_ns)
 
     def _on_push(self, msg: WrenchStamped) -> None:
         try:
