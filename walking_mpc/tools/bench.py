@@ -61,6 +61,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--formulations', nargs='+', default=list(FORMULATIONS),
                         choices=FORMULATIONS)
     parser.add_argument('--backends', nargs='+', default=list(BACKENDS), choices=BACKENDS)
+    parser.add_argument('--proxsuite-max-n', type=int, default=15,
+                        help='largest N for proxsuite (it needs seconds per solve beyond)')
     parser.add_argument('--push', type=float, default=1.5, help='lateral push force [N]')
     parser.add_argument('--json', metavar='OUT', help='write the results as JSON')
     parser.add_argument('--markdown', metavar='OUT', help='write a markdown report')
@@ -190,7 +192,7 @@ def modes_of(backend: str) -> tuple[str, ...]:
 
 def run_bench(ns=(15, 30, 60), repeats: int = 3, ticks: int = 80, budget: float = 4.0,
               formulations=FORMULATIONS, backends=BACKENDS, push: float = 1.5,
-              log=print) -> dict:
+              proxsuite_max_n: int = 1000, log=print) -> dict:
     """
     Record the instances and time every (N, formulation, backend, mode).
 
@@ -214,6 +216,8 @@ def run_bench(ns=(15, 30, 60), repeats: int = 3, ticks: int = 80, budget: float 
                                                            reference['jerk'])})
         for f in formulations:
             for b in backends:
+                if b == 'proxsuite' and N > proxsuite_max_n:
+                    continue
                 for mode in modes_of(b):
                     r = replay(instances, f, b, mode == 'cold', repeats, budget)
                     row = {'N': N, 'formulation': f, 'backend': b, 'mode': mode,
@@ -239,7 +243,8 @@ def run_bench(ns=(15, 30, 60), repeats: int = 3, ticks: int = 80, budget: float 
         r.pop('_zmp', None)
     return {'machine': machine_info(),
             'settings': {'n': list(ns), 'repeats': repeats, 'ticks': ticks, 'budget': budget,
-                         'push': push, 'push_ticks': list(PUSH_TICKS)},
+                         'push': push, 'push_ticks': list(PUSH_TICKS),
+                         'proxsuite_max_n': proxsuite_max_n},
             'results': rows, 'cross': cross}
 
 
@@ -481,7 +486,7 @@ def run(args: argparse.Namespace) -> int:
         except (AttributeError, OSError) as exc:
             print(f'cannot pin to CPU 0: {exc}', file=sys.stderr)
     data = run_bench(args.n, args.repeats, args.ticks, args.budget, args.formulations,
-                     args.backends, args.push)
+                     args.backends, args.push, args.proxsuite_max_n)
     if not args.no_node:
         data['node'] = bench_node('bounded')
         data['node_l1'] = bench_node('l1')
