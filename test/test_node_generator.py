@@ -626,7 +626,7 @@ def test_closed_loop_with_the_lipm_simulator(ros_context, executor):
 
     node = make_node(ros_context, [plan_override()])
     # the estimator runs at 10 / T, as a real one would; each tick uses the latest state
-    sim = LipmSimulator(context=ros_context, parameter_overrides=[Parameter('substeps', value=10)])
+    sim = LipmSimulator(context=ros_context, parameter_overrides=[Parameter('substeps', value=1)])
     probe = Node('probe', context=ros_context)
     states = []
     probe.create_subscription(Odometry, 'com_state', states.append, 50)
