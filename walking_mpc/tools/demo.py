@@ -1,0 +1,257 @@
+"""
+``walking-mpc demo``: the whole stack in one process, recorded and plotted.
+
+One private ``rclpy.Context`` (a random DDS domain, discovery limited to this machine) and one
+``SingleThreadedExecutor`` run ``lipm_simulator`` (the plant), ``walking_pattern_generator``
+(``l1`` (20) by default, velocity mode), ``whole_body_ik`` (NAO joint targets) and the
+``BagRecorder``, in wall time. A small driver node plays the scenario, scaled to
+``--duration`` (15 s by default):
+
+* 0.5 s: walk forward, ``cmd_vel`` vx = 0.08 m/s;
+* about 4 s: a lateral push of ``--push-force`` N for 0.4 s (``push``, WrenchStamped),
+  published at the start of a single support; the generator repositions the feet;
+* 8 s: turn, vx = 0.05 m/s and wz = 0.3 rad/s;
+* 11.5 s: stop, zero ``cmd_vel``.
+
+Afterwards the bag is read back, the figures of :mod:`walking_mpc.tools.plot` are written
+next to it, and a summary is printed: steps taken, the largest foot displacement |actual -
+ref| and when the feet were back on their references, solve-time median and maximum, and
+deadline misses (ticks whose processing took longer than their period, measured around each
+node's ``_on_tick``).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path
+import random
+import shutil
+import time
+
+import numpy as np
+
+from walking_mpc.tools import plot
+
+RECORDED = {
+    'cmd_vel': 'geometry_msgs/msg/Twist',
+    'push': 'geometry_msgs/msg/WrenchStamped',
+    'com_state': 'nav_msgs/msg/Odometry',
+    'zmp_measured': 'geometry_msgs/msg/PointStamped',
+    'zmp': 'geometry_msgs/msg/PointStamped',
+    'zmp_preview': 'nav_msgs/msg/Path',
+    'com': 'nav_msgs/msg/Odometry',
+    'com_trajectory': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
+    'footsteps/ref': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
+    'footsteps/actual': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
+    'joint_targets': 'sensor_msgs/msg/JointState',
+    '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+}
+# (time of the 15 s scenario [s], vx [m/s], wz [rad/s])
+SCENARIO = ((0.5, 0.08, 0.0), (8.0, 0.05, 0.3), (11.5, 0.0, 0.0))
+PUSH_AT = 4.0           # [s] of the 15 s scenario; the push waits for a single support
+PUSH_DURATION = 0.4     # [s]
+BACK_TOLERANCE = 1e-3   # [m] a foot this close to its reference is "back"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the ``demo`` options to ``parser``."""
+    parser.add_argument('-o', '--output', default='walking_mpc_demo',
+                        help='output folder (bag in OUTDIR/bag, PNG files in OUTDIR)')
+    parser.add_argument('--formulation', default='l1',
+                        choices=('bounded', 'jerk', 'l2', 'l1', 'linf'))
+    parser.add_argument('--duration', type=float, default=15.0,
+                        help='walk duration [s] of wall time; the scenario is scaled to it')
+    parser.add_argument('--push-force', type=float, default=1.2, help='lateral push [N]')
+    parser.add_argument('--domain-id', type=int, default=None,
+                        help='ROS_DOMAIN_ID (default: random in 1..230)')
+    parser.add_argument('--quiet', action='store_true', help='no progress lines')
+
+
+def _timed(cls):
+    """Subclass of a node class whose ``_on_tick`` records its own wall time."""
+    class Timed(cls):
+        def __init__(self, **kwargs):
+            self.tick_times: list[float] = []
+            super().__init__(**kwargs)
+
+        def _on_tick(self) -> None:
+            t0 = time.perf_counter()
+            super()._on_tick()
+            self.tick_times.append(time.perf_counter() - t0)
+    Timed.__name__ = f'Timed{cls.__name__}'
+    return Timed
+
+
+def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float = 15.0,
+             push_force: float = 1.2, domain_id: int | None = None, log=print) -> dict:
+    """
+    Run the closed loop, record it, plot it and summarise it.
+
+    :param output: Output folder (replaced if it holds a previous demo bag).
+    :return: The summary dict (also has ``bag`` and ``plots``).
+    """
+    os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    import rclpy
+    from geometry_msgs.msg import Twist, WrenchStamped
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.parameter import Parameter
+    from walking_mpc.nodes.ik import WholeBodyIkNode
+    from walking_mpc.nodes.pattern_generator import PatternGenerator
+    from walking_mpc.nodes.simulator import LipmSimulator
+    from walking_mpc.tools.recorder import BagRecorder, read_bag
+    from walking_mpc.window import SINGLE
+
+    out = Path(output)
+    bag = out / 'bag'
+    if bag.exists():
+        shutil.rmtree(bag)
+    out.mkdir(parents=True, exist_ok=True)
+    domain = domain_id if domain_id is not None else random.randint(1, 230)
+    os.environ['ROS_DOMAIN_ID'] = str(domain)
+    scale = duration / 15.0
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain)
+    nodes = []
+    try:
+        sim = LipmSimulator(context=ctx, parameter_overrides=[
+            Parameter('push_duration', value=PUSH_DURATION), Parameter('substeps', value=2)])
+        gen = _timed(PatternGenerator)(context=ctx, parameter_overrides=[
+            Parameter('mpc.formulation', value=formulation)])
+        ik = _timed(WholeBodyIkNode)(context=ctx)
+        rec = BagRecorder(bag, RECORDED, context=ctx)
+        driver = rclpy.create_node('demo_driver', context=ctx)
+        nodes = [sim, gen, ik, rec, driver]
+        cmd_pub = driver.create_publisher(Twist, 'cmd_vel', 10)
+        push_pub = driver.create_publisher(WrenchStamped, 'push', 10)
+        ex = SingleThreadedExecutor(context=ctx)
+        for n in nodes:
+            ex.add_node(n)
+        log(f'demo: domain {domain}, formulation {formulation}, {duration:.1f} s, bag {bag}')
+        events = [(t * scale, vx, wz) for t, vx, wz in SCENARIO]
+        pushed = None
+        start = time.monotonic()
+        next_progress = 0.0
+        while True:
+            now = time.monotonic() - start
+            if now >= duration:
+                break
+            while events and now >= events[0][0]:
+                _, vx, wz = events.pop(0)
+                msg = Twist()
+                msg.linear.x, msg.angular.z = float(vx), float(wz)
+                cmd_pub.publish(msg)
+                log(f'  t={now:5.2f} s  cmd_vel vx={vx:.2f} m/s wz={wz:.2f} rad/s')
+            res = gen.last_result
+            if (pushed is None and now >= PUSH_AT * scale and res is not None
+                    and res.window is not None and np.all(res.window.kind[:3] == SINGLE)):
+                w = WrenchStamped()
+                w.header.frame_id = gen.config.gait.frame_id
+                w.wrench.force.y = float(push_force)
+                push_pub.publish(w)
+                pushed = now
+                log(f'  t={now:5.2f} s  push {push_force:.2f} N along y for '
+                    f'{PUSH_DURATION:.1f} s (single support)')
+            if now >= next_progress and res is not None:
+                next_progress += 1.0
+                landed = sum(1 for s in res.footsteps if s.landed)
+                c = sim.state[0]
+                log(f'  t={now:5.2f} s  tick {res.tick:4d}  CoM ({c[0]:+.3f}, {c[1]:+.3f}) m  '
+                    f'landed {landed:2d}  solve {1e3 * res.solve_time:6.3f} ms  {res.status}')
+            ex.spin_once(timeout_sec=0.002)
+        cmd_pub.publish(Twist())
+        period = gen.config.mpc.sampling_period
+        timing = {'generator': (list(gen.tick_times), period),
+                  'ik': (list(ik.tick_times), ik.dt)}
+        fallbacks = gen.mpc.fallbacks
+        rec.close()
+        ex.shutdown(timeout_sec=1.0)
+    finally:
+        for n in nodes:
+            n.destroy_node()
+        rclpy.try_shutdown(context=ctx)
+    data = read_bag(bag)
+    plots = plot.plot_data(data, out, gen_bounds(), None)
+    summary = summarise(data, timing, pushed)
+    summary.update({'bag': str(bag), 'plots': [str(p) for p in plots], 'domain_id': domain,
+                    'formulation': formulation, 'fallbacks': fallbacks})
+    return summary
+
+
+def gen_bounds():
+    """ZMP rectangle of the default configuration (what the generator used)."""
+    from walking_mpc.params import MpcParams
+    return MpcParams().zmp_bounds
+
+
+def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
+    """
+    Steps, foot displacement, solve times and deadline misses of a recorded demo.
+
+    :param data: ``read_bag`` output.
+    :param timing: ``{node: (tick durations [s], period [s])}``.
+    :param pushed: Time of the push after the start [s], or None.
+    """
+    t0 = plot.start_time(data)
+    pairs = plot.paired_steps(plot._topic(data, 'footsteps/ref'),
+                              plot._topic(data, 'footsteps/actual'))
+    com_t, _ = plot.extract_points(plot._topic(data, 'com', 'com_state'), True)
+    t_end = float(com_t.max()) if len(com_t) else t0
+    disp = [(p['t'] - t0, math.hypot(p['actual'][0] - p['ref'][0],
+                                     p['actual'][1] - p['ref'][1])) for p in pairs]
+    largest, largest_t, back_t = 0.0, None, None
+    if disp:
+        k = int(np.argmax([d for _, d in disp]))
+        largest_t, largest = disp[k]
+        back_t = next((t for t, d in disp[k + 1:] if d < BACK_TOLERANCE), None)
+    solve = []
+    for label, (_, v) in plot.diagnostics_series(data).items():
+        if label.endswith(' solve_time') and 'pattern' in label:
+            solve.extend(v.tolist())
+    out = {'steps_taken': max(len(pairs) - 2, 0), 'duration': t_end - t0,
+           'largest_foot_displacement_m': largest, 'largest_displacement_step_time': largest_t,
+           'feet_back_on_reference_time': back_t, 'push_time': pushed,
+           'solve_time_ms': {'median': 1e3 * float(np.median(solve)) if solve else float('nan'),
+                             'max': 1e3 * float(np.max(solve)) if solve else float('nan')},
+           'ticks': len(solve), 'deadline_misses': {}}
+    for name, (times, period) in timing.items():
+        arr = np.asarray(times)
+        out['deadline_misses'][name] = {
+            'ticks': int(arr.size), 'period_ms': 1e3 * period,
+            'misses': int(np.sum(arr > period)),
+            'median_ms': 1e3 * float(np.median(arr)) if arr.size else float('nan'),
+            'max_ms': 1e3 * float(np.max(arr)) if arr.size else float('nan')}
+    return out
+
+
+def format_summary(s: dict) -> str:
+    """Human-readable summary lines."""
+    lines = [f"steps taken: {s['steps_taken']} in {s['duration']:.1f} s "
+             f"({s['formulation']}, {s['fallbacks']} fallback ticks)"]
+    if s['largest_displacement_step_time'] is not None:
+        back = s['feet_back_on_reference_time']
+        lines.append(f"largest foot displacement |actual - ref|: "
+                     f"{1e3 * s['largest_foot_displacement_m']:.1f} mm (step landed at "
+                     f"t={s['largest_displacement_step_time']:.2f} s); feet back on the "
+                     f"references: " + (f't={back:.2f} s' if back is not None else 'not yet'))
+    if s['push_time'] is not None:
+        lines.append(f"push at t={s['push_time']:.2f} s (wall time after start)")
+    st = s['solve_time_ms']
+    lines.append(f"solve time: median {st['median']:.3f} ms, max {st['max']:.3f} ms over "
+                 f"{s['ticks']} ticks")
+    for name, d in s['deadline_misses'].items():
+        lines.append(f"{name} tick: median {d['median_ms']:.3f} ms, max {d['max_ms']:.3f} ms; "
+                     f"deadline misses {d['misses']} of {d['ticks']} (period "
+                     f"{d['period_ms']:.0f} ms)")
+    lines.append(f"bag: {s['bag']}")
+    lines += [f'plot: {p}' for p in s['plots']]
+    return '\n'.join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the demo from parsed arguments and print the summary."""
+    log = (lambda *a, **k: None) if args.quiet else print
+    summary = run_demo(args.output, args.formulation, args.duration, args.push_force,
+                       args.domain_id, log)
+    print(format_summary(summary))
+    return 0 if summary['steps_taken'] > 0 else 1

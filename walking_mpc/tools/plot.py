@@ -1,0 +1,360 @@
+"""
+``walking-mpc plot BAG``: figures of a walk from a rosbag2 bag (simulation or robot).
+
+Topics used when present (relative names as recorded, leading ``/`` ignored):
+
+* ``zmp`` (PointStamped, the ZMP of c_k; else ``zmp_measured``) and ``com`` (Odometry; else
+  ``com_state``): positions in the world frame, timed by ``header.stamp``;
+* ``footsteps/ref`` and ``footsteps/actual`` (MultiDOFJointTrajectory): ``joint_names[i]`` the
+  side of step i, ``points[i].transforms[0]`` its sole pose, ``header.stamp +
+  time_from_start`` its touch-down. Points 0 and 1 are the current stance feet (landed, so
+  final), every later point a future step: the feet drawn are every stance foot seen plus the
+  future steps of the last message;
+* ``joint_targets`` (JointState): leg joint angles;
+* ``/diagnostics`` (DiagnosticArray): ``solve_time``/``update_time`` [s] of the generator and
+  ``solve_time_s`` of the IK, per status name.
+
+Foot rectangles are the ZMP rectangles d_z = (front, left, back, right) around the sole point,
+rotated by the sole yaw (``--zmp-bounds``; default the configuration's ``mpc.zmp_bounds``).
+The support bounds against time take foot i alone from t_i + ``ds`` to t_{i+1} (single
+support) and feet i - 1 and i in the double support [t_i, t_i + ds) (axis-aligned extent).
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+matplotlib.use('Agg')
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from walking_mpc.params import GaitParams, MpcParams  # noqa: E402
+from walking_mpc.qp.problem import rectangle_corners  # noqa: E402
+
+LEG_WORDS = ('Hip', 'Knee', 'Ankle')
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the ``plot`` options to ``parser``."""
+    parser.add_argument('bag', help='rosbag2 bag directory')
+    parser.add_argument('-o', '--output', default=None,
+                        help='folder for the PNG files (default: the bag folder)')
+    parser.add_argument('--zmp-bounds', type=float, nargs=4, metavar=('FRONT', 'LEFT', 'BACK',
+                                                                      'RIGHT'),
+                        default=list(MpcParams().zmp_bounds), help='ZMP rectangle d_z [m]')
+    parser.add_argument('--ds-duration', type=float,
+                        default=GaitParams().double_support_duration,
+                        help='double support after each touch-down [s]')
+
+
+def _topic(data: dict, *names: str) -> list:
+    for name in names:
+        for key in (name, '/' + name):
+            if data.get(key):
+                return data[key]
+    return []
+
+
+def _stamp(header) -> float:
+    return header.stamp.sec + 1e-9 * header.stamp.nanosec
+
+
+def _yaw(q) -> float:
+    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
+
+
+def _points(msg) -> list[dict]:
+    t0 = _stamp(msg.header)
+    out = []
+    for name, point in zip(msg.joint_names, msg.points):
+        if not point.transforms:
+            continue
+        tr = point.transforms[0]
+        out.append({'side': 'left' if 'left' in name else 'right', 'x': tr.translation.x,
+                    'y': tr.translation.y, 'yaw': _yaw(tr.rotation),
+                    't': t0 + point.time_from_start.sec + 1e-9 * point.time_from_start.nanosec})
+    return out
+
+
+def extract_steps(messages: list) -> list[dict]:
+    """
+    Footsteps of a ``footsteps/*`` topic: landed steps, then the last message's future ones.
+
+    A landed step is a stance entry (points 0 and 1) of some message; it is identified by side
+    and position (1 mm), and its time ``t`` is the first message that had it in stance (about
+    its touch-down; the two initial feet get the first message's entries).
+
+    :param messages: ``[(t, MultiDOFJointTrajectory)]``.
+    :return: ``[{'side', 'x', 'y', 'yaw', 't', 'landed'}]`` in walking order.
+    """
+    landed: dict = {}
+    for k, (_, msg) in enumerate(messages):
+        stamp = _stamp(msg.header)
+        for p in _points(msg)[:2]:
+            key = (p['side'], round(p['x'], 3), round(p['y'], 3))
+            if key not in landed:
+                landed[key] = dict(p, t=p['t'] if k == 0 else stamp, landed=True)
+    out = sorted(landed.values(), key=lambda s: s['t'])
+    if messages:
+        last = messages[-1][1]
+        out += [dict(p, landed=False) for p in _points(last)[2:]]
+    return out
+
+
+def paired_steps(ref_messages: list, actual_messages: list) -> list[dict]:
+    """
+    Landed steps with their reference: ``[{'side', 't', 'actual': (x, y), 'ref': (x, y)}]``.
+
+    ``footsteps/ref`` and ``footsteps/actual`` of one tick share the stamp and the step order.
+    """
+    refs = {_stamp(m.header): m for _, m in ref_messages}
+    seen: dict = {}
+    for _, msg in actual_messages:
+        stamp = _stamp(msg.header)
+        ref = refs.get(stamp)
+        if ref is None:
+            continue
+        for a, r in zip(_points(msg)[:2], _points(ref)[:2]):
+            key = (a['side'], round(a['x'], 3), round(a['y'], 3))
+            if key not in seen:
+                seen[key] = {'side': a['side'], 't': stamp, 'actual': (a['x'], a['y']),
+                             'ref': (r['x'], r['y'])}
+    return sorted(seen.values(), key=lambda s: s['t'])
+
+
+def extract_points(messages: list, odometry: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Times (K,) [s] and positions (K, 2) [m] of PointStamped or Odometry messages."""
+    t, xy = [], []
+    for _, msg in messages:
+        p = msg.pose.pose.position if odometry else msg.point
+        if math.isfinite(p.x) and math.isfinite(p.y):
+            t.append(_stamp(msg.header))
+            xy.append((p.x, p.y))
+    return np.asarray(t, dtype=float), np.asarray(xy, dtype=float).reshape(-1, 2)
+
+
+def support_bounds(steps: list[dict], times: np.ndarray, bounds, ds: float) -> np.ndarray:
+    """(K, 4) xmin, xmax, ymin, ymax of the support at each time (nan before any step)."""
+    out = np.full((len(times), 4), np.nan)
+    if not steps:
+        return out
+    tds = np.array([s['t'] for s in steps])
+    corners = [rectangle_corners(np.array([s['x'], s['y']]), s['yaw'], bounds) for s in steps]
+    for k, t in enumerate(times):
+        i = int(np.searchsorted(tds, t + 1e-9, side='right')) - 1
+        if i < 0:
+            i = min(1, len(steps) - 1)
+            feet = [0, i]
+        elif i >= 1 and t < tds[i] + ds:
+            feet = [i - 1, i]
+        else:
+            feet = [i]
+        c = np.vstack([corners[j] for j in feet])
+        out[k] = (c[:, 0].min(), c[:, 0].max(), c[:, 1].min(), c[:, 1].max())
+    return out
+
+
+def _rectangles(ax, steps, bounds, colour, label, width=1.2):
+    for n, s in enumerate(steps):
+        c = rectangle_corners(np.array([s['x'], s['y']]), s['yaw'], bounds)
+        c = np.vstack([c, c[:1]])
+        ax.plot(c[:, 0], c[:, 1], '-', color=colour, lw=width, label=label if n == 0 else None)
+
+
+def plot_top_view(data, out: Path, bounds) -> Path | None:
+    """The paper's top view: ZMP squares, CoM line, reference (black) and actual (red) feet."""
+    zmp_t, zmp = extract_points(_topic(data, 'zmp', 'zmp_measured'), False)
+    com_t, com = extract_points(_topic(data, 'com', 'com_state'), True)
+    ref = extract_steps(_topic(data, 'footsteps/ref'))
+    act = extract_steps(_topic(data, 'footsteps/actual'))
+    if not (len(zmp) or len(com) or ref or act):
+        return None
+    fig, ax = plt.subplots(figsize=(10, 4.5))
+    _rectangles(ax, ref, bounds, 'k', 'reference footsteps', 1.6)
+    _rectangles(ax, act, bounds, 'r', 'actual footsteps', 1.0)
+    if len(zmp):
+        ax.plot(zmp[:, 0], zmp[:, 1], 's', color='b', ms=3, mfc='none', label='ZMP')
+    if len(com):
+        ax.plot(com[:, 0], com[:, 1], '-', color='b', lw=1.2, label='CoM')
+    ax.set_aspect('equal', adjustable='datalim')
+    ax.set_xlabel('x [m]')
+    ax.set_ylabel('y [m]')
+    ax.set_title('Top view (world frame)')
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc='best', fontsize=8)
+    path = out / 'top_view.png'
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_time(data, out: Path, bounds, ds: float, t0: float) -> Path | None:
+    """ZMP and CoM x, y against time with the support bounds."""
+    zmp_t, zmp = extract_points(_topic(data, 'zmp', 'zmp_measured'), False)
+    com_t, com = extract_points(_topic(data, 'com', 'com_state'), True)
+    if not (len(zmp) or len(com)):
+        return None
+    steps = extract_steps(_topic(data, 'footsteps/actual'))
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    grid = zmp_t if len(zmp_t) else com_t
+    sb = support_bounds(steps, grid, bounds, ds)
+    for a, ax in enumerate(axes):
+        name = 'xy'[a]
+        if steps:
+            ax.fill_between(grid - t0, sb[:, 2 * a], sb[:, 2 * a + 1], step='post',
+                            color='0.85', label='support bounds')
+            ax.step(grid - t0, sb[:, 2 * a], 'k-', lw=0.6, where='post')
+            ax.step(grid - t0, sb[:, 2 * a + 1], 'k-', lw=0.6, where='post')
+        if len(zmp):
+            ax.plot(zmp_t - t0, zmp[:, a], 'b.-', ms=3, lw=0.8, label=f'ZMP {name}')
+        if len(com):
+            ax.plot(com_t - t0, com[:, a], 'g-', lw=1.2, label=f'CoM {name}')
+        ax.set_ylabel(f'{name} [m]')
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc='best', fontsize=8)
+    axes[-1].set_xlabel('time [s]')
+    axes[0].set_title('ZMP and CoM against time')
+    path = out / 'zmp_com_time.png'
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def plot_joints(data, out: Path, t0: float) -> Path | None:
+    """Leg joint angles of ``joint_targets``, left and right legs."""
+    msgs = _topic(data, 'joint_targets', 'effectors/joint_positions')
+    if not msgs:
+        return None
+    names = list(msgs[-1][1].name)
+    legs = [n for n in names if any(w in n for w in LEG_WORDS)] or names
+    series: dict[str, list] = {n: [] for n in legs}
+    times = []
+    for t, msg in msgs:
+        pos = dict(zip(msg.name, msg.position))
+        if not all(n in pos for n in legs):
+            continue
+        stamp = _stamp(msg.header) or t
+        times.append(stamp)
+        for n in legs:
+            series[n].append(pos[n])
+    if not times:
+        return None
+    tt = np.asarray(times) - t0
+    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    for ax, prefix, title in ((axes[0], 'L', 'left leg'), (axes[1], 'R', 'right leg')):
+        chosen = [n for n in legs if n.startswith(prefix)] or legs
+        for n in chosen:
+            ax.plot(tt, series[n], lw=1.0, label=n)
+        ax.set_ylabel('angle [rad]')
+        ax.set_title(f'Joint targets, {title}')
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc='upper right', fontsize=7, ncol=3)
+    axes[-1].set_xlabel('time [s]')
+    path = out / 'joint_angles.png'
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def diagnostics_series(data) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """``{label: (t [s], value [s])}`` of the timing keys in ``/diagnostics``."""
+    series: dict[str, tuple[list, list]] = {}
+    for t, msg in _topic(data, 'diagnostics'):
+        stamp = _stamp(msg.header) or t
+        for status in msg.status:
+            values = {kv.key: kv.value for kv in status.values}
+            for key in ('solve_time', 'update_time', 'solve_time_s'):
+                if key in values:
+                    try:
+                        v = float(values[key])
+                    except ValueError:
+                        continue
+                    label = f'{status.name} {key}'
+                    series.setdefault(label, ([], []))
+                    series[label][0].append(stamp)
+                    series[label][1].append(v)
+    return {k: (np.asarray(a), np.asarray(b)) for k, (a, b) in series.items()}
+
+
+def plot_solve_time(data, out: Path, t0: float) -> Path | None:
+    """Solve and update time per tick from ``/diagnostics`` [ms]."""
+    series = diagnostics_series(data)
+    if not series:
+        return None
+    fig, ax = plt.subplots(figsize=(10, 4))
+    for label, (t, v) in sorted(series.items()):
+        ax.plot(t - t0, 1e3 * v, '.-', ms=3, lw=0.7, label=label)
+    ax.set_xlabel('time [s]')
+    ax.set_ylabel('time per tick [ms]')
+    ax.set_yscale('log')
+    ax.set_title('Computation time per tick (from /diagnostics)')
+    ax.grid(True, which='both', alpha=0.3)
+    ax.legend(loc='best', fontsize=8)
+    path = out / 'solve_time.png'
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def start_time(data) -> float:
+    """Earliest header stamp of the ZMP/CoM topics (else the first log time) [s]."""
+    candidates = []
+    for topic, odo in (('zmp', False), ('zmp_measured', False), ('com', True),
+                       ('com_state', True)):
+        t, _ = extract_points(_topic(data, topic), odo)
+        if len(t):
+            candidates.append(float(t.min()))
+    if not candidates:
+        candidates = [msgs[0][0] for msgs in data.values() if msgs]
+    return min(candidates) if candidates else 0.0
+
+
+def plot_data(data: dict[str, list[tuple[float, Any]]], output: str | os.PathLike,
+              bounds=None, ds: float | None = None) -> list[Path]:
+    """
+    Draw every figure the topics allow.
+
+    :param data: ``{topic: [(t, message)]}`` as returned by
+        :func:`walking_mpc.tools.recorder.read_bag`.
+    :param output: Folder for the PNG files (created).
+    :param bounds: ZMP rectangle (front, left, back, right) [m].
+    :param ds: Double support duration [s].
+    :return: Paths of the written files.
+    """
+    bounds = tuple(bounds if bounds is not None else MpcParams().zmp_bounds)
+    ds = GaitParams().double_support_duration if ds is None else ds
+    out = Path(output)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = start_time(data)
+    paths = [plot_top_view(data, out, bounds), plot_time(data, out, bounds, ds, t0),
+             plot_joints(data, out, t0), plot_solve_time(data, out, t0)]
+    return [p for p in paths if p is not None]
+
+
+def plot_bag(bag: str | os.PathLike, output: str | os.PathLike | None = None, bounds=None,
+             ds: float | None = None) -> list[Path]:
+    """Read a bag and draw its figures into ``output`` (default: the bag folder)."""
+    from walking_mpc.tools.recorder import read_bag
+    return plot_data(read_bag(bag), output or bag, bounds, ds)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plot a bag from parsed arguments; print the written files."""
+    if not os.path.isdir(args.bag):
+        print(f'walking-mpc plot: {args.bag} is not a bag directory')
+        return 2
+    paths = plot_bag(args.bag, args.output, args.zmp_bounds, args.ds_duration)
+    for p in paths:
+        print(p)
+    if not paths:
+        print('walking-mpc plot: no plottable topic in the bag')
+        return 1
+    return 0
