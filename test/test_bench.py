@@ -1,0 +1,62 @@
+"""Tests of ``walking-mpc bench``: JSON structure, bounded = jerk on recorded instances."""
+import argparse
+import json
+
+import numpy as np
+
+from walking_mpc.qp.problem import LmpcProblem
+from walking_mpc.qp.solvers import make_backend
+from walking_mpc.tools import bench
+from walking_mpc.window import build_window
+
+
+def test_bench_json_structure(tmp_path):
+    """A tiny run (N=15, 3 repeats) writes the documented JSON and markdown."""
+    parser = argparse.ArgumentParser()
+    bench.add_arguments(parser)
+    out, md = tmp_path / 'bench.json', tmp_path / 'bench.md'
+    args = parser.parse_args(['--n', '15', '--repeats', '3', '--ticks', '40', '--budget', '1',
+                              '--formulations', 'bounded', 'jerk', 'l1', '--backends', 'daqp',
+                              'quadprog', '--no-node', '--no-ik', '--no-profile',
+                              '--json', str(out), '--markdown', str(md)])
+    assert bench.run(args) == 0
+    data = json.loads(out.read_text())
+    assert {'machine', 'settings', 'results', 'cross', 'targets'} <= set(data)
+    assert data['machine']['python'] and data['machine']['numpy']
+    combos = {(r['N'], r['formulation'], r['backend'], r['mode']) for r in data['results']}
+    assert (15, 'bounded', 'daqp', 'warm') in combos
+    assert (15, 'bounded', 'daqp', 'cold') in combos
+    assert (15, 'l1', 'quadprog', 'cold') in combos
+    for r in data['results']:
+        for key in ('tick_ms', 'update_ms', 'solve_ms'):
+            assert set(r[key]) == {'median', 'p90', 'max'}
+        assert r['samples'] >= r['instances'] > 0
+        assert 0.0 <= r['success'] <= 1.0
+    assert '| N | formulation |' in md.read_text()
+
+
+def test_bounded_equals_jerk_on_recorded_instances():
+    """
+    Independent check: the bounded (16) and jerk QPs give the same ZMP on the same windows.
+
+    Built and solved here directly (not through the bench's replay), with quadprog.
+    """
+    instances = bench.record_instances(15, ticks=40)
+    cfg = bench.make_config(15, 'bounded')
+    prob = LmpcProblem(cfg)
+    qp_solver = make_backend('quadprog')
+    worst = 0.0
+    for inst in instances[::3]:
+        tl = inst['timeline'].copy()
+        tl.land_steps(inst['tick'])
+        prob.bind_timeline(tl)
+        win = build_window(tl, inst['tick'], 15, cfg.mpc, adapt_feet=False)
+        g = prob.gradient(inst['state'], win.zmp_ref)
+        qb = prob.build_bounded(win, g)
+        sb = qp_solver.solve(qb.P, qb.q, qb.lb, qb.ub, qb.A, qb.lo, qb.hi)
+        qj = prob.build_jerk(win, inst['state'], win.zmp_ref)
+        sj = qp_solver.solve(qj.P, qj.q, qj.lb, qj.ub, qj.A, qj.lo, qj.hi)
+        assert sb.ok and sj.ok
+        worst = max(worst, float(np.max(np.abs(prob.decode_zmp(qb, sb.x)
+                                               - prob.decode_zmp(qj, sj.x)))))
+    assert worst < 1e-6
