@@ -75,7 +75,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 # ---------------------------------------------------------------------- instances
 def make_config(N: int, formulation: str = 'l1', solver: str = 'quadprog') -> WalkingConfig:
-    """The default configuration with horizon ``N``, a formulation and a backend."""
+    """Return the default configuration with horizon ``N``, a formulation and a backend."""
     return WalkingConfig().replace(mpc={'horizon_steps': N, 'formulation': formulation,
                                         'solver': solver})
 
@@ -260,8 +260,10 @@ def format_row(r: dict) -> str:
 # ---------------------------------------------------------------------- node and IK
 def bench_node(formulation: str = 'bounded', ticks: int = 60, log=print) -> dict:
     """
-    Latency of ``walking_pattern_generator``: a ``com_state`` is published, spun until the
-    node has received it, then ``_on_tick`` (estimate, step, every publish) is timed.
+    Time the latency of ``walking_pattern_generator``.
+
+    A ``com_state`` is published and spun until the node has received it, then ``_on_tick``
+    (estimate, step, every publish) is timed.
 
     :return: ``{'available', 'latency_ms': stats, 'tick_ms': stats}`` (``available`` False
         with ``reason`` if the node or ROS is missing).
@@ -423,7 +425,7 @@ def check_targets(data: dict) -> list[dict]:
 
 def profile_combination(instances: list[dict], formulation: str, backend: str, cold: bool,
                         top: int = 8) -> str:
-    """cProfile of a replay; the ``top`` functions by own time, as text."""
+    """Profile a replay with cProfile; return the ``top`` functions by own time as text."""
     prof = cProfile.Profile()
     prof.enable()
     replay(instances, formulation, backend, cold, 1, 3.0)

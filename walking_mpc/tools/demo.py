@@ -71,7 +71,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def _timed(cls):
     """Subclass of a node class whose ``_on_tick`` records its own wall time."""
     class Timed(cls):
+        """The node, with ``tick_times`` [s] of every ``_on_tick``."""
+
         def __init__(self, **kwargs):
+            """Create the node; ``kwargs`` go to the node class."""
             self.tick_times: list[float] = []
             super().__init__(**kwargs)
 
@@ -186,7 +189,7 @@ def gen_bounds():
 
 def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
     """
-    Steps, foot displacement, solve times and deadline misses of a recorded demo.
+    Summarise a recorded demo: steps, foot displacement, solve times, deadline misses.
 
     :param data: ``read_bag`` output.
     :param timing: ``{node: (tick durations [s], period [s])}``.

@@ -127,7 +127,7 @@ def paired_steps(ref_messages: list, actual_messages: list) -> list[dict]:
 
 
 def extract_points(messages: list, odometry: bool) -> tuple[np.ndarray, np.ndarray]:
-    """Times (K,) [s] and positions (K, 2) [m] of PointStamped or Odometry messages."""
+    """Return times (K,) [s] and positions (K, 2) [m] of PointStamped or Odometry messages."""
     t, xy = [], []
     for _, msg in messages:
         p = msg.pose.pose.position if odometry else msg.point
@@ -166,7 +166,7 @@ def _rectangles(ax, steps, bounds, colour, label, width=1.2):
 
 
 def plot_top_view(data, out: Path, bounds) -> Path | None:
-    """The paper's top view: ZMP squares, CoM line, reference (black) and actual (red) feet."""
+    """Draw the paper's top view: ZMP squares, CoM line, reference (black), actual (red) feet."""
     zmp_t, zmp = extract_points(_topic(data, 'zmp', 'zmp_measured'), False)
     com_t, com = extract_points(_topic(data, 'com', 'com_state'), True)
     ref = extract_steps(_topic(data, 'footsteps/ref'))
