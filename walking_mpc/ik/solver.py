@@ -30,11 +30,12 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import pinocchio as pin
 import proxsuite
+from scipy.linalg.lapack import dposv
 
 from ..exceptions import StateError
 from ..params import _Validated, param
@@ -42,6 +43,7 @@ from .model import RobotModel
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 FREE_FLYER_BOUND = 1e3   # [m or rad] per Gauss-Newton step: no bound in practice
+OPTIMALITY_TOLERANCE = 1e-6   # projected-gradient residual accepted from ProxQP, relative to g
 
 STATUS_CONVERGED = 'converged'
 STATUS_LIMITED = 'limited'           # targets not reached, limits active (clamped)
@@ -69,6 +71,9 @@ class IkParams(_Validated):
                                  'velocity) solve', '', 1, 10000)
     step_tolerance: float = param(1e-9, 'Stop when the step norm falls below this', 'rad',
                                   0.0, 1.0)
+    task_step_tolerance: float = param(1e-6, 'Stop when a step changes every task (CoM, soles, '
+                                       'torso; linearised) by less than this', 'm or rad',
+                                       0.0, 1.0)
     position_tolerance: float = param(1e-3, 'CoM/sole position error reported as reached',
                                       'm', 0.0, 1.0, positive=True)
     orientation_tolerance: float = param(1e-3, 'Sole orientation error reported as reached',
@@ -91,6 +96,16 @@ class IkTargets:
     left_sole: pin.SE3
     right_sole: pin.SE3
     torso_yaw: float
+    # Cached once per tick for the Gauss-Newton steps: (position (3,), rotation (3, 3)).
+    left_arrays: tuple = field(init=False, repr=False, compare=False)
+    right_arrays: tuple = field(init=False, repr=False, compare=False)
+    torso_rotation: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        """Cache the target arrays (pin.SE3 accessors copy on every access)."""
+        self.left_arrays = (self.left_sole.translation, self.left_sole.rotation)
+        self.right_arrays = (self.right_sole.translation, self.right_sole.rotation)
+        self.torso_rotation = yaw_rotation(self.torso_yaw)
 
 
 @dataclass
@@ -139,18 +154,23 @@ def as_se3(pose, name: str = 'pose') -> pin.SE3:
     :raises StateError: If it is not a finite rigid transform.
     """
     if isinstance(pose, pin.SE3):
-        M = pose.homogeneous
+        R, p = pose.rotation, pose.translation      # copies
     else:
         try:
             M = np.asarray(pose, dtype=float)
         except (TypeError, ValueError):
             raise StateError(f'{name} is not numeric') from None
-    if M.shape != (4, 4) or not np.all(np.isfinite(M)):
+        if M.shape != (4, 4):
+            raise StateError(f'{name} must be a finite 4x4 transform')
+        R, p = M[:3, :3].copy(), M[:3, 3].copy()
+    # A sum of finite entries is finite unless it overflows (no rigid transform does).
+    if not (math.isfinite(R.sum()) and math.isfinite(p.sum())):
         raise StateError(f'{name} must be a finite 4x4 transform')
-    R = M[:3, :3]
-    if np.max(np.abs(R.T @ R - np.eye(3))) > 1e-6 or np.linalg.det(R) < 0:
+    RtR = R.T @ R
+    RtR.flat[::4] -= 1.0
+    if np.abs(RtR).max() > 1e-6 or np.linalg.det(R) < 0:
         raise StateError(f'{name} rotation is not orthonormal')
-    return pin.SE3(R.copy(), M[:3, 3].copy())
+    return pin.SE3(R, p)
 
 
 def yaw_rotation(yaw: float) -> np.ndarray:
@@ -166,19 +186,23 @@ def compute_task_errors(robot: RobotModel, q: np.ndarray, targets: IkTargets):
     :return: (com (3,), left sole (6,), right sole (6,), torso (3,)), world axes.
     """
     model, data = robot.model, robot.data
-    pin.framesForwardKinematics(model, data, q)
-    com = pin.centerOfMass(model, data, q, False)
+    com = pin.centerOfMass(model, data, q, False)     # forward kinematics of the joints
+    pin.updateFramePlacements(model, data)
     e_com = targets.com - com
-    return (e_com, _pose_error(data.oMf[robot.left_sole_id], targets.left_sole),
-            _pose_error(data.oMf[robot.right_sole_id], targets.right_sole),
-            _rotation_error(data.oMf[robot.torso_id].rotation, yaw_rotation(targets.torso_yaw)))
+    e_l, e_r = np.empty(6), np.empty(6)
+    _fill_pose_error(e_l, data.oMf[robot.left_sole_id], *targets.left_arrays)
+    _fill_pose_error(e_r, data.oMf[robot.right_sole_id], *targets.right_arrays)
+    return (e_com, e_l, e_r,
+            _rotation_error(data.oMf[robot.torso_id].rotation, targets.torso_rotation))
 
 
-def _pose_error(oMf: pin.SE3, target: pin.SE3) -> np.ndarray:
-    e = np.empty(6)
-    e[:3] = target.translation - oMf.translation
-    e[3:] = _rotation_error(oMf.rotation, target.rotation)
-    return e
+def _fill_pose_error(e: np.ndarray, oMf: pin.SE3, p_target: np.ndarray,
+                     R_target: np.ndarray) -> None:
+    """e (6,) = (p* - p, R log3(R^T R*)), in place."""
+    e[:3] = p_target
+    e[:3] -= oMf.translation
+    R = oMf.rotation
+    e[3:] = R @ pin.log3(R.T @ R_target)
 
 
 def _rotation_error(R: np.ndarray, R_target: np.ndarray) -> np.ndarray:
@@ -193,17 +217,62 @@ def compute_task_jacobians(robot: RobotModel, q: np.ndarray) -> dict[str, np.nda
         'torso': (3, nr)}``; sole and torso rows are (linear, angular) in world axes, the
         derivative of (position, orientation) under q <- integrate(q, S u).
     """
+    work = IkWorkspace(robot)
+    targets = IkTargets(np.zeros(3), pin.SE3.Identity(), pin.SE3.Identity(), 0.0)
+    linearize_tasks(robot, q, targets, work.J, work.e)
+    Jr = work.J @ robot.S
+    return {'com': Jr[ROWS_COM], 'left_sole': Jr[ROWS_LEFT], 'right_sole': Jr[ROWS_RIGHT],
+            'torso': Jr[ROWS_TORSO]}
+
+
+# Rows of the stacked task vector: CoM (3), left sole (6), right sole (6), torso angular (3).
+ROWS_COM, ROWS_LEFT, ROWS_RIGHT, ROWS_TORSO = (slice(0, 3), slice(3, 9), slice(9, 15),
+                                               slice(15, 18))
+N_TASK_ROWS = 18
+
+
+class IkWorkspace:
+    """
+    Preallocated arrays of one Gauss-Newton step (no allocation of these per tick).
+
+    ``J`` (18, nv) stacked task Jacobians (rows :data:`ROWS_COM` ... :data:`ROWS_TORSO`),
+    ``e`` (18,) stacked errors, ``w`` (18,) row weights, ``Jr`` = J S and ``WJ`` = diag(w) Jr
+    (18, nr).
+    """
+
+    def __init__(self, robot: RobotModel):
+        """Allocate for ``robot`` (nv, nr)."""
+        nv, nr = robot.model.nv, robot.nr
+        self.J = np.zeros((N_TASK_ROWS, nv))
+        self.e = np.zeros(N_TASK_ROWS)
+        self.w = np.zeros(N_TASK_ROWS)
+        self.Jr = np.zeros((N_TASK_ROWS, nr))
+        self.WJ = np.zeros((N_TASK_ROWS, nr))
+        self.grad = np.zeros(nr)
+
+
+def linearize_tasks(robot: RobotModel, q: np.ndarray, targets: IkTargets, J: np.ndarray,
+                    e: np.ndarray) -> None:
+    """
+    Stacked task Jacobians J (18, nv) and errors e (18,) at ``q``, filled in place.
+
+    One kinematics pass: ``computeJointJacobians`` (forward kinematics and joint Jacobians),
+    ``updateFramePlacements``, then ``jacobianCenterOfMass`` from that data (it also sets
+    ``data.com[0]``). Jacobians are LOCAL_WORLD_ALIGNED; errors as in
+    :func:`compute_task_errors`.
+    """
     model, data = robot.model, robot.data
-    J_com = pin.jacobianCenterOfMass(model, data, q, False)
     pin.computeJointJacobians(model, data, q)
     pin.updateFramePlacements(model, data)
-    S = robot.S
-    return {
-        'com': J_com @ S,
-        'left_sole': pin.getFrameJacobian(model, data, robot.left_sole_id, LWA) @ S,
-        'right_sole': pin.getFrameJacobian(model, data, robot.right_sole_id, LWA) @ S,
-        'torso': pin.getFrameJacobian(model, data, robot.torso_id, LWA)[3:] @ S,
-    }
+    J[ROWS_COM] = pin.jacobianCenterOfMass(model, data, False)
+    J[ROWS_LEFT] = pin.getFrameJacobian(model, data, robot.left_sole_id, LWA)
+    J[ROWS_RIGHT] = pin.getFrameJacobian(model, data, robot.right_sole_id, LWA)
+    J[ROWS_TORSO] = pin.getFrameJacobian(model, data, robot.torso_id, LWA)[3:]
+    e[ROWS_COM] = targets.com
+    e[ROWS_COM] -= data.com[0]
+    _fill_pose_error(e[ROWS_LEFT], data.oMf[robot.left_sole_id], *targets.left_arrays)
+    _fill_pose_error(e[ROWS_RIGHT], data.oMf[robot.right_sole_id], *targets.right_arrays)
+    e[ROWS_TORSO] = _rotation_error(data.oMf[robot.torso_id].rotation, targets.torso_rotation)
 
 
 class WholeBodyIk:
@@ -246,8 +315,12 @@ class WholeBodyIk:
         s.initial_guess = proxsuite.proxqp.InitialGuess.NO_INITIAL_GUESS
         s.verbose = False
         self._solver_ready = False
+        self._work = IkWorkspace(robot)
         self.q = None
         self.consecutive_failures = 0
+        # How the QP steps were solved: the unconstrained Newton step (feasible, hence the
+        # QP optimum), ProxQP (a bound active), or rejected by the optimality check.
+        self.qp_counts = {'newton': 0, 'proxqp': 0, 'proxqp_cold': 0, 'rejected': 0}
 
     def set_params(self, params: IkParams) -> None:
         """Replace the weights/settings (validated); applied at the next tick."""
@@ -276,22 +349,43 @@ class WholeBodyIk:
         :return: :attr:`qp`, updated in place.
         """
         return build_ik_qp(self.qp, self.robot, self.params, q, q_start, targets, dt,
-                           self._q_idx, self._q_min, self._q_max, self._v_max)
+                           self._q_idx, self._q_min, self._q_max, self._v_max, self._work)
 
     def solve_qp(self, qp: IkQp) -> np.ndarray | None:
         """
-        Solve ``qp`` with the ProxQP workspace and verify the result.
+        Solve ``qp`` and verify the result.
+
+        The QP is strictly convex (H >= 2 lambda I), so when the unconstrained minimiser
+        u = -H^-1 g lies inside the box it is the QP solution: that Newton step is tried first.
+        Otherwise the ProxQP workspace (created once, then ``update``) solves it cold (no
+        warm start: see the module docstring). Every ProxQP point is checked against the box
+        and the box-QP optimality condition u = clip(u - (H u + g), lo, hi) (projected
+        gradient residual); a failed check re-initialises the workspace and solves once more.
 
         :return: The step u (nr,), clipped onto the box, or ``None`` if the solver failed or
-            returned a non-finite or infeasible point.
+            returned a non-finite, infeasible or non-optimal point.
         """
-        if not self._solver_ready:
-            self._solver.init(qp.H, qp.g, None, None, None, None, None, qp.lo, qp.hi)
-            self._solver_ready = True
-        else:
-            self._solver.update(H=qp.H, g=qp.g, l_box=qp.lo, u_box=qp.hi)
-        self._solver.solve()
-        res = self._solver.results
+        _, u, info = dposv(qp.H, qp.g)          # Cholesky solve of H x = g (copies H, g)
+        if info == 0:
+            np.negative(u, out=u)
+            if math.isfinite(u.sum()) and (u >= qp.lo).all() and (u <= qp.hi).all():
+                self.qp_counts['newton'] += 1
+                return u
+        for cold in (False, True):
+            if cold or not self._solver_ready:
+                self._solver.init(qp.H, qp.g, None, None, None, None, None, qp.lo, qp.hi)
+                self._solver_ready = True
+            else:
+                self._solver.update(H=qp.H, g=qp.g, l_box=qp.lo, u_box=qp.hi)
+            self._solver.solve()
+            u = self._check_box_qp(qp, self._solver.results)
+            if u is not None:
+                self.qp_counts['proxqp_cold' if cold else 'proxqp'] += 1
+                return u
+        self.qp_counts['rejected'] += 1
+        return None
+
+    def _check_box_qp(self, qp: IkQp, res) -> np.ndarray | None:
         if res.info.status != proxsuite.proxqp.PROXQP_SOLVED:
             return None
         u = np.array(res.x)
@@ -300,7 +394,14 @@ class WholeBodyIk:
         tol = 1e-6
         if np.any(u < qp.lo - tol) or np.any(u > qp.hi + tol):
             return None
-        return np.clip(u, qp.lo, qp.hi)
+        u = np.clip(u, qp.lo, qp.hi)
+        grad = self._work.grad
+        np.matmul(qp.H, u, out=grad)
+        grad += qp.g
+        residual = np.max(np.abs(u - np.clip(u - grad, qp.lo, qp.hi)))
+        if residual > OPTIMALITY_TOLERANCE * (1.0 + np.max(np.abs(qp.g))):
+            return None
+        return u
 
     def initialize(self, com, left_sole, right_sole, torso_yaw: float) -> IkResult:
         """
@@ -359,8 +460,11 @@ class WholeBodyIk:
         q = q_start.copy()
         status = STATUS_NOT_CONVERGED
         done = 0
+        eps = self.params.qp_eps_abs
         for it in range(iterations):
             qp = self.build_qp(q, q_start, targets, dt)
+            if np.max(np.abs(qp.g)) <= eps:
+                break       # u = 0 is optimal to the QP tolerance (0 is inside the box)
             u = self.solve_qp(qp)
             done = it + 1
             if u is None:
@@ -368,6 +472,9 @@ class WholeBodyIk:
                 break
             q = robot.enforce_coupling(pin.integrate(robot.model, q, robot.S @ u))
             if np.linalg.norm(u) < self.params.step_tolerance:
+                break
+            # The tasks moved by J S u to first order: below tolerance, they have converged.
+            if np.abs(self._work.Jr @ u).max() < self.params.task_step_tolerance:
                 break
         if status == STATUS_SOLVER_FAILED:
             self.consecutive_failures += 1
@@ -430,33 +537,37 @@ def _joint_name_of_v(model: pin.Model, v_index: int) -> str:
 def build_ik_qp(qp: IkQp, robot: RobotModel, params: IkParams, q: np.ndarray,
                 q_start: np.ndarray, targets: IkTargets, dt: float | None,
                 q_idx: np.ndarray, q_min: np.ndarray, q_max: np.ndarray,
-                v_max: np.ndarray) -> IkQp:
+                v_max: np.ndarray, work: IkWorkspace | None = None) -> IkQp:
     """
     Fill ``qp`` (in place) with the Gauss-Newton QP at ``q``; see the module docstring.
 
+    With the stacked tasks (J, e, row weights w) of :func:`linearize_tasks`,
+    H = 2 ((J S)^T diag(w) (J S) + w_p P + lambda I) and g = -2 ((J S)^T diag(w) e + w_p P dq).
+
+    :param work: Preallocated arrays (default: allocated here).
     :return: ``qp``.
     """
-    J = compute_task_jacobians(robot, q)
-    e_com, e_l, e_r, e_t = compute_task_errors(robot, q, targets)
-    H, g = qp.H, qp.g
-    H[:] = 0.0
-    g[:] = 0.0
-    w_lin, w_ang = params.sole_position_weight, params.sole_orientation_weight
-    sole_w = np.array([w_lin] * 3 + [w_ang] * 3)
-    for Jk, ek, wk in ((J['com'], e_com, params.com_weight),
-                       (J['left_sole'], e_l, sole_w),
-                       (J['right_sole'], e_r, sole_w),
-                       (J['torso'], e_t, params.torso_weight)):
-        WJ = (np.reshape(wk, (-1, 1)) * Jk) if np.ndim(wk) else wk * Jk
-        H += Jk.T @ WJ
-        g -= WJ.T @ ek
+    if work is None:
+        work = IkWorkspace(robot)
+    linearize_tasks(robot, q, targets, work.J, work.e)
+    w = work.w
+    w[ROWS_COM] = params.com_weight
+    w[3:6] = w[9:12] = params.sole_position_weight
+    w[6:9] = w[12:15] = params.sole_orientation_weight
+    w[ROWS_TORSO] = params.torso_weight
+    Jr, WJ, H, g = work.Jr, work.WJ, qp.H, qp.g
+    np.matmul(work.J, robot.S, out=Jr)
+    np.multiply(w[:, None], Jr, out=WJ)
+    np.matmul(Jr.T, WJ, out=H)
+    np.matmul(work.e, WJ, out=g)
+    np.negative(g, out=g)
     # Posture regularisation on the joint coordinates (reduced index 6: ...).
     wp = params.posture_weight
+    diag = H.reshape(-1)[::H.shape[0] + 1]          # a view of the diagonal
     if wp > 0.0:
-        diag = np.arange(6, robot.nr)
-        H[diag, diag] += wp
+        diag[6:] += wp
         g[6:] -= wp * (robot.q_nominal[q_idx] - q[q_idx])
-    H[np.diag_indices_from(H)] += params.damping
+    diag += params.damping
     H *= 2.0
     g *= 2.0
     # Bounds: position limits and the tick's velocity limits.
@@ -470,6 +581,6 @@ def build_ik_qp(qp: IkQp, robot: RobotModel, params: IkParams, q: np.ndarray,
     qj = q[q_idx]
     qp.lo[:6] = -FREE_FLYER_BOUND
     qp.hi[:6] = FREE_FLYER_BOUND
-    qp.lo[6:] = np.minimum(lo_q - qj, 0.0)
-    qp.hi[6:] = np.maximum(hi_q - qj, 0.0)
+    np.minimum(lo_q - qj, 0.0, out=qp.lo[6:])
+    np.maximum(hi_q - qj, 0.0, out=qp.hi[6:])
     return qp
