@@ -1,0 +1,279 @@
+"""
+Faults the walking stack must survive (issue 8): core and nodes.
+
+- A push no footstep adaptation can absorb (5 N for 0.4 s): the core reports ``diverging``
+  (or a fallback), every published ZMP sample lies in the support the result reports for that
+  sample, and the generator resumes once the state is feasible again.
+- The solver fails or hits its iteration cap: the fallback (previous plan shifted) is
+  published, counted and reported on ``/diagnostics`` with level ERROR; recovery afterwards.
+- The estimator stops (stale state: the generator runs open loop and counts it) or jumps by
+  10 cm (handled, no crash, finite output); closed loop again when it returns.
+- The generator destroyed and recreated mid-walk while the simulator runs: the new node closes
+  the loop on the next CoM estimate.
+"""
+import copy
+import warnings
+
+import numpy as np
+import pytest
+
+from conftest import spin_until
+from geometry_check import corners, in_hull
+from walking_mpc.footsteps import straight_plan
+from walking_mpc.mpc import WalkingMpc
+from walking_mpc.params import WalkingConfig
+from walking_mpc.qp.solvers import QpSolution
+from walking_mpc.simulation import plant_step, Push
+
+NS = 1_000_000_000
+STRONG_PUSH = Push(5.0, 0.0, 1.0, 0.4)   # [N], from t = 1 s for 0.4 s
+TOL = 1e-6
+
+
+def assert_zmp_in_reported_support(res, bounds):
+    """Each z_{k+1+j} of ``res.zmp`` lies in the hull of the feet of window sample j."""
+    feet = {r.index: r for r in res.footsteps}
+    win = res.window
+    for j in range(len(res.zmp)):
+        polys = [corners(feet[s].actual[0], feet[s].actual[1], feet[s].actual[2], bounds)
+                 for s in sorted({int(win.step_a[j]), int(win.step_b[j])})]
+        assert in_hull(res.zmp[j], polys, tol=TOL), (res.tick, j, res.zmp[j], res.status)
+
+
+@pytest.mark.parametrize('formulation', ['bounded', 'l1', 'linf'])
+def test_push_too_strong_reports_divergence_keeps_zmp_in_support_and_resumes(formulation):
+    config = WalkingConfig().replace(mpc={'formulation': formulation})
+    T, mass = config.mpc.sampling_period, config.lipm.mass
+    plan = straight_plan(10, 0.04, config.gait)
+    mpc, twin = WalkingMpc(config, plan), WalkingMpc(config, plan)
+    st = mpc.timeline.steps
+    state = np.zeros((3, 2))
+    state[0] = 0.5 * (st[0].actual + st[1].actual)
+    nominal = state.copy()
+    flagged = 0
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', RuntimeWarning)
+        for k in range(30):
+            res = mpc.step(state)
+            nominal = plant_step(nominal, twin.step(nominal).jerk[0], k * T, T, None, mass)
+            assert np.all(np.isfinite(res.zmp)) and np.all(np.isfinite(res.jerk))
+            if not res.fallback:
+                assert_zmp_in_reported_support(res, config.mpc.zmp_bounds)
+            flagged += res.diverging or res.fallback
+            state = plant_step(state, res.jerk[0], k * T, T, STRONG_PUSH, mass)
+    assert flagged >= 5, 'a push no step can absorb must be reported'
+    assert res.diverging or res.fallback
+    # feasible again: the plant reset to where the unpushed twin is at this tick (fixed
+    # feet), or to rest over the current stance foot (adapted feet moved away from the twin's)
+    if formulation == 'bounded':
+        state = nominal
+    else:
+        stance = [r for r in res.footsteps if r.landed][-1]
+        state = np.zeros((3, 2))
+        state[0] = stance.actual[:2]
+    resumed = []
+    for k in range(30, 40):
+        res = mpc.step(state)
+        resumed.append(res.ok and not res.fallback and not res.diverging)
+        state = plant_step(state, res.jerk[0], k * T, T, None, mass)
+    assert any(resumed), 'the generator must resume once the state is feasible again'
+
+@pytest.mark.xfail(strict=True, reason='FINDING: a fallback result publishes the rollout of '
+                   'the shifted jerk as its ZMP preview, which is not checked against (and '
+                   'here leaves) the support it reports')
+def test_fallback_zmp_preview_stays_in_the_reported_support():
+    config = WalkingConfig()
+    T, mass = config.mpc.sampling_period, config.lipm.mass
+    mpc = WalkingMpc(config, straight_plan(10, 0.04, config.gait))
+    state = mpc.step(None).com[1]
+    for k in range(1, 12):
+        res = mpc.step(state)
+        state = plant_step(state, res.jerk[0], k * T, T, STRONG_PUSH, mass)
+    mpc._backend = mpc._bound_backend = _Failing()
+    res = mpc.step(state)
+    assert res.fallback
+    assert_zmp_in_reported_support(res, config.mpc.zmp_bounds)
+
+
+class _Failing:
+    """A backend whose every solve fails (status ``max_iter``)."""
+
+    def solve(self, P, q, lb, ub, A, lo, hi, warm=None):
+        return QpSolution(np.full(len(q), np.nan), False, 'max_iter', 1, 1e-5, None, np.inf)
+
+
+def test_core_solver_failure_falls_back_counts_and_recovers():
+    mpc, twin = WalkingMpc(), WalkingMpc()
+    for m in (mpc, twin):
+        for _ in range(3):
+            last = m.step(None)
+    real = mpc._backend, mpc._bound_backend
+    mpc._backend = mpc._bound_backend = _Failing()
+    results = [mpc.step(None) for _ in range(3)]
+    assert all(r.fallback and not r.ok for r in results)
+    assert 'max_iter' in results[0].status
+    np.testing.assert_allclose(results[0].jerk[:-1], last.jerk[1:], atol=1e-12)
+    assert mpc.fallbacks == 3 and mpc.failures == 3
+    mpc._backend, mpc._bound_backend = real
+    res = mpc.step(None)
+    assert res.ok and mpc.failures == 0 and mpc.fallbacks == 3
+
+
+# ============================================================================ nodes
+class Last:
+    def __init__(self):
+        self.msgs = []
+
+    def publish(self, msg):
+        self.msgs.append(copy.deepcopy(msg))
+
+    def get_subscription_count(self):
+        return 0
+
+    @property
+    def last(self):
+        return self.msgs[-1]
+
+
+def make_generator(ctx, plan='plans/forward.yaml', capture=True):
+    from rclpy.parameter import Parameter
+    from walking_mpc.nodes.pattern_generator import PatternGenerator
+    from walking_mpc.params import find_config
+    overrides = [Parameter('plan_file', value=plan)] if plan else []
+    node = PatternGenerator(context=ctx, cli_args=['--ros-args', '--params-file', find_config()],
+                            parameter_overrides=overrides)
+    if capture:
+        node.caps = {}
+        for attr in ('_zmp_pub', '_preview_pub', '_com_pub', '_trajectory_pub', '_ref_pub',
+                     '_actual_pub', '_markers_pub', '_diagnostics_pub'):
+            node.caps[attr] = Last()
+            setattr(node, attr, node.caps[attr])
+    return node
+
+
+def diagnostics(node):
+    status = node.caps['_diagnostics_pub'].last.status[0]
+    return status, {kv.key: kv.value for kv in status.values}
+
+
+def estimate(node, offset=(0.0, 0.0)):
+    """A com_state equal to the node's prediction plus ``offset``, stamped now."""
+    from nav_msgs.msg import Odometry
+    from walking_mpc.nodes import conversions as conv
+    c = node.mpc.predicted_state()
+    msg = Odometry()
+    msg.header.frame_id = 'world'
+    msg.header.stamp = conv.ns_to_stamp(node.get_clock().now().nanoseconds)
+    msg.pose.pose.position.x = float(c[0, 0] + offset[0])
+    msg.pose.pose.position.y = float(c[0, 1] + offset[1])
+    msg.pose.pose.orientation.w = 1.0
+    msg.twist.twist.linear.x, msg.twist.twist.linear.y = float(c[1, 0]), float(c[1, 1])
+    return msg
+
+
+@pytest.mark.ros
+@pytest.mark.parametrize('how', ['iteration_cap', 'backend_failure'])
+def test_node_solver_failure_is_a_counted_reported_fallback(ros_context, how):
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from rclpy.parameter import Parameter
+    node = make_generator(ros_context)
+    try:
+        for _ in range(4):
+            node._on_tick()
+        previous = node.last_result
+        if how == 'iteration_cap':
+            assert node.set_parameters([Parameter('mpc.max_iterations', value=1)])[0].successful
+            real = None
+        else:
+            real = node.mpc._backend, node.mpc._bound_backend
+            node.mpc._backend = node.mpc._bound_backend = _Failing()
+        for _ in range(3):
+            node._on_tick()
+        res = node.last_result
+        status, values = diagnostics(node)
+        if how == 'iteration_cap' and not res.fallback:
+            pytest.skip('daqp solved within 1 iteration (warm working set): nothing injected')
+        assert res.fallback and not res.ok
+        assert status.level == DiagnosticStatus.ERROR and 'fallback' in status.message
+        assert int(values['fallbacks']) >= 3 and int(values['consecutive_failures']) >= 3
+        assert np.all(np.isfinite(res.zmp))
+        assert previous.ok
+        if real is None:
+            assert node.set_parameters([Parameter('mpc.max_iterations',
+                                                  value=1000)])[0].successful
+        else:
+            node.mpc._backend, node.mpc._bound_backend = real
+        node._on_tick()
+        status, values = diagnostics(node)
+        assert node.last_result.ok and status.level != DiagnosticStatus.ERROR
+        assert values['consecutive_failures'] == '0'
+    finally:
+        node.destroy_node()
+
+
+@pytest.mark.ros
+def test_estimator_stops_then_jumps_then_returns(ros_context):
+    node = make_generator(ros_context)
+    try:
+        node._on_tick()
+        node.open_loop_ticks = 0
+        for _ in range(3):
+            node._on_com_state(estimate(node))
+            node._on_tick()
+        assert node.open_loop_ticks == 0
+        # the estimator stops: open loop on the prediction, counted, still solved
+        for _ in range(5):
+            node._on_tick()
+        assert node.open_loop_ticks == 5 and node.last_result.ok
+        status, values = diagnostics(node)
+        assert values['open_loop_ticks'] == '5'
+        # the estimator returns with a 10 cm jump: used, no crash, finite output
+        node._on_com_state(estimate(node, offset=(0.1, 0.0)))
+        node._on_tick()
+        assert node.open_loop_ticks == 5 and node.dropped['com_state'] == 0
+        res = node.last_result
+        assert np.all(np.isfinite(res.com)) and np.all(np.isfinite(res.zmp))
+        assert res.diverging or res.fallback or res.ok
+        # and back to consistent estimates: closed loop on each
+        for _ in range(3):
+            node._on_com_state(estimate(node))
+            node._on_tick()
+            assert np.all(np.isfinite(node.last_result.com))
+        assert node.open_loop_ticks == 5
+    finally:
+        node.destroy_node()
+
+
+@pytest.mark.ros
+def test_generator_restarted_mid_walk_recovers_from_the_next_estimate(ros_context, executor):
+    from walking_mpc.nodes.simulator import LipmSimulator
+    sim = LipmSimulator(context=ros_context)
+    executor.add_node(sim)
+    gen = make_generator(ros_context, capture=False)
+    executor.add_node(gen)
+    try:
+        assert spin_until(executor, lambda: gen.mpc.tick >= 8 and gen.open_loop_ticks < 8, 5.0)
+        walked = gen.mpc.tick
+        executor.remove_node(gen)
+        gen.destroy_node()
+        spin_until(executor, lambda: False, 0.3)            # the simulator runs on alone
+        gen = make_generator(ros_context, plan='', capture=False)
+        executor.add_node(gen)
+        assert spin_until(executor, lambda: gen.mpc.tick >= 8, 5.0)
+        assert walked >= 8
+        # the new node closed the loop on the simulator's estimates (a few open-loop ticks
+        # before the first com_state arrives are allowed)
+        assert gen.open_loop_ticks <= 3, gen.open_loop_ticks
+        assert sum(gen.dropped.values()) <= 2, gen.drop_reasons
+        res = gen.last_result
+        assert np.all(np.isfinite(res.com)) and np.all(np.isfinite(res.zmp))
+        # the new node stands on its default feet at the origin, not under the robot: it says
+        # so (diverging) rather than pretending (see docs/robustness.md, findings)
+        assert res.ok or res.fallback
+        far = np.linalg.norm(sim.state[0]) > 0.05
+        assert res.diverging or not far
+    finally:
+        executor.remove_node(gen)
+        executor.remove_node(sim)
+        gen.destroy_node()
+        sim.destroy_node()
