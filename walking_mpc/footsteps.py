@@ -555,7 +555,10 @@ class Timeline:
         if len(steps) < 2:
             raise PlanError('the timeline has no feet on the ground to connect to', None,
                             'connect')
-        standing = new.swing_target(tick) is None and new.standing(tick)
+        # no future touch-down: the robot is in its final double support (counted or open
+        # ended); a plan then starts a fresh walk with a full initial double support, never a
+        # single support one tick away (the CoM could not reach the foot in time)
+        standing = new.swing_target(tick) is None
         landed = new.last_landed(tick)
         kept = max([landed] + [i for i, s in enumerate(steps) if s.touchdown <= tick + lock_ticks])
         candidates = [len(steps) - 1] if standing else range(1, len(steps))

@@ -130,7 +130,7 @@ class WalkingMpc:
         """
         validate_plan(plan, self.config.gait, self.T)
         if restart:
-            self.timeline = Timeline.from_plan(plan, self.T)
+            self.timeline = Timeline.from_plan(plan, self.T, self.config.gait)
         else:
             lock = int(np.floor(self.config.mpc.lock_time / self.T + 1e-9))
             new = self.timeline.copy()
@@ -211,7 +211,8 @@ class WalkingMpc:
             self._planner.update(self.timeline, k, tuple(self.velocity_goal), self.N)
             self.problem.bind_timeline(self.timeline)
             from .velocity import reference_velocity
-            velocity_ref = reference_velocity(self.timeline, k, self.N, tuple(self.velocity_goal))
+            velocity_ref = reference_velocity(self.timeline, k, self.N, tuple(self.velocity_goal),
+                                              self._planner)
         self.timeline.land_steps(k)
         win = build_window(self.timeline, k, self.N, cfg.mpc,
                            adapt_feet=formulation in ADAPTIVE)

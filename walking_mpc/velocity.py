@@ -201,7 +201,7 @@ class VelocityPlanner:
             keep = len(steps) - 1
             if not moving and timeline.standing(tick):
                 return len(steps)
-            if moving and timeline.standing(tick):
+            if moving:   # standing or still in the final double support: restart it
                 timeline.restart_double_support(tick, self.initial_ds_ticks, self.ss_ticks)
         else:
             keep = target

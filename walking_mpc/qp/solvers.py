@@ -66,7 +66,27 @@ class Backend:
         self.feasibility_tol = max(1e-6, 10 * tolerance)
 
     def solve(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
-        """Solve the QP; ``warm`` is an optional DAQP-style active-set sense array."""
+        """
+        Solve the QP; ``warm`` is an optional DAQP-style active-set sense array.
+
+        The problem is Jacobi-scaled first (x = D y, D = diag(P)^-1/2): small gains such as
+        nu = 0.001 on w in (21) otherwise give the factorisations a condition number near
+        1e14 (DAQP then needs hundreds of proximal iterations); the scaled problem has a unit
+        diagonal. Feasibility is re-checked on the unscaled problem.
+        """
+        Dg = 1.0 / np.sqrt(np.maximum(np.diag(P), 1e-12))
+        sol = self._solve_scaled(P * np.outer(Dg, Dg), q * Dg, lb / Dg, ub / Dg,
+                                 None if A is None else A * Dg, lo, hi, warm)
+        sol.x = sol.x * Dg
+        if sol.lam is not None and len(sol.lam) >= len(q):
+            sol.lam = sol.lam.copy()
+            sol.lam[:len(q)] = sol.lam[:len(q)] / Dg
+        sol.residual = check_solution(sol.x, lb, ub, A, lo, hi, 0.0)
+        if sol.ok and sol.residual > self.feasibility_tol:
+            sol.ok, sol.status = False, 'inaccurate'
+        return sol
+
+    def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
         raise NotImplementedError
 
     def _finish(self, x, ok, status, iterations, elapsed, lam, lb, ub, A, lo, hi):
@@ -99,7 +119,7 @@ class DaqpBackend(Backend):
         self._model = None
         self._shape = None
 
-    def solve(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
+    def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
         """Solve with the warm workspace when sizes are unchanged."""
         n = len(q)
         m = 0 if A is None else A.shape[0]
@@ -170,7 +190,7 @@ class ProxsuiteBackend(Backend):
         s.verbose = False
         return qp
 
-    def solve(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
+    def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
         """Solve (re-initialised each call: ProxQP's own warm start is not trusted here)."""
         n = len(q)
         m = 0 if A is None else A.shape[0]
@@ -203,7 +223,7 @@ class QuadprogBackend(Backend):
         import quadprog
         self._qp = quadprog
 
-    def solve(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
+    def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
         """Solve with C^T x >= b built from the finite bounds and rows."""
         n = len(q)
         rows, rhs = [], []
