@@ -7,7 +7,7 @@ Uses the private-context fixtures of ``conftest.py`` (``ros_context``, ``executo
 import math
 import time
 
-from builtin_interfaces.msg import Duration
+from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Transform, Twist
 import numpy as np
@@ -292,3 +292,125 @@ def test_tick_during_a_swing_lifts_the_foot(node):
     assert 0.002 < left[2] < 0.02                        # in the air, below the apex
     assert 0.0 < left[0] < 0.04
     np.testing.assert_allclose(right, [0.0, -0.05, 0.0], atol=1e-4)
+
+
+# ----------------------------------------------------------------------------- ros-sports
+def sole_poses_msg(left, right, stamp=None):
+    """A motion/sole_poses PoseArray [left, right] from two pin.SE3 (torso frame)."""
+    from geometry_msgs.msg import Pose, PoseArray
+    msg = PoseArray()
+    msg.header.frame_id = 'torso'
+    if stamp is not None:
+        msg.header.stamp = stamp
+    for M in (left, right):
+        pose = Pose()
+        pose.position.x, pose.position.y, pose.position.z = (float(x) for x in M.translation)
+        quat = pin.Quaternion(M.rotation)
+        o = pose.orientation
+        o.x, o.y, o.z, o.w = float(quat.x), float(quat.y), float(quat.z), float(quat.w)
+        msg.poses.append(pose)
+    return msg
+
+
+def reachable_sole_poses(robot, seed):
+    """Sole poses in the torso frame, FK of a random leg configuration (reachable)."""
+    rng = np.random.default_rng(seed)
+    q = robot.q_nominal.copy()
+    q[7:] = np.clip(q[7:] + rng.uniform(-0.1, 0.1, q.size - 7),
+                    robot.model.lowerPositionLimit[7:], robot.model.upperPositionLimit[7:])
+    robot.enforce_coupling(q)
+    torso = robot.frame_pose(q, robot.torso_id)
+    return (torso.inverse() * robot.frame_pose(q, robot.left_sole_id),
+            torso.inverse() * robot.frame_pose(q, robot.right_sole_id))
+
+
+def test_sole_poses_interop_publishes_effector_joint_positions(ros_context, executor,
+                                                               spin_until):
+    """ros-sports wiring: motion/sole_poses in, effectors/joint_positions out, FK checked."""
+    from geometry_msgs.msg import PoseArray
+    node = WholeBodyIkNode(context=ros_context)
+    peer = None
+    try:
+        import rclpy.node
+        peer = rclpy.node.Node('ros_sports_peer', context=ros_context)
+        received = []
+        peer.create_subscription(JointState, 'effectors/joint_positions', received.append, 10)
+        pub = peer.create_publisher(PoseArray, 'motion/sole_poses', 10)
+        executor.add_node(node)
+        executor.add_node(peer)
+        assert spin_until(executor, lambda: pub.get_subscription_count() > 0
+                          and node.count_publishers('motion/sole_poses') > 0, 5.0)
+        robot = node.robot
+        t0 = node.get_clock().now().nanoseconds * 1e-9
+        for k, seed in enumerate((3, 4)):
+            left, right = reachable_sole_poses(robot, seed)
+            # 0.5 s apart: the velocity limits allow the change between the two poses
+            sec = math.floor(t0 + 0.5 * k)
+            stamp = Time(sec=int(sec), nanosec=int(round((t0 + 0.5 * k - sec) * 1e9)))
+            pub.publish(sole_poses_msg(left, right, stamp))
+            assert spin_until(executor, lambda: len(received) > k, 5.0)
+            msg = received[k]
+            assert list(msg.name) == robot.joint_names
+            assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (stamp.sec, stamp.nanosec)
+            # Independent check: FK of the published joints, torso frame.
+            q = robot.q_nominal.copy()
+            q[7:] = msg.position
+            torso = robot.frame_pose(q, robot.torso_id).inverse()
+            for fid, target in ((robot.left_sole_id, left), (robot.right_sole_id, right)):
+                M = torso * robot.frame_pose(q, fid)
+                np.testing.assert_allclose(M.translation, target.translation, atol=1e-4)
+                assert np.linalg.norm(pin.log3(M.rotation.T @ target.rotation)) < 1e-3
+            assert q[robot.joint_index_q('RHipYawPitch')] == \
+                q[robot.joint_index_q('LHipYawPitch')]
+            lo, hi = robot.model.lowerPositionLimit[7:], robot.model.upperPositionLimit[7:]
+            assert np.all(q[7:] >= lo - 1e-12) and np.all(q[7:] <= hi + 1e-12)
+        assert node.last_interop_result.status == 'converged'
+        # The walking IK instance is untouched: its warm start is not the interop one.
+        assert node.ik.q is None
+    finally:
+        executor.remove_node(node)
+        node.destroy_node()
+        if peer is not None:
+            executor.remove_node(peer)
+            peer.destroy_node()
+
+
+def test_sole_poses_matches_direct_core_call(node):
+    robot = node.robot
+    published = []
+    node._effectors_pub.publish = published.append
+    left, right = reachable_sole_poses(robot, 7)
+    node._on_sole_poses(sole_poses_msg(left, right))
+    ik = WholeBodyIk(load_robot('nao'))
+    res = ik.solve_in_base(left, right, None)
+    assert len(published) == 1
+    np.testing.assert_allclose(published[0].position, res.q[7:], atol=1e-12)
+    assert res.status == 'converged' and res.sole_position_error < 1e-4
+
+
+@pytest.mark.parametrize('label, mutate', [
+    ('one pose', lambda m: m.poses.pop()),
+    ('nan', lambda m: setattr(m.poses[0].position, 'x', float('nan'))),
+    ('quaternion', lambda m: setattr(m.poses[1].orientation, 'w', 3.0)),
+])
+def test_bad_sole_poses_dropped(node, label, mutate):
+    published = []
+    node._effectors_pub.publish = published.append
+    left, right = reachable_sole_poses(node.robot, 1)
+    msg = sole_poses_msg(left, right)
+    mutate(msg)
+    node._on_sole_poses(msg)
+    assert node.dropped['motion/sole_poses'] == 1
+    assert not published and node.last_interop_result is None
+
+
+def test_sole_poses_interop_can_be_disabled(ros_context):
+    n = WholeBodyIkNode(context=ros_context,
+                        parameter_overrides=[Parameter('interop_sole_poses', value=False)])
+    try:
+        assert n.interop_ik is None
+        assert n.count_publishers('effectors/joint_positions') == 0
+        assert n.count_subscribers('motion/sole_poses') == 0
+        assert n.describe_parameters(['interop_sole_poses'])[0].read_only
+    finally:
+        n.destroy_node()

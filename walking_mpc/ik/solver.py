@@ -71,9 +71,9 @@ class IkParams(_Validated):
                                  'velocity) solve', '', 1, 10000)
     step_tolerance: float = param(1e-9, 'Stop when the step norm falls below this', 'rad',
                                   0.0, 1.0)
-    task_step_tolerance: float = param(1e-6, 'Stop when a step changes every task (CoM, soles, '
-                                       'torso; linearised) by less than this', 'm or rad',
-                                       0.0, 1.0)
+    task_step_tolerance: float = param(1e-6, 'Stop a control tick when a step changes every '
+                                       'task (CoM, soles, torso; linearised) by less than this',
+                                       'm or rad', 0.0, 1.0)
     position_tolerance: float = param(1e-3, 'CoM/sole position error reported as reached',
                                       'm', 0.0, 1.0, positive=True)
     orientation_tolerance: float = param(1e-3, 'Sole orientation error reported as reached',
@@ -294,6 +294,9 @@ class WholeBodyIk:
         self.robot = robot
         self.params = params or IkParams()
         self.params.validate()
+        self._fixed_base_params = self.params.replace(com_weight=0.0, torso_weight=0.0)
+        self._base_pose = self._pinned_base_pose(robot)
+        self._fixed_base = False        # mode of the configuration self.q
         model = robot.model
         nr = robot.nr
         self.nr = nr
@@ -326,6 +329,7 @@ class WholeBodyIk:
         """Replace the weights/settings (validated); applied at the next tick."""
         params.validate()
         self.params = params
+        self._fixed_base_params = params.replace(com_weight=0.0, torso_weight=0.0)
         s = self._solver.settings
         s.eps_abs, s.eps_rel, s.max_iter = params.qp_eps_abs, params.qp_eps_rel, \
             params.qp_max_iter
@@ -350,6 +354,18 @@ class WholeBodyIk:
         """
         return build_ik_qp(self.qp, self.robot, self.params, q, q_start, targets, dt,
                            self._q_idx, self._q_min, self._q_max, self._v_max, self._work)
+
+    def _build_fixed_base_qp(self, q: np.ndarray, q_start: np.ndarray, targets: IkTargets,
+                             dt: float | None) -> IkQp:
+        """The QP of :meth:`build_qp` without CoM and torso tasks, the base step decoupled."""
+        qp = build_ik_qp(self.qp, self.robot, self._fixed_base_params, q, q_start, targets,
+                         dt, self._q_idx, self._q_min, self._q_max, self._v_max, self._work)
+        # H block-diagonal and g_base = 0: the base step is exactly 0 and the joint step is
+        # the solution of the joint-only QP.
+        qp.H[:6, 6:] = 0.0
+        qp.H[6:, :6] = 0.0
+        qp.g[:6] = 0.0
+        return qp
 
     def solve_qp(self, qp: IkQp) -> np.ndarray | None:
         """
@@ -420,6 +436,7 @@ class WholeBodyIk:
         q[:3] = R @ (q[:3] - mid0) + mid
         q[3:7] = pin.Quaternion(R).coeffs()
         self.q = q
+        self._fixed_base = False
         return self._run(targets, None, self.params.init_iterations)
 
     def solve(self, com, left_sole, right_sole, torso_yaw: float, dt: float) -> IkResult:
@@ -437,9 +454,48 @@ class WholeBodyIk:
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0.0):
             raise StateError(f'dt must be finite and > 0, got {dt!r}')
         targets = self._targets(com, left_sole, right_sole, torso_yaw)
-        if self.q is None:
+        if self.q is None or self._fixed_base:
             return self.initialize(com, left_sole, right_sole, torso_yaw)
         return self._run(targets, float(dt), self.params.max_iterations)
+
+    def solve_in_base(self, left_sole, right_sole, dt: float | None) -> IkResult:
+        """
+        Leg IK with the base pinned: sole targets relative to the torso frame.
+
+        The free flyer is fixed so that the torso frame is the identity; the same QP as
+        :meth:`solve` is solved without its CoM and torso tasks (their weights 0) and with the
+        base step held at 0, so only the joints move (sole and posture tasks, joint position
+        and velocity limits). ``com_error`` is reported as zero (no CoM task). The first call,
+        or one after :meth:`solve`, starts from the nominal posture without velocity bounds
+        (``init_iterations``).
+
+        :param left_sole: Left sole target in the torso frame, 4x4 or ``pin.SE3``.
+        :param right_sole: Right sole target in the torso frame.
+        :param dt: Time since the previous target [s] > 0 (velocity bounds), or ``None``.
+        :return: :class:`IkResult`; ``q[:7]`` is the pinned base.
+        :raises StateError: If a pose is malformed or ``dt`` is not finite and > 0.
+        """
+        if dt is not None and not (isinstance(dt, (int, float)) and math.isfinite(dt)
+                                   and dt > 0.0):
+            raise StateError(f'dt must be finite and > 0 or None, got {dt!r}')
+        targets = self._targets(np.zeros(3), left_sole, right_sole, 0.0)
+        if self.q is None or not self._fixed_base:
+            self.q = np.array(self.robot.q_nominal, dtype=float)
+            self._fixed_base = True
+            dt, iterations = None, self.params.init_iterations
+        else:
+            iterations = self.params.max_iterations
+        self.q[:7] = self._base_pose
+        return self._run(targets, None if dt is None else float(dt), iterations,
+                         fixed_base=True)
+
+    @staticmethod
+    def _pinned_base_pose(robot: RobotModel) -> np.ndarray:
+        """Free-flyer coordinates (7,) that put the torso frame at the identity."""
+        q = np.array(robot.q_nominal, dtype=float)
+        q[:7] = pin.SE3ToXYZQUAT(pin.SE3.Identity())
+        pin.framesForwardKinematics(robot.model, robot.data, q)
+        return pin.SE3ToXYZQUAT(robot.data.oMf[robot.torso_id].inverse())
 
     def _targets(self, com, left_sole, right_sole, torso_yaw) -> IkTargets:
         try:
@@ -453,7 +509,8 @@ class WholeBodyIk:
         return IkTargets(c, as_se3(left_sole, 'left sole'), as_se3(right_sole, 'right sole'),
                          float(torso_yaw))
 
-    def _run(self, targets: IkTargets, dt: float | None, iterations: int) -> IkResult:
+    def _run(self, targets: IkTargets, dt: float | None, iterations: int,
+             fixed_base: bool = False) -> IkResult:
         t_start = time.perf_counter()
         robot = self.robot
         q_start = self.q.copy()
@@ -462,7 +519,10 @@ class WholeBodyIk:
         done = 0
         eps = self.params.qp_eps_abs
         for it in range(iterations):
-            qp = self.build_qp(q, q_start, targets, dt)
+            if fixed_base:
+                qp = self._build_fixed_base_qp(q, q_start, targets, dt)
+            else:
+                qp = self.build_qp(q, q_start, targets, dt)
             if np.max(np.abs(qp.g)) <= eps:
                 break       # u = 0 is optimal to the QP tolerance (0 is inside the box)
             u = self.solve_qp(qp)
@@ -470,11 +530,15 @@ class WholeBodyIk:
             if u is None:
                 status = STATUS_SOLVER_FAILED
                 break
+            if fixed_base:
+                u[:6] = 0.0
             q = robot.enforce_coupling(pin.integrate(robot.model, q, robot.S @ u))
             if np.linalg.norm(u) < self.params.step_tolerance:
                 break
-            # The tasks moved by J S u to first order: below tolerance, they have converged.
-            if np.abs(self._work.Jr @ u).max() < self.params.task_step_tolerance:
+            # The tasks moved by J S u to first order: below tolerance, they have converged
+            # (control ticks only: the first solve also settles the posture, the warm start).
+            if dt is not None and np.abs(self._work.Jr @ u).max() < \
+                    self.params.task_step_tolerance:
                 break
         if status == STATUS_SOLVER_FAILED:
             self.consecutive_failures += 1
@@ -483,6 +547,8 @@ class WholeBodyIk:
             self.consecutive_failures = 0
             q = self._clip_limits(q, q_start, dt)
         e_com, e_l, e_r, e_t = compute_task_errors(robot, q, targets)
+        if fixed_base:
+            e_com[:] = 0.0                # no CoM task
         active = self._active_limits(q, q_start, dt)
         if status != STATUS_SOLVER_FAILED:
             p = self.params

@@ -19,6 +19,18 @@ pseudo-joints are not commanded; positions [rad], velocities [rad/s]) and, at 10
 ``/diagnostics``
 (diagnostic_msgs/DiagnosticArray: tracking errors, active limits, IK status and timing).
 
+ros-sports interop (parameter ``interop_sole_poses``, default true), so that the ros-sports
+walk engine can drive this IK in place of ``nao_ik``: input ``motion/sole_poses``
+(geometry_msgs/PoseArray, ``poses = [left_sole, right_sole]``, each the sole pose relative to
+the torso frame of the robot, the free-flyer root; ``header.frame_id`` is not checked),
+output ``effectors/joint_positions`` (sensor_msgs/JointState, the same 24 joints and order as
+``joint_targets``, positions [rad], stamped with the input stamp), one per input message. It
+is the same QP (:meth:`walking_mpc.ik.solver.WholeBodyIk.solve_in_base`) with the base pinned
+at the torso frame and no CoM task, on its own solver instance (its own warm start). The first
+message, or one more than ``MAX_SOLE_POSES_GAP`` after the previous stamp, is solved without
+velocity bounds; later ones bound the joint motion by the velocity limits over the stamp
+difference (1 / ``control_rate`` when the stamps do not increase).
+
 Bad messages (non-finite values, wrong frame, empty or inconsistent) are dropped with a
 throttled warning; the last good message stays in use. The IK never raises out of the tick:
 an unreachable target is clamped and reported, a malformed target (``WalkingMpcError``) holds
@@ -32,6 +44,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseArray
 import numpy as np
 import pinocchio as pin
 from rcl_interfaces.msg import SetParametersResult
@@ -54,6 +67,7 @@ NODE_NAME = 'whole_body_ik'
 WARN_PERIOD = 1.0          # [s] throttle of warnings
 DIAGNOSTICS_PERIOD = 0.1   # [s]
 SIDES = {'left_sole': 'left', 'right_sole': 'right'}
+MAX_SOLE_POSES_GAP = 1.0   # [s] a longer gap between sole_poses restarts without velocity bounds
 
 
 @dataclass(frozen=True)
@@ -69,6 +83,8 @@ class IkNodeParams(_Validated):
     min_replan_duration: float = param(0.05, 'No swing re-planning closer than this to '
                                        'touch-down', 's', 0.0, 1.0)
     frame_id: str = param('world', 'World frame of the inputs', read_only=True)
+    interop_sole_poses: bool = param(True, 'ros-sports interop: motion/sole_poses (torso '
+                                     'frame) -> effectors/joint_positions', read_only=True)
 
     def _validate_cross(self) -> None:
         if not self.frame_id:
@@ -133,6 +149,30 @@ def _pose(transform) -> pin.SE3:
     q = pin.Quaternion(quat[3], quat[0], quat[1], quat[2])
     q.normalize()
     return pin.SE3(q.matrix(), p)
+
+
+def sole_poses_from_msg(msg: PoseArray) -> tuple[pin.SE3, pin.SE3]:
+    """
+    Check a ``motion/sole_poses`` message: (left, right) sole poses in the torso frame.
+
+    :raises ValueError: If it does not hold exactly two finite poses with unit quaternions.
+    """
+    if len(msg.poses) != 2:
+        raise ValueError(f'needs 2 poses [left_sole, right_sole], got {len(msg.poses)}')
+    out = []
+    for name, pose in zip(('left_sole', 'right_sole'), msg.poses):
+        try:
+            out.append(_pose(_PoseAsTransform(pose)))
+        except ValueError as exc:
+            raise ValueError(f'{name}: {exc}') from None
+    return out[0], out[1]
+
+
+class _PoseAsTransform:
+    """geometry_msgs/Pose seen as a Transform (translation, rotation) for :func:`_pose`."""
+
+    def __init__(self, pose):
+        self.translation, self.rotation = pose.position, pose.orientation
 
 
 def com_plan_from_msg(msg: MultiDOFJointTrajectory, frame_id: str) -> CubicComPlan:
@@ -219,6 +259,9 @@ class WholeBodyIkNode(Node):
         self._have_steps = False
         self.last_result = None
         self.dropped = {'com_trajectory': 0, 'footsteps/actual': 0}
+        self.interop_ik: WholeBodyIk | None = None
+        self.last_interop_result = None
+        self._last_sole_poses_stamp: float | None = None
         self.failures = 0
         self._last_diagnostics = -math.inf
 
@@ -230,6 +273,14 @@ class WholeBodyIkNode(Node):
                                  self._on_footsteps, 1)
         self._joint_msg = JointState()
         self._joint_msg.name = list(self.robot.joint_names)
+        if self._params.interop_sole_poses:
+            self.interop_ik = WholeBodyIk(self.robot, ik_params)
+            self.dropped['motion/sole_poses'] = 0
+            self._effectors_pub = self.create_publisher(JointState, 'effectors/joint_positions',
+                                                        10)
+            self.create_subscription(PoseArray, 'motion/sole_poses', self._on_sole_poses, 1)
+            self._effectors_msg = JointState()
+            self._effectors_msg.name = list(self.robot.joint_names)
         self.dt = 1.0 / self._params.control_rate
         self._timer = self.create_timer(self.dt, self._on_tick)
 
@@ -245,6 +296,8 @@ class WholeBodyIkNode(Node):
             return SetParametersResult(successful=False, reason=str(exc))
         if hasattr(self, 'ik'):
             self.ik.set_params(ik_params)
+            if self.interop_ik is not None:
+                self.interop_ik.set_params(ik_params)
             self.scheduler.double_support_duration = node_params.double_support_duration
             self.scheduler.step_height = node_params.step_height
             self.scheduler.min_replan_duration = node_params.min_replan_duration
@@ -271,6 +324,38 @@ class WholeBodyIkNode(Node):
             return
         self.scheduler.set_steps(steps)
         self._have_steps = True
+
+    def _on_sole_poses(self, msg: PoseArray) -> None:
+        try:
+            left, right = sole_poses_from_msg(msg)
+        except ValueError as exc:
+            self._drop('motion/sole_poses', str(exc))
+            return
+        stamp = _stamp_s(msg.header.stamp)
+        last = self._last_sole_poses_stamp
+        if last is None or stamp - last > MAX_SOLE_POSES_GAP:
+            dt = None
+        elif stamp > last:
+            dt = stamp - last
+        else:
+            dt = self.dt
+        try:
+            res = self.interop_ik.solve_in_base(left, right, dt)
+        except WalkingMpcError as exc:
+            self.failures += 1
+            self.get_logger().warning(f'sole_poses IK failed: {exc}',
+                                      throttle_duration_sec=WARN_PERIOD)
+            return
+        if res.status == STATUS_SOLVER_FAILED:
+            self.failures += 1
+            self.get_logger().warning('sole_poses IK QP failed: holding the last command',
+                                      throttle_duration_sec=WARN_PERIOD)
+        self._last_sole_poses_stamp = stamp
+        self.last_interop_result = res
+        out = self._effectors_msg
+        out.header.stamp = msg.header.stamp
+        out.position = [float(x) for x in res.q[7:]]
+        self._effectors_pub.publish(out)
 
     # ------------------------------------------------------------------ tick
     def _initial_soles(self) -> dict:
@@ -327,6 +412,8 @@ class WholeBodyIkNode(Node):
         values = {'dropped_com_trajectory': self.dropped['com_trajectory'],
                   'dropped_footsteps': self.dropped['footsteps/actual'],
                   'failures': self.failures}
+        if 'motion/sole_poses' in self.dropped:
+            values['dropped_sole_poses'] = self.dropped['motion/sole_poses']
         if res is None:
             status.level = DiagnosticStatus.WARN
         else:
