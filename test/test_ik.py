@@ -457,3 +457,85 @@ def test_com_plan_rejects_bad_knots():
         CubicComPlan(np.array([0.0, 1.0]), np.zeros((2, 2)), z, z)
     plan = CubicComPlan(np.array([0.0]), np.ones((1, 3)), z[:1], z[:1])
     assert not plan.sample(-1.0).stale and plan.sample(1.0).stale
+
+
+# ----------------------------------------------------------------------------- fast path
+def test_newton_step_is_the_qp_solution_when_no_bound_binds(nao):
+    """Inactive box: the Cholesky step is used and equals an independent QP solver's."""
+    ik = WholeBodyIk(nao)
+    com, left, right, yaw = targets_from(nao, nao.q_nominal)
+    targets = IkTargets(com + np.array([0.002, -0.001, 0.0]), left, right, yaw)
+    qp = ik.build_qp(nao.q_nominal.copy(), nao.q_nominal.copy(), targets, 0.01)
+    u = ik.solve_qp(qp)
+    assert ik.qp_counts['newton'] == 1 and ik.qp_counts['proxqp'] == 0
+    n = qp.H.shape[0]
+    C = np.hstack([np.eye(n), -np.eye(n)])
+    u_ref = quadprog.solve_qp(qp.H, -qp.g, C, np.concatenate([qp.lo, -qp.hi]))[0]
+    np.testing.assert_allclose(u, u_ref, atol=1e-8)
+    assert np.all(u > qp.lo) and np.all(u < qp.hi)
+
+
+def test_wrong_proxqp_point_is_rejected(nao):
+    """The projected-gradient check refuses a 'solved' point that is not the optimum."""
+    import proxsuite
+
+    class Fake:
+        class info:
+            status = proxsuite.proxqp.PROXQP_SOLVED
+        x = None
+
+    ik = WholeBodyIk(nao)
+    rng = np.random.default_rng(5)
+    q = random_q(nao, rng, spread=0.1)
+    targets = IkTargets(*targets_from(nao, random_q(nao, rng, spread=0.1)))
+    qp = ik.build_qp(q, q, targets, 0.01)
+    n = qp.H.shape[0]
+    C = np.hstack([np.eye(n), -np.eye(n)])
+    u_ref = quadprog.solve_qp(qp.H, -qp.g, C, np.concatenate([qp.lo, -qp.hi]))[0]
+    Fake.x = u_ref
+    np.testing.assert_allclose(ik._check_box_qp(qp, Fake), u_ref, atol=1e-12)
+    Fake.x = np.clip(u_ref + 1e-3, qp.lo, qp.hi)          # feasible, not optimal
+    assert ik._check_box_qp(qp, Fake) is None
+
+
+def test_converged_tick_stops_early_and_stays_accurate(nao):
+    """Warm start from the previous q: a repeated target needs at most one step."""
+    ik = WholeBodyIk(nao)
+    com, left, right, yaw = targets_from(nao, nao.q_nominal)
+    ik.initialize(com, left, right, yaw)
+    for _ in range(3):
+        res = ik.solve(com, left, right, yaw, 0.01)
+    assert res.iterations <= 1
+    assert res.status == STATUS_CONVERGED
+    pin.framesForwardKinematics(nao.model, nao.data, res.q)
+    assert np.linalg.norm(pin.centerOfMass(nao.model, nao.data, res.q) - com) < 1e-4
+    assert np.max(np.abs(res.velocity)) < 1e-3
+
+
+@pytest.mark.parametrize('seed', range(3))
+def test_fixed_base_ik_reproduces_sole_poses_in_the_torso_frame(nao, seed):
+    """solve_in_base: base pinned at the torso frame, FK(IK(x)) = x for reachable poses."""
+    rng = np.random.default_rng(seed)
+    q_true = nao.q_nominal.copy()
+    q_true[7:] = np.clip(q_true[7:] + rng.uniform(-0.1, 0.1, q_true.size - 7),
+                         nao.model.lowerPositionLimit[7:], nao.model.upperPositionLimit[7:])
+    nao.enforce_coupling(q_true)
+    torso = nao.frame_pose(q_true, nao.torso_id).inverse()
+    left = torso * nao.frame_pose(q_true, nao.left_sole_id)
+    right = torso * nao.frame_pose(q_true, nao.right_sole_id)
+    ik = WholeBodyIk(nao)
+    res = ik.solve_in_base(left, right, None)
+    assert res.status == STATUS_CONVERGED
+    q = res.q
+    T = nao.frame_pose(q, nao.torso_id)
+    np.testing.assert_allclose(T.homogeneous, np.eye(4), atol=1e-12)      # base pinned
+    for fid, target in ((nao.left_sole_id, left), (nao.right_sole_id, right)):
+        M = nao.frame_pose(q, fid)
+        np.testing.assert_allclose(M.translation, target.translation, atol=1e-4)
+        assert np.linalg.norm(pin.log3(M.rotation.T @ target.rotation)) < 1e-3
+    # A later call is velocity bounded and keeps the base pinned.
+    res = ik.solve_in_base(left, right, 0.01)
+    np.testing.assert_allclose(res.q[:7], q[:7], atol=1e-15)
+    assert np.max(np.abs(res.velocity)) < 1e-2
+    with pytest.raises(StateError):
+        ik.solve_in_base(left, right, -1.0)

@@ -1,5 +1,5 @@
 """
-Whole-body inverse kinematics as a small QP, solved with ProxSuite (dense, box constraints).
+Whole-body inverse kinematics as a small box-constrained QP (Newton step, else ProxSuite).
 
 Per control tick the configuration q (nq,) is refined by Gauss-Newton steps. One step solves,
 in the reduced tangent space u (nr,) of :class:`~walking_mpc.ik.model.RobotModel` (v = S u,
@@ -23,6 +23,13 @@ whole tick's motion inside the velocity limits: for a joint with tick start q0,
 
 the free-flyer coordinates are unbounded (+-1e3). Building the QP (:func:`build_ik_qp`, in
 place in preallocated arrays) is separate from solving it (:meth:`WholeBodyIk.solve_qp`).
+H is positive definite, so when the Newton step u = -H^-1 g (one Cholesky solve) lies in the
+box it is the QP solution; only when a bound would be violated is ProxQP called (workspace
+created once, then ``update``, cold start) and its point checked against the box and the
+projected-gradient optimality condition. All tasks are linearised in one kinematics pass
+(``computeJointJacobians``, frame placements, ``jacobianCenterOfMass`` from the same data).
+A tick stops when g is below the QP tolerance (u = 0 is optimal), when the step is below
+``step_tolerance`` or when it moves every task by less than ``task_step_tolerance``.
 Unreachable targets are never an error: the QP clamps them at the limits and the result
 reports the remaining errors, the active limits and a status.
 """
