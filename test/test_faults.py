@@ -78,6 +78,7 @@ def test_push_too_strong_reports_divergence_keeps_zmp_in_support_and_resumes(for
         state = plant_step(state, res.jerk[0], k * T, T, None, mass)
     assert any(resumed), 'the generator must resume once the state is feasible again'
 
+
 @pytest.mark.xfail(strict=True, reason='FINDING: a fallback result publishes the rollout of '
                    'the shifted jerk as its ZMP preview, which is not checked against (and '
                    'here leaves) the support it reports')
