@@ -400,7 +400,8 @@ def test_bad_sole_poses_dropped(node, label, mutate):
     msg = sole_poses_msg(left, right)
     mutate(msg)
     node._on_sole_poses(msg)
-    assert node.dropped['motion/sole_poses'] == 1
+    assert node.interop_dropped['motion/sole_poses'] == 1
+    assert node.dropped == {'com_trajectory': 0, 'footsteps/actual': 0}
     assert not published and node.last_interop_result is None
 
 

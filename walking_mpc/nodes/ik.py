@@ -275,7 +275,7 @@ class WholeBodyIkNode(Node):
         self._joint_msg.name = list(self.robot.joint_names)
         if self._params.interop_sole_poses:
             self.interop_ik = WholeBodyIk(self.robot, ik_params)
-            self.dropped['motion/sole_poses'] = 0
+            self.interop_dropped = {'motion/sole_poses': 0}   # kept apart from `dropped`
             self._effectors_pub = self.create_publisher(JointState, 'effectors/joint_positions',
                                                         10)
             self.create_subscription(PoseArray, 'motion/sole_poses', self._on_sole_poses, 1)
@@ -306,7 +306,8 @@ class WholeBodyIkNode(Node):
 
     # ------------------------------------------------------------------ inputs
     def _drop(self, topic: str, reason: str) -> None:
-        self.dropped[topic] += 1
+        counts = self.dropped if topic in self.dropped else self.interop_dropped
+        counts[topic] += 1
         self.get_logger().warning(f'dropped {topic} message: {reason}',
                                   throttle_duration_sec=WARN_PERIOD)
 
@@ -412,8 +413,8 @@ class WholeBodyIkNode(Node):
         values = {'dropped_com_trajectory': self.dropped['com_trajectory'],
                   'dropped_footsteps': self.dropped['footsteps/actual'],
                   'failures': self.failures}
-        if 'motion/sole_poses' in self.dropped:
-            values['dropped_sole_poses'] = self.dropped['motion/sole_poses']
+        if self.interop_ik is not None:
+            values['dropped_sole_poses'] = self.interop_dropped['motion/sole_poses']
         if res is None:
             status.level = DiagnosticStatus.WARN
         else:
