@@ -29,7 +29,8 @@ created once, then ``update``, cold start) and its point checked against the box
 projected-gradient optimality condition. All tasks are linearised in one kinematics pass
 (``computeJointJacobians``, frame placements, ``jacobianCenterOfMass`` from the same data).
 A tick stops when g is below the QP tolerance (u = 0 is optimal), when the step is below
-``step_tolerance`` or when it moves every task by less than ``task_step_tolerance``.
+``step_tolerance`` or when it (or the next step, predicted from the contraction rate of the
+last two) moves every task by less than ``task_step_tolerance``.
 Unreachable targets are never an error: the QP clamps them at the limits and the result
 reports the remaining errors, the active limits and a status.
 """
@@ -525,6 +526,8 @@ class WholeBodyIk:
         status = STATUS_NOT_CONVERGED
         done = 0
         eps = self.params.qp_eps_abs
+        tol_task = self.params.task_step_tolerance
+        last_change = math.inf
         for it in range(iterations):
             if fixed_base:
                 qp = self._build_fixed_base_qp(q, q_start, targets, dt)
@@ -542,11 +545,16 @@ class WholeBodyIk:
             q = robot.enforce_coupling(pin.integrate(robot.model, q, robot.S @ u))
             if np.linalg.norm(u) < self.params.step_tolerance:
                 break
-            # The tasks moved by J S u to first order: below tolerance, they have converged
-            # (control ticks only: the first solve also settles the posture, the warm start).
-            if dt is not None and np.abs(self._work.Jr @ u).max() < \
-                    self.params.task_step_tolerance:
-                break
+            # The tasks moved by J S u to first order: when that change, or the next one
+            # predicted from the contraction rate change / previous change, is below the
+            # tolerance, they have converged (control ticks only: the first solve also
+            # settles the posture, the warm start of the ticks).
+            if dt is not None:
+                change = float(np.abs(self._work.Jr @ u).max())
+                if change < tol_task or (change < last_change < math.inf
+                                         and change * change < tol_task * last_change):
+                    break
+                last_change = change
         if status == STATUS_SOLVER_FAILED:
             self.consecutive_failures += 1
             q = q_start.copy()        # hold the last command
