@@ -327,6 +327,7 @@ class WholeBodyIk:
         s.verbose = False
         self._solver_ready = False
         self._work = IkWorkspace(robot)
+        self._last_step_bounded = False     # the last solve_qp needed ProxQP (a bound binds)
         self.q = None
         self.consecutive_failures = 0
         # How the QP steps were solved: the unconstrained Newton step (feasible, hence the
@@ -390,11 +391,13 @@ class WholeBodyIk:
             returned a non-finite, infeasible or non-optimal point.
         """
         _, u, info = dposv(qp.H, qp.g)          # Cholesky solve of H x = g (copies H, g)
+        self._last_step_bounded = False
         if info == 0:
             np.negative(u, out=u)
             if math.isfinite(u.sum()) and (u >= qp.lo).all() and (u <= qp.hi).all():
                 self.qp_counts['newton'] += 1
                 return u
+        self._last_step_bounded = True
         for cold in (False, True):
             if cold or not self._solver_ready:
                 self._solver.init(qp.H, qp.g, None, None, None, None, None, qp.lo, qp.hi)
@@ -554,6 +557,8 @@ class WholeBodyIk:
                 if change < tol_task or (change < last_change < math.inf
                                          and change * change < tol_task * last_change):
                     break
+                if change >= last_change and self._last_step_bounded:
+                    break       # a bound binds and the steps no longer contract
                 last_change = change
         if status == STATUS_SOLVER_FAILED:
             self.consecutive_failures += 1
