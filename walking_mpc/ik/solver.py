@@ -30,7 +30,8 @@ projected-gradient optimality condition. All tasks are linearised in one kinemat
 (``computeJointJacobians``, frame placements, ``jacobianCenterOfMass`` from the same data).
 A tick stops when g is below the QP tolerance (u = 0 is optimal), when the step is below
 ``step_tolerance`` or when it (or the next step, predicted from the contraction rate of the
-last two) moves every task by less than ``task_step_tolerance``.
+last two) moves every task by less than ``task_step_tolerance``; a tick whose bounded steps
+no longer contract stops too (the limits, not the iterations, hold the error).
 Unreachable targets are never an error: the QP clamps them at the limits and the result
 reports the remaining errors, the active limits and a status.
 """
