@@ -9,8 +9,9 @@ offsets), ``WalkingMpc.set_velocity_goal`` (non-finite), ``WalkingConfig.replace
 Each must raise its documented exception (a ``WalkingMpcError``) with a message and change
 nothing: the next good call returns exactly (1e-12) what an untouched twin returns.
 
-Inputs the core accepts although it should refuse them are kept as strict ``xfail`` tests
-(``KNOWN_BUGS``), each a minimal reproducer; they start passing when the core is fixed.
+The last section holds the minimal reproducers of the bugs this fuzzing found (huge or
+complex states, short zmp_bounds, unknown names, negative start times, steps=None), now fixed:
+each must be refused with the documented exception.
 """
 import math
 import warnings
@@ -333,27 +334,15 @@ def test_update_config_refuses_read_only_changes(name, factor):
     assert_same_next_step(core, twin)
 
 
-# ------------------------------------------------------------------------------ known bugs
+# ------------------------------------------------------------------------------ fixed bugs
 def test_bug_huge_finite_state_poisons_the_open_loop_prediction():
-    """A 1e200 state is accepted; the fallback it causes becomes the open-loop prediction."""
+    """A 1e200 state is refused and the open-loop prediction stays the untouched twin's."""
     core, twin = twins()
-    with warnings.catch_warnings():
-        warnings.simplefilter('ignore', RuntimeWarning)
-        try:
-            core.step(np.full((3, 2), 1e200))
-            refused = False
-        except StateError:
-            refused = True
-        res = core.step(None)
-    if refused:
-        return
-    assert res.fallback   # documented as current behaviour; see the xfail below
-    assert np.max(np.abs(core.predicted_state())) > 1e100
+    with pytest.raises(StateError):
+        core.step(np.full((3, 2), 1e200))
+    assert_same_next_step(core, twin)
 
 
-@pytest.mark.xfail(strict=True, reason='BUG: check_state accepts huge finite states; the '
-                   'fallback they cause replaces the plan and the next open-loop tick '
-                   'starts from 1e200 m (report, issue 8)')
 def test_step_refuses_a_huge_state_and_changes_nothing():
     core, twin = twins()
     before = snapshot(core)
@@ -364,8 +353,6 @@ def test_step_refuses_a_huge_state_and_changes_nothing():
     assert snapshot(core) == before
 
 
-@pytest.mark.xfail(strict=True, reason='BUG: check_state casts complex input to float, '
-                   'silently dropping the imaginary part')
 def test_check_state_refuses_complex():
     with warnings.catch_warnings():
         warnings.simplefilter('ignore')
@@ -373,38 +360,27 @@ def test_check_state_refuses_complex():
             check_state(np.full((3, 2), 1.0 + 1.0j))
 
 
-@pytest.mark.xfail(strict=True, raises=IndexError, reason='BUG: WalkingConfig.validate '
-                   'indexes zmp_bounds[3] before its length is checked')
 @pytest.mark.parametrize('bounds', [(), (0.04,), (0.04, 0.015, 0.02)])
 def test_replace_refuses_short_zmp_bounds(bounds):
     with pytest.raises(ConfigError):
         CONFIG.replace(mpc={'zmp_bounds': bounds})
 
 
-@pytest.mark.xfail(strict=True, raises=AttributeError, reason='BUG: _Validated.replace does '
-                   'not check field names (from_dict does)')
 def test_replace_refuses_an_unknown_field():
     with pytest.raises(ConfigError):
         CONFIG.replace(mpc={'alphaa': 1.0})
 
 
-@pytest.mark.xfail(strict=True, raises=AttributeError, reason='BUG: from_flat calls '
-                   'key.partition on non-string keys')
 def test_from_flat_refuses_a_non_string_key():
     with pytest.raises(ConfigError):
         WalkingConfig.from_flat({None: 1.0})
 
 
-@pytest.mark.xfail(strict=True, reason='BUG: validate_plan accepts a negative start_time '
-                   '(its docstring: start time >= 0); set_plan(restart=True) then builds '
-                   'touch-downs at negative ticks')
 def test_validate_plan_refuses_a_negative_start_time():
     with pytest.raises(PlanError):
         validate_plan(FootstepPlan(BASE.steps, -0.3), CONFIG.gait, 0.1)
 
 
-@pytest.mark.xfail(strict=True, raises=TypeError, reason='BUG: validate_plan calls len() '
-                   'on steps=None')
 def test_validate_plan_refuses_steps_none():
     with pytest.raises(PlanError):
         validate_plan(FootstepPlan(None), CONFIG.gait, 0.1)

@@ -325,9 +325,6 @@ def test_generator_refuses_bad_footsteps(ros_context):
         node.destroy_node()
 
 
-@pytest.mark.xfail(strict=True, reason='BUG: a com_state with huge finite values (1e200 m) '
-                   'is accepted; the solve falls back and the following open-loop ticks '
-                   'publish a 1e200 m CoM (check_state has no magnitude bound)')
 def test_generator_refuses_a_huge_com_state(ros_context):
     import warnings
     node, pubs = make_generator(ros_context)

@@ -187,6 +187,9 @@ def validate_plan(plan: FootstepPlan, gait: GaitParams, sampling_period: float,
     :param max_relative_yaw: Largest yaw change between successive steps [rad].
     :raises PlanError: Naming the first step (``step``, None for the whole plan) and rule broken.
     """
+    if not isinstance(plan, FootstepPlan) or not isinstance(plan.steps, (tuple, list)):
+        raise PlanError('a plan is a FootstepPlan with a sequence of steps', None,
+                        'structure')
     steps = plan.steps
     T = sampling_period
     if plan.frame_id != gait.frame_id:
@@ -194,6 +197,9 @@ def validate_plan(plan: FootstepPlan, gait: GaitParams, sampling_period: float,
                         f'{gait.frame_id!r}', None, 'frame')
     if not _is_number(plan.start_time):
         raise PlanError(f'plan start time {plan.start_time} is not finite', None, 'finite')
+    if plan.start_time < 0:
+        raise PlanError(f'plan start time {plan.start_time} is negative (it counts from now)',
+                        None, 'time')
     if not _is_multiple(plan.start_time, T):
         raise PlanError(f'plan start time {plan.start_time} is not a multiple of the sampling '
                         f'period {T}', None, 'time')

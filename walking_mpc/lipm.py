@@ -109,23 +109,36 @@ def capture_point(state: np.ndarray, com_height: float, gravity: float) -> np.nd
     return state[0] + state[1] / omega(com_height, gravity)
 
 
+MAX_POSITION = 1e4        # [m] |c| of a plausible state (world frame)
+MAX_VELOCITY = 1e2        # [m/s]
+MAX_ACCELERATION = 1e4    # [m/s^2]
+
+
 def check_state(state) -> np.ndarray:
     """
     Validate a CoM state.
 
     :param state: (3, 2) array: rows position, velocity, acceleration; columns x, y.
     :return: the state as a float array (a copy).
-    :raises StateError: If the shape is wrong or a value is not finite.
+    :raises StateError: If the shape is wrong, a value is complex, not finite or implausibly
+        large (|c| > 1e4 m, |c'| > 100 m/s, |c''| > 1e4 m/s^2).
     """
     try:
+        if np.iscomplexobj(state):
+            raise StateError('CoM state is complex')
         arr = np.array(state, dtype=float)
     except (TypeError, ValueError):
-        raise StateError('CoM state is not numeric') from None
+        raise StateError('CoM state is not a numeric (3, 2) array') from None
     if arr.shape != (3, 2):
         raise StateError(f'CoM state must have shape (3, 2) (pos, vel, acc x/y), got '
                          f'{arr.shape}')
     if not np.all(np.isfinite(arr)):
         raise StateError('CoM state has non-finite values')
+    for row, name, limit in ((0, 'position', MAX_POSITION), (1, 'velocity', MAX_VELOCITY),
+                             (2, 'acceleration', MAX_ACCELERATION)):
+        if np.max(np.abs(arr[row])) > limit:
+            raise StateError(f'CoM {name} {arr[row].tolist()} exceeds {limit:g} (SI units): '
+                             'not a walking robot state')
     return arr
 
 

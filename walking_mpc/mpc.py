@@ -313,16 +313,34 @@ class WalkingMpc:
             com=self._rollout(state, jerk), footsteps=[], window=win)
 
     def _fallback(self, win, state, reason, formulation) -> MpcResult:
-        """The previous plan shifted by one sample (or zero jerk without one)."""
+        """
+        The previous ZMP plan shifted by one sample, kept inside this window's supports.
+
+        Each shifted sample is clipped into its support rectangle (single support: the foot;
+        double support: the rectangle (11) at the predefined theta with margin d_z^s, inside
+        the hull), then the jerks follow from U = P_zu^-1 (Z - P_zs c_k). So the published
+        ZMP never leaves the support it reports, whatever the state. Without a previous plan
+        the reference ZMP is used.
+        """
         self.failures += 1
         self.fallbacks += 1
-        jerk = np.zeros((self.N, 2))
+        N = self.N
         if self._last is not None:
-            jerk[:-1] = self._last.jerk[1:]
-        res = self._result(win, state, np.zeros((self.N, 2)), jerk, formulation, False,
-                           f'fallback: {reason}')
-        lp = self.config.lipm
-        res.zmp = res.com[1:, 0] - lp.com_height / lp.gravity * res.com[1:, 2]
+            Z = np.vstack([self._last.zmp[1:], self._last.zmp[-1:]])
+        else:
+            Z = win.zmp_ref.copy()
+        d = np.array(self.config.mpc.zmp_bounds)
+        ds = np.maximum(d - self.config.mpc.ds_margin, 0.0)
+        for j in range(N):
+            bnd = d if win.kind[j] == SINGLE else ds
+            c, s = np.cos(win.yaw[j]), np.sin(win.yaw[j])
+            R = np.array([[c, -s], [s, c]])
+            centre = win.centre(j)
+            q = np.clip(R.T @ (Z[j] - centre), [-bnd[2], -bnd[3]], [bnd[0], bnd[1]])
+            Z[j] = centre + R @ q
+        jerk = np.stack([self.problem.pv.jerk_from_zmp(Z[:, ax], state[:, ax])
+                         for ax in range(2)], axis=1)
+        res = self._result(win, state, Z, jerk, formulation, False, f'fallback: {reason}')
         res.fallback = True
         res.message = reason
         return res

@@ -60,7 +60,12 @@ class _Validated:
         """Cross-field rules; overridden where a component has any."""
 
     def replace(self, **changes):
-        """Return a validated copy with ``changes`` applied."""
+        """Return a validated copy with ``changes`` applied (unknown names refused)."""
+        names = {f.name for f in dataclasses.fields(self)}
+        for key in changes:
+            if key not in names:
+                raise ConfigError(f'{type(self).__name__}.{key}', changes[key],
+                                  'unknown parameter')
         new = dataclasses.replace(self, **{k: _coerce(self, k, v) for k, v in changes.items()})
         new.validate()
         return new
@@ -184,6 +189,14 @@ class MpcParams(_Validated):
     divergence_margin: float = param(0.01, 'Capture point this far outside the last support '
                                      'of the window reports divergence', 'm', 0.0, 1.0)
 
+    def _validate_cross(self) -> None:
+        if len(self.zmp_bounds) != 4:
+            raise ConfigError('zmp_bounds', self.zmp_bounds,
+                              'needs 4 values (front, left, back, right)')
+        if self.zmp_bounds[0] + self.zmp_bounds[2] <= 0 or \
+                self.zmp_bounds[1] + self.zmp_bounds[3] <= 0:
+            raise ConfigError('zmp_bounds', self.zmp_bounds, 'the rectangle has no area')
+
 
 @dataclass(frozen=True)
 class PenaltyParams(_Validated):
@@ -279,6 +292,9 @@ class GaitParams(_Validated):
     frame_id: str = param('world', 'World frame of CoM states, footsteps and outputs')
 
     def _validate_cross(self) -> None:
+        if len(self.safety_zone) != 4:
+            raise ConfigError('safety_zone', self.safety_zone,
+                              'needs 4 values (front, outer, back, inner)')
         if self.single_support_duration + self.double_support_duration <= 0.0:
             raise ConfigError('single_support_duration', self.single_support_duration,
                               'a step needs a positive total duration')
@@ -333,6 +349,8 @@ class WalkingConfig:
         """Build from ``{'group.field': value}``, the inverse of :meth:`flat`."""
         groups: dict[str, dict] = {g: {} for g in cls.GROUPS}
         for key, v in values.items():
+            if not isinstance(key, str):
+                raise ConfigError(str(key), v, 'parameter names are strings')
             g, _, name = key.partition('.')
             if g not in groups or not name:
                 raise ConfigError(key, v, 'unknown parameter')

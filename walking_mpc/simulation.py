@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .exceptions import WalkingMpcError
+from .exceptions import StateError, WalkingMpcError
 from .footsteps import FootstepPlan, load_plan, straight_plan
 from .lipm import integrate, zmp_from_state
 from .mpc import WalkingMpc
@@ -145,7 +145,11 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
         while schedule and schedule[0][0] <= t + 1e-9:
             mpc.set_velocity_goal(*schedule.pop(0)[1])
         t0 = _time.perf_counter()
-        res = mpc.step(state)
+        try:
+            res = mpc.step(state)
+        except StateError:      # the plant left the plausible range: it has diverged
+            log.ticks[-1]['diverging'] = True if log.ticks else None
+            break
         tick_time = _time.perf_counter() - t0
         kind, a, b, _, _ = mpc.timeline.phase_at(k)
         zmp = zmp_from_state(state, lp.com_height, lp.gravity)
