@@ -428,6 +428,35 @@ class Timeline:
             return 'double', i - 1, i, 0, 0
         return 'single', i, i, 0, 0
 
+    def phases(self, tick0: int, n: int) -> list:
+        """
+        ``[phase_at(t) for t in range(tick0, tick0 + n)]`` in one forward pass.
+
+        Same semantics as :meth:`phase_at`; one binary search, then the step index only moves
+        forward (the window builder's hot path).
+        """
+        steps = self.steps
+        last = len(steps) - 1
+        i = self._last_touchdown(tick0)
+        out = []
+        for tick in range(tick0, tick0 + n):
+            while i < last and steps[i + 1].touchdown <= tick:
+                i += 1
+            if i <= 0:
+                out.append(('double', 0, 1, 0, 0))
+                continue
+            s = steps[i]
+            begin = s.ds_begin
+            if tick < begin:
+                out.append(('double', i - 1, i, 0, 0))
+            elif tick < s.ds_end:
+                out.append(('double', i - 1, i, tick - begin, s.ds_end - begin))
+            elif i == last:
+                out.append(('double', i - 1, i, 0, 0))
+            else:
+                out.append(('single', i, i, 0, 0))
+        return out
+
     def _last_touchdown(self, tick: int) -> int:
         """Index of the last step with touchdown <= tick (0 if none after step 0)."""
         lo, hi = 1, len(self.steps) - 1
@@ -449,10 +478,16 @@ class Timeline:
     def land_steps(self, tick: int) -> list[int]:
         """Mark steps with touchdown <= tick as landed (their actual position is frozen)."""
         newly = []
-        for i, s in enumerate(self.steps):
-            if not s.landed and s.touchdown <= tick:
+        steps = self.steps
+        i = self.last_landed(tick) if len(steps) > 1 else 0
+        # landed steps form a prefix; only the few after the last landed one can change
+        for j in range(max(0, i - 1), len(steps)):
+            s = steps[j]
+            if s.touchdown > tick:
+                break
+            if not s.landed:
                 s.landed = True
-                newly.append(i)
+                newly.append(j)
         return newly
 
     def end_tick(self) -> int:

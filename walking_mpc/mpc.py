@@ -35,6 +35,7 @@ from .qp.solvers import make_backend
 from .window import SINGLE, Window, build_window
 
 ADAPTIVE = ('l2', 'l1', 'linf')
+REPORT_AHEAD = 8    # steps reported beyond the window
 
 
 @dataclass
@@ -106,6 +107,8 @@ class WalkingMpc:
         self._last: MpcResult | None = None
         self.failures = 0
         self.fallbacks = 0
+        self._hull_key = None
+        self._hull = None
         A, B, _, _, _ = state_matrices(self.T, self.config.lipm.com_height,
                                        self.config.lipm.gravity)
         self._A, self._B = A, B
@@ -298,12 +301,30 @@ class WalkingMpc:
         res.xi_bound_linf = float(sum(np.sum(np.abs(Sinf.T @ v)) for v in G.values()))
 
     def _rollout(self, state, jerk) -> np.ndarray:
-        N = self.N
-        com = np.empty((N + 1, 3, 2))
+        """States c_k .. c_{k+N} (N + 1, 3, 2) from the preview matrices (5), (6)."""
+        pv = self.problem.pv
+        com = np.empty((self.N + 1, 3, 2))
         com[0] = state
-        for j in range(N):
-            com[j + 1] = self._A @ com[j] + np.outer(self._B, jerk[j])
+        com[1:, 0] = pv.P_ps @ state + pv.P_pu @ jerk      # (5), both axes at once
+        com[1:, 1] = pv.P_vs @ state + pv.P_vu @ jerk      # (6)
+        com[1:, 2] = pv.P_as @ state + pv.P_au @ jerk
         return com
+
+    def report_steps(self, first: int = 0, last: int | None = None,
+                     variable=()) -> list:
+        """StepReport of timeline steps first..last (default: all)."""
+        T = self.T
+        steps = self.timeline.steps
+        last = len(steps) - 1 if last is None else min(last, len(steps) - 1)
+        var = set(variable)
+        out = []
+        for i in range(max(first, 0), last + 1):
+            s = steps[i]
+            out.append(StepReport(i, s.side, s.ref.copy(),
+                                  np.array([s.actual[0], s.actual[1], s.ref[2]]),
+                                  s.touchdown * T, s.ds_ticks * T, s.ss_ticks * T, s.landed,
+                                  i in var))
+        return out
 
     def _result(self, win, state, Z, jerk, formulation, ok, status) -> MpcResult:
         lp = self.config.lipm
@@ -350,21 +371,23 @@ class WalkingMpc:
         steps = self.timeline.steps
         for st, dF in res.foot_displacement.items():
             steps[st].actual = steps[st].ref[:2] + dF
-        T = self.T
-        var = set(win.variable) if res.formulation in ADAPTIVE else set()
-        res.footsteps = [StepReport(i, s.side, s.ref.copy(),
-                                    np.array([s.actual[0], s.actual[1], s.ref[2]]),
-                                    s.touchdown * T, s.ds_ticks * T, s.ss_ticks * T, s.landed,
-                                    i in var) for i, s in enumerate(steps)]
+        var = win.variable if res.formulation in ADAPTIVE else ()
+        first = int(win.step_a[0])
+        # the steps around the window: the feet on the ground and REPORT_AHEAD beyond it
+        res.footsteps = self.report_steps(first - 1, int(win.step_b[-1]) + REPORT_AHEAD, var)
         lp = self.config.lipm
         # Divergence: the ZMP can only be in the window's supports and the capture point
         # runs away from it (xi' = omega (xi - z)); once xi is outside the hull of every
         # support of the window, no ZMP plan of this window brings the CoM back.
         cp = capture_point(state, lp.com_height, lp.gravity)
-        feet = sorted(set(win.step_a.tolist()) | set(win.step_b.tolist()))
-        corners = np.vstack([rectangle_corners(steps[s].actual, steps[s].yaw,
-                                               self.config.mpc.zmp_bounds) for s in feet])
-        normals, offs = hull_halfplanes(convex_hull(corners))
+        feet = range(first, int(win.step_b[-1]) + 1)
+        key = tuple((steps[s].actual[0], steps[s].actual[1], steps[s].ref[2]) for s in feet)
+        if key != self._hull_key:           # the hull changes only when the feet do
+            corners = np.vstack([rectangle_corners(steps[s].actual, steps[s].yaw,
+                                                   self.config.mpc.zmp_bounds) for s in feet])
+            self._hull = hull_halfplanes(convex_hull(corners))
+            self._hull_key = key
+        normals, offs = self._hull
         outside = float(np.max(normals @ cp - offs))
         res.capture_point_error = max(0.0, outside)
         res.diverging = outside > self.config.mpc.divergence_margin

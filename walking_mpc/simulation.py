@@ -173,7 +173,7 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
         k = int(round(s['t'] / T))
         for i in s['support']:
             contacts.setdefault(i, []).append(k)
-    for rep in res.footsteps:
+    for rep in mpc.report_steps():
         ks = contacts.get(rep.index, [])
         log.footsteps.append({
             'index': rep.index, 'side': rep.side, 'ref': rep.ref.tolist(),

@@ -36,10 +36,13 @@ class Window:
     theta: np.ndarray       # (N,) predefined theta (DS), 0 in SS; 0.5 in a standing DS
     ff: np.ndarray          # (N,) bool: sample of the F-F double support at window start
     yaw: np.ndarray         # (N,) orientation of the constraint rectangle (foot a) [rad]
-    variable: list          # step indices that are variable, in order (ΔV blocks)
+    variable: list          # step indices that are variable, in order (dV blocks)
     nominal: dict           # step index -> (2,) nominal position F_hat [m]
     zmp_ref: np.ndarray     # (N, 2) reference ZMP Z^ref [m]
     standing: bool          # the window starts in the open-ended standing DS
+    weight_a: np.ndarray = None   # (N,) weight of step a in the centre, (10): 1 - theta or 1
+    weight_b: np.ndarray = None   # (N,) weight of step b: theta (DS) or 0 (SS)
+    centres: np.ndarray = None    # (N, 2) nominal rectangle centres [m]
 
     @property
     def N(self) -> int:
@@ -49,14 +52,13 @@ class Window:
     def coefficients(self, j: int) -> list[tuple[int, float]]:
         """[(step, weight)] with centre_j = sum weight * F_step (SS: F_a; DS: (10))."""
         a, b = int(self.step_a[j]), int(self.step_b[j])
-        if self.kind[j] == SINGLE or a == b:
+        if a == b:
             return [(a, 1.0)]
-        t = float(self.theta[j])
-        return [(a, 1.0 - t), (b, t)]
+        return [(a, float(self.weight_a[j])), (b, float(self.weight_b[j]))]
 
     def centre(self, j: int) -> np.ndarray:
-        """(2,) nominal centre of the rectangle of sample j (before theta variables)."""
-        return sum(w * self.nominal[s] for s, w in self.coefficients(j))
+        """(2,) nominal centre of the rectangle of sample j (before variables)."""
+        return self.centres[j]
 
 
 def theta_reference(j: int, n: int, profile: tuple) -> float:
@@ -81,39 +83,49 @@ def build_window(timeline: Timeline, tick: int, N: int, params: MpcParams,
     :return: the Window.
     """
     T = timeline.sampling_period
+    phases = timeline.phases(tick, N + 1)
+    now = phases[0]
+    standing = now[0] == 'double' and now[4] == 0
     kind = np.empty(N, dtype=np.int8)
     a_arr = np.empty(N, dtype=np.int64)
     b_arr = np.empty(N, dtype=np.int64)
     theta = np.zeros(N)
     ff = np.zeros(N, dtype=bool)
-    now = timeline.phase_at(tick)
-    standing = now[0] == 'double' and now[4] == 0
-    for j in range(N):
-        k_, a, b, jj, n = timeline.phase_at(tick + 1 + j)
-        a_arr[j], b_arr[j] = a, b
+    now_double = now[0] == 'double'
+    profile = params.theta_profile
+    for j, (k_, a, b, jj, n) in enumerate(phases[1:]):
+        a_arr[j] = a
+        b_arr[j] = b
         if k_ == 'single':
             kind[j] = SINGLE
         else:
             kind[j] = DOUBLE
-            theta[j] = theta_reference(jj, n, params.theta_profile)
-            ff[j] = now[0] == 'double' and (a, b) == (now[1], now[2])
+            theta[j] = theta_reference(jj, n, profile)
+            ff[j] = now_double and a == now[1] and b == now[2]
     steps = timeline.steps
     lock_ticks = params.lock_time / T
+    first, last = int(a_arr.min()), int(b_arr.max())
     variable = []
     nominal = {}
-    for s in sorted(set(a_arr.tolist()) | set(b_arr.tolist())):
+    F = np.empty((last - first + 1, 2))       # nominal positions, indexed by step - first
+    Fref = np.empty_like(F)
+    yaws = np.empty(last - first + 1)
+    for s in range(first, last + 1):
         st = steps[s]
         is_var = (adapt_feet and not st.landed and st.touchdown > tick
                   and (st.touchdown - tick) > lock_ticks + 1e-9)
         if is_var:
             variable.append(s)
-            nominal[s] = st.ref[:2].copy()
+            F[s - first] = st.ref[:2]
         else:
-            nominal[s] = st.actual.copy()
-    yaw = np.array([steps[a].yaw for a in a_arr])
-    zmp_ref = np.empty((N, 2))
-    win = Window(tick, kind, a_arr, b_arr, theta, ff, yaw, variable, nominal, zmp_ref, standing)
-    ref_pos = {s: (steps[s].ref[:2] if s in variable else steps[s].actual) for s in nominal}
-    for j in range(N):
-        zmp_ref[j] = sum(w * ref_pos[s] for s, w in win.coefficients(j))
-    return win
+            F[s - first] = st.actual
+        Fref[s - first] = F[s - first]
+        yaws[s - first] = st.ref[2]
+        nominal[s] = F[s - first]
+    ia, ib = a_arr - first, b_arr - first
+    wb = np.where(kind == SINGLE, 0.0, theta)
+    wa = 1.0 - wb
+    centres = wa[:, None] * F[ia] + wb[:, None] * F[ib]
+    zmp_ref = wa[:, None] * Fref[ia] + wb[:, None] * Fref[ib]
+    return Window(tick, kind, a_arr, b_arr, theta, ff, yaws[ia], variable, nominal, zmp_ref,
+                  standing, wa, wb, centres)

@@ -231,14 +231,16 @@ def footsteps_to_msg(reports: Sequence, stamp_ns: int, time_ns: int, frame_id: s
     msg.header.stamp = ns_to_stamp(stamp_ns)
     if not reports:
         return msg
+    by = {r.index: r for r in reports}          # reports cover the steps around the window
     landed = [r.index for r in reports if r.landed]
     last = max(landed[-1] if landed else 1, 1)
     first = last - 1
-    start = reports[last].touchdown_time
-    if last + 1 < len(reports):
-        start = (reports[last + 1].touchdown_time - reports[last].ds_duration
-                 - reports[last].ss_duration)
-    for r in reports[first:]:
+    start = by[last].touchdown_time
+    if last + 1 in by:
+        start = by[last + 1].touchdown_time - by[last].ds_duration - by[last].ss_duration
+    for r in reports:
+        if r.index < first:
+            continue
         pose = r.actual if use_actual else r.ref
         t = start if r.index <= last else r.touchdown_time
         tr = Transform()
@@ -494,16 +496,19 @@ def markers_msg(result, config: WalkingConfig, stamp_ns: int) -> MarkerArray:
     clear.action = Marker.DELETEALL
     out.markers.append(clear)
     reports = result.footsteps
+    by = {r.index: r for r in reports}
     landed = [r.index for r in reports if r.landed]
     first = max((landed[-1] if landed else 1) - 1, 0)
-    for r in reports[first:]:
+    for r in reports:
+        if r.index < first:
+            continue
         out.markers.append(_strip('footsteps/ref', r.index, stamp_ns, frame,
                                   rectangle_corners(r.ref[:2], r.ref[2], bounds), 0.0, True))
         out.markers.append(_strip(f'footsteps/actual/{r.side}', r.index, stamp_ns, frame,
                                   rectangle_corners(r.actual[:2], r.actual[2], bounds), 0.001,
                                   True, 0.005 if r.variable else 0.003))
-        if r.index >= 1 and not r.landed:
-            prev = reports[r.index - 1]
+        if r.index - 1 in by and not r.landed:
+            prev = by[r.index - 1]
             lo, hi = safety_zone_box(config.gait, prev.side)
             box = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
             corners = prev.actual[:2] + box @ rotation(float(prev.actual[2])).T

@@ -115,8 +115,7 @@ class LmpcProblem:
         self.set_gains(m.alpha, m.beta, m.gamma)
         self._bounded_yaw = None
         self._bounded_PQQ = np.zeros((2 * N, 2 * N))
-        self._bounded_Hh = None
-        del pv
+        self._ff_cache = {}
 
     # ------------------------------------------------------------------ objective (14)
     def set_gains(self, alpha: float, beta: float, gamma: float) -> None:
@@ -167,6 +166,18 @@ class LmpcProblem:
 
     # ------------------------------------------------------------------ general rows
     def ff_polygon(self, win: Window, j: int) -> list[np.ndarray]:
+        """Cached :meth:`_ff_polygon` (the F-F feet are fixed: same polygons every tick)."""
+        a, b = int(win.step_a[j]), int(win.step_b[j])
+        key = (a, b, win.nominal[a].tobytes(), win.nominal[b].tobytes(),
+               self._timeline_yaw[a], self._timeline_yaw[b])
+        cache = self._ff_cache
+        if key not in cache:
+            if len(cache) > 64:
+                cache.clear()
+            cache[key] = [hull_halfplanes(p) for p in self._ff_polygon(win, j)]
+        return cache[key]
+
+    def _ff_polygon(self, win: Window, j: int) -> list[np.ndarray]:
         """
         Polygons (ccw vertices) whose intersection bounds z_j in the F-F double support.
 
@@ -225,8 +236,7 @@ class LmpcProblem:
 
         for j in range(N):
             if win.ff[j]:
-                for poly in self.ff_polygon(win, j):
-                    normals, offs = hull_halfplanes(poly)
+                for normals, offs in self.ff_polygon(win, j):
                     for nrm, off in zip(normals, offs):
                         add(j, nrm, np.zeros(n_extra), -INF, off, True)
                 continue
@@ -400,17 +410,18 @@ class LmpcProblem:
         c, sn = np.cos(yaw), np.sin(yaw)
         gx, gy = g[:N], g[N:]
         qQ = np.concatenate([c * gx + sn * gy, -sn * gx + c * gy])     # R^T g
-        lb = np.full(2 * N, -INF)
-        ub = np.full(2 * N, INF)
-        for j in range(N):
-            if win.ff[j]:
-                continue
-            bnd = d if win.kind[j] == SINGLE else ds
-            centre = win.centre(j)
-            qc0 = c[j] * centre[0] + sn[j] * centre[1]
-            qc1 = -sn[j] * centre[0] + c[j] * centre[1]
-            lb[j], ub[j] = qc0 - bnd[2], qc0 + bnd[0]
-            lb[N + j], ub[N + j] = qc1 - bnd[3], qc1 + bnd[1]
+        # box of each sample: R_j^T centre_j + [-back, -right] .. [front, left], eq. (16);
+        # d_z in single support, d_z^s in double support; F-F samples are free (rows below)
+        bnd = np.where((win.kind == SINGLE)[:, None], d, ds)          # (N, 4)
+        cx, cy = win.centres[:, 0], win.centres[:, 1]
+        qc0 = c * cx + sn * cy
+        qc1 = -sn * cx + c * cy
+        lb = np.concatenate([qc0 - bnd[:, 2], qc1 - bnd[:, 3]])
+        ub = np.concatenate([qc0 + bnd[:, 0], qc1 + bnd[:, 1]])
+        if win.ff.any():
+            ffi = np.flatnonzero(win.ff)
+            lb[ffi] = lb[N + ffi] = -INF
+            ub[ffi] = ub[N + ffi] = INF
         A = lo = hi = None
         if win.ff.any():
             rs = self.zmp_rows(win, None)
