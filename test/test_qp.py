@@ -169,8 +169,8 @@ def lp_min_displacement(cfg, mpc, res, norm):
 @pytest.mark.parametrize('formulation, norm', [('l1', 1), ('linf', math.inf)])
 def test_exact_norm_minimisation_against_lp(formulation, norm):
     """With mu ~ 0, nu ~ 0, xi = 1 the QP's foot displacement is the LP's minimum."""
-    pen = {'l1': {'l1_mu': 1e-9, 'l1_xi': 1.0}, 'linf': {'linf_mu': 1e-9, 'linf_nu': 1e-9,
-                                                          'linf_xi': 1.0}}[formulation]
+    pen = {'l1': {'l1_mu': 1e-9, 'l1_xi': 1.0},
+           'linf': {'linf_mu': 1e-9, 'linf_nu': 1e-9, 'linf_xi': 1.0}}[formulation]
     cfg = WalkingConfig().replace(mpc={'formulation': formulation, 'solver': 'quadprog'},
                                   penalty=pen)
     plan = straight_plan(8, 0.04, cfg.gait)

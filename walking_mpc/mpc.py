@@ -174,8 +174,8 @@ class WalkingMpc:
         m, o = config.mpc, old.mpc
         if (m.alpha, m.beta, m.gamma) != (o.alpha, o.beta, o.gamma):
             self.problem.set_gains(m.alpha, m.beta, m.gamma)
-        if (m.solver, m.solver_tolerance, m.max_iterations) != (o.solver, o.solver_tolerance,
-                                                               o.max_iterations):
+        solver_new = (m.solver, m.solver_tolerance, m.max_iterations)
+        if solver_new != (o.solver, o.solver_tolerance, o.max_iterations):
             self._backend = make_backend(m.solver, m.solver_tolerance, m.max_iterations)
             self._bound_backend = make_backend(m.solver, m.solver_tolerance, m.max_iterations)
         if config.gait != old.gait and self._planner is not None:

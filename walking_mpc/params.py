@@ -215,8 +215,8 @@ class PenaltyParams(_Validated):
                                    'x1, y1, ...; must span the plane (s >= 2)', '', -1e3, 1e3)
 
     def _validate_cross(self) -> None:
-        for name, minimum, positive in (('l1_directions', 3, True), ('linf_directions', 2,
-                                                                       False)):
+        rules = (('l1_directions', 3, True), ('linf_directions', 2, False))
+        for name, minimum, positive in rules:
             value = getattr(self, name)
             if len(value) % 2 or len(value) < 4:
                 raise ConfigError(name, value, 'needs pairs x, y of at least two directions')

@@ -52,21 +52,23 @@ class SimulationLog:
                 for f in self.footsteps]
         solve = np.array([t['solve_time'] for t in self.ticks]) * 1e3
         tick_ms = np.array([t['tick_time'] for t in self.ticks]) * 1e3
+        # the feet are back on the references from the first step after which every step
+        # lands exactly on its reference (|dF| < 1e-6 m), given that an earlier one moved
         back = None
-        for k, r in enumerate(self.results):
-            moved = any(np.linalg.norm(v) > 1e-6 for v in r.foot_displacement.values())
-            if moved:
-                back = None
-            elif back is None and any(d > 1e-6 for d in disp):
-                back = k
+        moved = [f['index'] for f, dd in zip(self.footsteps, disp) if dd > 1e-6]
+        if moved and moved[-1] + 1 < len(self.footsteps):
+            nxt = self.footsteps[moved[-1] + 1]
+            if nxt['landed'] and nxt['touchdown_time'] is not None:
+                back = nxt['touchdown_time']
+        xi1 = [t['xi_bound_l1'] for t in self.ticks if t['xi_bound_l1'] is not None]
+        xinf = [t['xi_bound_linf'] for t in self.ticks if t['xi_bound_linf'] is not None]
         diverged = [t['tick'] for t in self.ticks if t['diverging']]
         landed = sum(1 for f in self.footsteps if f['index'] >= 2 and f['landed'])
         return {
             'formulation': self.formulation,
             'steps_taken': landed,
             'max_foot_displacement': max(disp) if disp else 0.0,
-            'feet_back_on_reference_at': None if back is None else back *
-            self.config.mpc.sampling_period,
+            'feet_back_on_reference_at': back,
             'diverged': bool(diverged),
             'first_divergence_at': None if not diverged else diverged[0] *
             self.config.mpc.sampling_period,
@@ -74,8 +76,10 @@ class SimulationLog:
             'solve_ms_median': float(np.median(solve)) if len(solve) else 0.0,
             'solve_ms_max': float(np.max(solve)) if len(solve) else 0.0,
             'tick_ms_median': float(np.median(tick_ms)) if len(tick_ms) else 0.0,
-            'max_xi_bound_l1': max([t['xi_bound_l1'] or 0.0 for t in self.ticks] + [0.0]),
-            'max_xi_bound_linf': max([t['xi_bound_linf'] or 0.0 for t in self.ticks] + [0.0]),
+            'max_xi_bound_l1': max(xi1, default=0.0),
+            'max_xi_bound_linf': max(xinf, default=0.0),
+            'median_xi_bound_l1': float(np.median(xi1)) if xi1 else 0.0,
+            'median_xi_bound_linf': float(np.median(xinf)) if xinf else 0.0,
         }
 
     def to_json(self) -> dict:
@@ -310,17 +314,21 @@ def run_cli(args) -> int:
     s = log.summary()
     print(f'formulation {s["formulation"]}: {s["steps_taken"]} steps, '
           f'{len(log.samples)} samples of {config.mpc.sampling_period} s')
+    back = s['feet_back_on_reference_at']
     print(f'  largest foot displacement {1000 * s["max_foot_displacement"]:.2f} mm; '
-          f'feet back on the references at '
-          f'{"-" if s["feet_back_on_reference_at"] is None else s["feet_back_on_reference_at"]}'
-          ' s')
+          + ('feet never moved' if s['max_foot_displacement'] <= 1e-6 else
+             'feet not back on the references' if back is None else
+             f'every step from t = {back:.1f} s on lands on its reference'))
     print(f'  diverged: {s["diverged"]}'
           + (f' (from t = {s["first_divergence_at"]:.1f} s: the fixed feet cannot absorb the '
              'push)' if s['diverged'] else ''))
     print(f'  fallbacks {s["fallbacks"]}; solve median {s["solve_ms_median"]:.3f} ms, max '
           f'{s["solve_ms_max"]:.3f} ms; tick median {s["tick_ms_median"]:.3f} ms')
-    print(f'  exact-penalty bound on xi (max over ticks): l1 {s["max_xi_bound_l1"]:.1f}, '
-          f'linf {s["max_xi_bound_linf"]:.1f}')
+    if any(t['xi_bound_l1'] is not None for t in log.ticks):
+        print(f'  exact-penalty bound on xi (Section V-E), median / max over ticks: l1 '
+              f'{s["median_xi_bound_l1"]:.0f} / {s["max_xi_bound_l1"]:.3g}, linf '
+              f'{s["median_xi_bound_linf"]:.0f} / {s["max_xi_bound_linf"]:.3g} (feet move only '
+              'where the bound exceeds xi)')
     if args.json:
         with open(args.json, 'w', encoding='utf-8') as fh:
             json.dump(log.to_json(), fh, indent=1)

@@ -308,11 +308,18 @@ def render_node_table(node: str) -> str:
     """
     Parameter table of a node of the package.
 
-    :param node: ``lipm_simulator``, or any other name for the generator (all groups).
+    :param node: ``walking_pattern_generator``, ``lipm_simulator``, ``whole_body_ik``; any
+        other name gives the core parameters (all groups).
     :return: Markdown table.
     """
     if node == 'lipm_simulator':
         from walking_mpc.nodes.simulator import parameter_table
+        return parameter_table()
+    if node == 'whole_body_ik':
+        from walking_mpc.nodes.ik import parameter_table
+        return parameter_table()
+    if node == 'walking_pattern_generator':
+        from walking_mpc.nodes.pattern_generator import parameter_table
         return parameter_table()
     return render_parameter_table(config_specs())
 

@@ -111,7 +111,7 @@ class LmpcProblem:
         self.config = config
         m, lp = config.mpc, config.lipm
         self.N = N = m.horizon_steps
-        self.pv = pv = build_preview(m.sampling_period, N, lp.com_height, lp.gravity)
+        self.pv = build_preview(m.sampling_period, N, lp.com_height, lp.gravity)
         self.set_gains(m.alpha, m.beta, m.gamma)
         self._bounded_yaw = None
         self._bounded_PQQ = np.zeros((2 * N, 2 * N))
