@@ -100,7 +100,7 @@ def test_fallback_zmp_preview_stays_in_the_reported_support():
 class _Failing:
     """A backend whose every solve fails (status ``max_iter``)."""
 
-    def solve(self, P, q, lb, ub, A, lo, hi, warm=None):
+    def solve(self, P, q, lb, ub, A, lo, hi, warm=None, **options):
         return QpSolution(np.full(len(q), np.nan), False, 'max_iter', 1, 1e-5, None, np.inf)
 
 

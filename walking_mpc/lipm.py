@@ -123,22 +123,28 @@ def check_state(state) -> np.ndarray:
     :raises StateError: If the shape is wrong, a value is complex, not finite or implausibly
         large (|c| > 1e4 m, |c'| > 100 m/s, |c''| > 1e4 m/s^2).
     """
-    try:
-        if np.iscomplexobj(state):
-            raise StateError('CoM state is complex')
-        arr = np.array(state, dtype=float)
-    except (TypeError, ValueError):
-        raise StateError('CoM state is not a numeric (3, 2) array') from None
+    if isinstance(state, np.ndarray) and state.dtype == np.float64:
+        arr = state.copy()                       # fast path: the usual input
+    else:
+        try:
+            if np.iscomplexobj(state):
+                raise StateError('CoM state is complex')
+            arr = np.array(state, dtype=float)
+        except (TypeError, ValueError):
+            raise StateError('CoM state is not a numeric (3, 2) array') from None
     if arr.shape != (3, 2):
         raise StateError(f'CoM state must have shape (3, 2) (pos, vel, acc x/y), got '
                          f'{arr.shape}')
-    if not np.all(np.isfinite(arr)):
-        raise StateError('CoM state has non-finite values')
-    for row, name, limit in ((0, 'position', MAX_POSITION), (1, 'velocity', MAX_VELOCITY),
-                             (2, 'acceleration', MAX_ACCELERATION)):
-        if np.max(np.abs(arr[row])) > limit:
-            raise StateError(f'CoM {name} {arr[row].tolist()} exceeds {limit:g} (SI units): '
-                             'not a walking robot state')
+    peak = np.abs(arr).max(axis=1)               # NaN propagates
+    if not peak[0] <= MAX_POSITION or not peak[1] <= MAX_VELOCITY or \
+            not peak[2] <= MAX_ACCELERATION:
+        if not np.all(np.isfinite(arr)):
+            raise StateError('CoM state has non-finite values')
+        for row, name, limit in ((0, 'position', MAX_POSITION), (1, 'velocity', MAX_VELOCITY),
+                                 (2, 'acceleration', MAX_ACCELERATION)):
+            if peak[row] > limit:
+                raise StateError(f'CoM {name} {arr[row].tolist()} exceeds {limit:g} (SI '
+                                 'units): not a walking robot state')
     return arr
 
 

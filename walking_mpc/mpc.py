@@ -109,6 +109,7 @@ class WalkingMpc:
         self.fallbacks = 0
         self._hull_key = None
         self._hull = None
+        self._bounded_version = None
         A, B, _, _, _ = state_matrices(self.T, self.config.lipm.com_height,
                                        self.config.lipm.gravity)
         self._A, self._B = A, B
@@ -237,8 +238,11 @@ class WalkingMpc:
         if formulation in ('bounded', 'l1', 'linf') or formulation == 'l2':
             if formulation == 'bounded' or formulation in ('l1', 'linf'):
                 qpb = prob.build_bounded(win, g)
+                # (16) is solved unscaled; the Hessian is handed over only when it changed
                 solb = self._bound_backend.solve(qpb.P, qpb.q, qpb.lb, qpb.ub, qpb.A, qpb.lo,
-                                                 qpb.hi)
+                                                 qpb.hi, scale=False,
+                                                 P_changed=qpb.version != self._bounded_version)
+                self._bounded_version = qpb.version
                 solve_time += solb.solve_time
                 iterations += solb.iterations
                 if formulation == 'bounded':
@@ -267,8 +271,7 @@ class WalkingMpc:
         if formulation in ADAPTIVE:
             S = pen.directions(formulation)
             dF = {st: S @ dv for st, dv in prob.decode_dv(qp, sol.x).items()}
-        jerk = np.stack([prob.pv.jerk_from_zmp(Z[:, ax], state[:, ax]) for ax in range(2)],
-                        axis=1)
+        jerk = prob.pv.P_zu_inv @ (Z - prob.pv.P_zs @ state)     # U = P_zu^-1 (Z - P_zs c)
         res = self._result(win, state, Z, jerk, formulation, True, sol.status)
         res.solve_time, res.update_time, res.iterations = solve_time, update_time, iterations
         res.residual = sol.residual

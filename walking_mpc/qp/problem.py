@@ -55,6 +55,7 @@ class QpData:
     dv_steps: list = field(default_factory=list)   # variable step indices (dV blocks)
     s: int = 0                                       # directions per step
     offset: np.ndarray | None = None                 # jerk: Z = offset + P_zu U; bounded: cos, sin
+    version: int = -1                                # bounded: changes whenever P changes
 
 
 def _rot(yaw):
@@ -116,6 +117,7 @@ class LmpcProblem:
         self._bounded_yaw = None
         self._bounded_PQQ = np.zeros((2 * N, 2 * N))
         self._ff_cache = {}
+        self._bounded_version = 0
 
     # ------------------------------------------------------------------ objective (14)
     def set_gains(self, alpha: float, beta: float, gamma: float) -> None:
@@ -375,6 +377,8 @@ class LmpcProblem:
             changed = np.arange(N)
         else:
             changed = np.flatnonzero(yaw != self._bounded_yaw)
+        if len(changed):
+            self._bounded_version += 1
         if len(changed) == N:
             diff = yaw[:, None] - yaw[None, :]
             C, Sd = Hh * np.cos(diff), Hh * np.sin(diff)
@@ -427,8 +431,10 @@ class LmpcProblem:
             rs = self.zmp_rows(win, None)
             sel = rs['ff_rows']
             A, lo, hi = rs['Az'][sel], rs['lo'][sel], rs['hi'][sel]
-        return QpData('bounded', PQQ.copy(), qQ, lb, ub, A, lo, hi,
-                      offset=np.concatenate([c, sn]))
+        # P is the internal buffer (valid until the next build); ``version`` tells a
+        # persistent solver whether it changed
+        return QpData('bounded', PQQ, qQ, lb, ub, A, lo, hi, offset=np.concatenate([c, sn]),
+                      version=self._bounded_version)
 
     # ------------------------------------------------------------------ decoding
     def decode_zmp(self, qp: QpData, x: np.ndarray) -> np.ndarray:

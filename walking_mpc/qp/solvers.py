@@ -65,15 +65,25 @@ class Backend:
         self.max_iterations = max_iterations
         self.feasibility_tol = max(1e-6, 10 * tolerance)
 
-    def solve(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
+    def solve(self, P, q, lb, ub, A, lo, hi, warm=None, scale: bool = True,
+              P_changed: bool = True) -> QpSolution:
         """
         Solve the QP; ``warm`` is an optional DAQP-style active-set sense array.
+
+        ``scale=False`` skips the scaling (the bounded QP (16) is solved well unscaled);
+        ``P_changed=False`` tells a persistent backend that P equals the previous call's.
 
         The problem is Jacobi-scaled first (x = D y, D = diag(P)^-1/2): small gains such as
         nu = 0.001 on w in (21) otherwise give the factorisations a condition number near
         1e14 (DAQP then needs hundreds of proximal iterations); the scaled problem has a unit
         diagonal. Feasibility is re-checked on the unscaled problem.
         """
+        if not scale:
+            sol = self._solve_scaled(P, q, lb, ub, A, lo, hi, warm, P_changed)
+            sol.residual = check_solution(sol.x, lb, ub, A, lo, hi, 0.0)
+            if sol.ok and sol.residual > self.feasibility_tol:
+                sol.ok, sol.status = False, 'inaccurate'
+            return sol
         Dg = 1.0 / np.sqrt(np.maximum(np.diag(P), 1e-12))
         sol = self._solve_scaled(P * np.outer(Dg, Dg), q * Dg, lb / Dg, ub / Dg,
                                  None if A is None else A * Dg, lo, hi, warm)
@@ -86,7 +96,7 @@ class Backend:
             sol.ok, sol.status = False, 'inaccurate'
         return sol
 
-    def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
+    def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None, P_changed=True) -> QpSolution:
         raise NotImplementedError
 
     def _finish(self, x, ok, status, iterations, elapsed, lam, lb, ub, A, lo, hi):
@@ -118,7 +128,7 @@ class DaqpBackend(Backend):
         self._model = None
         self._shape = None
 
-    def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
+    def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None, P_changed=True) -> QpSolution:
         """Solve with the warm workspace when sizes are unchanged."""
         n = len(q)
         m = 0 if A is None else A.shape[0]
@@ -145,8 +155,8 @@ class DaqpBackend(Backend):
             kwargs = {}
             if warm is not None:
                 kwargs['sense'] = warm.astype(np.int32)
-            self._model.update(H=np.ascontiguousarray(P), f=q, A=A_ if m else None, bupper=bu,
-                               blower=bl, **kwargs)
+            self._model.update(H=np.ascontiguousarray(P) if P_changed else None, f=q,
+                               A=A_ if m else None, bupper=bu, blower=bl, **kwargs)
         x, _, flag, info = self._model.solve()
         elapsed = time.perf_counter() - t0
         status = self._STATUS.get(int(flag), f'daqp_{int(flag)}')
@@ -193,7 +203,7 @@ class ProxsuiteBackend(Backend):
         s.verbose = False
         return qp
 
-    def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
+    def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None, P_changed=True) -> QpSolution:
         """Solve in y = L^T x (see the class docstring)."""
         from scipy.linalg import solve_triangular
         n = len(q)
@@ -240,7 +250,7 @@ class QuadprogBackend(Backend):
         import quadprog
         self._qp = quadprog
 
-    def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None) -> QpSolution:
+    def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None, P_changed=True) -> QpSolution:
         """Solve with C^T x >= b built from the finite bounds and rows."""
         n = len(q)
         rows, rhs = [], []
