@@ -21,6 +21,7 @@ walking_pattern_generator:
       # theta_profile: []  # per double-support sample; empty (default) = linear (j+1)/(n+1)
       lock_time: 0.0
       solver: 'daqp'
+      warm_start: true
       solver_tolerance: 1.0e-09
       max_iterations: 1000
       divergence_margin: 0.01

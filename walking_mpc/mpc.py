@@ -240,9 +240,11 @@ class WalkingMpc:
                 qpb = prob.build_bounded(win, g)
                 # (16) is solved unscaled; the Hessian is handed over only when it changed
                 solb = self._bound_backend.solve(qpb.P, qpb.q, qpb.lb, qpb.ub, qpb.A, qpb.lo,
-                                                 qpb.hi, scale=False,
+                                                 qpb.hi, warm=self._shifted_active_set(qpb),
+                                                 scale=False,
                                                  P_changed=qpb.version != self._bounded_version)
                 self._bounded_version = qpb.version
+                self._bounded_lam = solb.lam if solb.ok and qpb.A is None else None
                 solve_time += solb.solve_time
                 iterations += solb.iterations
                 if formulation == 'bounded':
@@ -283,6 +285,26 @@ class WalkingMpc:
         elif Zfixed is not None:
             res.xi_bound_l1 = res.xi_bound_linf = 0.0
         return res
+
+    def _shifted_active_set(self, qp: QpData):
+        """
+        Warm start of (16): the previous tick's active bounds shifted by one sample.
+
+        DAQP sense flags per bound: 1 = active upper, 3 = active lower, 0 = inactive; sample
+        j now is sample j + 1 of the previous window, the last sample repeats. Only for the
+        pure box QP of unchanged size (F-F rows change the structure).
+        """
+        lam = self.__dict__.get('_bounded_lam')
+        if lam is None or qp.A is not None or len(lam) != len(qp.q) or \
+                not self.config.mpc.warm_start:
+            return None
+        N = self.N
+        sense = np.where(lam > 0, 1, np.where(lam < 0, 3, 0)).astype(np.int32)
+        out = np.empty_like(sense)
+        for base in (0, N):
+            out[base:base + N - 1] = sense[base + 1:base + N]
+            out[base + N - 1] = sense[base + N - 1]
+        return out
 
     def _exact_penalty_bounds(self, res: MpcResult, win: Window, Zfixed, g) -> None:
         """Section V-E bounds on xi from the fixed-feet optimum (see module docstring)."""

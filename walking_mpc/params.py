@@ -183,6 +183,8 @@ class MpcParams(_Validated):
     lock_time: float = param(0.0, 'A step whose touch-down is closer than this is fixed', 's',
                              0.0, 10.0)
     solver: str = param('daqp', 'QP solver backend', choices=SOLVERS)
+    warm_start: bool = param(True, 'Warm-start (16) from the previous active set shifted by one '
+                             'sample (daqp)')
     solver_tolerance: float = param(1e-9, 'Primal/dual tolerance handed to the solver', '',
                                     1e-14, 1e-2, positive=True)
     max_iterations: int = param(1000, 'Iteration cap of the solver', '', 1, 1000000)

@@ -223,37 +223,52 @@ class LmpcProblem:
         s = S.shape[1] if S is not None else 0
         dv_col = {st: i for i, st in enumerate(dv_steps)}
         n_extra = s * len(dv_steps)
-        rows_z, rows_e, lo, hi, ff_rows = [], [], [], [], []
+        # rectangle rows (9), (12) of the samples that are not F-F, two per sample:
+        # r^T (z_j - centre_j - sum_i T_ji S dV_i) in [-back, front] (r = R_j e_x) and
+        # [-right, left] (r = R_j e_y)
+        rect = np.flatnonzero(~win.ff)
+        nr = len(rect)
+        ar = np.arange(nr)
+        c, sn = np.cos(win.yaw[rect]), np.sin(win.yaw[rect])
+        bnd = np.where((win.kind[rect] == SINGLE)[:, None], d, ds)
+        Az_r = np.zeros((2 * nr, 2 * N))
+        Az_r[ar, rect] = c
+        Az_r[ar, N + rect] = sn
+        Az_r[nr + ar, rect] = -sn
+        Az_r[nr + ar, N + rect] = c
+        cen = win.centres[rect]
+        offx = c * cen[:, 0] + sn * cen[:, 1]
+        offy = -sn * cen[:, 0] + c * cen[:, 1]
+        lo_r = np.concatenate([offx - bnd[:, 2], offy - bnd[:, 3]])
+        hi_r = np.concatenate([offx + bnd[:, 0], offy + bnd[:, 1]])
+        Ae_r = np.zeros((2 * nr, n_extra))
+        if dv_steps:
+            axS_x = c[:, None] * S[0] + sn[:, None] * S[1]       # r_x^T S per sample
+            axS_y = -sn[:, None] * S[0] + c[:, None] * S[1]
+            sa, sb = win.step_a[rect], win.step_b[rect]
+            wa, wb = win.weight_a[rect], win.weight_b[rect]
+            for i, v in enumerate(dv_steps):                  # T_{k,i} of (17)
+                w = np.where(sa == v, wa, 0.0) + np.where((sb == v) & (sa != sb), wb, 0.0)
+                Ae_r[:nr, s * i:s * (i + 1)] = -w[:, None] * axS_x
+                Ae_r[nr:, s * i:s * (i + 1)] = -w[:, None] * axS_y
+        rows_z, rows_e, lo, hi = [Az_r], [Ae_r], [lo_r], [hi_r]
+        ff_rows = [np.zeros(2 * nr, dtype=bool)]
 
         def add(jz, cz, ce, low, high, is_ff=False):
-            rz = np.zeros(2 * N)
+            rz = np.zeros((1, 2 * N))
             if jz is not None:
-                rz[jz] = cz[0]
-                rz[N + jz] = cz[1]
+                rz[0, jz] = cz[0]
+                rz[0, N + jz] = cz[1]
             rows_z.append(rz)
-            rows_e.append(ce)
-            lo.append(low)
-            hi.append(high)
-            ff_rows.append(is_ff)
+            rows_e.append(ce.reshape(1, -1))
+            lo.append(np.array([low]))
+            hi.append(np.array([high]))
+            ff_rows.append(np.array([is_ff]))
 
-        for j in range(N):
-            if win.ff[j]:
-                for normals, offs in self.ff_polygon(win, j):
-                    for nrm, off in zip(normals, offs):
-                        add(j, nrm, np.zeros(n_extra), -INF, off, True)
-                continue
-            c, sn = _rot(win.yaw[j])
-            axes = (np.array([c, sn]), np.array([-sn, c]))
-            bnd = d if win.kind[j] == SINGLE else ds
-            centre = win.centre(j)
-            for ax, (low, high) in zip(axes, ((-bnd[2], bnd[0]), (-bnd[3], bnd[1]))):
-                ce = np.zeros(n_extra)
-                for st, w in win.coefficients(j):     # T_{k,i} of (17)
-                    if st in dv_col:
-                        col = s * dv_col[st]
-                        ce[col:col + s] = -w * (ax @ S)
-                off = ax @ centre
-                add(j, ax, ce, low + off, high + off)
+        for j in np.flatnonzero(win.ff):       # F-F polygons (Section III-B.1)
+            for normals, offs in self.ff_polygon(win, j):
+                for nrm, off in zip(normals, offs):
+                    add(j, nrm, np.zeros(n_extra), -INF, off, True)
         # safety zones (13) for each variable step relative to its predecessor
         if dv_steps:
             from ..footsteps import safety_zone_box
@@ -275,10 +290,9 @@ class LmpcProblem:
                         ce[colp:colp + s] = -(ax @ S)
                     add(None, None, ce, flo[k_] - ax @ rel, fhi[k_] - ax @ rel)
         return {
-            'Az': np.array(rows_z).reshape(-1, 2 * N),
-            'Ae': np.array(rows_e).reshape(len(rows_e), n_extra),
-            'lo': np.array(lo), 'hi': np.array(hi), 'dv_steps': dv_steps, 's': s,
-            'ff_rows': np.array(ff_rows, dtype=bool)}
+            'Az': np.vstack(rows_z), 'Ae': np.vstack(rows_e), 'lo': np.concatenate(lo),
+            'hi': np.concatenate(hi), 'dv_steps': dv_steps, 's': s,
+            'ff_rows': np.concatenate(ff_rows)}
 
     def bind_timeline(self, timeline) -> None:
         """Give the builders access to per-step yaw and side (for hulls and safety zones)."""
