@@ -208,3 +208,28 @@ def test_exact_penalty_bound_predicts_foot_motion():
             assert (moved > 1e-7) == moves, (res.tick, factor, res.xi_bound_l1, moved)
         seen += 1
     assert seen >= 3
+
+
+@pytest.mark.parametrize('directions', [
+    (1.0, 0.0, -0.5, math.sqrt(3) / 2, -0.5, -math.sqrt(3) / 2),          # s = 3 at 120 deg
+    tuple(v for a in range(6) for v in (math.cos(a * math.pi / 3), math.sin(a * math.pi / 3)))])
+def test_l1_accepts_any_positively_spanning_set(directions):
+    cfg = WalkingConfig().replace(mpc={'formulation': 'l1'},
+                                  penalty={'l1_directions': directions})
+    plan = straight_plan(6, 0.04, cfg.gait)
+    moved = 0.0
+    for mpc, state, res in walk_windows(cfg, plan, 20, push=(1.0, 4, 8)):
+        assert res.ok, res.status
+        check_window_solution(cfg, mpc, res)
+        moved = max([moved] + [np.linalg.norm(v) for v in res.foot_displacement.values()])
+    assert moved > 1e-3          # the push is absorbed by moving a foot along these directions
+
+
+@pytest.mark.parametrize('directions', [
+    (1.0, 0.0, 0.0, 1.0),                                   # s = 2 < 3
+    (1.0, 0.0, 0.0, 1.0, 0.7, 0.7),                         # all in one half-plane
+    (1.0, 0.0, -1.0, 0.0, 2.0, 0.0)])                       # collinear
+def test_l1_refuses_directions_that_do_not_positively_span(directions):
+    from walking_mpc.exceptions import ConfigError
+    with pytest.raises(ConfigError, match='l1_directions'):
+        WalkingConfig().replace(penalty={'l1_directions': directions})
