@@ -247,6 +247,26 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
 
 
 @pytest.mark.ros
+def test_runaway_estimate_and_prediction_skip_the_tick_without_raising(ros_context):
+    """A CoM that ran away (the core refuses both the estimate and the prediction)."""
+    node = make_generator(ros_context)
+    try:
+        node._on_tick()
+        node._on_tick()
+        before = node.last_result
+        msg = estimate(node)
+        msg.twist.twist.linear.y = 200.0          # [m/s] beyond the core's plausible range
+        node.mpc._last.com[1, 1, 1] = 200.0       # and so is the open-loop prediction
+        node._on_com_state(msg)
+        node._on_tick()                           # refused twice: skipped, not raised
+        assert node.skipped_ticks == 1
+        assert node.dropped['com_state'] == 1
+        assert node.last_result is before
+    finally:
+        node.destroy_node()
+
+
+@pytest.mark.ros
 def test_generator_restarted_mid_walk_recovers_from_the_next_estimate(ros_context, executor):
     from walking_mpc.nodes.simulator import LipmSimulator
     sim = LipmSimulator(context=ros_context)

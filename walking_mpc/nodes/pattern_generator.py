@@ -16,7 +16,10 @@ the tick time t with the jerk the node commanded on that interval (the first jer
 previous result, :func:`walking_mpc.lipm.integrate`, exact for the LIPM), so the latency
 between estimator and tick does not act as a delay in the loop. Each ``com_state`` is used
 once; a tick without a new one runs open loop on the previous prediction (``step(None)``). An
-estimate older than ``state_timeout`` at the tick is dropped.
+estimate older than ``state_timeout`` at the tick is dropped. An estimate the core refuses
+(:class:`~walking_mpc.exceptions.StateError`, e.g. a CoM that has run away) is dropped and the
+tick runs open loop; if the prediction is refused too, the tick publishes nothing and is
+counted in ``skipped_ticks``.
 
 Topics (relative names; inputs keep only the latest, reliable, volatile):
 
@@ -170,6 +173,7 @@ class PatternGenerator(Node):
         self.drop_reasons = {topic: '' for topic in INPUTS}
         self.last_result: MpcResult | None = None
         self.open_loop_ticks = 0
+        self.skipped_ticks = 0      # neither the estimate nor the prediction was plausible
 
         self.create_subscription(Odometry, 'com_state', self._on_com_state, _input_qos(1))
         self.create_subscription(PointStamped, 'zmp_measured', self._on_zmp_measured,
@@ -215,6 +219,11 @@ class PatternGenerator(Node):
     def params(self) -> GeneratorParams:
         """The node's own parameters."""
         return self._params
+
+    @property
+    def tick_time_ns(self) -> int | None:
+        """ROS time [ns] of the last tick: sample k of ``last_result`` (None before)."""
+        return self._tick_ns
 
     # ------------------------------------------------------------------ parameters
     def _check_own(self, changes: dict[str, Any]) -> None:
@@ -370,7 +379,13 @@ class PatternGenerator(Node):
             result = self._mpc.step(state)
         except StateError as exc:
             self._drop('com_state', str(exc))
-            result = self._mpc.step(None)
+            try:
+                result = self._mpc.step(None)
+            except StateError as exc_open_loop:   # the prediction left the range as well
+                self.skipped_ticks += 1
+                self.get_logger().error(f'tick skipped, no plausible state: {exc_open_loop}',
+                                        throttle_duration_sec=WARN_PERIOD)
+                return
         if result.fallback:
             self.get_logger().warning(f'tick {result.tick}: solve failed, publishing the '
                                       f'fallback plan ({result.status})',

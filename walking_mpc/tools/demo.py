@@ -8,14 +8,31 @@ One private ``rclpy.Context`` (a random DDS domain, discovery limited to this ma
 ``--duration`` (15 s by default):
 
 * 0.5 s: walk forward, ``cmd_vel`` vx = 0.08 m/s;
-* about 4 s: a lateral push of ``--push-force`` N for 0.4 s (``push``, WrenchStamped),
-  published at the start of a single support; the generator repositions the feet;
+* about 4 s: a lateral push of ``--push-force`` N over one whole single support of 0.4 s
+  (``push``, WrenchStamped): the first single support that begins after 4 s, read from the
+  generator's window, and the push is stamped with that support's start, so the simulator
+  applies it exactly from there for 0.4 s; the generator repositions the feet;
 * 8 s: turn, vx = 0.05 m/s and wz = 0.3 rad/s;
 * 11.5 s: stop, zero ``cmd_vel``.
 
+The push is stamped, not sent "now": the recovery depends strongly on the phase of the gait
+at which the push starts. With the default 1.2 N (+y), ``simulate`` (the core loop, l1)
+absorbs it from the start of a single support (16 mm of foot repositioning on the right foot,
+7 mm on the left one) or 0.1 s into a left one (42 mm), but diverges when it starts 0.15 s or
+more into a left single support (the push then also covers the double support and the next
+single support, and the adapted steps hit their bounds). A push sent when the driver loop
+noticed the window, and started by the simulator at its last tick, began anywhere from the
+end of the double support to about 0.2 s into the single support, so the demo diverged or
+not from run to run.
+
+``com_state`` is published at 100 Hz (``substeps`` 10): the generator advances each estimate
+to its tick with the jerk it commanded, which cannot include the push acting in between, so
+the estimator's latency (up to one simulator period, 31 ms with 20 Hz) is kept small.
+
 Afterwards the bag is read back, the figures of :mod:`walking_mpc.tools.plot` are written
 next to it, and a summary is printed: steps taken, the largest foot displacement |actual -
-ref| and when the feet were back on their references, solve-time median and maximum, and
+ref| and when the feet were back on their references, whether the generator reported a
+divergence (capture point outside the supports), solve-time median and maximum, and
 deadline misses (ticks whose processing took longer than their period, measured around each
 node's ``_on_tick``).
 """
@@ -50,7 +67,8 @@ RECORDED = {
 # (time of the 15 s scenario [s], vx [m/s], wz [rad/s])
 SCENARIO = ((0.5, 0.08, 0.0), (8.0, 0.05, 0.3), (11.5, 0.0, 0.0))
 PUSH_AT = 4.0           # [s] of the 15 s scenario; the push waits for a single support
-PUSH_DURATION = 0.4     # [s]
+PUSH_DURATION = 0.4     # [s] one single support (gait.single_support_duration)
+SUBSTEPS = 10           # simulator ticks per MPC period: com_state at 100 Hz
 BACK_TOLERANCE = 1e-3   # [m] a foot this close to its reference is "back"
 
 
@@ -86,6 +104,24 @@ def _timed(cls):
     return Timed
 
 
+def single_support_start(window, tick_ns: int, period: float) -> int | None:
+    """
+    ROS time [ns] at which the next single support of a generator window begins.
+
+    :param window: ``MpcResult.window``: ``kind[j]`` is the phase of sample k + 1 + j.
+    :param tick_ns: ROS time of sample k [ns].
+    :param period: Sampling period T [s].
+    :return: The time of the first single-support sample that follows a double-support one,
+        or None if the window holds no such start.
+    """
+    from walking_mpc.window import SINGLE
+    kind = np.asarray(window.kind)
+    for j in range(1, len(kind)):
+        if kind[j] == SINGLE and kind[j - 1] != SINGLE:
+            return int(tick_ns) + int(round((j + 1) * period * 1e9))
+    return None
+
+
 def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float = 15.0,
              push_force: float = 1.2, domain_id: int | None = None, log=print) -> dict:
     """
@@ -99,11 +135,11 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
     from geometry_msgs.msg import Twist, WrenchStamped
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.parameter import Parameter
+    from walking_mpc.nodes.conversions import ns_to_stamp
     from walking_mpc.nodes.ik import WholeBodyIkNode
     from walking_mpc.nodes.pattern_generator import PatternGenerator
     from walking_mpc.nodes.simulator import LipmSimulator
     from walking_mpc.tools.recorder import BagRecorder, read_bag
-    from walking_mpc.window import SINGLE
 
     out = Path(output)
     bag = out / 'bag'
@@ -118,7 +154,8 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
     nodes = []
     try:
         sim = LipmSimulator(context=ctx, parameter_overrides=[
-            Parameter('push_duration', value=PUSH_DURATION), Parameter('substeps', value=2)])
+            Parameter('push_duration', value=PUSH_DURATION),
+            Parameter('substeps', value=SUBSTEPS)])
         gen = _timed(PatternGenerator)(context=ctx, parameter_overrides=[
             Parameter('mpc.formulation', value=formulation)])
         ik = _timed(WholeBodyIkNode)(context=ctx)
@@ -132,7 +169,7 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
             ex.add_node(n)
         log(f'demo: domain {domain}, formulation {formulation}, {duration:.1f} s, bag {bag}')
         events = [(t * scale, vx, wz) for t, vx, wz in SCENARIO]
-        pushed = None
+        pushed = None       # ROS time [s] at which the push begins
         start = time.monotonic()
         next_progress = 0.0
         while True:
@@ -147,17 +184,24 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
                 log(f'  t={now:5.2f} s  cmd_vel vx={vx:.2f} m/s wz={wz:.2f} rad/s')
             res = gen.last_result
             if (pushed is None and now >= PUSH_AT * scale and res is not None
-                    and res.window is not None and np.all(res.window.kind[:3] == SINGLE)):
-                w = WrenchStamped()
-                w.header.frame_id = gen.config.gait.frame_id
-                w.wrench.force.y = float(push_force)
-                push_pub.publish(w)
-                pushed = now
-                log(f'  t={now:5.2f} s  push {push_force:.2f} N along y for '
-                    f'{PUSH_DURATION:.1f} s (single support)')
+                    and res.window is not None and gen.tick_time_ns is not None):
+                begin = single_support_start(res.window, gen.tick_time_ns,
+                                             gen.config.mpc.sampling_period)
+                if begin is not None:
+                    w = WrenchStamped()
+                    w.header.stamp = ns_to_stamp(begin)
+                    w.header.frame_id = gen.config.gait.frame_id
+                    w.wrench.force.y = float(push_force)
+                    push_pub.publish(w)
+                    pushed = begin * 1e-9
+                    ahead = pushed - driver.get_clock().now().nanoseconds * 1e-9
+                    log(f'  t={now:5.2f} s  push {push_force:.2f} N along y for '
+                        f'{PUSH_DURATION:.1f} s from t={now + ahead:5.2f} s (the next single '
+                        'support)')
             if now >= next_progress and res is not None:
                 next_progress += 1.0
-                landed = sum(1 for s in res.footsteps if s.landed)
+                # steps are reported around the window only: count by step index
+                landed = 1 + max((s.index for s in res.footsteps if s.landed), default=-1)
                 c = sim.state[0]
                 log(f'  t={now:5.2f} s  tick {res.tick:4d}  CoM ({c[0]:+.3f}, {c[1]:+.3f}) m  '
                     f'landed {landed:2d}  solve {1e3 * res.solve_time:6.3f} ms  {res.status}')
@@ -193,9 +237,17 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
 
     :param data: ``read_bag`` output.
     :param timing: ``{node: (tick durations [s], period [s])}``.
-    :param pushed: Time of the push after the start [s], or None.
+    :param pushed: ROS time at which the push began [s], or None.
     """
     t0 = plot.start_time(data)
+    diverging, cp_error = [], 0.0
+    for _, msg in plot._topic(data, 'diagnostics'):
+        for status in msg.status:
+            values = {kv.key: kv.value for kv in status.values}
+            if 'pattern' in status.name and 'diverging' in values:
+                if values['diverging'] == 'True':
+                    diverging.append(plot._stamp(msg.header) - t0)
+                cp_error = max(cp_error, float(values.get('capture_point_error', 0.0)))
     pairs = plot.paired_steps(plot._topic(data, 'footsteps/ref'),
                               plot._topic(data, 'footsteps/actual'))
     com_t, _ = plot.extract_points(plot._topic(data, 'com', 'com_state'), True)
@@ -213,7 +265,10 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
             solve.extend(v.tolist())
     out = {'steps_taken': max(len(pairs) - 2, 0), 'duration': t_end - t0,
            'largest_foot_displacement_m': largest, 'largest_displacement_step_time': largest_t,
-           'feet_back_on_reference_time': back_t, 'push_time': pushed,
+           'feet_back_on_reference_time': back_t,
+           'push_time': None if pushed is None else pushed - t0,
+           'diverged': bool(diverging), 'first_divergence_time': diverging[0] if diverging
+           else None, 'max_capture_point_error_m': cp_error,
            'solve_time_ms': {'median': 1e3 * float(np.median(solve)) if solve else float('nan'),
                              'max': 1e3 * float(np.max(solve)) if solve else float('nan')},
            'ticks': len(solve), 'deadline_misses': {}}
@@ -238,7 +293,11 @@ def format_summary(s: dict) -> str:
                      f"t={s['largest_displacement_step_time']:.2f} s); feet back on the "
                      f"references: " + (f't={back:.2f} s' if back is not None else 'not yet'))
     if s['push_time'] is not None:
-        lines.append(f"push at t={s['push_time']:.2f} s (wall time after start)")
+        lines.append(f"push at t={s['push_time']:.2f} s, {PUSH_DURATION:.1f} s from the start "
+                     "of a single support")
+    lines.append('diverged: ' + (f"yes, from t={s['first_divergence_time']:.2f} s (capture "
+                                 f"point up to {1e3 * s['max_capture_point_error_m']:.0f} mm "
+                                 "outside the supports)" if s['diverged'] else 'no'))
     st = s['solve_time_ms']
     lines.append(f"solve time: median {st['median']:.3f} ms, max {st['max']:.3f} ms over "
                  f"{s['ticks']} ticks")
@@ -257,4 +316,4 @@ def run(args: argparse.Namespace) -> int:
     summary = run_demo(args.output, args.formulation, args.duration, args.push_force,
                        args.domain_id, log)
     print(format_summary(summary))
-    return 0 if summary['steps_taken'] > 0 else 1
+    return 0 if summary['steps_taken'] > 0 and not summary['diverged'] else 1
