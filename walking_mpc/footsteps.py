@@ -538,6 +538,35 @@ class Timeline:
         r = (tick - begin) / (end - begin)
         return h(i) + r * wrap_angle(h(i + 1) - h(i))
 
+    def headings(self, tick0: int, n: int) -> np.ndarray:
+        """``[heading(t) for t in range(tick0, tick0 + n)]`` in one forward pass."""
+        steps = self.steps
+        out = np.empty(n)
+        if len(steps) < 2:
+            out[:] = steps[0].yaw if steps else 0.0
+            return out
+        last = len(steps) - 1
+
+        def h(i):
+            return steps[i - 1].yaw + wrap_angle(steps[i].yaw - steps[i - 1].yaw) / 2.0
+
+        i = self._last_touchdown(tick0)
+        for j, tick in enumerate(range(tick0, tick0 + n)):
+            while i < last and steps[i + 1].touchdown <= tick:
+                i += 1
+            if i <= 0:
+                out[j] = h(1)
+                continue
+            if i == last:
+                out[j] = h(i)
+                continue
+            begin, end = steps[i].ds_begin, steps[i + 1].touchdown
+            if tick <= begin or end <= begin:
+                out[j] = h(i)
+            else:
+                out[j] = h(i) + (tick - begin) / (end - begin) * wrap_angle(h(i + 1) - h(i))
+        return out
+
     def restart_double_support(self, tick: int, ds_ticks: int, ss_ticks: int) -> None:
         """
         Turn the standing double support into an initial double support starting at ``tick``.

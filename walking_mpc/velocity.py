@@ -61,6 +61,7 @@ class VelocityPlanner:
         :param sampling_period: MPC period T [s]; the gait durations must be multiples of it.
         :raises ConfigError: If a duration is not a multiple of T or a step lasts no sample.
         """
+        self._last_key = None
         gait.validate()
         T = float(sampling_period)
         if not T > 0:
@@ -197,6 +198,17 @@ class VelocityPlanner:
         moving = any(v != 0.0 for v in g)
         steps = timeline.steps
         target = timeline.swing_target(tick)
+        # nothing to regenerate when the goal, the kept steps (the swing target and its
+        # adapted position) and the coverage of the horizon are those of the previous call:
+        # the generated steps would be the same (next_step is deterministic)
+        key = None
+        if target is not None and moving:
+            t = steps[target]
+            key = (g, target, len(steps), float(t.actual[0]), float(t.actual[1]),
+                   float(t.ref[2]), id(timeline))
+            if key == self._last_key and steps[-2].touchdown > tick + horizon_ticks:
+                return len(steps)
+        self._last_key = None
         if target is None:
             keep = len(steps) - 1
             if not moving and timeline.standing(tick):
@@ -216,6 +228,10 @@ class VelocityPlanner:
             beyond = steps[-1].touchdown > tick + horizon_ticks
             self._append(timeline, self.next_step(steps[-1].footstep(), g), T)
             if beyond and len(steps) > first:
+                if target is not None:
+                    t = steps[target]
+                    self._last_key = (g, target, len(steps), float(t.actual[0]),
+                                      float(t.actual[1]), float(t.ref[2]), id(timeline))
                 return first
 
     @staticmethod
@@ -276,12 +292,14 @@ def reference_velocity(timeline: Timeline, tick: int, N: int, goal,
                              f'{goal!r}')
         vx, vy = float(g[0]), float(g[1])
     out = np.zeros((N, 2))
-    v = np.array([vx, vy])
-    if not v.any():
+    if vx == 0.0 and vy == 0.0:
         return out
-    for j in range(N):
-        k = tick + 1 + j
-        if timeline.swing_target(k) is None and timeline.standing(k):
-            continue
-        out[j] = rotation(timeline.heading(k)) @ v
+    psi = timeline.headings(tick + 1, N)
+    c, s = np.cos(psi), np.sin(psi)
+    out[:, 0] = c * vx - s * vy
+    out[:, 1] = s * vx + c * vy
+    # zero in the open-ended standing double support (no step ahead of the sample)
+    standing = [ph[0] == 'double' and ph[4] == 0 and timeline.swing_target(tick + 1 + j) is None
+                for j, ph in enumerate(timeline.phases(tick + 1, N))]
+    out[np.array(standing, dtype=bool)] = 0.0
     return out
