@@ -194,6 +194,27 @@ def test_plan_between_ticks_keeps_old_jerk_until_its_stamp(harness):
     np.testing.assert_allclose(harness.sim.state[2], a, atol=1e-12)
 
 
+def test_plan_arriving_after_its_stamp_applies_from_its_stamp(harness):
+    """A plan stamped before the last tick (it arrived late): integrated again from its stamp."""
+    j_old, j_new = np.array([0.8, -0.4]), np.array([-1.5, 2.0])
+    t_new = T0 + 0.07                   # between the ticks at T0 + 0.05 and T0 + 0.1
+    harness.plan_pub.publish(make_plan(T0, j_old))
+    assert spin_until(harness.executor, lambda: harness.sim._plan is not None, 5.0)
+    harness.set_clock(T0 + 0.05)
+    harness.set_clock(T0 + 0.1)         # integrated past t_new with j_old
+    old_plan = harness.sim._plan
+    harness.plan_pub.publish(make_plan(t_new, j_new))
+    assert spin_until(harness.executor, lambda: harness.sim._plan is not old_plan, 5.0)
+    assert harness.sim.replayed_plans == 1
+    msg = harness.set_clock(T0 + 0.15)
+    p, v, a = closed_form(INITIAL, (0, 0), (0, 0), j_old, t_new - T0)
+    p, v, a = closed_form(p, v, a, j_new, T0 + 0.15 - t_new)
+    pos, lin = msg.pose.pose.position, msg.twist.twist.linear
+    np.testing.assert_allclose([pos.x, pos.y], p, atol=1e-12)
+    np.testing.assert_allclose([lin.x, lin.y], v, atol=1e-12)
+    np.testing.assert_allclose(harness.sim.state[2], a, atol=1e-12)
+
+
 def test_splice_plans_is_piecewise():
     """Old jerk before the new stamp (zero past the old end), new jerk from the stamp on."""
     from walking_mpc.nodes.simulator import JerkPlan, splice_plans

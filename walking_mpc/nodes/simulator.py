@@ -10,6 +10,13 @@ velocity and acceleration a_j; on [t_j, t_{j+1}) the jerk is (a_{j+1} - a_j) / (
 A new plan applies from its ``header.stamp`` on: before that stamp the previous plan's jerk
 still acts (:func:`splice_plans`), so a plan stamped between two ticks does not zero the jerk
 of the stretch from the last tick to the stamp. Outside the (spliced) plan the jerk is zero.
+A plan that arrives after the simulator has already integrated past its stamp (the
+generator's computation and the delivery take a few milliseconds, more than a 10 ms tick at
+times) still applies from its stamp: the integration is redone from the last tick at or
+before the stamp (the states of the last ``HISTORY_DURATION`` are kept). This is what the
+generator assumes when it advances an estimate with the jerk it commanded; the com_state
+already published for the ticks in between are those of the old plan, the next ones are
+exact.
 
 Input ``push`` (geometry_msgs/WrenchStamped, frame ``frame_id``): the force F (x, y) acts on the
 CoM from ``header.stamp`` (or the reception time if the stamp is zero or already past) for
@@ -26,6 +33,7 @@ throttled warning.
 """
 from __future__ import annotations
 
+from collections import deque
 import dataclasses
 import math
 from dataclasses import dataclass
@@ -49,6 +57,7 @@ from walking_mpc.params import _Validated, param, WalkingConfig
 
 NODE_NAME = 'lipm_simulator'
 WARN_PERIOD = 1.0  # [s] throttle of the dropped-message warnings
+HISTORY_DURATION = 1.0  # [s] past tick states kept to apply a plan stamped before the last tick
 
 
 @dataclass(frozen=True)
@@ -267,7 +276,9 @@ class LipmSimulator(Node):
         self._t_ns: int | None = None
         self._plan: JerkPlan | None = None
         self._pushes: list[tuple[int, int, np.ndarray]] = []
+        self._history: deque[tuple[int, np.ndarray]] = deque()  # (t [ns], (3, 2) state)
         self.dropped = {'com_trajectory': 0, 'push': 0}
+        self.replayed_plans = 0     # plans that arrived after their stamp had been integrated
 
         self._odom_pub = self.create_publisher(Odometry, 'com_state', 10)
         self._zmp_pub = self.create_publisher(PointStamped, 'zmp_measured', 10)
@@ -313,7 +324,21 @@ class LipmSimulator(Node):
         except ValueError as exc:
             self._drop('com_trajectory', str(exc))
             return
-        self._plan = splice_plans(self._plan, plan, self._t_ns)
+        stamp = plan.stamp_ns
+        base = None
+        if self._t_ns is not None and stamp is not None and stamp < self._t_ns:
+            base = next((h for h in reversed(self._history) if h[0] <= stamp), None)
+        if base is None:
+            self._plan = splice_plans(self._plan, plan, self._t_ns)
+            return
+        # the plan applies from its stamp: integrate again from the last tick before it
+        t_base, state = base
+        self._plan = splice_plans(self._plan, plan, t_base)
+        self._state = advance(state, t_base, self._t_ns, self._plan, self._pushes)
+        while self._history and self._history[-1][0] > t_base:
+            self._history.pop()
+        self._history.append((self._t_ns, self._state.copy()))
+        self.replayed_plans += 1
 
     def _on_push(self, msg: WrenchStamped) -> None:
         try:
@@ -336,11 +361,16 @@ class LipmSimulator(Node):
                 self.get_logger().warning('time jumped back: restarting the integration',
                                           throttle_duration_sec=WARN_PERIOD)
                 self._pushes.clear()
+            self._history.clear()
             self._t_ns = now
         else:
             self._state = advance(self._state, self._t_ns, now, self._plan, self._pushes)
             self._t_ns = now
-            self._pushes = [p for p in self._pushes if p[1] > now]
+            oldest = now - int(HISTORY_DURATION * 1e9)
+            self._pushes = [p for p in self._pushes if p[1] > oldest]
+            while self._history and self._history[0][0] < oldest:
+                self._history.popleft()
+        self._history.append((now, self._state.copy()))
         self._publish()
 
     def _publish(self) -> None:
