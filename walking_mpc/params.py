@@ -31,6 +31,7 @@ from .exceptions import ConfigError
 FORMULATIONS = ('bounded', 'jerk', 'l2', 'l1', 'linf')
 SOLVERS = ('daqp', 'proxsuite', 'quadprog')
 FF_MODES = ('theta', 'two_theta', 'hull')
+MAX_CONDITION = 1e12    # largest condition number of (14) accepted
 
 
 def param(default, description: str, unit: str = '', low=None, high=None,
@@ -326,6 +327,18 @@ class WalkingConfig:
             if abs(value / T - round(value / T)) > 1e-6:
                 raise ConfigError(f'gait.{name}', value,
                                   f'must be a multiple of the sampling period {T}')
+        # the ZMP-variable Hessian of (14) contains P_zu^-T P_zu^-1, whose condition number
+        # grows as exp(2 omega N T) (measured: 1.3e8 at N T = 1.5 s, 1.9e16 at 3 s): beyond
+        # 1e12 no double-precision solver is reliable; the jerk formulation stays fine
+        w = math.sqrt(self.lipm.gravity / self.lipm.com_height)
+        preview = self.mpc.horizon_steps * T
+        if self.mpc.formulation != 'jerk' and 2.0 * w * preview > math.log(MAX_CONDITION):
+            raise ConfigError('mpc.horizon_steps', self.mpc.horizon_steps,
+                              f'a preview of N T = {preview:.2f} s makes the ZMP-variable '
+                              f'Hessian condition number about {math.exp(2 * w * preview):.1e} '
+                              f'(> {MAX_CONDITION:.0e}, exp(2 omega N T)): shorten the preview '
+                              f'to N T <= {math.log(MAX_CONDITION) / (2 * w):.2f} s (e.g. a '
+                              'smaller sampling_period) or use formulation jerk')
         if self.mpc.ds_margin >= min(self.mpc.zmp_bounds[0] + self.mpc.zmp_bounds[2],
                                      self.mpc.zmp_bounds[1] + self.mpc.zmp_bounds[3]) / 2:
             raise ConfigError('mpc.ds_margin', self.mpc.ds_margin,

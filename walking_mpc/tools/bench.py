@@ -74,10 +74,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 # ---------------------------------------------------------------------- instances
+PREVIEW_DURATION = 1.5   # [s] N T of the paper (N = 15, T = 0.1), kept for every N
+
+
 def make_config(N: int, formulation: str = 'l1', solver: str = 'quadprog') -> WalkingConfig:
-    """Return the default configuration with horizon ``N``, a formulation and a backend."""
+    """
+    Default configuration with horizon ``N`` over the paper's preview of 1.5 s (T = 1.5 / N).
+
+    The growth of the cost with N is measured at a constant preview duration: the condition
+    number of the ZMP-variable Hessian grows as exp(2 omega N T), so N = 60 at T = 0.1 (6 s)
+    is refused by the configuration check, while N = 60 at T = 0.025 is as well conditioned as
+    the paper's N = 15.
+    """
     return WalkingConfig().replace(mpc={'horizon_steps': N, 'formulation': formulation,
-                                        'solver': solver})
+                                        'solver': solver,
+                                        'sampling_period': PREVIEW_DURATION / N})
 
 
 def record_instances(N: int, ticks: int = 80, push: float = 1.5) -> list[dict]:
@@ -92,14 +103,15 @@ def record_instances(N: int, ticks: int = 80, push: float = 1.5) -> list[dict]:
     cfg = make_config(N)
     mpc = WalkingMpc(cfg, straight_plan(10, 0.04, cfg.gait))
     T = cfg.mpc.sampling_period
+    scale = int(round(0.1 / T))          # ticks and push window are given at T = 0.1
     acc = np.array([0.0, push / cfg.lipm.mass])
     state = None
     out = []
-    for k in range(ticks):
+    for k in range(ticks * scale):
         timeline = mpc.timeline.copy()
         res = mpc.step(state)
         out.append({'tick': k, 'timeline': timeline, 'state': res.com[0].copy()})
-        extra = acc if PUSH_TICKS[0] <= k < PUSH_TICKS[1] else None
+        extra = acc if PUSH_TICKS[0] * scale <= k < PUSH_TICKS[1] * scale else None
         state = integrate(res.com[0], res.jerk[0], T, extra)
     return out
 
