@@ -238,3 +238,52 @@ def test_markers(config):
     com = [m for m in rest if m.ns == 'com_preview'][0]
     assert len(com.points) == config.mpc.horizon_steps + 1
     assert com.points[0].z == config.lipm.com_height
+
+
+@pytest.mark.parametrize('mode', ['velocity', 'plan'])
+def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
+    from walking_mpc.footsteps import load_plan
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.params import find_config
+
+    plan = load_plan(find_config('plans/forward.yaml'), config.gait) if mode == 'plan' else None
+    mpc = WalkingMpc(config, plan)
+    if mode == 'velocity':
+        mpc.set_velocity_goal(0.08, 0.02, 0.1)
+    N = config.mpc.horizon_steps
+    preview, trajectory = conv.PathBuffer(N), conv.ComTrajectoryBuffer(N + 1)
+    ref, actual = conv.FootstepsBuffer(False), conv.FootstepsBuffer(True)
+    objects = None
+    for k in range(40):
+        res = mpc.step(None)
+        now = 3 * conv.NS + k * 100_000_000
+        T, c_z = (0.1, 0.26) if k < 30 else (0.2, 0.3)     # period and height changes apply
+        frame = 'world' if k < 35 else 'odom'
+        origin = now - conv.seconds_to_ns(res.time)
+        assert preview.fill(res.zmp, now, frame, T) == conv.path_msg(res.zmp, now, frame, T)
+        assert (trajectory.fill(res.com, now, frame, T, c_z)
+                == conv.com_trajectory_msg(res.com, now, frame, T, c_z))
+        for buf, use_actual in ((ref, False), (actual, True)):
+            assert (buf.fill(res.footsteps, now, origin, frame)
+                    == conv.footsteps_to_msg(res.footsteps, now, origin, frame, use_actual))
+        if objects is None:
+            objects = (preview.msg, trajectory.msg, trajectory.msg.points[0])
+        # fixed-size messages are the same objects every tick (no per-tick allocation)
+        assert preview.msg is objects[0] and trajectory.msg is objects[1]
+        assert trajectory.msg.points[0] is objects[2]
+    assert 1 <= actual.rebuilds < 40 and 1 <= ref.rebuilds < 40
+    with pytest.raises(ValueError):
+        trajectory.fill(res.com[:-1], 0, 'world', 0.1, 0.26)
+    with pytest.raises(ValueError):
+        preview.fill(res.zmp[:-1], 0, 'world', 0.1)
+
+
+def test_fill_stamp_normalises_like_the_builders():
+    from builtin_interfaces.msg import Duration, Time
+    from walking_mpc.nodes import conversions as conv
+
+    for t_ns in (0, 1, conv.NS - 1, conv.NS, 12 * conv.NS + 345):
+        assert conv.fill_stamp(Time(sec=9, nanosec=9), t_ns) == conv.ns_to_stamp(t_ns)
+    for d_ns in (-1, -conv.NS, -conv.NS - 7, 0, 5 * conv.NS + 3):
+        assert conv.fill_stamp(Duration(sec=9, nanosec=9), d_ns) == conv.ns_to_duration(d_ns)

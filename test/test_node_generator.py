@@ -740,3 +740,54 @@ def test_main_runs_with_the_params_files_and_stops_on_sigint(ros_context, execut
     output = proc.stdout.read()
     assert proc.returncode == 0, output
     assert 'Traceback' not in output, output
+
+
+def test_consecutive_ticks_publish_independent_messages(ros_context, executor):
+    """The node reuses its output objects; a message received earlier must never change."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from nav_msgs.msg import Path
+    from rclpy.node import Node
+    from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+    from walking_mpc.nodes import conversions as conv
+
+    node = make_node(ros_context)
+    probe = Node('probe', context=ros_context)
+    topics = {'com_trajectory': MultiDOFJointTrajectory, 'zmp_preview': Path,
+              'footsteps/actual': MultiDOFJointTrajectory, '/diagnostics': DiagnosticArray}
+    got = {t: [] for t in topics}
+    for topic, msg_type in topics.items():
+        probe.create_subscription(msg_type, topic,
+                                  lambda m, t=topic: got[t].append((m, copy.deepcopy(m))), 10)
+    executor.add_node(node)
+    executor.add_node(probe)
+    try:
+        node.destroy_timer(node._timer)          # only the explicit ticks publish
+        node.mpc.set_velocity_goal(0.08, 0.0, 0.0)
+        assert spin_until(executor, lambda: node._trajectory_pub.get_subscription_count() > 0
+                          and node._diagnostics_pub.get_subscription_count() > 0
+                          and node._actual_pub.get_subscription_count() > 0
+                          and node._preview_pub.get_subscription_count() > 0, 5.0)
+        results = []
+        for _ in range(2):
+            node._on_tick()
+            results.append((node.last_result, node.tick_time_ns))
+            time.sleep(0.002)                    # distinct stamps
+        assert spin_until(executor, lambda: all(len(m) >= 2 for m in got.values()), 5.0)
+        for topic, msgs in got.items():
+            (first, first_copy), (second, _) = msgs[0], msgs[1]
+            assert first == first_copy, topic    # unchanged by the later tick
+            assert first is not second, topic
+            assert conv.stamp_to_ns(first.header.stamp) == results[0][1], topic
+            assert conv.stamp_to_ns(second.header.stamp) == results[1][1], topic
+        # and each holds its own tick's values (the CoM moves between ticks)
+        for (res, _), (msg, _) in zip(results, got['com_trajectory']):
+            x = [p.transforms[0].translation.x for p in msg.points]
+            np.testing.assert_allclose(x, res.com[:, 0, 0], atol=1e-9)
+        assert (got['com_trajectory'][0][0].points[-1].transforms[0].translation.x
+                != got['com_trajectory'][1][0].points[-1].transforms[0].translation.x)
+    finally:
+        executor.remove_node(node)
+        executor.remove_node(probe)
+        node.destroy_node()
+        probe.destroy_node()

@@ -99,6 +99,18 @@ def ns_to_duration(d_ns: int) -> Duration:
     return Duration(sec=sec, nanosec=nanosec)
 
 
+def fill_stamp(stamp, t_ns: int):
+    """
+    Set a ``builtin_interfaces/Time`` or ``Duration`` in place (normalised, 0 <= nanosec < 1e9).
+
+    :param stamp: The Time or Duration to update.
+    :param t_ns: Time [ns] (>= 0 for a Time, any sign for a Duration).
+    :return: ``stamp``.
+    """
+    stamp.sec, stamp.nanosec = divmod(int(t_ns), NS)
+    return stamp
+
+
 def seconds_to_ns(t: float) -> int:
     """
     Round seconds to integer nanoseconds.
@@ -210,6 +222,53 @@ def plan_from_msg(msg: MultiDOFJointTrajectory, gait: GaitParams,
     return FootstepPlan(tuple(steps), start, msg.header.frame_id)
 
 
+def footstep_rows(reports: Sequence, use_actual: bool = True) -> tuple:
+    """
+    Select the footsteps of a result that ``footsteps_to_msg`` writes, as plain values.
+
+    The rows start at the current stance feet (the last two landed steps). Step 1's time is the
+    begin of its double support (``touchdown`` of the next step minus its double and single
+    supports). The rows are the whole content of the message apart from its stamps, so they
+    are also the key by which :class:`FootstepsBuffer` decides to rebuild.
+
+    :param reports: ``MpcResult.footsteps`` (:class:`~walking_mpc.mpc.StepReport` list).
+    :param use_actual: Adapted positions (``actual``) or references (``ref``).
+    :return: ``((side, x [m], y [m], yaw [rad], t [ns]), ...)``, t in MPC time.
+    """
+    if not reports:
+        return ()
+    by = {r.index: r for r in reports}          # reports cover the steps around the window
+    landed = [r.index for r in reports if r.landed]
+    last = max(landed[-1] if landed else 1, 1)
+    first = last - 1
+    start = by[last].touchdown_time
+    if last + 1 in by:
+        start = by[last + 1].touchdown_time - by[last].ds_duration - by[last].ss_duration
+    rows = []
+    for r in reports:
+        if r.index < first:
+            continue
+        pose = r.actual if use_actual else r.ref
+        t = start if r.index <= last else r.touchdown_time
+        rows.append((r.side, float(pose[0]), float(pose[1]), float(pose[2]), seconds_to_ns(t)))
+    return tuple(rows)
+
+
+def _footsteps_rows_msg(rows: tuple, stamp_ns: int, time_ns: int,
+                        frame_id: str) -> MultiDOFJointTrajectory:
+    msg = MultiDOFJointTrajectory()
+    msg.header.frame_id = frame_id
+    msg.header.stamp = ns_to_stamp(stamp_ns)
+    for side, x, y, yaw, t_ns in rows:
+        tr = Transform()
+        tr.translation.x, tr.translation.y = x, y
+        tr.rotation = yaw_to_quaternion(yaw)
+        msg.joint_names.append(SOLE_NAMES[side])
+        msg.points.append(MultiDOFJointTrajectoryPoint(
+            transforms=[tr], time_from_start=ns_to_duration(time_ns + t_ns - stamp_ns)))
+    return msg
+
+
 def footsteps_to_msg(reports: Sequence, stamp_ns: int, time_ns: int, frame_id: str,
                      use_actual: bool = True) -> MultiDOFJointTrajectory:
     """
@@ -226,31 +285,59 @@ def footsteps_to_msg(reports: Sequence, stamp_ns: int, time_ns: int, frame_id: s
     :param use_actual: Adapted positions (``actual``) or references (``ref``).
     :return: The trajectory.
     """
-    msg = MultiDOFJointTrajectory()
-    msg.header.frame_id = frame_id
-    msg.header.stamp = ns_to_stamp(stamp_ns)
-    if not reports:
-        return msg
-    by = {r.index: r for r in reports}          # reports cover the steps around the window
-    landed = [r.index for r in reports if r.landed]
-    last = max(landed[-1] if landed else 1, 1)
-    first = last - 1
-    start = by[last].touchdown_time
-    if last + 1 in by:
-        start = by[last + 1].touchdown_time - by[last].ds_duration - by[last].ss_duration
-    for r in reports:
-        if r.index < first:
-            continue
-        pose = r.actual if use_actual else r.ref
-        t = start if r.index <= last else r.touchdown_time
-        tr = Transform()
-        tr.translation.x, tr.translation.y = float(pose[0]), float(pose[1])
-        tr.rotation = yaw_to_quaternion(float(pose[2]))
-        msg.joint_names.append(SOLE_NAMES[r.side])
-        msg.points.append(MultiDOFJointTrajectoryPoint(
-            transforms=[tr], time_from_start=ns_to_duration(
-                time_ns + seconds_to_ns(t) - stamp_ns)))
-    return msg
+    return _footsteps_rows_msg(footstep_rows(reports, use_actual), stamp_ns, time_ns, frame_id)
+
+
+class FootstepsBuffer:
+    """
+    A ``footsteps/ref`` or ``footsteps/actual`` message kept between ticks.
+
+    :meth:`fill` compares the rows (:func:`footstep_rows`: sides, poses, touch-down times in
+    MPC time) with the previous ones: the same rows only update the stamp and each point's
+    ``time_from_start`` in place; the same sides (steps moved by the adaptation) also rewrite
+    the poses in place; other sides or another frame rebuild the message. The content equals
+    :func:`footsteps_to_msg`. Publishing the same object again is safe: rclpy serialises the
+    message at ``publish()``.
+    """
+
+    def __init__(self, use_actual: bool = True):
+        """:param use_actual: Adapted positions (``actual``) or references (``ref``)."""
+        self.use_actual = use_actual
+        self.msg: MultiDOFJointTrajectory | None = None
+        self.rebuilds = 0                    # messages built from scratch (tests, profiling)
+        self._rows: tuple | None = None
+        self._sides: tuple | None = None
+        self._frame_id: str | None = None
+
+    def fill(self, reports: Sequence, stamp_ns: int, time_ns: int,
+             frame_id: str) -> MultiDOFJointTrajectory:
+        """
+        Update the message to the footsteps of a result (arguments of :func:`footsteps_to_msg`).
+
+        :return: The message (the same object while the rows stay the same).
+        """
+        rows = footstep_rows(reports, self.use_actual)
+        if rows == self._rows and frame_id == self._frame_id and self.msg is not None:
+            return self._fill_times(rows, stamp_ns, time_ns)
+        sides = tuple(row[0] for row in rows)
+        if sides != self._sides or frame_id != self._frame_id or self.msg is None:
+            self.msg = _footsteps_rows_msg(rows, stamp_ns, time_ns, frame_id)
+            self._sides, self._frame_id, self._rows = sides, frame_id, rows
+            self.rebuilds += 1
+            return self.msg
+        for point, (_, x, y, yaw, _) in zip(self.msg.points, rows):   # same steps, moved
+            tr = point.transforms[0]
+            tr.translation.x, tr.translation.y = x, y
+            tr.rotation.z, tr.rotation.w = math.sin(yaw / 2.0), math.cos(yaw / 2.0)
+        self._rows = rows
+        return self._fill_times(rows, stamp_ns, time_ns)
+
+    def _fill_times(self, rows: tuple, stamp_ns: int, time_ns: int) -> MultiDOFJointTrajectory:
+        fill_stamp(self.msg.header.stamp, stamp_ns)
+        offset = time_ns - stamp_ns
+        for point, row in zip(self.msg.points, rows):
+            fill_stamp(point.time_from_start, offset + row[4])
+        return self.msg
 
 
 def footsteps_msg(steps: Sequence[Footstep], stamp_ns: int, start_time: float,
@@ -345,7 +432,7 @@ def fill_point(msg: PointStamped, stamp_ns: int, frame_id: str, xy) -> PointStam
 
     :return: ``msg``.
     """
-    msg.header.stamp = ns_to_stamp(stamp_ns)
+    fill_stamp(msg.header.stamp, stamp_ns)
     msg.header.frame_id = frame_id
     msg.point.x, msg.point.y, msg.point.z = float(xy[0]), float(xy[1]), 0.0
     return msg
@@ -359,7 +446,7 @@ def fill_com_odometry(msg: Odometry, stamp_ns: int, frame_id: str, state: np.nda
     :param state: (3, 2) CoM state (the acceleration is not part of Odometry).
     :return: ``msg``.
     """
-    msg.header.stamp = ns_to_stamp(stamp_ns)
+    fill_stamp(msg.header.stamp, stamp_ns)
     msg.header.frame_id = frame_id
     msg.child_frame_id = 'com'
     msg.pose.pose.position.x = float(state[0, 0])
@@ -426,6 +513,135 @@ def path_msg(points: np.ndarray, stamp_ns: int, frame_id: str, period: float,
         pose.pose.orientation.w = 1.0
         msg.poses.append(pose)
     return msg
+
+
+class ComTrajectoryBuffer:
+    """
+    A ``com_trajectory`` message of a fixed number of points, allocated once, filled per tick.
+
+    The points, their Transform/Twist objects and ``time_from_start`` are created at
+    construction; :meth:`fill` writes the stamp and the states in place (the times and c_z only
+    when the period or the height changed). The content equals :func:`com_trajectory_msg`.
+    Publishing the same object again is safe: rclpy serialises the message at ``publish()``,
+    so a message received earlier never changes.
+    """
+
+    def __init__(self, n_points: int):
+        """:param n_points: N + 1, the number of states c_k .. c_{k+N}."""
+        self.msg = MultiDOFJointTrajectory()
+        self.msg.joint_names = ['com']
+        self._translations, self._velocities, self._accelerations = [], [], []
+        self._times = []
+        for _ in range(n_points):
+            tr, vel, acc = Transform(), Twist(), Twist()
+            tr.rotation.w = 1.0
+            point = MultiDOFJointTrajectoryPoint(transforms=[tr], velocities=[vel],
+                                                 accelerations=[acc])
+            self.msg.points.append(point)
+            self._translations.append(tr.translation)
+            self._velocities.append(vel.linear)
+            self._accelerations.append(acc.linear)
+            self._times.append(point.time_from_start)
+        self._period_ns: int | None = None
+        self._com_height: float | None = None
+
+    @property
+    def n_points(self) -> int:
+        """Number of points N + 1."""
+        return len(self._times)
+
+    def fill(self, com: np.ndarray, stamp_ns: int, frame_id: str, period: float,
+             com_height: float) -> MultiDOFJointTrajectory:
+        """
+        Write a predicted state sequence (arguments of :func:`com_trajectory_msg`).
+
+        :param com: (N + 1, 3, 2) states c_k .. c_{k+N}; N + 1 must be ``n_points``.
+        :return: The message (always the same object).
+        :raises ValueError: If ``com`` has another number of points.
+        """
+        if len(com) != self.n_points:
+            raise ValueError(f'com has {len(com)} points, the buffer {self.n_points}')
+        msg = self.msg
+        fill_stamp(msg.header.stamp, stamp_ns)
+        msg.header.frame_id = frame_id
+        T_ns = seconds_to_ns(period)
+        if T_ns != self._period_ns:
+            for j, duration in enumerate(self._times):
+                fill_stamp(duration, j * T_ns)
+            self._period_ns = T_ns
+        c_z = float(com_height)
+        if c_z != self._com_height:
+            for tr in self._translations:
+                tr.z = c_z
+            self._com_height = c_z
+        values = np.asarray(com, dtype=float).reshape(len(com), 6).tolist()
+        for (px, py, vx, vy, ax, ay), tr, vel, acc in zip(
+                values, self._translations, self._velocities, self._accelerations):
+            tr.x, tr.y = px, py
+            vel.x, vel.y = vx, vy
+            acc.x, acc.y = ax, ay
+        return msg
+
+
+class PathBuffer:
+    """
+    A ``nav_msgs/Path`` of a fixed number of planar points, allocated once, filled per tick.
+
+    Pose j is stamped ``stamp + (j + 1) T`` as in :func:`path_msg`, whose content :meth:`fill`
+    reproduces; the PoseStamped objects are reused (rclpy serialises at ``publish()``).
+    """
+
+    def __init__(self, n_points: int):
+        """:param n_points: N, the number of points z_{k+1} .. z_{k+N}."""
+        self.msg = Path()
+        self._headers, self._positions = [], []
+        for _ in range(n_points):
+            pose = PoseStamped()
+            pose.pose.orientation.w = 1.0
+            self.msg.poses.append(pose)
+            self._headers.append(pose.header)
+            self._positions.append(pose.pose.position)
+        self._frame_id: str | None = None
+        self._z: float | None = None
+
+    @property
+    def n_points(self) -> int:
+        """Number of poses N."""
+        return len(self._positions)
+
+    def fill(self, points: np.ndarray, stamp_ns: int, frame_id: str, period: float,
+             z: float = 0.0) -> Path:
+        """
+        Write planar points (arguments of :func:`path_msg`).
+
+        :param points: (N, 2) points [m]; N must be ``n_points``.
+        :return: The message (always the same object).
+        :raises ValueError: If ``points`` has another number of points.
+        """
+        if len(points) != self.n_points:
+            raise ValueError(f'{len(points)} points, the buffer has {self.n_points}')
+        msg = self.msg
+        fill_stamp(msg.header.stamp, stamp_ns)
+        msg.header.frame_id = frame_id
+        if frame_id != self._frame_id:
+            for header in self._headers:
+                header.frame_id = frame_id
+            self._frame_id = frame_id
+        z = float(z)
+        if z != self._z:
+            for position in self._positions:
+                position.z = z
+            self._z = z
+        T_ns = seconds_to_ns(period)
+        n = self.n_points
+        secs, nanosecs = divmod(int(stamp_ns) + T_ns * np.arange(1, n + 1, dtype=np.int64), NS)
+        xy = np.asarray(points, dtype=float).reshape(n, 2).tolist()
+        for header, position, sec, nanosec, (x, y) in zip(
+                self._headers, self._positions, secs.tolist(), nanosecs.tolist(), xy):
+            stamp = header.stamp
+            stamp.sec, stamp.nanosec = sec, nanosec
+            position.x, position.y = x, y
+        return msg
 
 
 def points_msg(points: np.ndarray, z: float = 0.0) -> list[Point]:

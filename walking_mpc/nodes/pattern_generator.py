@@ -191,8 +191,17 @@ class PatternGenerator(Node):
                                                  10)
         self._markers_pub = self.create_publisher(MarkerArray, 'markers', 10)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        # outputs allocated once and updated in place every tick (rclpy serialises a message
+        # at publish(), so reusing the object never changes a message already sent)
         self._zmp_msg = PointStamped()
         self._com_msg = Odometry()
+        n = config.mpc.horizon_steps                        # read-only: sizes are fixed
+        self._preview_buf = conv.PathBuffer(n)
+        self._trajectory_buf = conv.ComTrajectoryBuffer(n + 1)
+        self._ref_buf = conv.FootstepsBuffer(use_actual=False)
+        self._actual_buf = conv.FootstepsBuffer(use_actual=True)
+        self._diag_msg: DiagnosticArray | None = None       # built at the first tick
+        self._diag_values: list[KeyValue] = []
         self._timer = self.create_timer(config.mpc.sampling_period, self._on_tick)
 
     def _initial_plan(self, config: WalkingConfig):
@@ -403,13 +412,17 @@ class PatternGenerator(Node):
         T = cfg.mpc.sampling_period
         c_z = cfg.lipm.com_height
         self._zmp_pub.publish(conv.fill_point(self._zmp_msg, now, frame, res.zmp_now))
-        self._preview_pub.publish(conv.path_msg(res.zmp, now, frame, T))
+        if self._preview_buf.n_points != len(res.zmp):
+            self._preview_buf = conv.PathBuffer(len(res.zmp))
+        self._preview_pub.publish(self._preview_buf.fill(res.zmp, now, frame, T))
         self._com_pub.publish(conv.fill_com_odometry(self._com_msg, now, frame, res.com[0],
                                                      c_z))
-        self._trajectory_pub.publish(conv.com_trajectory_msg(res.com, now, frame, T, c_z))
+        if self._trajectory_buf.n_points != len(res.com):
+            self._trajectory_buf = conv.ComTrajectoryBuffer(len(res.com))
+        self._trajectory_pub.publish(self._trajectory_buf.fill(res.com, now, frame, T, c_z))
         origin = now - conv.seconds_to_ns(res.time)
-        self._ref_pub.publish(conv.footsteps_to_msg(res.footsteps, now, origin, frame, False))
-        self._actual_pub.publish(conv.footsteps_to_msg(res.footsteps, now, origin, frame, True))
+        self._ref_pub.publish(self._ref_buf.fill(res.footsteps, now, origin, frame))
+        self._actual_pub.publish(self._actual_buf.fill(res.footsteps, now, origin, frame))
         if self._markers_pub.get_subscription_count() > 0:   # the costliest message to build
             self._markers_pub.publish(conv.markers_msg(res, cfg, now))
         self._diagnostics_pub.publish(self._diagnostics(res, now))
@@ -442,12 +455,17 @@ class PatternGenerator(Node):
         for topic in INPUTS:
             values[f'dropped.{topic}'] = self.dropped[topic]
             values[f'dropped.{topic}.reason'] = self.drop_reasons[topic]
-        status = DiagnosticStatus(
-            level=level, name=f'{self.get_name()}: mpc', message=message,
-            hardware_id='walking_mpc',
-            values=[KeyValue(key=k, value=str(v)) for k, v in values.items()])
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = conv.ns_to_stamp(now)
+        array = self._diag_msg
+        if array is None or [kv.key for kv in self._diag_values] != list(values):
+            self._diag_values = [KeyValue(key=k) for k in values]
+            array = self._diag_msg = DiagnosticArray(status=[DiagnosticStatus(
+                name=f'{self.get_name()}: mpc', hardware_id='walking_mpc',
+                values=self._diag_values)])
+        status = array.status[0]
+        status.level, status.message = level, message
+        for kv, v in zip(self._diag_values, values.values()):   # keys in a fixed order
+            kv.value = str(v)
+        conv.fill_stamp(array.header.stamp, now)
         return array
 
 
