@@ -35,6 +35,7 @@ import time
 
 import numpy as np
 
+from walking_mpc.exceptions import StateError
 from walking_mpc.footsteps import straight_plan
 from walking_mpc.lipm import integrate
 from walking_mpc.mpc import WalkingMpc
@@ -109,7 +110,10 @@ def record_instances(N: int, ticks: int = 80, push: float = 1.5) -> list[dict]:
     out = []
     for k in range(ticks * scale):
         timeline = mpc.timeline.copy()
-        res = mpc.step(state)
+        try:
+            res = mpc.step(state)
+        except StateError:      # the walk diverged (gains tuned for T = 0.1): stop recording
+            break
         out.append({'tick': k, 'timeline': timeline, 'state': res.com[0].copy()})
         extra = acc if PUSH_TICKS[0] * scale <= k < PUSH_TICKS[1] * scale else None
         state = integrate(res.com[0], res.jerk[0], T, extra)
