@@ -29,6 +29,7 @@
   <exec_depend>pinocchio</exec_depend>
   <exec_depend>proxsuite</exec_depend>
   <exec_depend>example-robot-data</exec_depend>
+  <!-- daqp and rosbags are PyPI packages: pip rosdep keys (pip install daqp rosbags) -->
   <exec_depend>python3-daqp-pip</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
 

@@ -33,6 +33,7 @@ TEST_REQUIRES = [
     'pytest>=7',
     'hypothesis>=6',
     'flake8>=6',
+    'pydocstyle>=6',
     'quadprog',
     'colcon-core',
     'colcon-ros',

@@ -363,7 +363,7 @@ class TimelineStep:
         return self.touchdown + self.ds_ticks + self.ss_ticks
 
     def footstep(self, use_actual: bool = True) -> Footstep:
-        """This step as a :class:`Footstep` (actual or reference position)."""
+        """Return this step as a :class:`Footstep` (actual or reference position)."""
         p = self.actual if use_actual else self.ref[:2]
         return Footstep(self.side, float(p[0]), float(p[1]), self.yaw)
 
@@ -401,7 +401,7 @@ class Timeline:
         return tl
 
     def copy(self) -> 'Timeline':
-        """Deep copy (arrays copied), used to keep the previous state on refusal."""
+        """Duplicate the timeline deeply (arrays too) to keep the previous state on refusal."""
         return Timeline(self.sampling_period, [
             replace(s, ref=s.ref.copy(), actual=s.actual.copy()) for s in self.steps], self.gait)
 
@@ -471,7 +471,7 @@ class Timeline:
         return lo
 
     def standing(self, tick: int) -> bool:
-        """True when ``tick`` is in the open-ended double support after the last step."""
+        """Tell whether ``tick`` is in the open-ended double support after the last step."""
         kind, a, b, j, n = self.phase_at(tick)
         return kind == 'double' and n == 0
 
@@ -663,7 +663,7 @@ class Timeline:
 
 
 def _matches(ts: TimelineStep, fs: Footstep) -> bool:
-    """True if a plan step names a timeline step (side, position within 1 mm, yaw)."""
+    """Tell whether a plan step names a timeline step (side, position within 1 mm, yaw)."""
     return (ts.side == fs.side
             and float(np.hypot(*(ts.actual - fs.position))) <= MATCH_TOLERANCE
             and abs(wrap_angle(ts.yaw - fs.yaw)) <= YAW_TOLERANCE)

@@ -100,7 +100,7 @@ def omega(com_height: float, gravity: float) -> float:
 
 
 def zmp_from_state(state: np.ndarray, com_height: float, gravity: float) -> np.ndarray:
-    """z = c - c_z / g c'' of (1); ``state`` is (3, 2): rows c, c', c''; columns x, y."""
+    """Compute z = c - c_z / g c'' of (1); ``state`` is (3, 2): rows c, c', c''; columns x, y."""
     return state[0] - com_height / gravity * state[2]
 
 

@@ -185,7 +185,7 @@ class WalkingMpc:
 
     # ------------------------------------------------------------------ the tick
     def predicted_state(self) -> np.ndarray | None:
-        """The state c_{k} predicted by the previous tick's plan (open loop), if any."""
+        """Return the state c_k predicted by the previous tick's plan (open loop), if any."""
         if self._last is None:
             return None
         return self._last.com[1].copy()
@@ -337,7 +337,7 @@ class WalkingMpc:
 
     def report_steps(self, first: int = 0, last: int | None = None,
                      variable=()) -> list:
-        """StepReport of timeline steps first..last (default: all)."""
+        """Report the timeline steps first..last (default: all) as StepReport objects."""
         T = self.T
         steps = self.timeline.steps
         last = len(steps) - 1 if last is None else min(last, len(steps) - 1)
@@ -360,7 +360,7 @@ class WalkingMpc:
 
     def _fallback(self, win, state, reason, formulation) -> MpcResult:
         """
-        The previous ZMP plan shifted by one sample, kept inside this window's supports.
+        Shift the previous ZMP plan by one sample, kept inside this window's supports.
 
         Each shifted sample is clipped into its support rectangle (single support: the foot;
         double support: the rectangle (11) at the predefined theta with margin d_z^s, inside

@@ -1,5 +1,7 @@
 """
-Closed-loop simulation on the LIPM, no ROS: the plant integrates the first jerk of each MPC
+Closed-loop simulation on the LIPM, without ROS.
+
+The plant integrates the first jerk of each MPC
 solution exactly over T; an optional external force F on the CoM, unknown to the MPC, adds
 F / m to the CoM velocity and position only (so the plant's ZMP stays C_z of its state, eq.
 (3)). This is the paper's Section VI experiment: ``walking-mpc simulate``.
@@ -47,7 +49,7 @@ class SimulationLog:
     results: list = field(default_factory=list)   # MpcResult per tick (not serialised)
 
     def summary(self) -> dict:
-        """Steps taken, foot displacement, divergence and solve-time figures."""
+        """Summarise: steps taken, foot displacement, divergence and solve-time figures."""
         disp = [float(np.hypot(*(np.array(f['actual'][:2]) - f['ref'][:2])))
                 for f in self.footsteps]
         solve = np.array([t['solve_time'] for t in self.ticks]) * 1e3
@@ -83,7 +85,7 @@ class SimulationLog:
         }
 
     def to_json(self) -> dict:
-        """The documented JSON structure (see README)."""
+        """Return the documented JSON structure (see README)."""
         params = self.config.flat()
         params = {k: (list(v) if isinstance(v, tuple) else v) for k, v in params.items()}
         params['mpc.zmp_bounds_convention'] = (

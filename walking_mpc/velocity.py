@@ -110,7 +110,7 @@ class VelocityPlanner:
 
     def next_step(self, prev: Footstep, goal) -> Footstep:
         """
-        Reference footstep after ``prev`` for an (achievable) goal, by the module's formulas.
+        Place the reference footstep after ``prev`` for an (achievable) goal.
 
         :param prev: Previous foot (side, actual position, yaw).
         :param goal: (v_x, v_y, w_z), robot frame.
@@ -158,7 +158,7 @@ class VelocityPlanner:
 
     def stop_step(self, prev: Footstep) -> Footstep:
         """
-        Final step putting the feet side by side at the nominal width, same yaw as ``prev``.
+        Place the final step: feet side by side at the nominal width, same yaw as ``prev``.
 
         :param prev: The foot the robot will stand next to.
         :return: The final footstep.
@@ -172,7 +172,7 @@ class VelocityPlanner:
                         self.ss_ticks * self.sampling_period)
 
     def side_by_side(self, a: TimelineStep, b: TimelineStep) -> bool:
-        """True if ``b`` stands next to ``a`` at the nominal width with the same yaw."""
+        """Tell whether ``b`` stands next to ``a`` at the nominal width with the same yaw."""
         stop = self.stop_step(a.footstep())
         return (b.side == stop.side and abs(wrap_angle(b.yaw - a.yaw)) <= YAW_TOLERANCE
                 and float(np.hypot(*(b.actual - stop.position))) <= STOP_TOLERANCE)

@@ -207,7 +207,7 @@ def compute_task_errors(robot: RobotModel, q: np.ndarray, targets: IkTargets):
 
 def _fill_pose_error(e: np.ndarray, oMf: pin.SE3, p_target: np.ndarray,
                      R_target: np.ndarray) -> None:
-    """e (6,) = (p* - p, R log3(R^T R*)), in place."""
+    """Fill the pose error e (6,) = (p* - p, R log3(R^T R*)) in place."""
     e[:3] = p_target
     e[:3] -= oMf.translation
     R = oMf.rotation
@@ -367,7 +367,7 @@ class WholeBodyIk:
 
     def _build_fixed_base_qp(self, q: np.ndarray, q_start: np.ndarray, targets: IkTargets,
                              dt: float | None) -> IkQp:
-        """The QP of :meth:`build_qp` without CoM and torso tasks, the base step decoupled."""
+        """Build the QP of :meth:`build_qp` without CoM and torso tasks, base step decoupled."""
         qp = build_ik_qp(self.qp, self.robot, self._fixed_base_params, q, q_start, targets,
                          dt, self._q_idx, self._q_min, self._q_max, self._v_max, self._work)
         # H block-diagonal and g_base = 0: the base step is exactly 0 and the joint step is

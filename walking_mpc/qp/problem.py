@@ -139,7 +139,7 @@ class LmpcProblem:
 
     def gradient(self, state: np.ndarray, zmp_ref: np.ndarray,
                  velocity_ref: np.ndarray | None = None) -> np.ndarray:
-        """g of (14) (2N,) for the (3, 2) CoM state, (N, 2) Z^ref and optional (N, 2) C'_ref."""
+        """Compute g of (14) (2N,) for the state (3, 2), Z^ref (N, 2) and C'_ref (N, 2) or None."""
         gx = self.Pc @ state[:, 0] - self.beta * zmp_ref[:, 0]
         gy = self.Pc @ state[:, 1] - self.beta * zmp_ref[:, 1]
         if velocity_ref is not None:
@@ -168,7 +168,7 @@ class LmpcProblem:
 
     # ------------------------------------------------------------------ general rows
     def ff_polygon(self, win: Window, j: int) -> list[np.ndarray]:
-        """Cached :meth:`_ff_polygon` (the F-F feet are fixed: same polygons every tick)."""
+        """Return :meth:`_ff_polygon`, cached (the F-F feet are fixed: same polygons each tick)."""
         a, b = int(win.step_a[j]), int(win.step_b[j])
         key = (a, b, win.nominal[a].tobytes(), win.nominal[b].tobytes(),
                self._timeline_yaw[a], self._timeline_yaw[b])
@@ -212,8 +212,10 @@ class LmpcProblem:
 
     def zmp_rows(self, win: Window, S: np.ndarray | None):
         """
-        Constraint rows on Z and dV from the window: (9) in single support, (12) in double
-        support (F-V and V-V through T of (17)), the F-F polygons, and the safety zones (13).
+        Build the constraint rows on Z and dV from the window.
+
+        (9) in single support, (12) in double support (F-V and V-V through T of (17)), the F-F
+        polygons, and the safety zones (13).
 
         :return: dict with Az (m, 2N), Ae (m, s m_v), lo, hi, dv_steps, s, ff_rows (bool, m).
         """
@@ -353,7 +355,7 @@ class LmpcProblem:
     def build_jerk(self, win: Window, state: np.ndarray, zmp_ref: np.ndarray,
                    velocity_ref: np.ndarray | None = None) -> QpData:
         """
-        The classical formulation: U as variable, constraints D (P_zs c + P_zu U) + d >= 0.
+        Build the classical formulation: U as variable, rows D (P_zs c + P_zu U) + d >= 0.
 
         Objective gamma/2 ||U||^2 + alpha/2 ||C' - C'_ref||^2 + beta/2 ||Z - Z^ref||^2.
         """
@@ -416,7 +418,7 @@ class LmpcProblem:
 
     def build_bounded(self, win: Window, g: np.ndarray) -> QpData:
         """
-        The simply bounded formulation (16): Q = R^T Z, d_lo <= Q <= d_hi.
+        Build the simply bounded formulation (16): Q = R^T Z, d_lo <= Q <= d_hi.
 
         Samples of the F-F double support at the start of the window keep R_j = I (Q_j = z_j)
         and get the few general rows of :meth:`ff_polygon`; every other sample is a box.

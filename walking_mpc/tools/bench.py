@@ -80,7 +80,7 @@ PREVIEW_DURATION = 1.5   # [s] N T of the paper (N = 15, T = 0.1), kept for ever
 
 def make_config(N: int, formulation: str = 'l1', solver: str = 'quadprog') -> WalkingConfig:
     """
-    Default configuration with horizon ``N`` over the paper's preview of 1.5 s (T = 1.5 / N).
+    Return the default configuration with horizon ``N`` over a 1.5 s preview (T = 1.5 / N).
 
     The growth of the cost with N is measured at a constant preview duration: the condition
     number of the ZMP-variable Hessian grows as exp(2 omega N T), so N = 60 at T = 0.1 (6 s)
