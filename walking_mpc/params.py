@@ -401,23 +401,39 @@ def field_metadata(group: str) -> list[tuple[str, Any, dict]]:
     return [(f.name, getattr(obj, f.name), dict(f.metadata)) for f in dataclasses.fields(obj)]
 
 
+def find_share_file(subdir: str, name: str, source_dir: str) -> str:
+    """
+    Locate an installed data file of the package.
+
+    Search order: ``<prefix>/share/walking_mpc/<subdir>`` for each prefix of AMENT_PREFIX_PATH
+    (colcon), then under ``sys.prefix`` (pip data files), then ``source_dir`` (source tree).
+
+    :param subdir: ``config`` or ``robots``.
+    :param name: File name.
+    :param source_dir: Directory of the file in the source tree.
+    :return: Absolute path of the first match.
+    :raises ConfigError: If no candidate holds the file.
+    """
+    share = os.path.join('share', 'walking_mpc', subdir)
+    candidates = [os.path.join(prefix, share)
+                  for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)
+                  if prefix]
+    candidates += [os.path.join(sys.prefix, share), source_dir]
+    for c in candidates:
+        path = os.path.join(c, name)
+        if os.path.isfile(path):
+            return path
+    raise ConfigError(subdir, name, f'not found in {candidates}')
+
+
 def find_config(name: str = 'walking_mpc.yaml') -> str:
     """
     Locate a file of ``config/``: the ament share directory, the pip data dir, or the source tree.
 
     :raises ConfigError: If it is nowhere.
     """
-    candidates = [os.path.join(prefix, 'share', 'walking_mpc', 'config')
-                  for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)
-                  if prefix]
-    candidates.append(os.path.join(sys.prefix, 'share', 'walking_mpc', 'config'))
-    candidates.append(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                                   'config'))
-    for c in candidates:
-        path = os.path.join(c, name)
-        if os.path.isfile(path):
-            return path
-    raise ConfigError('config', name, f'not found in {candidates}')
+    return find_share_file('config', name, os.path.join(
+        os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'config'))
 
 
 def load_config(path: str | None = None) -> WalkingConfig:

@@ -26,8 +26,8 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import ConfigError, FrameNotFound
+from ..params import find_share_file
 
-ROBOTS_SUBDIR = os.path.join('share', 'walking_mpc', 'robots')
 EXAMPLE_ROBOT_DATA_SUBDIR = os.path.join('cmeel.prefix', 'share', 'example-robot-data', 'robots')
 
 # NAO walking posture: half-sitting legs, arms down and slightly out (inside all limits).
@@ -80,16 +80,8 @@ def find_robot_file(file_name: str = 'nao.urdf') -> str:
     :return: Absolute path of the first match.
     :raises ConfigError: If no candidate holds the file.
     """
-    prefixes = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
-    candidates = [os.path.join(p, ROBOTS_SUBDIR) for p in prefixes]
-    candidates.append(os.path.join(sys.prefix, ROBOTS_SUBDIR))
-    candidates.append(os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                                   'robots'))
-    for c in candidates:
-        path = os.path.join(c, file_name)
-        if os.path.isfile(path):
-            return path
-    raise ConfigError('robot file', file_name, f'not found in {candidates}')
+    return find_share_file('robots', file_name, os.path.join(
+        os.path.dirname(os.path.dirname(os.path.abspath(__file__))), 'robots'))
 
 
 def example_robot_data_dir() -> str:

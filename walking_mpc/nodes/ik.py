@@ -48,8 +48,6 @@ from geometry_msgs.msg import PoseArray
 import numpy as np
 import pinocchio as pin
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
@@ -60,7 +58,7 @@ from walking_mpc.ik.com_plan import CubicComPlan
 from walking_mpc.ik.model import load_robot, ROBOTS
 from walking_mpc.ik.solver import IkParams, STATUS_CONVERGED, STATUS_SOLVER_FAILED, WholeBodyIk
 from walking_mpc.ik.swing import SoleScheduler, StepTarget
-from walking_mpc.nodes import ros_params
+from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.params import _Validated, param
 
 NODE_NAME = 'whole_body_ik'
@@ -456,14 +454,4 @@ def main(args: list[str] | None = None) -> None:
 
     :param args: ROS command-line arguments (default ``sys.argv``).
     """
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = WholeBodyIkNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(WholeBodyIkNode, args)

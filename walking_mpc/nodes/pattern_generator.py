@@ -79,8 +79,6 @@ from geometry_msgs.msg import PointStamped, Twist
 from nav_msgs.msg import Odometry, Path
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -92,7 +90,7 @@ from walking_mpc.footsteps import load_plan
 from walking_mpc.lipm import integrate
 from walking_mpc.mpc import MpcResult, WalkingMpc
 from walking_mpc.nodes import conversions as conv
-from walking_mpc.nodes import ros_params
+from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.params import _Validated, find_config, param, WalkingConfig
 
 NODE_NAME = 'walking_pattern_generator'
@@ -475,17 +473,7 @@ def main(args: list[str] | None = None) -> None:
 
     :param args: ROS command-line arguments (default ``sys.argv``).
     """
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PatternGenerator()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(PatternGenerator, args)
 
 
 if __name__ == '__main__':

@@ -43,8 +43,6 @@ from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
@@ -52,7 +50,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from walking_mpc.exceptions import ConfigError
 from walking_mpc.lipm import integrate, zmp_from_state
-from walking_mpc.nodes import ros_params
+from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.params import _Validated, param, WalkingConfig
 
 NODE_NAME = 'lipm_simulator'
@@ -397,17 +395,7 @@ def main(args: list[str] | None = None) -> None:
 
     :param args: ROS command-line arguments (default ``sys.argv``).
     """
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = LipmSimulator()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    spin_node(LipmSimulator, args)
 
 
 if __name__ == '__main__':
