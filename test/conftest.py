@@ -82,3 +82,16 @@ def executor(ros_context):
 def spin_until_fixture():
     """Return :func:`spin_until`, for tests that prefer a fixture to an import."""
     return spin_until
+
+
+def stop_process(proc) -> None:
+    """Stop a node started as a subprocess: SIGINT (its clean shutdown), then kill after 10 s."""
+    import signal
+    import subprocess
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait(timeout=10)

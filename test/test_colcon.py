@@ -16,7 +16,7 @@ import subprocess
 
 import pytest
 
-from conftest import spin_until
+from conftest import spin_until, stop_process
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
@@ -111,13 +111,7 @@ def test_installed_simulator_publishes(workspace, ros_context, executor, domain_
         assert (pos.x, pos.y, pos.z) == pytest.approx((0.3, -0.1, 0.26))
         assert got[-1].header.frame_id == 'world'
     finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait(timeout=10)
+        stop_process(proc)
         output = proc.stdout.read() if proc.stdout else ''
         listener.destroy_node()
     assert proc.returncode in (0, -signal.SIGINT), output

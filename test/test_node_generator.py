@@ -17,7 +17,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import spin_until
+from conftest import spin_until, stop_process
 
 pytestmark = pytest.mark.ros
 
@@ -703,7 +703,6 @@ def test_recording_round_trip(ros_context, executor, tmp_path):
 
 def test_main_runs_with_the_params_files_and_stops_on_sigint(ros_context, executor, domain_id):
     import os
-    import signal
     import subprocess
     import sys
     from pathlib import Path
@@ -728,13 +727,7 @@ def test_main_runs_with_the_params_files_and_stops_on_sigint(ros_context, execut
         assert spin_until(executor, lambda: len(got) >= 3 or proc.poll() is not None, 30.0)
         assert proc.poll() is None and len(got) >= 3
     finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait(timeout=10)
+        stop_process(proc)
         executor.remove_node(probe)
         probe.destroy_node()
     output = proc.stdout.read()

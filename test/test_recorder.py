@@ -11,7 +11,7 @@ import os
 import numpy as np
 import pytest
 
-from conftest import spin_until
+from conftest import spin_until, stop_process
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
@@ -161,7 +161,6 @@ def test_parse_topics():
 
 
 def test_cli_records_until_sigint(ros_context, executor, tmp_path, domain_id):
-    import signal
     import subprocess
     import sys
     from pathlib import Path
@@ -192,13 +191,7 @@ def test_cli_records_until_sigint(ros_context, executor, tmp_path, domain_id):
             spin_until(executor, lambda: False, 0.05)
         spin_until(executor, lambda: False, 0.5)
     finally:
-        if proc.poll() is None:
-            proc.send_signal(signal.SIGINT)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait(timeout=10)
+        stop_process(proc)
         talker.destroy_node()
     output = proc.stdout.read()
     assert proc.returncode == 0, output
