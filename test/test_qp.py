@@ -233,3 +233,26 @@ def test_l1_refuses_directions_that_do_not_positively_span(directions):
     from walking_mpc.exceptions import ConfigError
     with pytest.raises(ConfigError, match='l1_directions'):
         WalkingConfig().replace(penalty={'l1_directions': directions})
+
+
+def test_divergence_flag_matches_an_independent_hull_test():
+    """The capture point test of every tick agrees with scipy's hull of the window feet."""
+    from walking_mpc.lipm import capture_point
+    cfg = WalkingConfig().replace(mpc={'formulation': 'bounded'})
+    plan = straight_plan(8, 0.04, cfg.gait, yaw_rate=0.2)
+    seen = {True: 0, False: 0}
+    for mpc, state, res in walk_windows(cfg, plan, 18, push=(1.5, 4, 8)):
+        win = res.window
+        feet = {r.index: r.actual for r in res.footsteps}
+        polys = [corners(*feet[s], cfg.mpc.zmp_bounds)
+                 for s in range(int(win.step_a[0]), int(win.step_b[-1]) + 1)]
+        cp = capture_point(state, cfg.lipm.com_height, cfg.lipm.gravity)
+        inside = in_hull(cp, polys, tol=0.0)
+        assert (res.capture_point_error == 0.0) == inside or res.capture_point_error < 1e-9
+        if not inside:
+            from scipy.spatial import ConvexHull
+            h = ConvexHull(np.vstack(polys))
+            dist = np.max(h.equations[:, :2] @ cp + h.equations[:, 2])
+            assert res.capture_point_error == pytest.approx(dist, abs=1e-9)
+        seen[inside] += 1
+    assert seen[True] > 5 and seen[False] > 5      # both cases met along this walk

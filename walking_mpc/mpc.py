@@ -29,8 +29,7 @@ from .exceptions import ConfigError, PlanError, StateError, WalkingMpcError
 from .footsteps import FootstepPlan, Timeline, straight_plan, validate_plan
 from .lipm import capture_point, check_state, omega, state_matrices
 from .params import WalkingConfig
-from .qp.problem import (LmpcProblem, QpData, convex_hull, hull_halfplanes,
-                         rectangle_corners)
+from .qp.problem import LmpcProblem, QpData, convex_hull, hull_halfplanes
 from .qp.solvers import make_backend
 from .window import SINGLE, Window, build_window
 
@@ -107,8 +106,6 @@ class WalkingMpc:
         self._last: MpcResult | None = None
         self.failures = 0
         self.fallbacks = 0
-        self._hull_key = None
-        self._hull = None
         self._bounded_version = None
         A, B, _, _, _ = state_matrices(self.T, self.config.lipm.com_height,
                                        self.config.lipm.gravity)
@@ -406,14 +403,18 @@ class WalkingMpc:
         # support of the window, no ZMP plan of this window brings the CoM back.
         cp = capture_point(state, lp.com_height, lp.gravity)
         feet = range(first, int(win.step_b[-1]) + 1)
-        key = tuple((steps[s].actual[0], steps[s].actual[1], steps[s].ref[2]) for s in feet)
-        if key != self._hull_key:           # the hull changes only when the feet do
-            corners = np.vstack([rectangle_corners(steps[s].actual, steps[s].yaw,
-                                                   self.config.mpc.zmp_bounds) for s in feet])
-            self._hull = hull_halfplanes(convex_hull(corners))
-            self._hull_key = key
-        normals, offs = self._hull
-        outside = float(np.max(normals @ cp - offs))
+        pos = np.array([steps[s].actual for s in feet])
+        yaw = np.array([steps[s].ref[2] for s in feet])
+        corners = _rectangle_corners_many(pos, yaw, self.config.mpc.zmp_bounds)
+        # inside the hull of the corners iff the angular gaps around cp are all < pi
+        rel = corners - cp
+        ang = np.sort(np.arctan2(rel[:, 1], rel[:, 0]))
+        gap = max(float(np.max(np.diff(ang), initial=0.0)), float(ang[0] + 2 * np.pi - ang[-1]))
+        if gap < np.pi:
+            outside = -1.0
+        else:                      # outside: the distance needs the hull (rare)
+            normals, offs = hull_halfplanes(convex_hull(corners))
+            outside = float(np.max(normals @ cp - offs))
         res.capture_point_error = max(0.0, outside)
         res.diverging = outside > self.config.mpc.divergence_margin
         if res.ok:
@@ -425,6 +426,16 @@ class WalkingMpc:
     def state_after(self, res: MpcResult) -> np.ndarray:
         """Predicted c_{k+1} of a result (what open loop uses)."""
         return res.com[1].copy()
+
+
+def _rectangle_corners_many(pos: np.ndarray, yaw: np.ndarray, bounds) -> np.ndarray:
+    """Corners (4 m, 2) of the ZMP rectangles (front, left, back, right) of m feet."""
+    front, left, back, right = bounds
+    local = np.array([[front, left], [-back, left], [-back, -right], [front, -right]])
+    c, s = np.cos(yaw), np.sin(yaw)
+    x = pos[:, None, 0] + c[:, None] * local[:, 0] - s[:, None] * local[:, 1]
+    y = pos[:, None, 1] + s[:, None] * local[:, 0] + c[:, None] * local[:, 1]
+    return np.stack([x.ravel(), y.ravel()], axis=1)
 
 
 def omega_of(config: WalkingConfig) -> float:

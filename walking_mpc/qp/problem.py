@@ -269,8 +269,15 @@ class LmpcProblem:
 
         for j in np.flatnonzero(win.ff):       # F-F polygons (Section III-B.1)
             for normals, offs in self.ff_polygon(win, j):
-                for nrm, off in zip(normals, offs):
-                    add(j, nrm, np.zeros(n_extra), -INF, off, True)
+                k = len(offs)                  # n_f^T z_j <= b_f, one row per facet
+                rz = np.zeros((k, 2 * N))
+                rz[:, j] = normals[:, 0]
+                rz[:, N + j] = normals[:, 1]
+                rows_z.append(rz)
+                rows_e.append(np.zeros((k, n_extra)))
+                lo.append(np.full(k, -INF))
+                hi.append(offs)
+                ff_rows.append(np.ones(k, dtype=bool))
         # safety zones (13) for each variable step relative to its predecessor
         if dv_steps:
             from ..footsteps import safety_zone_box
