@@ -85,47 +85,50 @@ def build_window(timeline: Timeline, tick: int, N: int, params: MpcParams,
     T = timeline.sampling_period
     phases = timeline.phases(tick, N + 1)
     now = phases[0]
-    standing = now[0] == 'double' and now[4] == 0
-    kind = np.empty(N, dtype=np.int8)
-    a_arr = np.empty(N, dtype=np.int64)
-    b_arr = np.empty(N, dtype=np.int64)
-    theta = np.zeros(N)
-    ff = np.zeros(N, dtype=bool)
     now_double = now[0] == 'double'
+    standing = now_double and now[4] == 0
     profile = params.theta_profile
-    for j, (k_, a, b, jj, n) in enumerate(phases[1:]):
-        a_arr[j] = a
-        b_arr[j] = b
+    # plain Python lists, one array each at the end: at N ~ 15 this beats NumPy scalar writes
+    kind, a_list, b_list, theta, ff = [], [], [], [], []
+    for k_, a, b, jj, n in phases[1:]:
+        a_list.append(a)
+        b_list.append(b)
         if k_ == 'single':
-            kind[j] = SINGLE
+            kind.append(SINGLE)
+            theta.append(0.0)
+            ff.append(False)
         else:
-            kind[j] = DOUBLE
-            theta[j] = theta_reference(jj, n, profile)
-            ff[j] = now_double and a == now[1] and b == now[2]
+            kind.append(DOUBLE)
+            theta.append(theta_reference(jj, n, profile))
+            ff.append(now_double and a == now[1] and b == now[2])
     steps = timeline.steps
     lock_ticks = params.lock_time / T
-    first, last = int(a_arr.min()), int(b_arr.max())
+    first, last = min(a_list), max(b_list)
     variable = []
     nominal = {}
-    F = np.empty((last - first + 1, 2))       # nominal positions, indexed by step - first
-    Fref = np.empty_like(F)
-    yaws = np.empty(last - first + 1)
+    F = []                                   # nominal positions, indexed by step - first
+    yaws = []
     for s in range(first, last + 1):
         st = steps[s]
         is_var = (adapt_feet and not st.landed and st.touchdown > tick
                   and (st.touchdown - tick) > lock_ticks + 1e-9)
         if is_var:
             variable.append(s)
-            F[s - first] = st.ref[:2]
+            pos = st.ref[:2].copy()
         else:
-            F[s - first] = st.actual
-        Fref[s - first] = F[s - first]
-        yaws[s - first] = st.ref[2]
-        nominal[s] = F[s - first]
+            pos = st.actual.copy()
+        F.append(pos)
+        yaws.append(st.ref[2])
+        nominal[s] = pos
+    F = np.array(F)
+    a_arr = np.array(a_list)
+    b_arr = np.array(b_list)
+    kind = np.array(kind, dtype=np.int8)
+    theta = np.array(theta)
     ia, ib = a_arr - first, b_arr - first
     wb = np.where(kind == SINGLE, 0.0, theta)
     wa = 1.0 - wb
     centres = wa[:, None] * F[ia] + wb[:, None] * F[ib]
-    zmp_ref = wa[:, None] * Fref[ia] + wb[:, None] * Fref[ib]
-    return Window(tick, kind, a_arr, b_arr, theta, ff, yaws[ia], variable, nominal, zmp_ref,
-                  standing, wa, wb, centres)
+    # Z^ref: references of variable steps, actual positions of fixed ones (= the nominal)
+    return Window(tick, kind, a_arr, b_arr, theta, np.array(ff), np.array(yaws)[ia], variable,
+                  nominal, centres.copy(), standing, wa, wb, centres)
