@@ -118,6 +118,8 @@ class LmpcProblem:
         self._bounded_PQQ = np.zeros((2 * N, 2 * N))
         self._ff_cache = {}
         self._bounded_version = 0
+        self._margin_key = None
+        self._margin_cache = None
 
     # ------------------------------------------------------------------ objective (14)
     def set_gains(self, alpha: float, beta: float, gamma: float) -> None:
@@ -162,9 +164,13 @@ class LmpcProblem:
 
     # ------------------------------------------------------------------ helpers
     def _margins(self):
-        d = np.array(self.config.mpc.zmp_bounds, dtype=float)
-        ds = np.maximum(d - self.config.mpc.ds_margin, 0.0)
-        return d, ds
+        """d_z and d_z^s = d_z - margin as arrays (cached per configuration values)."""
+        key = (self.config.mpc.zmp_bounds, self.config.mpc.ds_margin)
+        if key != self._margin_key:
+            d = np.array(key[0], dtype=float)
+            self._margin_cache = (d, np.maximum(d - key[1], 0.0))
+            self._margin_key = key
+        return self._margin_cache
 
     # ------------------------------------------------------------------ general rows
     def ff_polygon(self, win: Window, j: int) -> list[np.ndarray]:
@@ -210,13 +216,14 @@ class LmpcProblem:
         return [convex_hull(np.vstack([rectangle_corners(Fa, ya, d),
                                        rectangle_corners(Fb, yb, d)]))]
 
-    def zmp_rows(self, win: Window, S: np.ndarray | None):
+    def zmp_rows(self, win: Window, S: np.ndarray | None, ff_only: bool = False):
         """
         Build the constraint rows on Z and dV from the window.
 
         (9) in single support, (12) in double support (F-V and V-V through T of (17)), the F-F
         polygons, and the safety zones (13).
 
+        :param ff_only: only the F-F rows (what the bounded formulation needs).
         :return: dict with Az (m, 2N), Ae (m, s m_v), lo, hi, dv_steps, s, ff_rows (bool, m).
         """
         N = self.N
@@ -228,7 +235,7 @@ class LmpcProblem:
         # rectangle rows (9), (12) of the samples that are not F-F, two per sample:
         # r^T (z_j - centre_j - sum_i T_ji S dV_i) in [-back, front] (r = R_j e_x) and
         # [-right, left] (r = R_j e_y)
-        rect = np.flatnonzero(~win.ff)
+        rect = np.zeros(0, dtype=np.int64) if ff_only else np.flatnonzero(~win.ff)
         nr = len(rect)
         ar = np.arange(nr)
         c, sn = np.cos(win.yaw[rect]), np.sin(win.yaw[rect])
@@ -445,15 +452,13 @@ class LmpcProblem:
         qc1 = -sn * cx + c * cy
         lb = np.concatenate([qc0 - bnd[:, 2], qc1 - bnd[:, 3]])
         ub = np.concatenate([qc0 + bnd[:, 0], qc1 + bnd[:, 1]])
+        A = lo = hi = None
         if win.ff.any():
             ffi = np.flatnonzero(win.ff)
             lb[ffi] = lb[N + ffi] = -INF
             ub[ffi] = ub[N + ffi] = INF
-        A = lo = hi = None
-        if win.ff.any():
-            rs = self.zmp_rows(win, None)
-            sel = rs['ff_rows']
-            A, lo, hi = rs['Az'][sel], rs['lo'][sel], rs['hi'][sel]
+            rs = self.zmp_rows(win, None, ff_only=True)
+            A, lo, hi = rs['Az'], rs['lo'], rs['hi']
         # P is the internal buffer (valid until the next build); ``version`` tells a
         # persistent solver whether it changed
         return QpData('bounded', PQQ, qQ, lb, ub, A, lo, hi, offset=np.concatenate([c, sn]),
