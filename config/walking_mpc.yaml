@@ -24,6 +24,7 @@ walking_pattern_generator:
       warm_start: true
       solver_tolerance: 1.0e-09
       max_iterations: 1000
+      stop_after_failures: 5
       divergence_margin: 0.01
     penalty:
       l2_mu: 2000000.0

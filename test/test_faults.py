@@ -299,3 +299,27 @@ def test_generator_restarted_mid_walk_recovers_from_the_next_estimate(ros_contex
         executor.remove_node(sim)
         gen.destroy_node()
         sim.destroy_node()
+
+
+def test_consecutive_failures_stop_the_walk_within_one_step():
+    """After mpc.stop_after_failures failed solves the plan ends one step after the swing."""
+    config = WalkingConfig().replace(mpc={'stop_after_failures': 3})
+    mpc = WalkingMpc(config, straight_plan(10, 0.04, config.gait))
+    state = None
+    for _ in range(12):                       # walk into the second single support
+        res = mpc.step(state)
+        state = res.com[1]
+    n_before = len(mpc.timeline.steps)
+    mpc._backend = mpc._bound_backend = _Failing()
+    results = [mpc.step(None) for _ in range(3)]
+    assert all(r.fallback for r in results)
+    assert mpc.stopping and 'stopping' in results[-1].message
+    assert 'stopping' not in results[-2].message
+    target = mpc.timeline.swing_target(mpc.tick)
+    steps = mpc.timeline.steps
+    assert len(steps) <= target + 2 < n_before     # swing target + one final step
+    last, before = steps[-1], steps[-2]
+    rel = np.array(last.ref[:2]) - np.array(before.actual)
+    assert abs(np.hypot(*rel) - config.gait.step_width) < 1e-6   # side by side
+    mpc.set_velocity_goal(0.05, 0.0, 0.0)            # a new goal resumes
+    assert not mpc.stopping

@@ -106,6 +106,7 @@ class WalkingMpc:
         self._last: MpcResult | None = None
         self.failures = 0
         self.fallbacks = 0
+        self.stopping = False
         self._bounded_version = None
         A, B, _, _, _ = state_matrices(self.T, self.config.lipm.com_height,
                                        self.config.lipm.gravity)
@@ -139,6 +140,7 @@ class WalkingMpc:
             self.timeline = new
         self.problem.bind_timeline(self.timeline)
         self.velocity_goal = None
+        self.stopping = False
 
     def set_velocity_goal(self, vx: float, vy: float, wz: float) -> None:
         """
@@ -153,6 +155,7 @@ class WalkingMpc:
             from .velocity import VelocityPlanner
             self._planner = VelocityPlanner(self.config.gait, self.T)
         self.velocity_goal = goal
+        self.stopping = False
 
     def update_config(self, config: WalkingConfig) -> None:
         """
@@ -223,8 +226,26 @@ class WalkingMpc:
         except WalkingMpcError as exc:
             result = self._fallback(win, state, f'{type(exc).__name__}: {exc}', formulation)
         self._finish(result, win, state)
+        if result.fallback and self.failures >= cfg.mpc.stop_after_failures and \
+                not self.stopping:
+            self._stop_walking()
+            result.message += (f'; {self.failures} consecutive failures: stopping (one final '
+                               'step beside the stance foot)')
         self.tick += 1
         return result
+
+    def _stop_walking(self) -> None:
+        """
+        Stop the walk within one step.
+
+        A zero velocity goal keeps the swing target, adds one final step beside it at the
+        nominal width and drops the rest of the plan (after K failures, a stop-within-N-steps
+        plan). ``stopping`` stays set until a new plan or goal is given.
+        """
+        self.set_velocity_goal(0.0, 0.0, 0.0)
+        self._planner.update(self.timeline, self.tick + 1, (0.0, 0.0, 0.0), self.N)
+        self.problem.bind_timeline(self.timeline)
+        self.stopping = True
 
     def _solve(self, win, state, g, velocity_ref, formulation, t_start) -> MpcResult:
         prob = self.problem

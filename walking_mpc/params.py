@@ -189,6 +189,9 @@ class MpcParams(_Validated):
     solver_tolerance: float = param(1e-9, 'Primal/dual tolerance handed to the solver', '',
                                     1e-14, 1e-2, positive=True)
     max_iterations: int = param(1000, 'Iteration cap of the solver', '', 1, 1000000)
+    stop_after_failures: int = param(5, 'After this many consecutive failed solves the walk '
+                                     'is stopped: one final step beside the stance foot', '',
+                                     1, 1000)
     divergence_margin: float = param(0.01, 'Capture point this far outside the last support '
                                      'of the window reports divergence', 'm', 0.0, 1.0)
 
