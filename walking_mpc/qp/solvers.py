@@ -24,6 +24,7 @@ import numpy as np
 from ..exceptions import ConfigError
 
 INF = 1e20   # what "no bound" becomes for the backends
+KKT_TOLERANCE = 1e-9   # relative stationarity / complementarity accepted from ProxQP
 
 
 @dataclass
@@ -236,7 +237,19 @@ class ProxsuiteBackend(Backend):
         r = qp.results
         solved = r.info.status == self._px.proxqp.QPSolverOutput.PROXQP_SOLVED
         status = 'solved' if solved else str(r.info.status).split('.')[-1].lower()
-        x = Linv_T @ np.asarray(r.x)
+        y = np.asarray(r.x)
+        if solved:
+            # do not trust "solved": stationarity y + L^-1 q + C^T z = 0 (relative to the
+            # problem's scale) and complementarity of the multipliers, checked here
+            z = np.asarray(r.z)
+            Cy = C @ y
+            lo_c, hi_c = np.concatenate(low), np.concatenate(high)
+            stat = float(np.max(np.abs(y + qt + C.T @ z), initial=0.0)) / scale
+            slack = np.where(z > 0, hi_c - Cy, np.where(z < 0, Cy - lo_c, 0.0))
+            comp = float(np.max(np.abs(z * slack), initial=0.0)) / (scale * scale)
+            if stat > KKT_TOLERANCE or comp > KKT_TOLERANCE:
+                solved, status = False, f'kkt_residual {max(stat, comp):.1e}'
+        x = Linv_T @ y
         return self._finish(x, solved, status, r.info.iter, elapsed, None, lb, ub, A, lo, hi)
 
 
