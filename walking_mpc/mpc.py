@@ -260,7 +260,9 @@ class WalkingMpc:
                 solb = self._bound_backend.solve(qpb.P, qpb.q, qpb.lb, qpb.ub, qpb.A, qpb.lo,
                                                  qpb.hi, warm=self._shifted_active_set(qpb),
                                                  scale=False,
-                                                 P_changed=qpb.version != self._bounded_version)
+                                                 P_changed=qpb.version != self._bounded_version,
+                                                 change=self._jerk_change(
+                                                     self._bound_backend, qpb, state))
                 self._bounded_version = qpb.version
                 self._bounded_lam = solb.lam if solb.ok and qpb.A is None else None
                 solve_time += solb.solve_time
@@ -277,7 +279,8 @@ class WalkingMpc:
         elif formulation in ADAPTIVE:
             S = pen.directions(formulation)
             qp = prob.build_general(win, g, formulation, S)
-            sol = self._backend.solve(qp.P, qp.q, qp.lb, qp.ub, qp.A, qp.lo, qp.hi)
+            sol = self._backend.solve(qp.P, qp.q, qp.lb, qp.ub, qp.A, qp.lo, qp.hi,
+                                      change=self._jerk_change(self._backend, qp, state))
             solve_time += sol.solve_time
             iterations += sol.iterations
         update_time = time.perf_counter() - t_start - solve_time
@@ -303,6 +306,36 @@ class WalkingMpc:
         elif Zfixed is not None:
             res.xi_bound_l1 = res.xi_bound_linf = 0.0
         return res
+
+    def _jerk_change(self, backend, qp: QpData, state):
+        """
+        Offer the jerk as a better-conditioned variable to the backends that want it.
+
+        Z = P_zs c + P_zu U (4) per axis; for (16) Q = R^T Z, so x = M [U; e] + m with
+        M = blkdiag(R^T blkdiag(P_zu, P_zu), I) and m = [R^T P_zs c; 0].
+        """
+        if not backend.prefers_change:
+            return None
+        pv = self.problem.pv
+        N = self.N
+        n = len(qp.q)
+        z0 = pv.P_zs @ state                       # (N, 2)
+        M = np.zeros((n, n))
+        m = np.zeros(n)
+        if qp.formulation == 'bounded':
+            c, sn = qp.offset[:N], qp.offset[N:]
+            M[:N, :N] = c[:, None] * pv.P_zu
+            M[:N, N:2 * N] = sn[:, None] * pv.P_zu
+            M[N:2 * N, :N] = -sn[:, None] * pv.P_zu
+            M[N:2 * N, N:2 * N] = c[:, None] * pv.P_zu
+            m[:N] = c * z0[:, 0] + sn * z0[:, 1]
+            m[N:2 * N] = -sn * z0[:, 0] + c * z0[:, 1]
+        else:
+            M[:N, :N] = pv.P_zu
+            M[N:2 * N, N:2 * N] = pv.P_zu
+            m[:N], m[N:2 * N] = z0[:, 0], z0[:, 1]
+        M[2 * N:, 2 * N:] = np.eye(n - 2 * N)
+        return M, m
 
     def _shifted_active_set(self, qp: QpData):
         """

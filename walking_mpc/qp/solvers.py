@@ -66,19 +66,25 @@ class Backend:
         self.max_iterations = max_iterations
         self.feasibility_tol = max(1e-6, 10 * tolerance)
 
+    prefers_change = False   # solve in the better-conditioned variable of ``change`` if given
+
     def solve(self, P, q, lb, ub, A, lo, hi, warm=None, scale: bool = True,
-              P_changed: bool = True) -> QpSolution:
+              P_changed: bool = True, change=None) -> QpSolution:
         """
         Solve the QP; ``warm`` is an optional DAQP-style active-set sense array.
 
         ``scale=False`` skips the scaling (the bounded QP (16) is solved well unscaled);
-        ``P_changed=False`` tells a persistent backend that P equals the previous call's.
+        ``P_changed=False`` tells a persistent backend that P equals the previous call's;
+        ``change = (M, m)`` offers the affine change of variable x = M x' + m (the jerk
+        variable, see :meth:`solve_changed`), used by the backends that prefer it.
 
         The problem is Jacobi-scaled first (x = D y, D = diag(P)^-1/2): small gains such as
         nu = 0.001 on w in (21) otherwise give the factorisations a condition number near
         1e14 (DAQP then needs hundreds of proximal iterations); the scaled problem has a unit
         diagonal. Feasibility is re-checked on the unscaled problem.
         """
+        if change is not None and self.prefers_change:
+            return self.solve_changed(P, q, lb, ub, A, lo, hi, change)
         if not scale:
             sol = self._solve_scaled(P, q, lb, ub, A, lo, hi, warm, P_changed)
             sol.residual = check_solution(sol.x, lb, ub, A, lo, hi, 0.0)
@@ -97,7 +103,37 @@ class Backend:
             sol.ok, sol.status = False, 'inaccurate'
         return sol
 
+    def solve_changed(self, P, q, lb, ub, A, lo, hi, change) -> QpSolution:
+        """
+        Solve in the variable x' of x = M x' + m and map the solution back.
+
+        P' = M^T P M, q' = M^T (P m + q); the bounds on x become rows M x' in
+        [lb - m, ub - m] (finite ones), the rows A M x' in [lo - A m, hi - A m]. With the jerk
+        U as x' the Hessian of (14) has a condition number near 270 instead of 1e8.
+        """
+        M, m = change
+        fin = np.isfinite(lb) | np.isfinite(ub)
+        rows = [M[fin]]
+        low, high = [lb[fin] - m[fin]], [ub[fin] - m[fin]]
+        if A is not None and A.shape[0]:
+            rows.append(A @ M)
+            Am = A @ m
+            low.append(lo - Am)
+            high.append(hi - Am)
+        sol = self._solve_direct(M.T @ P @ M, M.T @ (P @ m + q), np.vstack(rows),
+                                 np.concatenate(low), np.concatenate(high))
+        sol.x = M @ sol.x + m
+        sol.lam = None
+        sol.residual = check_solution(sol.x, lb, ub, A, lo, hi, 0.0)
+        if sol.ok and sol.residual > self.feasibility_tol:
+            sol.ok, sol.status = False, 'inaccurate'
+        return sol
+
     def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None, P_changed=True) -> QpSolution:
+        raise NotImplementedError
+
+    def _solve_direct(self, P, q, C, lo, hi) -> QpSolution:
+        """Solve min 1/2 x^T P x + q^T x, lo <= C x <= hi as given (well conditioned)."""
         raise NotImplementedError
 
     def _finish(self, x, ok, status, iterations, elapsed, lam, lb, ub, A, lo, hi):
@@ -181,6 +217,7 @@ class ProxsuiteBackend(Backend):
     """
 
     name = 'proxsuite'
+    prefers_change = True     # the MPC offers the jerk variable: ProxQP converges there
 
     def __init__(self, tolerance: float = 1e-9, max_iterations: int = 1000):
         super().__init__(tolerance, max_iterations)
@@ -203,6 +240,20 @@ class ProxsuiteBackend(Backend):
         s.initial_guess = px.proxqp.InitialGuess.EQUALITY_CONSTRAINED_INITIAL_GUESS
         s.verbose = False
         return qp
+
+    def _solve_direct(self, P, q, C, lo, hi) -> QpSolution:
+        """Solve with ProxQP a well-conditioned problem (the jerk variable), not whitened."""
+        n = len(q)
+        t0 = time.perf_counter()
+        qp = self._make(n, C.shape[0])
+        qp.init(P, q, None, None, C, np.maximum(lo, -INF), np.minimum(hi, INF))
+        qp.solve()
+        elapsed = time.perf_counter() - t0
+        r = qp.results
+        solved = r.info.status == self._px.proxqp.QPSolverOutput.PROXQP_SOLVED
+        status = 'solved' if solved else str(r.info.status).split('.')[-1].lower()
+        return self._finish(np.array(r.x), solved, status, r.info.iter, elapsed, None,
+                            np.full(n, -np.inf), np.full(n, np.inf), C, lo, hi)
 
     def _solve_scaled(self, P, q, lb, ub, A, lo, hi, warm=None, P_changed=True) -> QpSolution:
         """Solve in y = L^T x (see the class docstring)."""
