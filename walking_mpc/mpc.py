@@ -314,7 +314,7 @@ class WalkingMpc:
         Z = P_zs c + P_zu U (4) per axis; for (16) Q = R^T Z, so x = M [U; e] + m with
         M = blkdiag(R^T blkdiag(P_zu, P_zu), I) and m = [R^T P_zs c; 0].
         """
-        if not backend.prefers_change:
+        if not getattr(backend, 'prefers_change', False):
             return None
         pv = self.problem.pv
         N = self.N
