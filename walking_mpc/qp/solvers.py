@@ -11,8 +11,8 @@ tolerance. Multipliers ``lam`` follow the DAQP sign convention for bounds then r
 (P x + q + [I; A]^T lam = 0, lam > 0 on an active upper bound, < 0 on an active lower bound).
 
 Backends: ``daqp`` (dual active set; a persistent workspace reused across ticks, warm active
-set), ``proxsuite`` (ProxQP dense with native box constraints, duality-gap check and explicit
-tolerances, see SOLVERS notes in the README), ``quadprog`` (Goldfarb-Idnani, cold).
+set), ``proxsuite`` (ProxQP dense on the jerk variable, duality-gap check and explicit
+tolerances, see the README's Solvers section), ``quadprog`` (Goldfarb-Idnani, cold).
 """
 from __future__ import annotations
 
@@ -205,15 +205,18 @@ class DaqpBackend(Backend):
 
 class ProxsuiteBackend(Backend):
     """
-    ProxQP dense on a whitened variable.
+    ProxQP dense, on a better-conditioned variable.
 
     The ZMP-variable Hessian of (14) has a condition number near 1e8 (N = 15) and ProxQP's
-    proximal ALM does not reach 1e-9 on it in 10^4 iterations. With the Cholesky factor
-    P = L L^T and y = L^T x the objective becomes 1/2 ||y||^2 + (L^-1 q)^T y (condition
-    number 1); the bounds become general rows L^-T y. ProxQP then converges in a few
-    iterations. Explicit eps_abs/eps_rel/max_iter and ``check_duality_gap`` are set (without
-    the gap check, points reported "solved" were seen to be wrong on this problem class); each
-    solve is a cold start, ProxQP's warm start having returned wrong points here.
+    proximal ALM does not reach 1e-9 on it in 10^4 iterations. When the caller offers the jerk
+    as the variable (``change``, :meth:`Backend.solve_changed`), the Hessian's condition
+    number is about 270 and ProxQP converges in 12-36 iterations to 4e-10 m. Without it the
+    problem is whitened (P = L L^T, y = L^T x, bounds as rows L^-T y), which converges but
+    was measured to stop up to centimetres from the optimum behind small residuals; its
+    stationarity and complementarity are then checked. Explicit eps_abs/eps_rel/max_iter and
+    ``check_duality_gap`` are set (without the gap check, points reported "solved" were seen
+    to be wrong on this problem class); each solve is a cold start, ProxQP's warm start having
+    returned wrong points here.
     """
 
     name = 'proxsuite'
