@@ -284,11 +284,8 @@ class WholeBodyIkNode(Node):
 
     # ------------------------------------------------------------------ parameters
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
-        changes = {p.name: ros_params.to_python(p.value) for p in parameters
-                   if p.type_ != Parameter.Type.NOT_SET}
         try:
-            values = ros_params.read_values(self, self._specs)
-            values.update(changes)
+            values = ros_params.proposed_values(self, self._specs, parameters)
             node_params, ik_params = split_values(values)
         except ConfigError as exc:
             return SetParametersResult(successful=False, reason=str(exc))

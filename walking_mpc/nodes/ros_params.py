@@ -172,6 +172,23 @@ def to_python(value: Any) -> Any:
     return value
 
 
+def proposed_values(node, specs: Sequence[Spec], parameters) -> dict[str, Any]:
+    """
+    Merge the current values with the ones an on-set-parameters callback is asked to apply.
+
+    :param node: The node.
+    :param specs: Its declared parameters.
+    :param parameters: The ``rclpy.parameter.Parameter`` list of the callback (unset ones are
+        ignored).
+    :return: ``{name: python value}`` as they would be after the change.
+    """
+    from rclpy.parameter import Parameter
+    values = read_values(node, specs)
+    values.update({p.name: to_python(p.value) for p in parameters
+                   if p.type_ != Parameter.Type.NOT_SET})
+    return values
+
+
 def read_values(node, specs: Sequence[Spec]) -> dict[str, Any]:
     """
     Read declared parameters back as ``{name: python value}``.

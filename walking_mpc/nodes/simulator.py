@@ -297,11 +297,8 @@ class LipmSimulator(Node):
         return self._state.copy()
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
-        changes = {p.name: ros_params.to_python(p.value) for p in parameters
-                   if p.type_ != Parameter.Type.NOT_SET}
         try:
-            values = ros_params.read_values(self, self._specs)
-            values.update(changes)
+            values = ros_params.proposed_values(self, self._specs, parameters)
             sim = SimulatorParams.from_dict({k: v for k, v in values.items()
                                              if '.' not in k})
             lipm = WalkingConfig.from_flat(

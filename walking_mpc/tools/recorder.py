@@ -24,14 +24,14 @@ from pathlib import Path
 import sys
 from typing import Any, Mapping
 
-import rclpy
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.utilities import remove_ros_args
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_typestore, Stores
+
+from walking_mpc.nodes import spin_node
 
 NODE_NAME = 'bag_recorder'
 
@@ -178,18 +178,13 @@ def main(args: list[str] | None = None) -> int:
         parser.error(str(exc))
     if not topics:
         parser.error('give topics or --all')
-    rclpy.init(args=argv)
-    node = None
-    try:
+
+    def make_recorder() -> BagRecorder:
         node = BagRecorder(options.output, topics)
         node.get_logger().info(f'recording {sorted(node.counts)} to {options.output}')
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        return node
+
+    spin_node(make_recorder, argv)
     return 0
 
 
