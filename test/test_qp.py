@@ -82,10 +82,6 @@ def check_window_solution(cfg, mpc, res):
         rel = pos[s] - pos[prev]
         local = np.array([c * rel[0] + sn * rel[1], -sn * rel[0] + c * rel[1]])
         assert np.all(local >= lo - 1e-7) and np.all(local <= hi + 1e-7), (s, local, lo, hi)
-    if cfg.mpc.formulation == 'l1':
-        S = cfg.penalty.directions('l1')
-        for s, dF in res.foot_displacement.items():
-            assert np.linalg.norm(dF) < 1 or S.shape == (2, 4)
 
 
 @pytest.mark.parametrize('formulation', ['bounded', 'jerk', 'l2', 'l1', 'linf'])

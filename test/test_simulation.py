@@ -80,7 +80,7 @@ def test_bounded_reports_divergence_under_push():
     log = run('bounded', PUSH)
     s = log.summary()
     assert s['diverged'] and s['max_foot_displacement'] == 0.0
-    assert s['fallbacks'] == 0 or s['diverged']
+    assert s['first_divergence_at'] is not None and s['first_divergence_at'] > PUSH.start
 
 
 def test_l1_linf_without_push_never_move():
