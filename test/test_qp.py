@@ -280,3 +280,30 @@ def test_proxsuite_in_the_jerk_variable_matches_daqp(formulation):
         state = integrate(state, ra.jerk[0], 0.1,
                           np.array([0.0, 1.0 / cfg.lipm.mass]) if pushed else None)
     assert solved == 30
+
+
+def test_l1_decision_variables_are_non_negative_and_map_to_the_feet():
+    """(20): dV >= 0 at the solution, and F - F_ref = S dV for every variable step."""
+    from walking_mpc.qp.solvers import make_backend
+    from walking_mpc.window import build_window
+    cfg = WalkingConfig().replace(mpc={'formulation': 'l1'})
+    plan = straight_plan(6, 0.04, cfg.gait)
+    S = cfg.penalty.directions('l1')
+    backend = make_backend('quadprog')
+    moved = 0
+    mpc = WalkingMpc(cfg, plan)
+    state = np.zeros((3, 2))
+    for k in range(12):
+        win = build_window(mpc.timeline, mpc.tick, mpc.N, cfg.mpc)
+        g = mpc.problem.gradient(state, win.zmp_ref)
+        qp = mpc.problem.build_general(win, g, 'l1', S)
+        sol = backend.solve(qp.P, qp.q, qp.lb, qp.ub, qp.A, qp.lo, qp.hi)
+        res = mpc.step(state)
+        assert sol.ok and res.ok
+        for st, dv in mpc.problem.decode_dv(qp, sol.x).items():
+            assert np.all(dv >= -1e-9), dv
+            np.testing.assert_allclose(S @ dv, res.foot_displacement[st], atol=1e-7)
+            moved += np.linalg.norm(S @ dv) > 1e-4
+        state = integrate(state, res.jerk[0], 0.1,
+                          np.array([0.0, 1.5 / cfg.lipm.mass]) if 4 <= k < 8 else None)
+    assert moved >= 2
