@@ -27,7 +27,7 @@ import numpy as np
 
 from .exceptions import ConfigError, PlanError, StateError, WalkingMpcError
 from .footsteps import FootstepPlan, Timeline, straight_plan, validate_plan
-from .lipm import capture_point, check_state, omega, state_matrices
+from .lipm import capture_point, check_state, state_matrices
 from .params import WalkingConfig
 from .qp.problem import LmpcProblem, QpData, convex_hull, hull_halfplanes
 from .qp.solvers import make_backend
@@ -477,10 +477,6 @@ class WalkingMpc:
         elif self._last is not None:
             self._last = res
 
-    def state_after(self, res: MpcResult) -> np.ndarray:
-        """Predicted c_{k+1} of a result (what open loop uses)."""
-        return res.com[1].copy()
-
 
 def _rectangle_corners_many(pos: np.ndarray, yaw: np.ndarray, bounds) -> np.ndarray:
     """Corners (4 m, 2) of the ZMP rectangles (front, left, back, right) of m feet."""
@@ -490,11 +486,6 @@ def _rectangle_corners_many(pos: np.ndarray, yaw: np.ndarray, bounds) -> np.ndar
     x = pos[:, None, 0] + c[:, None] * local[:, 0] - s[:, None] * local[:, 1]
     y = pos[:, None, 1] + s[:, None] * local[:, 0] + c[:, None] * local[:, 1]
     return np.stack([x.ravel(), y.ravel()], axis=1)
-
-
-def omega_of(config: WalkingConfig) -> float:
-    """Natural frequency of the configured LIPM [1/s]."""
-    return omega(config.lipm.com_height, config.lipm.gravity)
 
 
 __all__ = ['WalkingMpc', 'MpcResult', 'StepReport', 'PlanError', 'SINGLE', 'QpData']

@@ -51,7 +51,6 @@ class QpData:
     A: np.ndarray | None
     lo: np.ndarray | None
     hi: np.ndarray | None
-    n_theta: int = 0                                 # kept 0: thetas are eliminated exactly
     dv_steps: list = field(default_factory=list)   # variable step indices (dV blocks)
     s: int = 0                                       # directions per step
     offset: np.ndarray | None = None                 # jerk: Z = offset + P_zu U; bounded: cos, sin
@@ -363,7 +362,7 @@ class LmpcProblem:
             A = np.vstack([A, extra])
             lo = np.concatenate([lo, np.full(n_dv, -INF), np.zeros(n_dv)])
             hi = np.concatenate([hi, np.zeros(n_dv), np.full(n_dv, INF)])
-        return QpData(formulation, P, q, lb, ub, A, lo, hi, 0, dv_steps, s)
+        return QpData(formulation, P, q, lb, ub, A, lo, hi, dv_steps, s)
 
     # ------------------------------------------------------------------ jerk formulation
     def build_jerk(self, win: Window, state: np.ndarray, zmp_ref: np.ndarray,
