@@ -116,3 +116,39 @@ def test_installed_simulator_publishes(workspace, ros_context, executor, domain_
         listener.destroy_node()
     assert proc.returncode in (0, -signal.SIGINT), output
     assert 'Traceback' not in output, output
+
+
+def test_installed_generator_publishes_with_params_file(workspace, ros_context, executor,
+                                                        domain_id):
+    """What `ros2 run walking_mpc walking_pattern_generator --ros-args --params-file` runs."""
+    from geometry_msgs.msg import PointStamped
+    from rclpy.node import Node
+
+    ws, _ = workspace
+    prefix = ws / 'install' / PACKAGE
+    env = install_environment(ws)
+    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+               PYTHONUNBUFFERED='1')
+    config = prefix / 'share' / PACKAGE / 'config'
+    cmd = [str(prefix / 'lib' / PACKAGE / 'walking_pattern_generator'), '--ros-args',
+           '--params-file', str(config / 'walking_mpc.yaml'),
+           '--params-file', str(config / 'walking_pattern_generator.yaml'),
+           '-p', 'mpc.formulation:=l1']
+    listener = Node('colcon_generator_listener', context=ros_context)
+    got = []
+    listener.create_subscription(PointStamped, 'zmp', got.append, 10)
+    executor.add_node(listener)
+    proc = subprocess.Popen(cmd, env=env, cwd=ws, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True)
+    try:
+        ok = spin_until(executor, lambda: len(got) >= 3 or proc.poll() is not None, 30.0)
+        assert ok and proc.poll() is None, f'generator exited: {proc.poll()}'
+        assert got[-1].header.frame_id == 'world'
+        # standing on the default feet at +-5 cm: the ZMP reference stays between them
+        assert abs(got[-1].point.y) <= 0.05 + 1e-9
+    finally:
+        stop_process(proc)
+        output = proc.stdout.read() if proc.stdout else ''
+        listener.destroy_node()
+    assert proc.returncode in (0, -signal.SIGINT), output
+    assert 'Traceback' not in output, output
