@@ -83,8 +83,14 @@ def test_ament_index_finds_package(workspace):
     assert Path(out.stdout.strip()) == ws / 'install' / PACKAGE / 'share' / PACKAGE
 
 
-def test_installed_simulator_publishes(workspace, ros_context, executor, domain_id):
-    from nav_msgs.msg import Odometry
+def receive_from_installed(workspace, ros_context, executor, domain_id, executable,
+                           config_files, extra_args, msg_type, topic):
+    """
+    Run an installed executable as ``ros2 run`` does, with ``--ros-args --params-file``.
+
+    :return: the first (at least 3) messages it published on ``topic``; the process is
+        stopped and must have exited cleanly, without a traceback.
+    """
     from rclpy.node import Node
 
     ws, _ = workspace
@@ -93,62 +99,50 @@ def test_installed_simulator_publishes(workspace, ros_context, executor, domain_
     env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                PYTHONUNBUFFERED='1')
     config = prefix / 'share' / PACKAGE / 'config'
-    cmd = [str(prefix / 'lib' / PACKAGE / 'lipm_simulator'), '--ros-args',
-           '--params-file', str(config / 'walking_mpc.yaml'),
-           '--params-file', str(config / 'lipm_simulator.yaml'),
-           '-p', 'initial_com:=[0.3, -0.1]', '-p', 'period:=0.05']
-    listener = Node('colcon_listener', context=ros_context)
+    cmd = [str(prefix / 'lib' / PACKAGE / executable), '--ros-args']
+    for name in config_files:
+        cmd += ['--params-file', str(config / name)]
+    cmd += extra_args
+    listener = Node(f'colcon_listener_{executable}', context=ros_context)
     got = []
-    listener.create_subscription(Odometry, 'com_state', got.append, 10)
+    listener.create_subscription(msg_type, topic, got.append, 10)
     executor.add_node(listener)
     proc = subprocess.Popen(cmd, env=env, cwd=ws, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
     try:
         ok = spin_until(executor, lambda: len(got) >= 3 or proc.poll() is not None, 30.0)
-        assert ok and proc.poll() is None, f'simulator exited: {proc.poll()}'
-        assert len(got) >= 3
-        pos = got[-1].pose.pose.position
-        assert (pos.x, pos.y, pos.z) == pytest.approx((0.3, -0.1, 0.26))
-        assert got[-1].header.frame_id == 'world'
+        assert ok and proc.poll() is None, f'{executable} exited: {proc.poll()}'
     finally:
         stop_process(proc)
         output = proc.stdout.read() if proc.stdout else ''
         listener.destroy_node()
     assert proc.returncode in (0, -signal.SIGINT), output
     assert 'Traceback' not in output, output
+    assert len(got) >= 3
+    return got
+
+
+def test_installed_simulator_publishes(workspace, ros_context, executor, domain_id):
+    from nav_msgs.msg import Odometry
+
+    got = receive_from_installed(
+        workspace, ros_context, executor, domain_id, 'lipm_simulator',
+        ['walking_mpc.yaml', 'lipm_simulator.yaml'],
+        ['-p', 'initial_com:=[0.3, -0.1]', '-p', 'period:=0.05'], Odometry, 'com_state')
+    pos = got[-1].pose.pose.position
+    assert (pos.x, pos.y, pos.z) == pytest.approx((0.3, -0.1, 0.26))
+    assert got[-1].header.frame_id == 'world'
 
 
 def test_installed_generator_publishes_with_params_file(workspace, ros_context, executor,
                                                         domain_id):
     """What `ros2 run walking_mpc walking_pattern_generator --ros-args --params-file` runs."""
     from geometry_msgs.msg import PointStamped
-    from rclpy.node import Node
 
-    ws, _ = workspace
-    prefix = ws / 'install' / PACKAGE
-    env = install_environment(ws)
-    env.update(ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               PYTHONUNBUFFERED='1')
-    config = prefix / 'share' / PACKAGE / 'config'
-    cmd = [str(prefix / 'lib' / PACKAGE / 'walking_pattern_generator'), '--ros-args',
-           '--params-file', str(config / 'walking_mpc.yaml'),
-           '--params-file', str(config / 'walking_pattern_generator.yaml'),
-           '-p', 'mpc.formulation:=l1']
-    listener = Node('colcon_generator_listener', context=ros_context)
-    got = []
-    listener.create_subscription(PointStamped, 'zmp', got.append, 10)
-    executor.add_node(listener)
-    proc = subprocess.Popen(cmd, env=env, cwd=ws, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
-    try:
-        ok = spin_until(executor, lambda: len(got) >= 3 or proc.poll() is not None, 30.0)
-        assert ok and proc.poll() is None, f'generator exited: {proc.poll()}'
-        assert got[-1].header.frame_id == 'world'
-        # standing on the default feet at +-5 cm: the ZMP reference stays between them
-        assert abs(got[-1].point.y) <= 0.05 + 1e-9
-    finally:
-        stop_process(proc)
-        output = proc.stdout.read() if proc.stdout else ''
-        listener.destroy_node()
-    assert proc.returncode in (0, -signal.SIGINT), output
-    assert 'Traceback' not in output, output
+    got = receive_from_installed(
+        workspace, ros_context, executor, domain_id, 'walking_pattern_generator',
+        ['walking_mpc.yaml', 'walking_pattern_generator.yaml'], ['-p', 'mpc.formulation:=l1'],
+        PointStamped, 'zmp')
+    assert got[-1].header.frame_id == 'world'
+    # standing on the default feet at +-5 cm: the ZMP reference stays between them
+    assert abs(got[-1].point.y) <= 0.05 + 1e-9
