@@ -108,6 +108,7 @@ class WalkingMpc:
         self.fallbacks = 0
         self.stopping = False
         self._bounded_version = None
+        self._bounded_lam = None
         A, B, _, _, _ = state_matrices(self.T, self.config.lipm.com_height,
                                        self.config.lipm.gravity)
         self._A, self._B = A, B
@@ -253,31 +254,32 @@ class WalkingMpc:
         iterations = 0
         solve_time = 0.0
         Zfixed = None
-        if formulation in ('bounded', 'l1', 'linf') or formulation == 'l2':
-            if formulation == 'bounded' or formulation in ('l1', 'linf'):
-                qpb = prob.build_bounded(win, g)
-                # (16) is solved unscaled; the Hessian is handed over only when it changed
-                solb = self._bound_backend.solve(qpb.P, qpb.q, qpb.lb, qpb.ub, qpb.A, qpb.lo,
-                                                 qpb.hi, warm=self._shifted_active_set(qpb),
-                                                 scale=False,
-                                                 P_changed=qpb.version != self._bounded_version,
-                                                 change=self._jerk_change(
-                                                     self._bound_backend, qpb, state))
-                self._bounded_version = qpb.version
-                self._bounded_lam = solb.lam if solb.ok and qpb.A is None else None
-                solve_time += solb.solve_time
-                iterations += solb.iterations
-                if formulation == 'bounded':
-                    qp, sol = qpb, solb
-                elif solb.ok:
-                    Zfixed = prob.decode_zmp(qpb, solb.x)
+        S = pen.directions(formulation) if formulation in ADAPTIVE else None
+        # the fixed-feet QP (16): the bounded formulation itself, and for l1/linf the problem
+        # whose optimum gives the Section V-E bounds on xi
+        if formulation in ('bounded', 'l1', 'linf'):
+            qpb = prob.build_bounded(win, g)
+            # (16) is solved unscaled; the Hessian is handed over only when it changed
+            solb = self._bound_backend.solve(qpb.P, qpb.q, qpb.lb, qpb.ub, qpb.A, qpb.lo,
+                                             qpb.hi, warm=self._shifted_active_set(qpb),
+                                             scale=False,
+                                             P_changed=qpb.version != self._bounded_version,
+                                             change=self._jerk_change(
+                                                 self._bound_backend, qpb, state))
+            self._bounded_version = qpb.version
+            self._bounded_lam = solb.lam if solb.ok and qpb.A is None else None
+            solve_time += solb.solve_time
+            iterations += solb.iterations
+            if formulation == 'bounded':
+                qp, sol = qpb, solb
+            elif solb.ok:
+                Zfixed = prob.decode_zmp(qpb, solb.x)
         if formulation == 'jerk':
             qp = prob.build_jerk(win, state, win.zmp_ref, velocity_ref)
             sol = self._backend.solve(qp.P, qp.q, qp.lb, qp.ub, qp.A, qp.lo, qp.hi)
             solve_time += sol.solve_time
             iterations += sol.iterations
         elif formulation in ADAPTIVE:
-            S = pen.directions(formulation)
             qp = prob.build_general(win, g, formulation, S)
             sol = self._backend.solve(qp.P, qp.q, qp.lb, qp.ub, qp.A, qp.lo, qp.hi,
                                       change=self._jerk_change(self._backend, qp, state))
@@ -292,7 +294,6 @@ class WalkingMpc:
         Z = prob.decode_zmp(qp, sol.x)
         dF = {}
         if formulation in ADAPTIVE:
-            S = pen.directions(formulation)
             dF = {st: S @ dv for st, dv in prob.decode_dv(qp, sol.x).items()}
         jerk = prob.pv.P_zu_inv @ (Z - prob.pv.P_zs @ state)     # U = P_zu^-1 (Z - P_zs c)
         res = self._result(win, state, Z, jerk, formulation, True, sol.status)
@@ -345,7 +346,7 @@ class WalkingMpc:
         j now is sample j + 1 of the previous window, the last sample repeats. Only for the
         pure box QP of unchanged size (F-F rows change the structure).
         """
-        lam = self.__dict__.get('_bounded_lam')
+        lam = self._bounded_lam
         if lam is None or qp.A is not None or len(lam) != len(qp.q) or \
                 not self.config.mpc.warm_start:
             return None
