@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import json
 import math
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -145,18 +146,17 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
     log = SimulationLog(config, config.mpc.formulation, push=push)
     lp = config.lipm
     schedule = sorted(velocity_schedule or [], key=lambda e: e[0])
-    import time as _time
     for k in range(n_ticks):
         t = k * T
         while schedule and schedule[0][0] <= t + 1e-9:
             mpc.set_velocity_goal(*schedule.pop(0)[1])
-        t0 = _time.perf_counter()
+        t0 = time.perf_counter()
         try:
             res = mpc.step(state)
         except StateError:      # the plant left the plausible range: it has diverged
             log.ticks[-1]['diverging'] = True if log.ticks else None
             break
-        tick_time = _time.perf_counter() - t0
+        tick_time = time.perf_counter() - t0
         kind, a, b, _, _ = mpc.timeline.phase_at(k)
         zmp = zmp_from_state(state, lp.com_height, lp.gravity)
         log.samples.append({

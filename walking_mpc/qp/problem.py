@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..footsteps import safety_zone_box
 from ..lipm import build_preview
 from ..params import WalkingConfig
 from ..window import SINGLE, Window
@@ -286,7 +287,6 @@ class LmpcProblem:
                 ff_rows.append(np.ones(k, dtype=bool))
         # safety zones (13) for each variable step relative to its predecessor
         if dv_steps:
-            from ..footsteps import safety_zone_box
             gait = self.config.gait
             for st in dv_steps:
                 prev = st - 1
