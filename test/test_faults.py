@@ -43,7 +43,8 @@ def assert_zmp_in_reported_support(res, bounds):
 
 @pytest.mark.parametrize('formulation', ['bounded', 'l1', 'linf'])
 def test_push_too_strong_reports_divergence_keeps_zmp_in_support_and_resumes(formulation):
-    config = WalkingConfig().replace(mpc={'formulation': formulation})
+    # fall_timeout 0: diverging is reported but never taken as a fall (see test_fall_*)
+    config = WalkingConfig().replace(mpc={'formulation': formulation, 'fall_timeout': 0.0})
     T, mass = config.mpc.sampling_period, config.lipm.mass
     plan = straight_plan(10, 0.04, config.gait)
     mpc, twin = WalkingMpc(config, plan), WalkingMpc(config, plan)

@@ -44,3 +44,7 @@ class InfeasibleError(WalkingMpcError):
 
 class FrameNotFound(WalkingMpcError, KeyError):
     """A frame name does not exist in the robot model."""
+
+
+class TickError(WalkingMpcError, ValueError):
+    """A tick index the timeline cannot take (already solved: time runs forward only)."""

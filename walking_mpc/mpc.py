@@ -1,11 +1,19 @@
 """
 The walking pattern generator: one LMPC solve per tick.
 
-``WalkingMpc.step(state)`` takes the CoM state c_k (3 x 2: position, velocity, acceleration;
-columns x, y) at tick k, builds the preview window from the timeline, solves the selected
-formulation, and returns an :class:`MpcResult`: the ZMP Z = (z_{k+1} .. z_{k+N}), the jerks
-U = P_zu^-1 (Z - P_zs c_k), the CoM trajectory, the footsteps with their adapted positions
-F_i = F_i^ref + S dV_i (8), and the solver report. The first jerk is the command for [k, k+1].
+``WalkingMpc.step(state, tick=k)`` takes the CoM state c_k (3 x 2: position, velocity,
+acceleration; columns x, y) at sample k (time t_k = k T), builds the preview window from the
+timeline, solves the selected formulation, and returns an :class:`MpcResult`: the ZMP
+Z = (z_{k+1} .. z_{k+N}), the jerks U = P_zu^-1 (Z - P_zs c_k), the CoM trajectory, the
+footsteps with their adapted positions F_i = F_i^ref + S dV_i (8), and the solver report. The
+first jerk is the command for [k, k+1].
+
+Time comes from the caller's clock, not from the number of calls: ``tick`` is the sample the
+call solves for (:meth:`WalkingMpc.tick_at` maps a time to it); without it the call solves
+the sample after the previous one. Skipped samples (a late or missed tick) advance the
+timeline as if their ticks had run: steps that touched down meanwhile land at the positions
+the last solve adapted them to, and the open-loop prediction and the fallback read the
+previous plan at the right sample. Ticks only go forward (:class:`TickError`).
 
 A failed solve never raises out of ``step``: the result is the previous plan shifted by one
 sample (``fallback = True``) and says why. With fixed feet (``bounded``/``jerk``) the QP is
@@ -20,14 +28,15 @@ norms of l1 and l-inf). Both bounds are reported each tick.
 """
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .exceptions import ConfigError, PlanError, StateError, WalkingMpcError
-from .footsteps import FootstepPlan, Timeline, straight_plan, validate_plan
-from .lipm import capture_point, check_state, state_matrices
+from .exceptions import ConfigError, PlanError, StateError, TickError, WalkingMpcError
+from .footsteps import Footstep, FootstepPlan, Timeline, straight_plan, validate_plan
+from .lipm import capture_point, check_state, integrate, state_matrices
 from .params import WalkingConfig
 from .qp.problem import LmpcProblem, QpData, convex_hull, hull_halfplanes
 from .qp.solvers import make_backend
@@ -72,6 +81,8 @@ class MpcResult:
     iterations: int = 0
     fallback: bool = False
     diverging: bool = False
+    fallen: bool = False             # diverging for mpc.fall_timeout: stand-still plan held
+    skipped: int = 0                 # samples skipped since the previous solve
     capture_point_error: float = 0.0  # [m] terminal capture point outside the last support
     xi_bound_l1: float = float('nan')
     xi_bound_linf: float = float('nan')
@@ -100,7 +111,9 @@ class WalkingMpc:
         self._bound_backend = make_backend(self.config.mpc.solver,
                                            self.config.mpc.solver_tolerance,
                                            self.config.mpc.max_iterations)
-        self.tick = 0
+        self.tick = 0               # the next sample to solve
+        self.fallen = False
+        self._diverging_since: int | None = None
         self.velocity_goal: np.ndarray | None = None
         self._planner = None
         self._last: MpcResult | None = None
@@ -120,8 +133,17 @@ class WalkingMpc:
     # ------------------------------------------------------------------ inputs
     @property
     def time(self) -> float:
-        """Time of the current tick [s]."""
+        """Time of the next tick to solve [s] (``tick * T``)."""
         return self.tick * self.T
+
+    def tick_at(self, t: float) -> int:
+        """
+        Sample whose period [k T, (k + 1) T) holds the time ``t`` [s] (a late tick's sample).
+
+        :param t: Time since the timeline's origin (sample 0) [s].
+        :return: k = floor(t / T), with 1e-6 T of tolerance for rounding.
+        """
+        return int(math.floor(t / self.T + 1e-6))
 
     def set_plan(self, plan: FootstepPlan, restart: bool = False) -> None:
         """
@@ -185,34 +207,71 @@ class WalkingMpc:
             self._planner = VelocityPlanner(config.gait, self.T)
 
     # ------------------------------------------------------------------ the tick
-    def predicted_state(self) -> np.ndarray | None:
-        """Return the state c_k predicted by the previous tick's plan (open loop), if any."""
-        if self._last is None:
-            return None
-        return self._last.com[1].copy()
-
-    def step(self, state=None) -> MpcResult:
+    def predicted_state(self, tick: int | None = None) -> np.ndarray | None:
         """
-        Solve one tick and advance the clock by T.
+        Return the state at sample ``tick`` predicted by the previous plan (open loop).
 
-        :param state: (3, 2) CoM state at the current tick; None runs open loop on the
-            previous prediction (or rest at the feet' midpoint at the first tick).
+        :param tick: Sample (default: the next tick, ``self.tick``); beyond the previous
+            window the last planned state is integrated with zero jerk.
+        :return: (3, 2) state, or None before the first solve.
+        """
+        last = self._last
+        if last is None:
+            return None
+        i = (self.tick if tick is None else int(tick)) - last.tick
+        if i < 0:
+            raise TickError(f'sample {last.tick + i} is before the last solved sample '
+                            f'{last.tick}')
+        if i <= self.N:
+            return last.com[i].copy()
+        return integrate(last.com[self.N], np.zeros(2), (i - self.N) * self.T)
+
+    def state_at(self, t: float) -> np.ndarray | None:
+        """
+        Return the state at time ``t`` [s] on the previous plan (piecewise-constant jerk).
+
+        Before the previous plan's first sample the plan's first jerk is used backwards
+        (exact for the LIPM when the plant followed it); beyond its window, zero jerk.
+
+        :return: (3, 2) state, or None before the first solve.
+        """
+        last = self._last
+        if last is None:
+            return None
+        u = t / self.T - last.tick          # position in the previous plan [samples]
+        j = int(min(max(math.floor(u), 0), self.N))
+        jerk = last.jerk[j] if j < self.N else np.zeros(2)
+        return integrate(last.com[j], jerk, (u - j) * self.T)
+
+    def step(self, state=None, tick: int | None = None) -> MpcResult:
+        """
+        Solve the tick of sample ``tick`` (time ``tick * T``); the next call's default is after it.
+
+        :param state: (3, 2) CoM state at that sample; None runs open loop on the previous
+            prediction for that sample (or rest at the feet' midpoint at the first tick).
+        :param tick: The sample to solve, from the caller's clock (:meth:`tick_at`); default
+            the sample after the previous call's. Samples skipped in between advance the
+            timeline as if they had been solved (see the module docstring).
         :return: MpcResult (never raises for solver failures).
         :raises StateError: If ``state`` is malformed (nothing is changed then).
+        :raises TickError: If ``tick`` was already solved (nothing is changed then).
         """
+        k = self.tick if tick is None else int(tick)
+        if k < self.tick:
+            raise TickError(f'sample {k} is already solved: the next sample is {self.tick} '
+                            '(ticks only go forward)')
         if state is None:
-            state = self.predicted_state()
+            state = self.predicted_state(k)
             if state is None:
-                state = np.zeros((3, 2))
-                st = self.timeline.steps
-                state[0] = 0.5 * (st[0].actual + st[1].actual)
+                state = self.rest_state()
         state = check_state(state)
         t_start = time.perf_counter()
-        k = self.tick
+        skipped = k - self.tick
+        self.tick = k
         cfg = self.config
         formulation = cfg.mpc.formulation
         velocity_ref = None
-        if self.velocity_goal is not None:
+        if self.velocity_goal is not None and not self.fallen:    # no steps while down
             self._planner.update(self.timeline, k, tuple(self.velocity_goal), self.N)
             self.problem.bind_timeline(self.timeline)
             from .velocity import reference_velocity
@@ -226,14 +285,96 @@ class WalkingMpc:
             result = self._solve(win, state, g, velocity_ref, formulation, t_start)
         except WalkingMpcError as exc:
             result = self._fallback(win, state, f'{type(exc).__name__}: {exc}', formulation)
+        result.skipped = skipped
         self._finish(result, win, state)
         if result.fallback and self.failures >= cfg.mpc.stop_after_failures and \
                 not self.stopping:
             self._stop_walking()
             result.message += (f'; {self.failures} consecutive failures: stopping (one final '
                                'step beside the stance foot)')
+        self._check_fall(result, state)
         self.tick += 1
         return result
+
+    def rest_state(self) -> np.ndarray:
+        """The CoM at rest above the midpoint of the two feet on the ground."""
+        state = np.zeros((3, 2))
+        st = self.timeline.steps
+        i = self.timeline.last_landed(self.tick)
+        state[0] = 0.5 * (st[i - 1].actual + st[i].actual)
+        return state
+
+    def _check_fall(self, res: MpcResult, state) -> None:
+        """
+        Fall detection: diverging for ``mpc.fall_timeout`` means the robot is down.
+
+        From then on no step is planned (the feet not yet landed are dropped, the robot
+        stands on the last two landed steps) and every tick returns the stand-still plan
+        over those supports (the QP over the standing double support), flagged ``fallen``,
+        until the capture point is back inside the supports or :meth:`reinitialise` is
+        called.
+        """
+        timeout = self.config.mpc.fall_timeout
+        if not res.diverging:
+            self._diverging_since = None
+            self.fallen = False
+            return
+        if self._diverging_since is None:
+            self._diverging_since = res.tick
+        res.fallen = self.fallen
+        if self.fallen or timeout <= 0.0 or \
+                (res.tick - self._diverging_since) * self.T + 1e-9 < timeout:
+            return
+        self.fallen = True
+        self._hold_feet()
+        res.fallen = True
+        res.message = (f'fallen: diverging since t={self._diverging_since * self.T:.2f} s '
+                       f'(>= fall_timeout {timeout} s); steps stopped, standing plan held')
+
+    def _hold_feet(self) -> None:
+        """Drop every step not yet landed: the robot stands on the last two landed steps."""
+        landed = self.timeline.last_landed(self.tick)
+        del self.timeline.steps[landed + 1:]
+        self.problem.bind_timeline(self.timeline)
+        self.velocity_goal = None
+        self.stopping = True
+
+    def reinitialise(self, state, tick: int | None = None, feet=None) -> None:
+        """
+        Start again standing, with the feet under a measured CoM (restart, plant reset).
+
+        :param state: (3, 2) measured CoM state (only the position is used for the feet).
+        :param tick: Sample of the restart (default: the next sample).
+        :param feet: Optional ((x, y, yaw) left, (x, y, yaw) right) measured soles; default
+            both feet at ``gait.step_width`` / 2 beside the CoM, with the current heading.
+        :raises StateError: If ``state`` or ``feet`` is malformed (nothing changed then).
+        """
+        state = check_state(state)
+        k = self.tick if tick is None else int(tick)
+        if k < self.tick:
+            raise TickError(f'sample {k} is before the next sample {self.tick}')
+        if feet is None:
+            yaw = self.timeline.heading(max(self.tick - 1, 0))
+            half = 0.5 * self.config.gait.step_width
+            n = np.array([-np.sin(yaw), np.cos(yaw)])
+            left = (*(state[0] + half * n), yaw)
+            right = (*(state[0] - half * n), yaw)
+        else:
+            left, right = (tuple(float(v) for v in f) for f in feet)
+            if not np.all(np.isfinite(left + right)) or len(left + right) != 6:
+                raise StateError(f'feet {feet} must be two finite (x, y, yaw)')
+        steps = [Footstep('right', *right), Footstep('left', *left)]
+        plan = FootstepPlan(steps, k * self.T, self.config.gait.frame_id)
+        self.timeline = Timeline.from_plan(plan, self.T, self.config.gait)
+        self.problem.bind_timeline(self.timeline)
+        self.tick = k
+        self._last = None
+        self._bounded_lam = None
+        self.failures = 0
+        self.fallen = False
+        self._diverging_since = None
+        self.velocity_goal = None
+        self.stopping = False
 
     def _stop_walking(self) -> None:
         """
@@ -340,7 +481,7 @@ class WalkingMpc:
 
     def _shifted_active_set(self, qp: QpData):
         """
-        Warm start of (16): the previous tick's active bounds shifted by one sample.
+        Warm start of (16): the previous tick's active bounds shifted by the samples since.
 
         DAQP sense flags per bound: 1 = active upper, 3 = active lower, 0 = inactive; sample
         j now is sample j + 1 of the previous window, the last sample repeats. Only for the
@@ -348,15 +489,12 @@ class WalkingMpc:
         """
         lam = self._bounded_lam
         if lam is None or qp.A is not None or len(lam) != len(qp.q) or \
-                not self.config.mpc.warm_start:
+                not self.config.mpc.warm_start or self._last is None:
             return None
         N = self.N
+        shift = np.minimum(np.arange(N) + self.tick - self._last.tick, N - 1)
         sense = np.where(lam > 0, 1, np.where(lam < 0, 3, 0)).astype(np.int32)
-        out = np.empty_like(sense)
-        for base in (0, N):
-            out[base:base + N - 1] = sense[base + 1:base + N]
-            out[base + N - 1] = sense[base + N - 1]
-        return out
+        return np.concatenate([sense[shift], sense[N + shift]])
 
     def _exact_penalty_bounds(self, res: MpcResult, win: Window, Zfixed, g) -> None:
         """Section V-E bounds on xi from the fixed-feet optimum (see module docstring)."""
@@ -423,8 +561,9 @@ class WalkingMpc:
         self.failures += 1
         self.fallbacks += 1
         N = self.N
-        if self._last is not None:
-            Z = np.vstack([self._last.zmp[1:], self._last.zmp[-1:]])
+        if self._last is not None:        # sample k + 1 + j was sample j + gap of that plan
+            gap = self.tick - self._last.tick
+            Z = self._last.zmp[np.minimum(np.arange(N) + gap, N - 1)].copy()
         else:
             Z = win.zmp_ref.copy()
         d = np.array(self.config.mpc.zmp_bounds)

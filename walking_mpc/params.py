@@ -192,8 +192,11 @@ class MpcParams(_Validated):
     stop_after_failures: int = param(5, 'After this many consecutive failed solves the walk '
                                      'is stopped: one final step beside the stance foot', '',
                                      1, 1000)
-    divergence_margin: float = param(0.01, 'Capture point this far outside the last support '
-                                     'of the window reports divergence', 'm', 0.0, 1.0)
+    divergence_margin: float = param(0.01, 'Capture point this far outside the hull of the '
+                                     "window's supports reports divergence", 'm', 0.0, 1.0)
+    fall_timeout: float = param(0.5, 'Diverging this long (capture point outside the supports) '
+                                'means fallen: no more steps, a stand-still plan over the '
+                                'current supports is held, ERROR; 0 = never', 's', 0.0, 60.0)
 
     def _validate_cross(self) -> None:
         if len(self.zmp_bounds) != 4:

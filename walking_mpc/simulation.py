@@ -48,6 +48,8 @@ class SimulationLog:
     footsteps: list = field(default_factory=list)
     push: Push | None = None
     results: list = field(default_factory=list)   # MpcResult per tick (not serialised)
+    fall_time: float | None = None                # [s] when the robot was taken as fallen
+    fall_reason: str = ''
 
     def summary(self) -> dict:
         """Summarise: steps taken, foot displacement, divergence and solve-time figures."""
@@ -69,6 +71,9 @@ class SimulationLog:
         landed = sum(1 for f in self.footsteps if f['index'] >= 2 and f['landed'])
         return {
             'formulation': self.formulation,
+            'fallen': self.fall_time is not None,
+            'fall_time': self.fall_time,
+            'fall_reason': self.fall_reason,
             'steps_taken': landed,
             'max_foot_displacement': max(disp) if disp else 0.0,
             'feet_back_on_reference_at': back,
@@ -152,9 +157,11 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
             mpc.set_velocity_goal(*schedule.pop(0)[1])
         t0 = time.perf_counter()
         try:
-            res = mpc.step(state)
-        except StateError:      # the plant left the plausible range: it has diverged
-            log.ticks[-1]['diverging'] = True if log.ticks else None
+            res = mpc.step(state, tick=k)
+        except StateError as exc:   # the plant left the plausible range: it has fallen
+            if log.ticks:
+                log.ticks[-1]['diverging'] = True
+            log.fall_time, log.fall_reason = t, str(exc)
             break
         tick_time = time.perf_counter() - t0
         kind, a, b, _, _ = mpc.timeline.phase_at(k)
@@ -171,6 +178,9 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
             'xi_bound_l1': _finite(res.xi_bound_l1), 'xi_bound_linf': _finite(res.xi_bound_linf),
             'foot_displacement': {str(s): v.tolist() for s, v in res.foot_displacement.items()}})
         log.results.append(res)
+        if res.fallen:          # the MPC stopped the steps: the walk is over
+            log.fall_time, log.fall_reason = t, res.message
+            break
         state = plant_step(state, res.jerk[0], t, T, push, lp.mass)
         if not np.all(np.isfinite(state)) or np.max(np.abs(state)) > 1e3:
             break
@@ -324,6 +334,8 @@ def run_cli(args) -> int:
     print(f'  diverged: {s["diverged"]}'
           + (f' (from t = {s["first_divergence_at"]:.1f} s: the fixed feet cannot absorb the '
              'push)' if s['diverged'] else ''))
+    if s['fallen']:
+        print(f'  fallen at t = {s["fall_time"]:.1f} s: {s["fall_reason"]}')
     print(f'  fallbacks {s["fallbacks"]}; solve median {s["solve_ms_median"]:.3f} ms, max '
           f'{s["solve_ms_max"]:.3f} ms; tick median {s["tick_ms_median"]:.3f} ms')
     if any(t['xi_bound_l1'] is not None for t in log.ticks):

@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..exceptions import StateError
 from ..footsteps import straight_plan
 from ..lipm import build_preview, integrate
 from ..params import GaitParams
@@ -49,6 +50,9 @@ class WalkLog:
     push_index: int = -1       # sample of the push (velocity impulse), -1 without
     push_samples: list = field(default_factory=list)   # samples with a push force acting
     mpc_fallbacks: int = 0
+    fallen: bool = False        # the MPC took the robot as fallen (or the state ran away)
+    fall_time: float | None = None   # [s] when
+    fall_reason: str = ''
 
 
 def zmp_reference(steps, times: np.ndarray, t_samples: np.ndarray, ds: float) -> np.ndarray:
@@ -203,7 +207,14 @@ def run_mpc_walk(n_steps: int = 10, step_length: float = 0.04, dt: float = 0.01,
     for k in range(int(round(t_end / dt)) + 1):
         t = k * dt
         if k % ratio == 0:
-            res = mpc.step(state)
+            try:
+                res = mpc.step(state, tick=k // ratio)
+            except StateError as exc:      # the plant left the plausible range: it fell
+                log.fallen, log.fall_time, log.fall_reason = True, t, str(exc)
+                break
+            if res.fallen:
+                log.fallen, log.fall_time, log.fall_reason = True, t, res.message
+                break
             if state is None:
                 state = res.com[0].copy()
             jerk = res.jerk[0]
