@@ -4,3 +4,14 @@ walking_pattern_generator:
   ros__parameters:
     state_timeout: 0.3  # [s] com_state / zmp_measured older than this are dropped
     plan_file: ''       # footstep plan walked from start-up, e.g. 'plans/forward.yaml'; '' = stand
+    cmd_vel_timeout: 0.5  # [s] a velocity goal older than this stops the walk; 0 = never
+    max_plan_steps: 500   # footstep plans with more steps are refused
+    estimator:            # pairing and innovation gating of the estimates (walking_mpc.estimation)
+      history: 0.5                # [s] estimates kept
+      zmp_pair_tolerance: 0.002   # [s] a ZMP this close to a CoM stamp is of the same instant
+      zmp_max_gap: 0.05           # [s] largest gap of the two ZMPs interpolated at a CoM stamp
+      future_tolerance: 0.02      # [s] stamps later than now by more are refused
+      innovation_position: 0.008  # [m] largest |c - c_pred| accepted from one estimate
+      innovation_velocity: 0.12   # [m/s] largest |c' - c'_pred| accepted from one estimate
+      innovation_timeout: 0.3     # [s] a disagreement this long is believed
+      reinit_distance: 0.05       # [m] a believed jump beyond this re-initialises the feet

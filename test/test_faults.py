@@ -17,7 +17,7 @@ import warnings
 import numpy as np
 import pytest
 
-from conftest import spin_until
+from conftest import SimClock, spin_until, tick, use_sim_time
 from geometry_check import corners, in_hull
 from walking_mpc.exceptions import StateError
 from walking_mpc.footsteps import straight_plan
@@ -138,13 +138,18 @@ class Last:
         return self.msgs[-1]
 
 
-def make_generator(ctx, plan='plans/forward.yaml', capture=True):
+def make_generator(ctx, plan='plans/forward.yaml', capture=True, clock=False):
+    """The generator on simulated time: set by tick(), or by a SimClock with ``clock``."""
     from rclpy.parameter import Parameter
     from walking_mpc.nodes.pattern_generator import PatternGenerator
     from walking_mpc.params import find_config
     overrides = [Parameter('plan_file', value=plan)] if plan else []
+    if clock:
+        overrides.append(Parameter('use_sim_time', value=True))
     node = PatternGenerator(context=ctx, cli_args=['--ros-args', '--params-file', find_config()],
                             parameter_overrides=overrides)
+    if not clock:
+        use_sim_time(node)      # ticks follow a simulated clock (tick())
     if capture:
         node.caps = {}
         for attr in ('_zmp_pub', '_preview_pub', '_com_pub', '_trajectory_pub', '_ref_pub',
@@ -160,10 +165,10 @@ def diagnostics(node):
 
 
 def estimate(node, offset=(0.0, 0.0)):
-    """A com_state equal to the node's prediction plus ``offset``, stamped now."""
+    """A com_state equal to the node's prediction for now plus ``offset``, stamped now."""
     from nav_msgs.msg import Odometry
     from walking_mpc.nodes import conversions as conv
-    c = node.mpc.predicted_state()
+    c = node.mpc.state_at((node.get_clock().now().nanoseconds - node.epoch_ns) * 1e-9)
     msg = Odometry()
     msg.header.frame_id = 'world'
     msg.header.stamp = conv.ns_to_stamp(node.get_clock().now().nanoseconds)
@@ -182,7 +187,7 @@ def test_node_solver_failure_is_a_counted_reported_fallback(ros_context, how):
     node = make_generator(ros_context)
     try:
         for _ in range(4):
-            node._on_tick()
+            tick(node)
         previous = node.last_result
         if how == 'iteration_cap':
             assert node.set_parameters([Parameter('mpc.max_iterations', value=1)])[0].successful
@@ -191,7 +196,7 @@ def test_node_solver_failure_is_a_counted_reported_fallback(ros_context, how):
             real = node.mpc._backend, node.mpc._bound_backend
             node.mpc._backend = node.mpc._bound_backend = _Failing()
         for _ in range(3):
-            node._on_tick()
+            tick(node)
         res = node.last_result
         status, values = diagnostics(node)
         if how == 'iteration_cap' and not res.fallback:
@@ -206,7 +211,7 @@ def test_node_solver_failure_is_a_counted_reported_fallback(ros_context, how):
                                                   value=1000)])[0].successful
         else:
             node.mpc._backend, node.mpc._bound_backend = real
-        node._on_tick()
+        tick(node)
         status, values = diagnostics(node)
         assert node.last_result.ok and status.level != DiagnosticStatus.ERROR
         assert values['consecutive_failures'] == '0'
@@ -216,86 +221,120 @@ def test_node_solver_failure_is_a_counted_reported_fallback(ros_context, how):
 
 @pytest.mark.ros
 def test_estimator_stops_then_jumps_then_returns(ros_context):
+    from diagnostic_msgs.msg import DiagnosticStatus
     node = make_generator(ros_context)
     try:
-        node._on_tick()
+        tick(node)
         node.open_loop_ticks = 0
         for _ in range(3):
             node._on_com_state(estimate(node))
-            node._on_tick()
+            tick(node)
         assert node.open_loop_ticks == 0
         # the estimator stops: open loop on the prediction, counted, still solved
         for _ in range(5):
-            node._on_tick()
+            tick(node)
         assert node.open_loop_ticks == 5 and node.last_result.ok
         status, values = diagnostics(node)
         assert values['open_loop_ticks'] == '5'
-        # the estimator returns with a 10 cm jump: used, no crash, finite output
+        # one estimate 10 cm off: beyond the innovation gate, rejected, the tick runs open
+        # loop on the prediction and says so
+        predicted = node.mpc.predicted_state()
         node._on_com_state(estimate(node, offset=(0.1, 0.0)))
-        node._on_tick()
-        assert node.open_loop_ticks == 5 and node.dropped['com_state'] == 0
-        res = node.last_result
-        assert np.all(np.isfinite(res.com)) and np.all(np.isfinite(res.zmp))
-        assert res.diverging or res.fallback or res.ok
-        # and back to consistent estimates: closed loop on each
+        tick(node)
+        assert node.open_loop_ticks == 6 and node.estimator.rejected == 1
+        assert node.dropped['com_state'] == 0
+        np.testing.assert_allclose(node.last_result.com[0], predicted, atol=1e-12)
+        status, values = diagnostics(node)
+        assert status.level == DiagnosticStatus.WARN and 'rejected' in status.message
+        assert float(values['estimate.innovation_position']) == pytest.approx(0.1, abs=1e-6)
+        # back to consistent estimates: closed loop on each
         for _ in range(3):
             node._on_com_state(estimate(node))
-            node._on_tick()
-            assert np.all(np.isfinite(node.last_result.com))
-        assert node.open_loop_ticks == 5
+            tick(node)
+            assert node.last_result.ok and not node.last_result.diverging
+        assert node.open_loop_ticks == 6
+        # the same 10 cm jump, but it stays (the plant was reset): after innovation_timeout
+        # it is believed; beyond reinit_distance the generator restarts standing there
+        timeout = node.estimator.params.innovation_timeout
+        jumped = None
+        for _ in range(int(round(timeout / node.mpc.T)) + 2):
+            msg = estimate(node)
+            if jumped is None:
+                jumped = (msg.pose.pose.position.x + 0.1, msg.pose.pose.position.y)
+            msg.pose.pose.position.x, msg.pose.pose.position.y = jumped
+            msg.twist.twist.linear.x = msg.twist.twist.linear.y = 0.0
+            node._on_com_state(msg)
+            tick(node)
+        assert node.reinitialisations == 1
+        feet = [s.actual for s in node.mpc.timeline.steps]
+        np.testing.assert_allclose(0.5 * (feet[-1] + feet[-2]), jumped, atol=1e-6)
+        assert node.last_result.ok and not node.last_result.diverging
     finally:
         node.destroy_node()
 
 
 @pytest.mark.ros
-def test_runaway_estimate_and_prediction_skip_the_tick_without_raising(ros_context):
+def test_runaway_estimate_and_prediction_publish_a_standstill_plan_and_an_error(ros_context):
     """A CoM that ran away (the core refuses both the estimate and the prediction)."""
+    from diagnostic_msgs.msg import DiagnosticStatus
     node = make_generator(ros_context)
     try:
-        node._on_tick()
-        node._on_tick()
+        tick(node)
+        tick(node)
         before = node.last_result
         msg = estimate(node)
         msg.twist.twist.linear.y = 200.0          # [m/s] beyond the core's plausible range
         node.mpc._last.com[1, 1, 1] = 200.0       # and so is the open-loop prediction
         node._on_com_state(msg)
-        node._on_tick()                           # refused twice: skipped, not raised
-        assert node.skipped_ticks == 1
+        tick(node)                                # never silent: a stand-still plan, ERROR
         assert node.dropped['com_state'] == 1
-        assert node.last_result is before
+        assert node.skipped_ticks == 1
+        res = node.last_result
+        assert res is not before and res.ok and res.tick == before.tick + 1
+        # the plan stands over the supports the robot is on: at rest, the ZMP stays in place
+        np.testing.assert_allclose(res.com[0, 1], 0.0, atol=1e-12)
+        status, values = diagnostics(node)
+        assert status.level == DiagnosticStatus.ERROR and 'lost' in status.message
+        assert values['state_lost_ticks'] == '1'
     finally:
         node.destroy_node()
 
 
 @pytest.mark.ros
-def test_generator_restarted_mid_walk_recovers_from_the_next_estimate(ros_context, executor):
+def test_generator_restarted_mid_walk_starts_under_the_robot(ros_context, executor):
+    from rclpy.parameter import Parameter
     from walking_mpc.nodes.simulator import LipmSimulator
-    sim = LipmSimulator(context=ros_context)
+    sim = LipmSimulator(context=ros_context,
+                        parameter_overrides=[Parameter('use_sim_time', value=True)])
     executor.add_node(sim)
-    gen = make_generator(ros_context, capture=False)
+    gen = make_generator(ros_context, capture=False, clock=True)
     executor.add_node(gen)
+    clock = SimClock(ros_context, executor, [sim, gen])
     try:
-        assert spin_until(executor, lambda: gen.mpc.tick >= 8 and gen.open_loop_ticks < 8, 5.0)
+        clock.advance(2.5)
         walked = gen.mpc.tick
+        assert walked >= 20 and gen.open_loop_ticks < 5
         executor.remove_node(gen)
         gen.destroy_node()
-        spin_until(executor, lambda: False, 0.3)            # the simulator runs on alone
-        gen = make_generator(ros_context, plan='', capture=False)
+        clock.nodes = [sim]
+        clock.advance(0.3)                                 # the simulator runs on alone
+        gen = make_generator(ros_context, plan='', capture=False, clock=True)
         executor.add_node(gen)
-        assert spin_until(executor, lambda: gen.mpc.tick >= 8, 5.0)
-        assert walked >= 8
-        # the new node closed the loop on the simulator's estimates (a few open-loop ticks
-        # before the first com_state arrives are allowed)
-        assert gen.open_loop_ticks <= 3, gen.open_loop_ticks
-        assert sum(gen.dropped.values()) <= 2, gen.drop_reasons
-        res = gen.last_result
-        assert np.all(np.isfinite(res.com)) and np.all(np.isfinite(res.zmp))
-        # the new node stands on its default feet at the origin, not under the robot: it says
-        # so (diverging) rather than pretending (see docs/robustness.md, findings)
-        assert res.ok or res.fallback
+        clock.nodes = [sim, gen]
+        assert spin_until(executor, lambda: clock._pub.get_subscription_count() >= 2, 10.0)
+        clock.advance(1.0)
+        assert gen.mpc.tick >= 8
+        # the robot walked away from the origin: the new node's first estimate puts the
+        # feet under it (not at the origin) and it closes the loop from there
         far = np.linalg.norm(sim.state[0]) > 0.05
-        assert res.diverging or not far
+        assert far and gen.reinitialisations == 1
+        assert gen.open_loop_ticks <= 3, gen.open_loop_ticks
+        res = gen.last_result
+        assert res.ok and not res.diverging and not res.fallen
+        feet = [s.actual for s in gen.mpc.timeline.steps]
+        assert np.linalg.norm(0.5 * (feet[-1] + feet[-2]) - sim.state[0]) < 0.05
     finally:
+        clock.close()
         executor.remove_node(gen)
         executor.remove_node(sim)
         gen.destroy_node()

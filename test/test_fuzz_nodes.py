@@ -16,6 +16,7 @@ Parameters: values out of the declared range or of the wrong type must be refuse
 import copy
 import math
 
+from conftest import tick, use_sim_time
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
@@ -82,13 +83,14 @@ def make_generator(ctx):
     node = PatternGenerator(context=ctx, cli_args=['--ros-args', '--params-file', find_config()],
                             parameter_overrides=[Parameter('plan_file',
                                                            value='plans/forward.yaml')])
+    use_sim_time(node)      # ticks follow a simulated clock (tick())
     pubs = {}
     for attr in ('_zmp_pub', '_preview_pub', '_com_pub', '_trajectory_pub', '_ref_pub',
                  '_actual_pub', '_markers_pub', '_diagnostics_pub'):
         pubs[attr] = Last()
         setattr(node, attr, pubs[attr])
     for _ in range(3):
-        node._on_tick()
+        tick(node)
     return node, pubs
 
 
@@ -121,8 +123,8 @@ def point(xy, t_ns, frame='world'):
 
 
 def good_estimate(node, topic):
-    """An estimate equal to the node's own prediction, stamped now (it must be accepted)."""
-    c = node.mpc.predicted_state()
+    """An estimate equal to the node's own prediction for now, stamped now (accepted)."""
+    c = node.mpc.state_at((now_ns(node) - node.epoch_ns) * 1e-9)
     if topic == 'com_state':
         return odometry(c[0], c[1], now_ns(node))
     return point(c[0] - C_Z / 9.8 * c[2], now_ns(node))
@@ -170,7 +172,7 @@ def test_generator_refuses_bad_estimates(ros_context, topic):
         callback = getattr(node, f'_on_{topic}')
         callback(good_estimate(node, topic))
         assert node.dropped[topic] == 0
-        node._on_tick()
+        tick(node)
         before = plan_snapshot(node)
 
         def body(case):
@@ -179,7 +181,7 @@ def test_generator_refuses_bad_estimates(ros_context, topic):
             callback(_bad_estimate(topic, node, case, node._last_stamp[topic]))
             assert node.dropped[topic] == count + 1, (case, node.drop_reasons[topic])
             reason = node.drop_reasons[topic]
-            node._on_tick()   # may also drop the kept zmp_measured once it is stale
+            tick(node)   # may also drop the kept zmp_measured once it is stale
             assert any(r in reason for r in ESTIMATE_REASONS[case[0]]), (case, reason)
             assert node.mpc.tick == ticks + 1
             assert node.last_result.ok and not node.last_result.fallback
@@ -197,7 +199,7 @@ def test_generator_refuses_bad_estimates(ros_context, topic):
         callback(good_estimate(node, topic))
         if topic == 'zmp_measured':
             node._on_com_state(good_estimate(node, 'com_state'))
-        node._on_tick()
+        tick(node)
         assert node.dropped[topic] == n
         assert node.open_loop_ticks == open_loop
         np.testing.assert_allclose(node.last_result.com[0], predicted, atol=2e-3)
@@ -216,7 +218,7 @@ def test_generator_refuses_bad_cmd_vel(ros_context):
             msg = Twist()
             msg.linear.x, msg.linear.y, msg.angular.z = values
             node._on_cmd_vel(msg)
-            node._on_tick()
+            tick(node)
             assert node.dropped['cmd_vel'] == count + 1
             assert 'not finite' in node.drop_reasons['cmd_vel']
             assert node.last_result.ok
@@ -229,7 +231,7 @@ def test_generator_refuses_bad_cmd_vel(ros_context):
         msg = Twist()
         msg.linear.x = 0.05
         node._on_cmd_vel(msg)
-        node._on_tick()
+        tick(node)
         assert node.mpc.velocity_goal is not None and node.mpc.velocity_goal[0] == 0.05
         assert node.dropped['cmd_vel'] == n and node.last_result.ok
     finally:
@@ -299,7 +301,7 @@ def test_generator_refuses_bad_footsteps(ros_context):
             kind, i, value = case
             count = node.dropped['footsteps']
             node._on_footsteps(_bad_footsteps(node, good, kind, i, value))
-            node._on_tick()
+            tick(node)
             assert node.dropped['footsteps'] == count + 1, (case, node.drop_reasons)
             assert node.last_result.ok and not node.last_result.fallback
             assert plan_snapshot(node) == before, case
@@ -316,7 +318,7 @@ def test_generator_refuses_bad_footsteps(ros_context):
         del msg.points[len(msg.points) - cut:]
         del msg.joint_names[len(msg.joint_names) - cut:]
         node._on_footsteps(msg)
-        node._on_tick()
+        tick(node)
         assert node.dropped['footsteps'] == n, node.drop_reasons
         assert len(node.mpc.timeline.steps) == steps - cut
         assert node._last_stamp['footsteps'] == stamp_ns(msg)
@@ -332,8 +334,8 @@ def test_generator_refuses_a_huge_com_state(ros_context):
         with warnings.catch_warnings():
             warnings.simplefilter('ignore', RuntimeWarning)
             node._on_com_state(odometry((1e200, 0.0), (0.0, 0.0), now_ns(node)))
-            node._on_tick()
-            node._on_tick()
+            tick(node)
+            tick(node)
         assert node.dropped['com_state'] == 1
         assert np.max(np.abs(node.last_result.com)) < 10.0
     finally:
@@ -629,7 +631,7 @@ def test_parameters_out_of_range_or_wrong_type_are_refused(ros_context, which):
         run_examples(st.sampled_from(cases), body, examples=40)
         assert len(set(refused)) >= 5
         if which == 'generator':
-            node._on_tick()
+            tick(node)
             assert node.last_result.ok
     finally:
         node.destroy_node()

@@ -17,7 +17,7 @@ import time
 import numpy as np
 import pytest
 
-from conftest import spin_until, stop_process
+from conftest import SimClock, spin_until, stop_process, tick, use_sim_time
 
 pytestmark = pytest.mark.ros
 
@@ -35,8 +35,11 @@ def make_node(ctx, overrides=()):
     from walking_mpc.nodes.pattern_generator import PatternGenerator
     from walking_mpc.params import find_config
 
-    return PatternGenerator(context=ctx, cli_args=['--ros-args', '--params-file', find_config()],
+    node = PatternGenerator(context=ctx, cli_args=['--ros-args', '--params-file', find_config()],
                             parameter_overrides=list(overrides))
+    if not any(p.name == 'use_sim_time' for p in overrides):
+        use_sim_time(node)      # ticks follow a simulated clock (tick())
+    return node
 
 
 def plan_override(name='plans/forward.yaml'):
@@ -192,15 +195,16 @@ def test_output_equals_direct_core_call(ros_context):
         state = np.array([pos, vel, G / C_Z * (np.array(pos) - np.array(zmp))])
         res = core.step(state)
         assert_outputs_equal_result(caps, res, config)
-        # CoM estimate without ZMP, 40 ms old: the acceleration of the previous plan, and the
-        # state advanced to the tick with the jerk commanded meanwhile
-        node._zmp = None
+        # CoM estimate without ZMP of its instant, 40 ms old: the acceleration the previous
+        # plan has at its stamp, and the state advanced to the tick with the jerk commanded
+        # (the last ZMP is 60 ms older than the estimate: never paired with it)
         pos, vel = (0.006, -0.002), (0.03, -0.012)
+        set_time(node, t + 60_000_000)
         node._on_com_state(odometry(node, pos, vel, stamp=t + 60_000_000))
         t += T_ns
         set_time(node, t)
         node._on_tick()
-        state = integrate(np.array([pos, vel, core.predicted_state()[2]]), res.jerk[0], 0.04)
+        state = integrate(np.array([pos, vel, core.state_at(0.26)[2]]), res.jerk[0], 0.04)
         res = core.step(state)
         assert_outputs_equal_result(caps, res, config)
         # no new estimate: open loop on the prediction
@@ -249,7 +253,7 @@ def test_footsteps_topic_sets_the_plan(ros_context):
     try:
         caps = capture(node)
         for _ in range(9):
-            node._on_tick()
+            tick(node)
         n_steps = len(node.mpc.timeline.steps)
         # send back footsteps/actual with the last two steps shortened: accepted
         msg = caps['footsteps/actual'].last
@@ -259,7 +263,7 @@ def test_footsteps_topic_sets_the_plan(ros_context):
         node._on_footsteps(msg)
         assert node.dropped['footsteps'] == 0
         assert len(node.mpc.timeline.steps) == n_steps - 2
-        node._on_tick()
+        tick(node)
         assert node.last_result.ok
         # an unstamped plan counts as stamped now, so it is not refused as out of order
         msg = copy.deepcopy(caps['footsteps/actual'].last)
@@ -300,7 +304,7 @@ def bad_com_frame(node, caps):
 def bad_com_out_of_order(node, caps):
     t = now_ns(node)
     node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=t))
-    node._on_tick()
+    tick(node)
     node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=t - 50_000_000))
 
 
@@ -412,18 +416,18 @@ def test_bad_input_is_refused_and_the_node_keeps_ticking(ros_context, topic, cor
     try:
         caps = capture(node)
         for _ in range(3):
-            node._on_tick()
+            tick(node)
         before = snapshot(node)
-        tick = node.mpc.tick
+        next_tick = node.mpc.tick
         open_loop = node.open_loop_ticks
         corrupt(node, caps)
         for _ in range(2):
-            node._on_tick()
+            tick(node)
         assert node.dropped[topic] >= 1
         assert reason in node.drop_reasons[topic], node.drop_reasons[topic]
         assert sum(node.dropped.values()) == node.dropped[topic]
         # the node kept ticking, on its own prediction, with the previous plan
-        assert node.mpc.tick >= tick + 2
+        assert node.mpc.tick >= next_tick + 2
         assert node.last_result.ok and not node.last_result.fallback
         assert node.open_loop_ticks >= open_loop + 1
         assert snapshot(node) == before
@@ -443,7 +447,7 @@ def test_solver_failure_publishes_the_fallback_and_says_so(ros_context, monkeypa
     try:
         caps = capture(node)
         for _ in range(4):
-            node._on_tick()
+            tick(node)
         previous = node.last_result
 
         class Failing:
@@ -453,7 +457,7 @@ def test_solver_failure_publishes_the_fallback_and_says_so(ros_context, monkeypa
         with monkeypatch.context() as patch:
             patch.setattr(node.mpc, '_backend', Failing())
             patch.setattr(node.mpc, '_bound_backend', Failing())
-            node._on_tick()
+            tick(node)
         res = node.last_result
         assert res.fallback and not res.ok
         # the previous plan shifted by one sample is what is published
@@ -465,7 +469,7 @@ def test_solver_failure_publishes_the_fallback_and_says_so(ros_context, monkeypa
         assert status.level == DiagnosticStatus.ERROR
         assert 'fallback' in status.message and 'injected failure' in status.message
         assert values['fallbacks'] == '1' and values['fallback'] == 'True'
-        node._on_tick()
+        tick(node)
         assert node.last_result.ok
         status, values = diag_values(caps['/diagnostics'].last)
         assert status.level != DiagnosticStatus.ERROR and values['fallbacks'] == '1'
@@ -480,10 +484,10 @@ def test_parameter_changes_accepted_and_refused(ros_context):
     node = make_node(ros_context)
     try:
         capture(node)
-        node._on_tick()
+        tick(node)
         ok = node.set_parameters([Parameter('mpc.formulation', value='l1')])[0]
         assert ok.successful, ok.reason
-        node._on_tick()
+        tick(node)
         assert node.last_result.formulation == 'l1' and node.last_result.ok
         assert node.set_parameters([Parameter('penalty.l1_xi', value=10.0)])[0].successful
         assert node.mpc.config.penalty.l1_xi == 10.0
@@ -505,7 +509,7 @@ def test_parameter_changes_accepted_and_refused(ros_context):
         assert node.get_parameter('mpc.formulation').value == 'l1'
         assert node.set_parameters([Parameter('state_timeout', value=0.5)])[0].successful
         assert node.params.state_timeout == 0.5
-        node._on_tick()
+        tick(node)
         assert node.last_result.ok
     finally:
         node.destroy_node()
@@ -539,17 +543,20 @@ def test_node_parameter_file(ros_context, tmp_path):
     from pathlib import Path
 
     import yaml
+    from walking_mpc.estimation import EstimatorParams
     from walking_mpc.nodes.pattern_generator import GeneratorParams, PatternGenerator
     from walking_mpc.params import find_config
 
     path = find_config('walking_pattern_generator.yaml')
     data = yaml.safe_load(Path(path).read_text())
     values = data['walking_pattern_generator']['ros__parameters']
-    assert set(values) == set(GeneratorParams().to_dict())
+    assert set(values) - {'estimator'} == set(GeneratorParams().to_dict())
+    assert values['estimator'] == EstimatorParams().to_dict()
     node = PatternGenerator(context=ros_context, cli_args=[
         '--ros-args', '--params-file', find_config(), '--params-file', path])
     try:
-        assert node.params.to_dict() == values
+        assert node.params.to_dict() == {k: v for k, v in values.items() if k != 'estimator'}
+        assert node.estimator.params == EstimatorParams()
     finally:
         node.destroy_node()
     # a file overriding them is applied (the plan is walked from start-up)
@@ -577,7 +584,9 @@ def test_twist_in_outputs_at_10_hz(ros_context, executor):
     from rclpy.node import Node
     from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-    node = make_node(ros_context)
+    from rclpy.parameter import Parameter
+
+    node = make_node(ros_context, [Parameter('use_sim_time', value=True)])
     probe = Node('probe', context=ros_context)
     got = {'zmp': [], 'com': [], 'footsteps/actual': [], '/diagnostics': []}
     probe.create_subscription(PointStamped, 'zmp', got['zmp'].append, 10)
@@ -588,26 +597,27 @@ def test_twist_in_outputs_at_10_hz(ros_context, executor):
     pub = probe.create_publisher(Twist, 'cmd_vel', 1)
     executor.add_node(node)
     executor.add_node(probe)
+    clock = SimClock(ros_context, executor, [node])
     try:
         assert spin_until(executor, lambda: pub.get_subscription_count() > 0, 5.0)
         pub.publish(twist(0.05))
         assert spin_until(executor, lambda: node.mpc.velocity_goal is not None, 2.0)
+        # one second of simulated time, published in 5 ms steps: 10 ticks of sample k at
+        # t_0 + k T exactly, however late the callbacks run on the wall clock
         for msgs in got.values():
             msgs.clear()
-        start = time.monotonic()
-        assert spin_until(executor, lambda: all(len(m) >= 4 for m in got.values()), 3.0), \
-            {k: len(v) for k, v in got.items()}
-        spin_until(executor, lambda: time.monotonic() - start > 0.5, 1.0)
+        clock.advance(1.0)
+        spin_until(executor, lambda: all(len(m) >= 10 for m in got.values()), 5.0)
         for topic, msgs in got.items():
-            assert len(msgs) >= 3, topic
-        stamps = [_stamp_s(m) for m in got['zmp']]
-        rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
-        assert rate == pytest.approx(10.0, rel=0.2)
-        assert np.all(np.diff(stamps) > 0.05)
+            assert len(msgs) in (10, 11), (topic, len(msgs))   # both ends of the second
+        stamps = [_stamp_ns(m) for m in got['zmp']]
+        assert np.all(np.diff(stamps) == 100_000_000), np.diff(stamps)
+        assert np.all(np.diff([_stamp_ns(m) for m in got['com']]) == 100_000_000)
         assert got['footsteps/actual'][-1].joint_names[0] in ('left_sole', 'right_sole')
         assert got['/diagnostics'][-1].status[0].name == 'walking_pattern_generator: mpc'
         assert len(got['footsteps/actual'][-1].points) > 2     # velocity mode planned steps
     finally:
+        clock.close()
         executor.remove_node(node)
         executor.remove_node(probe)
         node.destroy_node()
@@ -624,17 +634,20 @@ def test_closed_loop_with_the_lipm_simulator(ros_context, executor):
     from walking_mpc.nodes.simulator import LipmSimulator
     from walking_mpc.params import find_config
 
-    node = make_node(ros_context, [plan_override()])
+    sim_time = Parameter('use_sim_time', value=True)
+    node = make_node(ros_context, [plan_override(), sim_time])
     # the estimator runs at 10 / T, as a real one would; each tick uses the latest state
-    sim = LipmSimulator(context=ros_context, parameter_overrides=[Parameter('substeps', value=1)])
+    sim = LipmSimulator(context=ros_context, parameter_overrides=[Parameter('substeps', value=1),
+                                                                  sim_time])
     probe = Node('probe', context=ros_context)
     states = []
     probe.create_subscription(Odometry, 'com_state', states.append, 50)
     for n in (node, sim, probe):
         executor.add_node(n)
+    clock = SimClock(ros_context, executor, [node, sim])
     try:
-        spin_until(executor, lambda: False, 3.0)
-        assert node.mpc.tick >= 25
+        clock.advance(3.0)
+        assert node.mpc.tick >= 29
         assert states
         # the loop was closed: estimates were used, nothing was dropped, nothing failed
         assert node.open_loop_ticks <= node.mpc.tick // 3, node.open_loop_ticks
@@ -652,6 +665,7 @@ def test_closed_loop_with_the_lipm_simulator(ros_context, executor):
         assert last.x > 0.08
         assert math.hypot(last.x - expected[0], last.y - expected[1]) < 0.03
     finally:
+        clock.close()
         for n in (node, sim, probe):
             executor.remove_node(n)
             n.destroy_node()
@@ -669,8 +683,10 @@ def test_recording_round_trip(ros_context, executor, tmp_path):
     from walking_mpc.tools.recorder import BagRecorder, message_class, read_bag, \
         WALKING_MPC_TOPICS
 
+    from rclpy.parameter import Parameter
+
     topics = {t: WALKING_MPC_TOPICS[t] for t in OUTPUTS}
-    node = make_node(ros_context, [plan_override()])
+    node = make_node(ros_context, [plan_override(), Parameter('use_sim_time', value=True)])
     probe = Node('probe', context=ros_context)
     got = {t: [] for t in topics}
     for t, msgtype in topics.items():
@@ -679,13 +695,16 @@ def test_recording_round_trip(ros_context, executor, tmp_path):
     recorder = BagRecorder(bag, topics, context=ros_context)
     for n in (node, probe, recorder):
         executor.add_node(n)
+    clock = SimClock(ros_context, executor, [node])
     try:
+        clock.advance(0.6)
         assert spin_until(executor, lambda: all(len(m) >= 5 for m in got.values()), 5.0)
         executor.remove_node(node)
         node.destroy_node()
         node = None
         spin_until(executor, lambda: False, 0.3)
     finally:
+        clock.close()
         for n in (node, probe, recorder):
             if n is not None:
                 executor.remove_node(n)
@@ -763,9 +782,8 @@ def test_consecutive_ticks_publish_independent_messages(ros_context, executor):
                           and node._preview_pub.get_subscription_count() > 0, 5.0)
         results = []
         for _ in range(2):
-            node._on_tick()
+            tick(node)                           # one period of simulated time each
             results.append((node.last_result, node.tick_time_ns))
-            time.sleep(0.002)                    # distinct stamps
         assert spin_until(executor, lambda: all(len(m) >= 2 for m in got.values()), 5.0)
         for topic, msgs in got.items():
             (first, first_copy), (second, _) = msgs[0], msgs[1]

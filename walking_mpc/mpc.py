@@ -243,6 +243,29 @@ class WalkingMpc:
         jerk = last.jerk[j] if j < self.N else np.zeros(2)
         return integrate(last.com[j], jerk, (u - j) * self.T)
 
+    def advance_state(self, state, t0: float, t1: float) -> np.ndarray:
+        """
+        Integrate a state from ``t0`` to ``t1`` [s] along the jerk of the previous plan.
+
+        The interval is split at the plan's samples (piecewise-constant jerk, exact for the
+        LIPM); outside the plan's window the jerk is the nearest sample's, or zero without a
+        plan. ``t1 < t0`` integrates backwards.
+        """
+        state = np.asarray(state, dtype=float)
+        last = self._last
+        if last is None or t1 == t0:
+            return integrate(state, np.zeros(2), t1 - t0)
+        T = self.T
+        lo, hi = sorted((t0, t1))
+        cuts = [lo] + [k * T for k in range(int(math.floor(lo / T)) + 1,
+                                            int(math.ceil(hi / T)))] + [hi]
+        if t1 < t0:
+            cuts = cuts[::-1]
+        for a, b in zip(cuts[:-1], cuts[1:]):
+            j = int(min(max(math.floor(0.5 * (a + b) / T) - last.tick, 0), self.N - 1))
+            state = integrate(state, last.jerk[j], b - a)
+        return state
+
     def step(self, state=None, tick: int | None = None) -> MpcResult:
         """
         Solve the tick of sample ``tick`` (time ``tick * T``); the next call's default is after it.
@@ -297,7 +320,7 @@ class WalkingMpc:
         return result
 
     def rest_state(self) -> np.ndarray:
-        """The CoM at rest above the midpoint of the two feet on the ground."""
+        """Return the CoM at rest above the midpoint of the two feet on the ground."""
         state = np.zeros((3, 2))
         st = self.timeline.steps
         i = self.timeline.last_landed(self.tick)

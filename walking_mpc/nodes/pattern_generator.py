@@ -7,19 +7,30 @@ publishes the result. All maths is in the core; the node converts messages
 (:mod:`walking_mpc.nodes.conversions`, which also documents the footstep and CoM trajectory
 conventions), calls, publishes and logs.
 
-State at tick k (rows position, velocity, acceleration; columns x, y; world frame
-``gait.frame_id``): position and velocity of the latest ``com_state`` not yet used; the
-acceleration from ``zmp_measured`` by c'' = g / c_z (c - z) (1) when it is at most
-``state_timeout`` old, otherwise the acceleration the previous plan predicted
-(``predicted_state()``), or zero before any plan. The estimate, stamped t_s, is advanced to
-the tick time t with the jerk the node commanded on that interval (the first jerk of the
-previous result, :func:`walking_mpc.lipm.integrate`, exact for the LIPM), so the latency
-between estimator and tick does not act as a delay in the loop. Each ``com_state`` is used
-once; a tick without a new one runs open loop on the previous prediction (``step(None)``). An
-estimate older than ``state_timeout`` at the tick is dropped. An estimate the core refuses
-(:class:`~walking_mpc.exceptions.StateError`, e.g. a CoM that has run away) is dropped and the
-tick runs open loop; if the prediction is refused too, the tick publishes nothing and is
-counted in ``skipped_ticks``.
+Clock: the tick index comes from ROS time (``use_sim_time`` works), not from a call counter.
+The first tick fixes the epoch t_0; a timer callback at time t solves sample
+k = floor((t - t_0) / T) (:meth:`~walking_mpc.mpc.WalkingMpc.tick_at`), so a late tick solves
+the sample it runs in and a skipped period advances the timeline (the core lands the steps
+that touched down meanwhile). Every output is stamped t_k = t_0 + k T, and the footsteps'
+times are relative to that stamp, whatever the callback's lateness.
+
+State at sample k (rows position, velocity, acceleration; columns x, y; world frame
+``gait.frame_id``): :class:`walking_mpc.estimation.Estimator` pairs each ``com_state`` with
+the ``zmp_measured`` of the same instant (c'' = g / c_z (c - z), (1)), picks the newest unused
+estimate stamped at or before t_k, and gates it against the previous plan's prediction for its
+stamp (``estimator.*`` parameters; rejected estimates run the tick open loop, estimates that
+keep disagreeing for ``estimator.innovation_timeout`` are believed, and a believed jump beyond
+``estimator.reinit_distance`` restarts the generator standing at the estimate). The chosen
+estimate is advanced from its stamp to t_k along the jerk the node commanded
+(:meth:`~walking_mpc.mpc.WalkingMpc.advance_state`). A tick without a new estimate runs open
+loop on the prediction (``step(None)``). The first estimate after start-up re-initialises the
+feet under the robot when it is more than ``estimator.reinit_distance`` from them (a restarted
+generator). When neither an estimate nor the prediction is plausible (state lost) the tick
+publishes the stand-still plan over the current supports and an ERROR: every tick publishes.
+
+A velocity goal (``cmd_vel``) older than ``cmd_vel_timeout`` (ROS time) brings the robot to a
+stop: the current step is finished, the feet are closed, the robot stands (diagnostics say
+why); the next ``cmd_vel`` walks again.
 
 Topics (relative names; inputs keep only the latest, reliable, volatile):
 
@@ -85,9 +96,10 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
+from walking_mpc.estimation import ACCEPT, Estimate, Estimator, EstimatorParams, REINITIALISE
 from walking_mpc.exceptions import ConfigError, PlanError, StateError
 from walking_mpc.footsteps import load_plan
-from walking_mpc.lipm import integrate
+from walking_mpc.lipm import check_state
 from walking_mpc.mpc import MpcResult, WalkingMpc
 from walking_mpc.nodes import conversions as conv
 from walking_mpc.nodes import ros_params, spin_node
@@ -107,6 +119,14 @@ class GeneratorParams(_Validated):
     plan_file: str = param('', 'Footstep plan (YAML/JSON) walked from start-up; a relative path '
                            'is looked up in the config directory; empty = stand',
                            read_only=True)
+    cmd_vel_timeout: float = param(0.5, 'A velocity goal older than this stops the walk (finish '
+                                   'the step, close the feet, stand); 0 = never', 's', 0.0,
+                                   3600.0)
+    max_plan_steps: int = param(500, 'Footstep plans with more steps are refused', '', 2,
+                                100000)
+
+
+ESTIMATOR_PREFIX = 'estimator.'
 
 
 def generator_specs() -> list[ros_params.Spec]:
@@ -118,7 +138,10 @@ def generator_specs() -> list[ros_params.Spec]:
     defaults = GeneratorParams()
     own = [(f.name, getattr(defaults, f.name), dict(f.metadata))
            for f in dataclasses.fields(GeneratorParams)]
-    return own + ros_params.config_specs()
+    est = EstimatorParams()
+    estimator = [(ESTIMATOR_PREFIX + f.name, getattr(est, f.name), dict(f.metadata))
+                 for f in dataclasses.fields(EstimatorParams)]
+    return own + estimator + ros_params.config_specs()
 
 
 def parameter_table() -> str:
@@ -151,27 +174,42 @@ class PatternGenerator(Node):
         super().__init__(NODE_NAME, **kwargs)
         self._specs = generator_specs()
         self._own_names = {f.name for f in dataclasses.fields(GeneratorParams)}
+        self._estimator_names = {ESTIMATOR_PREFIX + f.name
+                                 for f in dataclasses.fields(EstimatorParams)}
         ros_params.declare_specs(self, self._specs)
         values = ros_params.read_values(self, self._specs)
         self._params = GeneratorParams.from_dict(
             {k: v for k, v in values.items() if k in self._own_names})
+        estimator_params = EstimatorParams.from_dict(
+            {k[len(ESTIMATOR_PREFIX):]: v for k, v in values.items()
+             if k in self._estimator_names})
         config = WalkingConfig.from_flat(
-            {k: v for k, v in values.items() if k not in self._own_names})
+            {k: v for k, v in values.items()
+             if k not in self._own_names and k not in self._estimator_names})
         self._mpc = WalkingMpc(config, self._initial_plan(config))
+        self._estimator = Estimator(estimator_params, config.lipm.com_height,
+                                    config.lipm.gravity, self._params.state_timeout)
         self._staged: WalkingConfig | None = None
         self._check_parameters = ros_params.make_on_set_parameters_callback(
             self, on_change=self._stage_config, extra_check=self._check_own)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        self._com: tuple[int, np.ndarray] | None = None     # (stamp [ns], (2, 2)), unused
-        self._zmp: tuple[int, np.ndarray] | None = None     # (stamp [ns], (2,))
         self._last_stamp: dict[str, int] = {}
-        self._tick_ns: int | None = None                    # ROS time of the last tick [ns]
+        self._epoch_ns: int | None = None                   # ROS time of sample 0 [ns]
+        self._call_ns: int | None = None                    # ROS time of the last callback
+        self._tick_ns: int | None = None                    # ROS time t_k of the last tick
+        self._initialised = self._params.plan_file != ''    # feet from a plan: keep them
+        self._cmd_vel_ns: int | None = None                 # reception of the last cmd_vel
+        self._cmd_vel_status = 'none'
         self.dropped = {topic: 0 for topic in INPUTS}
         self.drop_reasons = {topic: '' for topic in INPUTS}
         self.last_result: MpcResult | None = None
         self.open_loop_ticks = 0
         self.skipped_ticks = 0      # neither the estimate nor the prediction was plausible
+        self.skipped_samples = 0    # samples the clock passed without a tick
+        self.late_ticks = 0         # callbacks later than half a period after their sample
+        self.reinitialisations = 0
+        self._state_source = 'none'
 
         self.create_subscription(Odometry, 'com_state', self._on_com_state, _input_qos(1))
         self.create_subscription(PointStamped, 'zmp_measured', self._on_zmp_measured,
@@ -228,15 +266,29 @@ class PatternGenerator(Node):
         return self._params
 
     @property
+    def estimator(self) -> Estimator:
+        """The estimate pairing and gating (read it, do not feed it from outside)."""
+        return self._estimator
+
+    @property
     def tick_time_ns(self) -> int | None:
-        """ROS time [ns] of the last tick: sample k of ``last_result`` (None before)."""
+        """ROS time [ns] t_k of the last tick's sample k (``last_result``; None before)."""
         return self._tick_ns
+
+    @property
+    def epoch_ns(self) -> int | None:
+        """ROS time [ns] of sample 0 (None before the first tick)."""
+        return self._epoch_ns
 
     # ------------------------------------------------------------------ parameters
     def _check_own(self, changes: dict[str, Any]) -> None:
         mine = {k: v for k, v in changes.items() if k in self._own_names}
         if mine:
             GeneratorParams.from_dict({**self._params.to_dict(), **mine})
+        est = {k[len(ESTIMATOR_PREFIX):]: v for k, v in changes.items()
+               if k in self._estimator_names}
+        if est:
+            EstimatorParams.from_dict({**self._estimator.params.to_dict(), **est})
 
     def _stage_config(self, config: WalkingConfig) -> None:
         self._staged = config
@@ -253,10 +305,16 @@ class PatternGenerator(Node):
                 return SetParametersResult(successful=False, reason=str(exc))
             finally:
                 self._staged = None
-        mine = {p.name: ros_params.to_python(p.value) for p in parameters
-                if p.name in self._own_names}
+        changes = {p.name: ros_params.to_python(p.value) for p in parameters}
+        mine = {k: v for k, v in changes.items() if k in self._own_names}
         if mine:
             self._params = GeneratorParams.from_dict({**self._params.to_dict(), **mine})
+            self._estimator.state_timeout = self._params.state_timeout
+        est = {k[len(ESTIMATOR_PREFIX):]: v for k, v in changes.items()
+               if k in self._estimator_names}
+        if est:
+            self._estimator.params = EstimatorParams.from_dict(
+                {**self._estimator.params.to_dict(), **est})
         return result
 
     # ------------------------------------------------------------------ inputs
@@ -271,13 +329,18 @@ class PatternGenerator(Node):
         if header.frame_id != frame:
             self._drop(topic, f'frame {header.frame_id!r} is not {frame!r}')
             return None
+        if not (0 <= header.stamp.nanosec < conv.NS and header.stamp.sec >= 0):
+            self._drop(topic, f'stamp ({header.stamp.sec} s, {header.stamp.nanosec} ns) is not '
+                       'normalised (0 <= nanosec < 1e9, sec >= 0)')
+            return None
         now = self.get_clock().now().nanoseconds
         stamp = conv.stamp_to_ns(header.stamp)
         if stamp == 0 and zero_is_now:
             stamp = now
-        if stamp - now > conv.seconds_to_ns(self._params.state_timeout):
+        tolerance = self._estimator.params.future_tolerance
+        if stamp - now > conv.seconds_to_ns(tolerance):
             self._drop(topic, f'stamp {stamp * 1e-9:.3f} s is in the future (now '
-                       f'{now * 1e-9:.3f} s, tolerance state_timeout)')
+                       f'{now * 1e-9:.3f} s, tolerance estimator.future_tolerance {tolerance} s)')
             return None
         last = self._last_stamp.get(topic)
         if last is not None and stamp < last:
@@ -300,13 +363,14 @@ class PatternGenerator(Node):
             return
         try:
             com = conv.com_from_odometry(msg)
+            check_state(np.vstack([com, np.zeros((1, 2))]))      # plausible magnitudes
         except StateError as exc:
             self._drop('com_state', str(exc))
             return
         if not self._check_age('com_state', stamp, self.get_clock().now().nanoseconds):
             return
         self._last_stamp['com_state'] = stamp
-        self._com = (stamp, com)
+        self._estimator.add_com(self._mpc_time(stamp), com)
 
     def _on_zmp_measured(self, msg: PointStamped) -> None:
         stamp = self._check_header('zmp_measured', msg.header)
@@ -320,22 +384,30 @@ class PatternGenerator(Node):
         if not self._check_age('zmp_measured', stamp, self.get_clock().now().nanoseconds):
             return
         self._last_stamp['zmp_measured'] = stamp
-        self._zmp = (stamp, zmp)
+        self._estimator.add_zmp(self._mpc_time(stamp), zmp)
 
     def _on_cmd_vel(self, msg: Twist) -> None:
         try:
             self._mpc.set_velocity_goal(*conv.velocity_goal_from_twist(msg))
         except StateError as exc:
             self._drop('cmd_vel', str(exc))
+            return
+        self._cmd_vel_ns = self.get_clock().now().nanoseconds
+        self._cmd_vel_status = 'fresh'
 
     def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
         stamp = self._check_header('footsteps', msg.header, zero_is_now=True)
         if stamp is None:
             return
+        limit = self._params.max_plan_steps
+        if len(msg.points) > limit or len(msg.joint_names) > limit:
+            self._drop('footsteps', f'plan refused (rule size): {len(msg.points)} steps > '
+                       f'max_plan_steps {limit}')
+            return
         try:
             if conv.stamp_to_ns(msg.header.stamp) == 0:
                 msg.header.stamp = conv.ns_to_stamp(stamp)
-            plan = conv.plan_from_msg(msg, self.config.gait, self.get_clock().now().nanoseconds,
+            plan = conv.plan_from_msg(msg, self.config.gait, self._next_sample_ns(),
                                       self.config.mpc.sampling_period)
             self._mpc.set_plan(plan)
         except PlanError as exc:
@@ -344,65 +416,130 @@ class PatternGenerator(Node):
         self._last_stamp['footsteps'] = stamp
         self.get_logger().info(f'new footstep plan of {len(plan.steps)} steps')
 
+    def _next_sample_ns(self) -> int:
+        """ROS time [ns] of the next sample to solve."""
+        self._mpc_time(self.get_clock().now().nanoseconds)      # fixes the epoch if unset
+        return self._epoch_ns + self._mpc.tick * conv.seconds_to_ns(self._mpc.T)
+
+    def _mpc_time(self, t_ns: int) -> float:
+        """
+        Time [s] of the core's timeline (sample k at k T) for a ROS time [ns].
+
+        The epoch (ROS time of sample 0) is fixed by the first call with a non-zero time:
+        the first tick, estimate or plan.
+        """
+        if self._epoch_ns is None:
+            now = self.get_clock().now().nanoseconds
+            self._epoch_ns = now if now > 0 else int(t_ns)
+        return (int(t_ns) - self._epoch_ns) * 1e-9
+
     # ------------------------------------------------------------------ the tick
-    def _estimate(self, now: int) -> np.ndarray | None:
-        """(3, 2) state at ``now`` from the estimates, or None (open loop)."""
-        if self._zmp is not None and not self._check_age('zmp_measured', self._zmp[0], now):
-            self._zmp = None
-        if self._com is None:
+    def _check_cmd_vel(self, now: int) -> None:
+        """Stop walking when the velocity goal is older than cmd_vel_timeout."""
+        timeout = self._params.cmd_vel_timeout
+        goal = self._mpc.velocity_goal
+        if timeout <= 0.0 or self._cmd_vel_ns is None or goal is None:
+            return
+        age = (now - self._cmd_vel_ns) * 1e-9
+        if age > timeout and np.any(goal != 0.0):
+            self._mpc.set_velocity_goal(0.0, 0.0, 0.0)
+            self._cmd_vel_status = (f'timeout: last cmd_vel {age:.2f} s ago > cmd_vel_timeout '
+                                    f'{timeout} s, stopping')
+            self.get_logger().warning(self._cmd_vel_status)
+
+    def _state_for(self, k: int, t_k: int, now: int) -> np.ndarray | None:
+        """(3, 2) state at sample k from the estimates, or None (open loop)."""
+        mpc = self._mpc
+        stale = self._estimator.stale
+        est: Estimate | None = self._estimator.estimate(self._mpc_time(t_k), self._mpc_time(now),
+                                                        mpc.state_at)
+        if self._estimator.stale > stale:
+            self._drop('com_state', f'stale: {self._estimator.stale_age:.3f} s old > '
+                       f'state_timeout {self._params.state_timeout} s')
+        if est is None:
+            self._state_source = 'open loop: no new estimate'
             return None
-        stamp, com = self._com
-        self._com = None
-        if not self._check_age('com_state', stamp, now):
+        if not self._initialised:       # the first estimate: the feet go under the robot
+            self._initialised = True
+            rest = mpc.rest_state()
+            if np.hypot(*(est.state[0] - rest[0])) > self._estimator.params.reinit_distance:
+                return self._reinitialise(k, t_k, est, 'first estimate far from the feet')
+        if est.verdict == REINITIALISE:
+            return self._reinitialise(k, t_k, est, 'the estimate jumped and stayed there')
+        if est.verdict != ACCEPT:
+            dp, dv = est.innovation
+            self._state_source = (f'open loop: estimate rejected (innovation {dp:.4f} m, '
+                                  f'{dv:.3f} m/s)')
+            self.get_logger().warning(self._state_source, throttle_duration_sec=WARN_PERIOD)
             return None
-        lipm = self.config.lipm
-        if self._zmp is not None:
-            acc = conv.acceleration_from_zmp(com[0], self._zmp[1], lipm.com_height,
-                                             lipm.gravity)
-        else:
-            predicted = self._mpc.predicted_state()
-            acc = predicted[2] if predicted is not None else np.zeros(2)
-        state = np.vstack([com, acc[None, :]])
-        latency = (now - stamp) * 1e-9
-        if latency > 0.0 and self.last_result is not None:
-            # the estimate is advanced to the tick with the jerk commanded meanwhile
-            state = integrate(state, self.last_result.jerk[0], latency)
-        return state
+        self._state_source = f'estimate ({est.zmp_source} acceleration)'
+        return mpc.advance_state(est.state, est.stamp, self._mpc_time(t_k))
+
+    def _reinitialise(self, k: int, t_k: int, est: Estimate, why: str) -> np.ndarray | None:
+        try:
+            self._mpc.reinitialise(est.state, tick=k)
+        except StateError as exc:
+            self._state_source = f'open loop: re-initialisation refused: {exc}'
+            return None
+        self.reinitialisations += 1
+        self._state_source = f're-initialised: {why}'
+        self.get_logger().warning(f'{why}: re-initialised standing at ({est.state[0, 0]:.3f}, '
+                                  f'{est.state[0, 1]:.3f}) m')
+        # no plan after the restart: zero jerk from the stamp to the sample
+        return self._mpc.advance_state(est.state, est.stamp, self._mpc_time(t_k))
 
     def _on_tick(self) -> None:
         now = self.get_clock().now().nanoseconds
         if now == 0:
             return  # simulated time not received yet
-        if self._tick_ns is not None and now < self._tick_ns:
+        T = self._mpc.T
+        T_ns = conv.seconds_to_ns(T)
+        self._mpc_time(now)                         # fixes the epoch at the first tick
+        if self._call_ns is not None and now < self._call_ns:
             self.get_logger().warning('ROS time jumped back: input stamps and estimates reset',
                                       throttle_duration_sec=WARN_PERIOD)
             self._last_stamp.clear()
-            self._com = self._zmp = None
-        self._tick_ns = now
-        state = self._estimate(now)
+            self._estimator.reset()
+            self._epoch_ns = now - self._mpc.tick * T_ns
+        self._call_ns = now
+        k = self._mpc.tick_at((now - self._epoch_ns) * 1e-9)
+        if k < self._mpc.tick:
+            return      # this sample was solved by an earlier callback of the same period
+        t_k = self._epoch_ns + k * T_ns
+        if now - t_k > T_ns // 2:
+            self.late_ticks += 1
+        self._check_cmd_vel(now)
+        state = self._state_for(k, t_k, now)
         if state is None:
             self.open_loop_ticks += 1
         try:
-            result = self._mpc.step(state)
+            result = self._mpc.step(state, tick=k)
         except StateError as exc:
-            self._drop('com_state', str(exc))
+            if state is not None:
+                self._drop('com_state', str(exc))
             try:
-                result = self._mpc.step(None)
+                result = self._mpc.step(None, tick=k)
             except StateError as exc_open_loop:   # the prediction left the range as well
                 self.skipped_ticks += 1
-                self.get_logger().error(f'tick skipped, no plausible state: {exc_open_loop}',
-                                        throttle_duration_sec=WARN_PERIOD)
-                return
+                self._state_source = f'lost: no plausible state ({exc_open_loop})'
+                self.get_logger().error(f'state lost, publishing the stand-still plan: '
+                                        f'{exc_open_loop}', throttle_duration_sec=WARN_PERIOD)
+                result = self._mpc.step(self._mpc.rest_state(), tick=k)
+        self.skipped_samples += result.skipped
         if result.fallback:
             self.get_logger().warning(f'tick {result.tick}: solve failed, publishing the '
                                       f'fallback plan ({result.status})',
                                       throttle_duration_sec=WARN_PERIOD)
-        if result.diverging:
+        if result.fallen:
+            self.get_logger().error(f'tick {result.tick}: {result.message or "fallen"}',
+                                    throttle_duration_sec=WARN_PERIOD)
+        elif result.diverging:
             self.get_logger().warning(f'tick {result.tick}: diverging, capture point '
                                       f'{result.capture_point_error:.3f} m outside the supports',
                                       throttle_duration_sec=WARN_PERIOD)
         self.last_result = result
-        self._publish(result, now)
+        self._tick_ns = t_k
+        self._publish(result, t_k)
 
     def _publish(self, res: MpcResult, now: int) -> None:
         cfg = self.config
@@ -418,7 +555,7 @@ class PatternGenerator(Node):
         if self._trajectory_buf.n_points != len(res.com):
             self._trajectory_buf = conv.ComTrajectoryBuffer(len(res.com))
         self._trajectory_pub.publish(self._trajectory_buf.fill(res.com, now, frame, T, c_z))
-        origin = now - conv.seconds_to_ns(res.time)
+        origin = self._epoch_ns          # footstep times count from sample 0
         self._ref_pub.publish(self._ref_buf.fill(res.footsteps, now, origin, frame))
         self._actual_pub.publish(self._actual_buf.fill(res.footsteps, now, origin, frame))
         if self._markers_pub.get_subscription_count() > 0:   # the costliest message to build
@@ -429,12 +566,25 @@ class PatternGenerator(Node):
         pen = self.config.penalty
         level = DiagnosticStatus.OK
         message = f'{res.formulation}: {res.status}'
-        if res.fallback:
+        if self._state_source.startswith('lost'):
+            level = DiagnosticStatus.ERROR
+            message = f'state {self._state_source}; stand-still plan published'
+        elif res.fallen:
+            level = DiagnosticStatus.ERROR
+            message = f'{res.formulation}: {res.message or "fallen"}'
+        elif res.fallback:
             level = DiagnosticStatus.ERROR
             message = f'{res.formulation}: solve failed, fallback published ({res.message})'
         elif res.diverging:
             level = DiagnosticStatus.WARN
             message += '; diverging'
+        elif self._cmd_vel_status.startswith('timeout'):
+            level = DiagnosticStatus.WARN
+            message += f'; cmd_vel {self._cmd_vel_status}'
+        elif self._state_source.startswith('open loop: estimate rejected'):
+            level = DiagnosticStatus.WARN
+            message += f'; {self._state_source}'
+        est = self._estimator.last
         values = {
             'tick': res.tick, 'time': f'{res.time:.3f}', 'formulation': res.formulation,
             'qp_status': res.status, 'ok': res.ok, 'fallback': res.fallback,
@@ -449,6 +599,17 @@ class PatternGenerator(Node):
             'capture_point_error': f'{res.capture_point_error:.6f}',
             'open_loop_ticks': self.open_loop_ticks,
             'mode': 'velocity' if self._mpc.velocity_goal is not None else 'footsteps',
+            'fallen': res.fallen,
+            'state': self._state_source,
+            'estimate.verdict': est.verdict if est is not None else 'none',
+            'estimate.innovation_position': f'{est.innovation[0]:.6f}' if est else 'nan',
+            'estimate.innovation_velocity': f'{est.innovation[1]:.6f}' if est else 'nan',
+            'estimate.rejected': self._estimator.rejected,
+            'reinitialisations': self.reinitialisations,
+            'cmd_vel': self._cmd_vel_status,
+            'skipped_samples': self.skipped_samples,
+            'late_ticks': self.late_ticks,
+            'state_lost_ticks': self.skipped_ticks,
         }
         for topic in INPUTS:
             values[f'dropped.{topic}'] = self.dropped[topic]

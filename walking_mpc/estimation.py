@@ -1,0 +1,190 @@
+"""
+CoM estimates paired in time and gated against the MPC's prediction (pure, no ROS).
+
+A robot's estimator sends the CoM position and velocity (``com_state``) and the ZMP
+(``zmp_measured``), each stamped, at its own rates; the generator needs the state
+c_k = (c, c', c'') at the time t_k of the sample it solves. :class:`Estimator` keeps the
+estimates of the last ``history`` seconds and applies these rules:
+
+1. **Pairing.** A CoM estimate stamped s takes the ZMP of the same instant: a ZMP stamped
+   within ``zmp_pair_tolerance`` of s, else the linear interpolation of the two ZMPs around s
+   when they are at most ``zmp_max_gap`` apart; c'' = g / c_z (c - z) (1). Without such a
+   ZMP the acceleration is the previous plan's at s. Never an older ZMP: it would make c''
+   wrong by g / c_z = 37.7 m/s^2 per metre the ZMP moved since.
+2. **Selection.** For sample k the newest CoM estimate stamped at or before t_k (plus
+   ``future_tolerance``) that is newer than the last one used and at most ``state_timeout``
+   old; if there is none, the oldest unused one after t_k. The caller advances it from s to
+   t_k along the jerk it commanded (:meth:`walking_mpc.mpc.WalkingMpc.advance_state`).
+3. **Innovation gate.** The paired estimate is compared with the previous plan's state at s
+   (the prediction): it is *accepted* when |c - c_pred| <= ``innovation_position`` and
+   |c' - c'_pred| <= ``innovation_velocity`` (Euclidean norms), otherwise *rejected* (the
+   tick runs open loop on the prediction) and counted. Estimates that keep disagreeing for
+   ``innovation_timeout`` seconds are believed: the robot really was pushed, or the plant was
+   reset. Then the verdict is *reinitialise* if the position disagrees by more than
+   ``reinit_distance`` (the generator restarts standing at the estimate), else *accepted*.
+   Without a prediction (first estimate, after a restart) every estimate is accepted.
+"""
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from .params import _Validated, param
+
+ACCEPT, REJECT, REINITIALISE = 'accepted', 'rejected', 'reinitialise'
+MAX_SAMPLES = 512       # per stream, whatever the rate (the history is also cut by time)
+
+
+@dataclass(frozen=True)
+class EstimatorParams(_Validated):
+    """Pairing, selection and gating of the CoM estimates (``estimator.*`` parameters)."""
+
+    history: float = param(0.5, 'Estimates kept for pairing and late ticks', 's', 0.01, 10.0,
+                           positive=True)
+    zmp_pair_tolerance: float = param(0.002, 'A ZMP stamped this close to a CoM estimate is '
+                                      'of the same instant', 's', 0.0, 0.1)
+    zmp_max_gap: float = param(0.05, 'Largest gap between the two ZMPs interpolated at a CoM '
+                               'stamp', 's', 0.0, 1.0)
+    future_tolerance: float = param(0.02, 'Stamps later than now by more than this are refused',
+                                    's', 0.0, 1.0)
+    innovation_position: float = param(0.008, 'Largest CoM position innovation |c - c_pred| '
+                                       'accepted from one estimate', 'm', 0.0, 10.0,
+                                       positive=True)
+    innovation_velocity: float = param(0.12, 'Largest CoM velocity innovation accepted from '
+                                       'one estimate', 'm/s', 0.0, 100.0, positive=True)
+    innovation_timeout: float = param(0.3, 'Estimates disagreeing with the prediction this '
+                                      'long are believed (push, plant reset)', 's', 0.0, 10.0)
+    reinit_distance: float = param(0.05, 'A believed disagreement larger than this restarts '
+                                   'the generator standing at the estimate', 'm', 0.0, 100.0,
+                                   positive=True)
+
+
+@dataclass
+class Estimate:
+    """The estimate chosen for a tick."""
+
+    stamp: float            # [s] of the CoM estimate
+    state: np.ndarray       # (3, 2) at ``stamp``
+    verdict: str            # ACCEPT, REJECT or REINITIALISE
+    innovation: tuple       # (|dc| [m], |dc'| [m/s]) against the prediction, or (nan, nan)
+    zmp_source: str         # 'paired', 'interpolated' or 'predicted'
+
+
+class Estimator:
+    """
+    Recent CoM and ZMP estimates; the state for a sample, paired in time and gated.
+
+    :param params: Rules of the module docstring.
+    :param com_height: c_z [m].
+    :param gravity: g [m/s^2].
+    :param state_timeout: CoM estimates older than this [s] are not used.
+    """
+
+    def __init__(self, params: EstimatorParams, com_height: float, gravity: float,
+                 state_timeout: float = 0.3):
+        self.params = params
+        self.state_timeout = state_timeout
+        self.omega2 = gravity / com_height
+        self._com: deque = deque(maxlen=MAX_SAMPLES)     # (stamp, (2, 2)) increasing stamps
+        self._zmp: deque = deque(maxlen=MAX_SAMPLES)     # (stamp, (2,))
+        self._used = -np.inf                             # stamp of the last CoM used
+        self._disagree_since: float | None = None
+        self.rejected = 0
+        self.stale = 0                  # unused CoM estimates that aged past state_timeout
+        self.stale_age = 0.0            # [s] age of the last of them
+        self.last: Estimate | None = None
+
+    def reset(self) -> None:
+        """Forget every estimate (time jumped back, generator re-initialised)."""
+        self._com.clear()
+        self._zmp.clear()
+        self._used = -np.inf
+        self._disagree_since = None
+
+    def add_com(self, stamp: float, com: np.ndarray) -> None:
+        """Keep a CoM estimate (2, 2): rows position, velocity; stamps must increase."""
+        self._com.append((float(stamp), np.array(com, dtype=float)))
+        self._trim(self._com, stamp)
+
+    def add_zmp(self, stamp: float, zmp: np.ndarray) -> None:
+        """Keep a ZMP estimate (2,); stamps must increase."""
+        self._zmp.append((float(stamp), np.array(zmp, dtype=float)))
+        self._trim(self._zmp, stamp)
+
+    def _trim(self, buf: deque, now: float) -> None:
+        while buf and buf[0][0] < now - self.params.history:
+            buf.popleft()
+
+    def zmp_at(self, stamp: float) -> tuple[np.ndarray, str] | None:
+        """ZMP of the instant ``stamp`` (rule 1), or None."""
+        p = self.params
+        before = after = None
+        for s, z in self._zmp:
+            if abs(s - stamp) <= p.zmp_pair_tolerance:
+                return z, 'paired'
+            if s <= stamp:
+                before = (s, z)
+            elif after is None:
+                after = (s, z)
+        if before is not None and after is not None and after[0] - before[0] <= p.zmp_max_gap:
+            r = (stamp - before[0]) / (after[0] - before[0])
+            return before[1] + r * (after[1] - before[1]), 'interpolated'
+        return None
+
+    def _select(self, t: float, now: float) -> tuple[float, np.ndarray] | None:
+        unused = [(s, c) for s, c in self._com if s > self._used]
+        fresh = [(s, c) for s, c in unused if now - s <= self.state_timeout]
+        if len(fresh) < len(unused):        # never used and now too old: counted once
+            self.stale += 1
+            self.stale_age = now - unused[0][0]
+            self._used = max(s for s, _ in unused if now - s > self.state_timeout)
+        if not fresh:
+            return None
+        before = [e for e in fresh if e[0] <= t + 1e-9]
+        return before[-1] if before else fresh[0]
+
+    def estimate(self, t: float, now: float,
+                 predict: Callable[[float], np.ndarray | None]) -> Estimate | None:
+        """
+        Choose, pair and gate the estimate for the sample at time ``t`` (rules 1-3).
+
+        :param t: Time of the sample [s].
+        :param now: Current time [s] (ages are measured from it).
+        :param predict: Previous plan's state at a time, or None without a plan.
+        """
+        chosen = self._select(t, now)
+        if chosen is None:
+            return None
+        stamp, com = chosen
+        self._used = stamp
+        predicted = predict(stamp)
+        paired = self.zmp_at(stamp)
+        if paired is not None:
+            acc, source = self.omega2 * (com[0] - paired[0]), paired[1]
+        else:
+            acc = predicted[2] if predicted is not None else np.zeros(2)
+            source = 'predicted'
+        state = np.vstack([com, acc[None, :]])
+        verdict, innovation = ACCEPT, (float('nan'), float('nan'))
+        if predicted is not None:
+            verdict, innovation = self._gate(stamp, state, predicted)
+        self.last = Estimate(stamp, state, verdict, innovation, source)
+        return self.last
+
+    def _gate(self, stamp: float, state: np.ndarray, predicted: np.ndarray):
+        p = self.params
+        dp = float(np.hypot(*(state[0] - predicted[0])))
+        dv = float(np.hypot(*(state[1] - predicted[1])))
+        if dp <= p.innovation_position and dv <= p.innovation_velocity:
+            self._disagree_since = None
+            return ACCEPT, (dp, dv)
+        if self._disagree_since is None:
+            self._disagree_since = stamp
+        if stamp - self._disagree_since + 1e-9 < p.innovation_timeout:
+            self.rejected += 1
+            return REJECT, (dp, dv)
+        self._disagree_since = None
+        return (REINITIALISE if dp > p.reinit_distance else ACCEPT), (dp, dv)
