@@ -196,6 +196,7 @@ class PatternGenerator(Node):
 
         self._last_stamp: dict[str, int] = {}
         self._epoch_ns: int | None = None                   # ROS time of sample 0 [ns]
+        self._base_ns: int | None = None                    # time origin of the estimates
         self._call_ns: int | None = None                    # ROS time of the last callback
         self._tick_ns: int | None = None                    # ROS time t_k of the last tick
         self._initialised = self._params.plan_file != ''    # feet from a plan: keep them
@@ -370,7 +371,7 @@ class PatternGenerator(Node):
         if not self._check_age('com_state', stamp, self.get_clock().now().nanoseconds):
             return
         self._last_stamp['com_state'] = stamp
-        self._estimator.add_com(self._mpc_time(stamp), com)
+        self._estimator.add_com(self._estimate_time(stamp), com)
 
     def _on_zmp_measured(self, msg: PointStamped) -> None:
         stamp = self._check_header('zmp_measured', msg.header)
@@ -384,7 +385,7 @@ class PatternGenerator(Node):
         if not self._check_age('zmp_measured', stamp, self.get_clock().now().nanoseconds):
             return
         self._last_stamp['zmp_measured'] = stamp
-        self._estimator.add_zmp(self._mpc_time(stamp), zmp)
+        self._estimator.add_zmp(self._estimate_time(stamp), zmp)
 
     def _on_cmd_vel(self, msg: Twist) -> None:
         try:
@@ -417,21 +418,20 @@ class PatternGenerator(Node):
         self.get_logger().info(f'new footstep plan of {len(plan.steps)} steps')
 
     def _next_sample_ns(self) -> int:
-        """ROS time [ns] of the next sample to solve."""
-        self._mpc_time(self.get_clock().now().nanoseconds)      # fixes the epoch if unset
+        """ROS time [ns] of the next sample to solve (now before the first tick)."""
+        if self._epoch_ns is None:
+            return self.get_clock().now().nanoseconds
         return self._epoch_ns + self._mpc.tick * conv.seconds_to_ns(self._mpc.T)
 
     def _mpc_time(self, t_ns: int) -> float:
-        """
-        Time [s] of the core's timeline (sample k at k T) for a ROS time [ns].
-
-        The epoch (ROS time of sample 0) is fixed by the first call with a non-zero time:
-        the first tick, estimate or plan.
-        """
-        if self._epoch_ns is None:
-            now = self.get_clock().now().nanoseconds
-            self._epoch_ns = now if now > 0 else int(t_ns)
+        """Time [s] of the core's timeline (sample k at k T) for a ROS time [ns]."""
         return (int(t_ns) - self._epoch_ns) * 1e-9
+
+    def _estimate_time(self, t_ns: int) -> float:
+        """Time [s] of the estimator for a ROS time [ns] (origin: the first estimate)."""
+        if self._base_ns is None:
+            self._base_ns = int(t_ns)
+        return (int(t_ns) - self._base_ns) * 1e-9
 
     # ------------------------------------------------------------------ the tick
     def _check_cmd_vel(self, now: int) -> None:
@@ -451,8 +451,12 @@ class PatternGenerator(Node):
         """(3, 2) state at sample k from the estimates, or None (open loop)."""
         mpc = self._mpc
         stale = self._estimator.stale
-        est: Estimate | None = self._estimator.estimate(self._mpc_time(t_k), self._mpc_time(now),
-                                                        mpc.state_at)
+        if self._base_ns is None:
+            self._state_source = 'open loop: no estimate yet'
+            return None
+        off = (self._base_ns - self._epoch_ns) * 1e-9       # estimator time -> core time
+        est: Estimate | None = self._estimator.estimate(
+            self._estimate_time(t_k), self._estimate_time(now), lambda s: mpc.state_at(s + off))
         if self._estimator.stale > stale:
             self._drop('com_state', f'stale: {self._estimator.stale_age:.3f} s old > '
                        f'state_timeout {self._params.state_timeout} s')
@@ -463,9 +467,9 @@ class PatternGenerator(Node):
             self._initialised = True
             rest = mpc.rest_state()
             if np.hypot(*(est.state[0] - rest[0])) > self._estimator.params.reinit_distance:
-                return self._reinitialise(k, t_k, est, 'first estimate far from the feet')
+                return self._reinitialise(k, t_k, est, off, 'first estimate far from the feet')
         if est.verdict == REINITIALISE:
-            return self._reinitialise(k, t_k, est, 'the estimate jumped and stayed there')
+            return self._reinitialise(k, t_k, est, off, 'the estimate jumped and stayed there')
         if est.verdict != ACCEPT:
             dp, dv = est.innovation
             self._state_source = (f'open loop: estimate rejected (innovation {dp:.4f} m, '
@@ -473,9 +477,10 @@ class PatternGenerator(Node):
             self.get_logger().warning(self._state_source, throttle_duration_sec=WARN_PERIOD)
             return None
         self._state_source = f'estimate ({est.zmp_source} acceleration)'
-        return mpc.advance_state(est.state, est.stamp, self._mpc_time(t_k))
+        return mpc.advance_state(est.state, est.stamp + off, self._mpc_time(t_k))
 
-    def _reinitialise(self, k: int, t_k: int, est: Estimate, why: str) -> np.ndarray | None:
+    def _reinitialise(self, k: int, t_k: int, est: Estimate, off: float,
+                      why: str) -> np.ndarray | None:
         try:
             self._mpc.reinitialise(est.state, tick=k)
         except StateError as exc:
@@ -486,7 +491,7 @@ class PatternGenerator(Node):
         self.get_logger().warning(f'{why}: re-initialised standing at ({est.state[0, 0]:.3f}, '
                                   f'{est.state[0, 1]:.3f}) m')
         # no plan after the restart: zero jerk from the stamp to the sample
-        return self._mpc.advance_state(est.state, est.stamp, self._mpc_time(t_k))
+        return self._mpc.advance_state(est.state, est.stamp + off, self._mpc_time(t_k))
 
     def _on_tick(self) -> None:
         now = self.get_clock().now().nanoseconds
@@ -494,7 +499,8 @@ class PatternGenerator(Node):
             return  # simulated time not received yet
         T = self._mpc.T
         T_ns = conv.seconds_to_ns(T)
-        self._mpc_time(now)                         # fixes the epoch at the first tick
+        if self._epoch_ns is None:
+            self._epoch_ns = now                    # sample 0: the first tick
         if self._call_ns is not None and now < self._call_ns:
             self.get_logger().warning('ROS time jumped back: input stamps and estimates reset',
                                       throttle_duration_sec=WARN_PERIOD)

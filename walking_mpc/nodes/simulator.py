@@ -30,6 +30,12 @@ child frame ``com`` axis-aligned with the world) and ``zmp_measured``
 previous tick to now, splitting the interval at plan knots and push edges so the integration
 stays exact. Bad messages (non-finite values, wrong frame, malformed plans) are dropped with a
 throttled warning.
+
+Falls: when the capture point xi = c + c'/omega is more than ``fall_distance`` from the ZMP
+z = c - c_z / g c'' (the LIPM diverges from there: xi' = omega (xi - z), and no ZMP inside the
+feet brings it back), the robot has fallen: the integration stops, the fall is logged once,
+``/diagnostics`` says ERROR, and the node keeps publishing the state it fell in. A message on
+``reset`` (std_msgs/Empty) restarts it standing at rest at ``initial_com``.
 """
 from __future__ import annotations
 
@@ -39,6 +45,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -46,6 +53,7 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
+from std_msgs.msg import Empty
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from walking_mpc.exceptions import ConfigError
@@ -72,6 +80,9 @@ class SimulatorParams(_Validated):
                                  positive=True)
     frame_id: str = param('world', 'World frame of com_trajectory, push and the outputs',
                           read_only=True)
+    fall_distance: float = param(0.15, 'Fall criterion: the capture point c + c\'/omega this far '
+                                 'from the ZMP (normal walking: < 0.05 m)', 'm', 0.01, 10.0,
+                                 positive=True)
 
     def _validate_cross(self) -> None:
         if len(self.initial_com) != 2:
@@ -277,12 +288,18 @@ class LipmSimulator(Node):
         self._history: deque[tuple[int, np.ndarray]] = deque()  # (t [ns], (3, 2) state)
         self.dropped = {'com_trajectory': 0, 'push': 0}
         self.replayed_plans = 0     # plans that arrived after their stamp had been integrated
+        self.fallen_at: int | None = None   # ROS time [ns] of the fall, None while standing
+        self.fall_reason = ''
+        self.resets = 0
+        self._ticks = 0
 
         self._odom_pub = self.create_publisher(Odometry, 'com_state', 10)
         self._zmp_pub = self.create_publisher(PointStamped, 'zmp_measured', 10)
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
                                  self._on_com_trajectory, 1)
         self.create_subscription(WrenchStamped, 'push', self._on_push, 10)
+        self.create_subscription(Empty, 'reset', self._on_reset, 1)
+        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
         self._odom = Odometry()
         self._odom.header.frame_id = self._sim.frame_id
         self._odom.child_frame_id = 'com'
@@ -347,10 +364,43 @@ class LipmSimulator(Node):
         start = max(start, floor)
         self._pushes.append((start, start + int(round(self._sim.push_duration * 1e9)), acc))
 
+    @property
+    def fallen(self) -> bool:
+        """Whether the robot has fallen (integration stopped until ``reset``)."""
+        return self.fallen_at is not None
+
+    def _on_reset(self, msg: Empty) -> None:
+        """Restart standing at rest at ``initial_com``: no plan, no push, not fallen."""
+        self._state = np.zeros((3, 2))
+        self._state[0] = self._sim.initial_com
+        self._plan = None
+        self._pushes.clear()
+        self._history.clear()
+        self._t_ns = None
+        self.fallen_at, self.fall_reason = None, ''
+        self.resets += 1
+        self.get_logger().info(f'reset: standing at {list(self._sim.initial_com)}')
+
+    def _check_fall(self, now: int) -> None:
+        lp = self._lipm
+        c = self._state
+        xi = c[0] + c[1] / math.sqrt(lp.gravity / lp.com_height)
+        distance = float(np.hypot(*(xi - zmp_from_state(c, lp.com_height, lp.gravity))))
+        if distance > self._sim.fall_distance:
+            self.fallen_at = now
+            self.fall_reason = (f'fallen at t={now * 1e-9:.3f} s: capture point {distance:.3f} m '
+                                f'from the ZMP > fall_distance {self._sim.fall_distance} m; '
+                                'integration stopped (reset to restart)')
+            self.get_logger().error(self.fall_reason)
+
     def _on_tick(self) -> None:
         now = self.get_clock().now().nanoseconds
         if now == 0:
             return  # simulated time not received yet
+        if self.fallen:
+            self._t_ns = max(self._t_ns, now)
+            self._publish()
+            return
         if self._t_ns is None or now < self._t_ns:
             if self._t_ns is not None:
                 self.get_logger().warning('time jumped back: restarting the integration',
@@ -366,6 +416,7 @@ class LipmSimulator(Node):
             while self._history and self._history[0][0] < oldest:
                 self._history.popleft()
         self._history.append((now, self._state.copy()))
+        self._check_fall(now)
         self._publish()
 
     def _publish(self) -> None:
@@ -384,6 +435,23 @@ class LipmSimulator(Node):
         self._zmp.point.x = float(z[0])
         self._zmp.point.y = float(z[1])
         self._zmp_pub.publish(self._zmp)
+        self._ticks += 1
+        if self.fallen or self._ticks % self._sim.substeps == 0:    # once per period
+            self._diagnostics_pub.publish(self._diagnostics(stamp))
+
+    def _diagnostics(self, stamp) -> DiagnosticArray:
+        status = DiagnosticStatus(name=f'{self.get_name()}: plant', hardware_id='walking_mpc')
+        if self.fallen:
+            status.level, status.message = DiagnosticStatus.ERROR, self.fall_reason
+        else:
+            status.level, status.message = DiagnosticStatus.OK, 'standing or walking'
+        values = {'fallen': self.fallen, 'resets': self.resets,
+                  'dropped.com_trajectory': self.dropped['com_trajectory'],
+                  'dropped.push': self.dropped['push'], 'replayed_plans': self.replayed_plans}
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = stamp
+        return array
 
 
 def main(args: list[str] | None = None) -> None:

@@ -70,6 +70,7 @@ PUSH_AT = 4.0           # [s] of the 15 s scenario; the push waits for a single 
 PUSH_DURATION = 0.4     # [s] one single support (gait.single_support_duration)
 SUBSTEPS = 10           # simulator ticks per MPC period: com_state at 100 Hz
 BACK_TOLERANCE = 1e-3   # [m] a foot this close to its reference is "back"
+CMD_VEL_PERIOD = 0.1    # [s] the driver repeats its goal, as a teleop does
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -172,16 +173,21 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
         pushed = None       # ROS time [s] at which the push begins
         start = time.monotonic()
         next_progress = 0.0
+        goal = Twist()
+        next_goal = 0.0     # the goal is repeated at 10 Hz, as a teleop does (cmd_vel_timeout)
         while True:
             now = time.monotonic() - start
             if now >= duration:
                 break
             while events and now >= events[0][0]:
                 _, vx, wz = events.pop(0)
-                msg = Twist()
-                msg.linear.x, msg.angular.z = float(vx), float(wz)
-                cmd_pub.publish(msg)
+                goal = Twist()
+                goal.linear.x, goal.angular.z = float(vx), float(wz)
+                next_goal = now
                 log(f'  t={now:5.2f} s  cmd_vel vx={vx:.2f} m/s wz={wz:.2f} rad/s')
+            if now >= next_goal:
+                cmd_pub.publish(goal)
+                next_goal = now + CMD_VEL_PERIOD
             res = gen.last_result
             if (pushed is None and now >= PUSH_AT * scale and res is not None
                     and res.window is not None and gen.tick_time_ns is not None):
