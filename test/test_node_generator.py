@@ -802,3 +802,43 @@ def test_consecutive_ticks_publish_independent_messages(ros_context, executor):
         executor.remove_node(probe)
         node.destroy_node()
         probe.destroy_node()
+
+
+@pytest.mark.parametrize('timeout', [0.5, 0.0])
+def test_cmd_vel_timeout_stops_the_walk(ros_context, timeout):
+    """A goal older than cmd_vel_timeout (ROS time) stops the walk; 0 keeps it forever."""
+    from rclpy.parameter import Parameter
+
+    node = make_node(ros_context, [Parameter('cmd_vel_timeout', value=timeout)])
+    try:
+        caps = capture(node)
+        tick(node)
+        node._on_cmd_vel(twist(0.08))
+        sent = now_ns(node)
+        stopped_at = None
+        for _ in range(40):                        # 4 s of simulated time, no more cmd_vel
+            tick(node)
+            goal = node.mpc.velocity_goal
+            if stopped_at is None and goal is not None and not np.any(goal):
+                stopped_at = now_ns(node)
+                status, values = diag_values(caps['/diagnostics'].last)
+                assert 'timeout' in values['cmd_vel'] and 'cmd_vel' in status.message
+        tl = node.mpc.timeline
+        if timeout == 0.0:
+            assert stopped_at is None and tl.swing_target(node.mpc.tick) is not None
+            return
+        # the first tick more than 0.5 s after the goal arrived stops it
+        assert (stopped_at - sent) * 1e-9 == pytest.approx(0.6)
+        # ... the current step is finished, the feet closed, then the robot stands
+        assert tl.standing(node.mpc.tick)
+        left, right = ([s for s in tl.steps if s.side == side][-1] for side in ('left', 'right'))
+        assert np.hypot(*(left.actual - right.actual)) == pytest.approx(
+            node.config.gait.step_width, abs=1e-6)
+        assert node.last_result.ok and not node.last_result.diverging
+        # a new goal walks again
+        node._on_cmd_vel(twist(0.08))
+        for _ in range(10):
+            tick(node)
+        assert node.mpc.timeline.swing_target(node.mpc.tick) is not None
+    finally:
+        node.destroy_node()

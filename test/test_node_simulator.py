@@ -341,3 +341,43 @@ def test_config_file_matches_declared_parameters():
     for name, value in flat.items():
         assert type(value) is type(defaults[name]) or isinstance(defaults[name], tuple), name
         assert (tuple(value) if isinstance(value, list) else value) == defaults[name], name
+
+
+def test_fall_stops_the_integration_reports_error_and_reset_restarts(harness):
+    """A 40 N push: the capture point leaves fall_distance from the ZMP; frozen until reset."""
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+    from rclpy.parameter import Parameter
+    from std_msgs.msg import Empty
+
+    diags = []
+    harness.driver.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 50)
+    reset_pub = harness.driver.create_publisher(Empty, 'reset', 1)
+    force = np.array([0.0, 40.0])
+    harness.sim.set_parameters([Parameter('push_duration', value=0.3)])
+    harness.push_pub.publish(make_push(T0, force))
+    assert spin_until(harness.executor, lambda: len(harness.sim._pushes) == 1, 5.0)
+    omega = math.sqrt(G / C_Z)
+    # independent: without a plan c'' = 0, so the ZMP is the CoM and xi - z = c' / omega,
+    # with c' = F / m t under the push
+    fall_t = next(T0 + 0.05 * k for k in range(1, 7)
+                  if np.hypot(*(force / MASS * 0.05 * k / omega)) > 0.15)
+    assert fall_t == pytest.approx(T0 + 0.15)
+    for k in range(1, 7):
+        msg = harness.set_clock(T0 + 0.05 * k)
+    assert harness.sim.fallen and harness.sim.fallen_at == round(fall_t * 1e9)
+    # frozen at the state it fell in
+    t = fall_t - T0
+    np.testing.assert_allclose([msg.twist.twist.linear.x, msg.twist.twist.linear.y],
+                               force / MASS * t, atol=1e-12)
+    assert spin_until(harness.executor, lambda: any(
+        d.status[0].level == DiagnosticStatus.ERROR for d in diags), 5.0)
+    err = [d for d in diags if d.status[0].level == DiagnosticStatus.ERROR][-1].status[0]
+    assert 'fall_distance' in err.message
+    # reset: standing again at initial_com, integrating
+    assert spin_until(harness.executor, lambda: reset_pub.get_subscription_count() > 0, 5.0)
+    reset_pub.publish(Empty())
+    assert spin_until(harness.executor, lambda: harness.sim.resets == 1, 5.0)
+    msg = harness.set_clock(T0 + 0.5)
+    assert not harness.sim.fallen
+    pos, lin = msg.pose.pose.position, msg.twist.twist.linear
+    np.testing.assert_allclose([pos.x, pos.y, lin.x, lin.y], [*INITIAL, 0.0, 0.0], atol=1e-12)
