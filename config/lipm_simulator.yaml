@@ -8,6 +8,7 @@ lipm_simulator:
     initial_com: [0.0, 0.0]  # [m] initial CoM (x, y), at rest
     push_duration: 0.1   # [s] duration a push force acts
     frame_id: 'world'
+    replay_late_plans: true  # a late plan applies from its stamp (false: from its arrival)
     fall_distance: 0.15   # [m] capture point this far from the ZMP: fallen (integration stops)
     lipm:
       gravity: 9.8

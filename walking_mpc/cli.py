@@ -20,7 +20,9 @@ def build_parser() -> argparse.ArgumentParser:
     sim_args(sub.add_parser('simulate', help='closed-loop LIPM simulation (no ROS)'))
     for name, module, text in (('demo', 'walking_mpc.tools.demo', 'ROS 2 demo in one process'),
                                ('plot', 'walking_mpc.tools.plot', 'plots from a rosbag2 bag'),
-                               ('bench', 'walking_mpc.tools.bench', 'benchmark')):
+                               ('bench', 'walking_mpc.tools.bench', 'benchmark'),
+                               ('jitter', 'walking_mpc.tools.jitter',
+                                'closed loop under late and skipped ticks (simulated clock)')):
         p = sub.add_parser(name, help=text)
         p.set_defaults(module=module)
         try:

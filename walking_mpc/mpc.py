@@ -266,7 +266,7 @@ class WalkingMpc:
             state = integrate(state, last.jerk[j], b - a)
         return state
 
-    def step(self, state=None, tick: int | None = None) -> MpcResult:
+    def step(self, state=None, tick: int | None = None, replace: bool = False) -> MpcResult:
         """
         Solve the tick of sample ``tick`` (time ``tick * T``); the next call's default is after it.
 
@@ -275,14 +275,19 @@ class WalkingMpc:
         :param tick: The sample to solve, from the caller's clock (:meth:`tick_at`); default
             the sample after the previous call's. Samples skipped in between advance the
             timeline as if they had been solved (see the module docstring).
+        :param replace: Allow ``tick`` to be the sample solved last, solved again with a newer
+            state (a tick that planned ahead, then its sample's own tick).
         :return: MpcResult (never raises for solver failures).
         :raises StateError: If ``state`` is malformed (nothing is changed then).
         :raises TickError: If ``tick`` was already solved (nothing is changed then).
         """
         k = self.tick if tick is None else int(tick)
-        if k < self.tick:
+        again = replace and self._last is not None and k == self._last.tick
+        if k < self.tick and not again:
             raise TickError(f'sample {k} is already solved: the next sample is {self.tick} '
                             '(ticks only go forward)')
+        if again:
+            self.tick = k
         if state is None:
             state = self.predicted_state(k)
             if state is None:

@@ -11,7 +11,9 @@ Clock: the tick index comes from ROS time (``use_sim_time`` works), not from a c
 The first tick fixes the epoch t_0; a timer callback at time t solves sample
 k = floor((t - t_0) / T) (:meth:`~walking_mpc.mpc.WalkingMpc.tick_at`), so a late tick solves
 the sample it runs in and a skipped period advances the timeline (the core lands the steps
-that touched down meanwhile). Every output is stamped t_k = t_0 + k T, and the footsteps'
+that touched down meanwhile). A callback more than ``lead_lateness`` T after t_k plans sample
+k + 1 instead: the robot has run most of sample k on the previous plan, which cannot be
+changed after the fact, and the new plan is then out before its first sample starts. Every output is stamped t_k = t_0 + k T, and the footsteps'
 times are relative to that stamp, whatever the callback's lateness.
 
 State at sample k (rows position, velocity, acceleration; columns x, y; world frame
@@ -122,6 +124,9 @@ class GeneratorParams(_Validated):
     cmd_vel_timeout: float = param(0.5, 'A velocity goal older than this stops the walk (finish '
                                    'the step, close the feet, stand); 0 = never', 's', 0.0,
                                    3600.0)
+    lead_lateness: float = param(0.5, 'A tick later than this fraction of T after its sample '
+                                 'plans for the next sample (published before that sample '
+                                 'starts); 1 = never', '', 0.0, 1.0)
     max_plan_steps: int = param(500, 'Footstep plans with more steps are refused', '', 2,
                                 100000)
 
@@ -208,7 +213,8 @@ class PatternGenerator(Node):
         self.open_loop_ticks = 0
         self.skipped_ticks = 0      # neither the estimate nor the prediction was plausible
         self.skipped_samples = 0    # samples the clock passed without a tick
-        self.late_ticks = 0         # callbacks later than half a period after their sample
+        self.late_ticks = 0         # callbacks that planned the next sample (lead_lateness)
+        self._led = False           # the last solve planned ahead
         self.reinitialisations = 0
         self._state_source = 'none'
 
@@ -509,28 +515,35 @@ class PatternGenerator(Node):
             self._epoch_ns = now - self._mpc.tick * T_ns
         self._call_ns = now
         k = self._mpc.tick_at((now - self._epoch_ns) * 1e-9)
-        if k < self._mpc.tick:
-            return      # this sample was solved by an earlier callback of the same period
-        t_k = self._epoch_ns + k * T_ns
-        if now - t_k > T_ns // 2:
+        lead = now - (self._epoch_ns + k * T_ns) > self._params.lead_lateness * T_ns
+        if lead:
+            # too late for sample k (the robot has run most of it on the previous plan):
+            # plan sample k + 1, which starts after this plan is out
+            k += 1
             self.late_ticks += 1
+        # a sample planned ahead is solved again by its own tick, with a newer estimate
+        replace = self._led and k == self._mpc.tick - 1 and not lead
+        if k < self._mpc.tick and not replace:
+            return      # this sample was solved by an earlier callback
+        self._led = lead
+        t_k = self._epoch_ns + k * T_ns
         self._check_cmd_vel(now)
         state = self._state_for(k, t_k, now)
         if state is None:
             self.open_loop_ticks += 1
         try:
-            result = self._mpc.step(state, tick=k)
+            result = self._mpc.step(state, tick=k, replace=replace)
         except StateError as exc:
             if state is not None:
                 self._drop('com_state', str(exc))
             try:
-                result = self._mpc.step(None, tick=k)
+                result = self._mpc.step(None, tick=k, replace=replace)
             except StateError as exc_open_loop:   # the prediction left the range as well
                 self.skipped_ticks += 1
                 self._state_source = f'lost: no plausible state ({exc_open_loop})'
                 self.get_logger().error(f'state lost, publishing the stand-still plan: '
                                         f'{exc_open_loop}', throttle_duration_sec=WARN_PERIOD)
-                result = self._mpc.step(self._mpc.rest_state(), tick=k)
+                result = self._mpc.step(self._mpc.rest_state(), tick=k, replace=replace)
         self.skipped_samples += result.skipped
         if result.fallback:
             self.get_logger().warning(f'tick {result.tick}: solve failed, publishing the '

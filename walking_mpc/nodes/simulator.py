@@ -80,6 +80,9 @@ class SimulatorParams(_Validated):
                                  positive=True)
     frame_id: str = param('world', 'World frame of com_trajectory, push and the outputs',
                           read_only=True)
+    replay_late_plans: bool = param(True, 'A plan that arrives after its stamp applies from its '
+                                    'stamp (integration redone); false: from its arrival, as '
+                                    'on a robot')
     fall_distance: float = param(0.15, 'Fall criterion: the capture point c + c\'/omega this far '
                                  'from the ZMP (normal walking: < 0.05 m)', 'm', 0.01, 10.0,
                                  positive=True)
@@ -338,7 +341,8 @@ class LipmSimulator(Node):
             return
         stamp = plan.stamp_ns
         base = None
-        if self._t_ns is not None and stamp is not None and stamp < self._t_ns:
+        if self._t_ns is not None and stamp is not None and stamp < self._t_ns and \
+                self._sim.replay_late_plans:
             base = next((h for h in reversed(self._history) if h[0] <= stamp), None)
         if base is None:
             self._plan = splice_plans(self._plan, plan, self._t_ns)
