@@ -5,6 +5,7 @@ walking_pattern_generator:
     state_timeout: 0.3  # [s] com_state / zmp_measured older than this are dropped
     plan_file: ''       # footstep plan walked from start-up, e.g. 'plans/forward.yaml'; '' = stand
     cmd_vel_timeout: 0.5  # [s] a velocity goal older than this stops the walk; 0 = never
+    lead_lateness: 0.5    # a tick later than this fraction of T plans the next sample
     max_plan_steps: 500   # footstep plans with more steps are refused
     estimator:            # pairing and innovation gating of the estimates (walking_mpc.estimation)
       history: 0.5                # [s] estimates kept
@@ -13,5 +14,7 @@ walking_pattern_generator:
       future_tolerance: 0.02      # [s] stamps later than now by more are refused
       innovation_position: 0.008  # [m] largest |c - c_pred| accepted from one estimate
       innovation_velocity: 0.12   # [m/s] largest |c' - c'_pred| accepted from one estimate
+      innovation_blend: 0.3       # gain of a blended estimate (gate < innovation <= 5 gates)
+      innovation_reject_ratio: 5.0  # innovations beyond this many gates are rejected
       innovation_timeout: 0.3     # [s] a disagreement this long is believed
       reinit_distance: 0.05       # [m] a believed jump beyond this re-initialises the feet

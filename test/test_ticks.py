@@ -159,3 +159,27 @@ def test_simulate_reports_a_fall_instead_of_raising():
     assert s['fall_time'] == pytest.approx(s['first_divergence_at'] + cfg.mpc.fall_timeout)
     ok = simulate(cfg.replace(mpc={'formulation': 'l1'}), push=Push(0.0, 1.0, 0.4, 0.4))
     assert not ok.summary()['fallen'] and ok.summary()['fall_time'] is None
+
+
+def test_advance_state_takes_the_jerk_of_the_plan_in_force_at_each_time():
+    cfg = WalkingConfig()
+    T = cfg.mpc.sampling_period
+    mpc = WalkingMpc(cfg, straight_plan(6, 0.04, cfg.gait))
+    state = mpc.rest_state()
+    plans = []
+    for k in range(12):
+        res = mpc.step(state, tick=k)
+        plans.append(res)
+        state = integrate(state, res.jerk[0], T)
+    # from 9.5 T to 11.25 T: plan 9's first jerk, plan 10's, then plan 11's
+    x0 = mpc.state_at(9.5 * T)
+    expected = integrate(integrate(integrate(x0, plans[9].jerk[0], 0.5 * T),
+                                   plans[10].jerk[0], T), plans[11].jerk[0], 0.25 * T)
+    np.testing.assert_allclose(mpc.advance_state(x0, 9.5 * T, 11.25 * T), expected, atol=1e-12)
+    np.testing.assert_allclose(mpc.advance_state(expected, 11.25 * T, 9.5 * T), x0, atol=1e-12)
+    # a sample solved again replaces its plan
+    again = mpc.step(plans[11].com[0] + 1e-3, tick=11, replace=True)
+    assert again.tick == 11 and mpc.tick == 12
+    np.testing.assert_allclose(mpc.state_at(11 * T), plans[11].com[0] + 1e-3, atol=1e-12)
+    with pytest.raises(TickError):
+        mpc.step(None, tick=10, replace=True)

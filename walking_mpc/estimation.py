@@ -16,13 +16,18 @@ estimates of the last ``history`` seconds and applies these rules:
    old; if there is none, the oldest unused one after t_k. The caller advances it from s to
    t_k along the jerk it commanded (:meth:`walking_mpc.mpc.WalkingMpc.advance_state`).
 3. **Innovation gate.** The paired estimate is compared with the previous plan's state at s
-   (the prediction): it is *accepted* when |c - c_pred| <= ``innovation_position`` and
-   |c' - c'_pred| <= ``innovation_velocity`` (Euclidean norms), otherwise *rejected* (the
-   tick runs open loop on the prediction) and counted. Estimates that keep disagreeing for
-   ``innovation_timeout`` seconds are believed: the robot really was pushed, or the plant was
-   reset. Then the verdict is *reinitialise* if the position disagrees by more than
-   ``reinit_distance`` (the generator restarts standing at the estimate), else *accepted*.
-   Without a prediction (first estimate, after a restart) every estimate is accepted.
+   (the prediction), r = max(|c - c_pred| / ``innovation_position``,
+   |c' - c'_pred| / ``innovation_velocity``) (Euclidean norms). r <= 1: *accepted*.
+   1 < r <= ``innovation_reject_ratio``: *blended*, the state used is
+   x_pred + ``innovation_blend`` (x - x_pred) (a fixed-gain filter: one wrong estimate moves
+   the plan by a fraction of its error, a real deviation is followed within a few ticks).
+   r > ``innovation_reject_ratio``: *rejected* (the tick runs open loop on the prediction),
+   counted. Estimates that keep disagreeing (blended or rejected) for ``innovation_timeout``
+   seconds are believed: the robot really was pushed, or the plant was reset. A believed
+   estimate more than ``reinit_distance`` off and at rest (|c'| < 0.05 m/s: a plant that
+   was reset) gives *reinitialise* (the generator restarts standing there), otherwise it is
+   *accepted*. Without a prediction (first estimate, after a restart) every estimate is
+   accepted.
 """
 from __future__ import annotations
 
@@ -34,7 +39,8 @@ import numpy as np
 
 from .params import _Validated, param
 
-ACCEPT, REJECT, REINITIALISE = 'accepted', 'rejected', 'reinitialise'
+ACCEPT, BLEND, REJECT, REINITIALISE = 'accepted', 'blended', 'rejected', 'reinitialise'
+AT_REST = 0.05          # [m/s] a believed jump this slow is a reset plant, not a pushed one
 MAX_SAMPLES = 512       # per stream, whatever the rate (the history is also cut by time)
 
 
@@ -55,6 +61,10 @@ class EstimatorParams(_Validated):
                                        positive=True)
     innovation_velocity: float = param(0.12, 'Largest CoM velocity innovation accepted from '
                                        'one estimate', 'm/s', 0.0, 100.0, positive=True)
+    innovation_blend: float = param(0.3, 'Gain of a blended estimate: x_pred + gain (x - x_pred)',
+                                    '', 0.0, 1.0)
+    innovation_reject_ratio: float = param(5.0, 'Innovations beyond this multiple of the gate '
+                                           'are rejected (not blended)', '', 1.0, 1e6)
     innovation_timeout: float = param(0.3, 'Estimates disagreeing with the prediction this '
                                       'long are believed (push, plant reset)', 's', 0.0, 10.0)
     reinit_distance: float = param(0.05, 'A believed disagreement larger than this restarts '
@@ -93,6 +103,7 @@ class Estimator:
         self._used = -np.inf                             # stamp of the last CoM used
         self._disagree_since: float | None = None
         self.rejected = 0
+        self.blended = 0
         self.stale = 0                  # unused CoM estimates that aged past state_timeout
         self.stale_age = 0.0            # [s] age of the last of them
         self.last: Estimate | None = None
@@ -178,13 +189,19 @@ class Estimator:
         p = self.params
         dp = float(np.hypot(*(state[0] - predicted[0])))
         dv = float(np.hypot(*(state[1] - predicted[1])))
-        if dp <= p.innovation_position and dv <= p.innovation_velocity:
+        ratio = max(dp / p.innovation_position, dv / p.innovation_velocity)
+        if ratio <= 1.0:
             self._disagree_since = None
             return ACCEPT, (dp, dv)
         if self._disagree_since is None:
             self._disagree_since = stamp
         if stamp - self._disagree_since + 1e-9 < p.innovation_timeout:
+            if ratio <= p.innovation_reject_ratio:
+                self.blended += 1
+                state[:2] = predicted[:2] + p.innovation_blend * (state[:2] - predicted[:2])
+                return BLEND, (dp, dv)
             self.rejected += 1
             return REJECT, (dp, dv)
         self._disagree_since = None
-        return (REINITIALISE if dp > p.reinit_distance else ACCEPT), (dp, dv)
+        at_rest = float(np.hypot(*state[1])) < AT_REST
+        return (REINITIALISE if dp > p.reinit_distance and at_rest else ACCEPT), (dp, dv)

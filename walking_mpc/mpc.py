@@ -28,6 +28,7 @@ norms of l1 and l-inf). Both bounds are reported each tick.
 """
 from __future__ import annotations
 
+from collections import deque
 import math
 import time
 from dataclasses import dataclass, field
@@ -44,6 +45,7 @@ from .window import SINGLE, Window, build_window
 
 ADAPTIVE = ('l2', 'l1', 'linf')
 REPORT_AHEAD = 8    # steps reported beyond the window
+PLANS_KEPT = 8      # plans kept for the state and the jerk in force at a past time
 
 
 @dataclass
@@ -117,6 +119,7 @@ class WalkingMpc:
         self.velocity_goal: np.ndarray | None = None
         self._planner = None
         self._last: MpcResult | None = None
+        self._plans: deque = deque(maxlen=PLANS_KEPT)     # the last plans, by tick
         self.failures = 0
         self.fallbacks = 0
         self.stopping = False
@@ -228,32 +231,43 @@ class WalkingMpc:
 
     def state_at(self, t: float) -> np.ndarray | None:
         """
-        Return the state at time ``t`` [s] on the previous plan (piecewise-constant jerk).
+        Return the state at time ``t`` [s] on the plan in force then (piecewise-constant jerk).
 
-        Before the previous plan's first sample the plan's first jerk is used backwards
-        (exact for the LIPM when the plant followed it); beyond its window, zero jerk.
+        The plan in force at t is the newest of the last few plans that starts at or before
+        t (:meth:`_plan_at`); before the oldest one's first sample its first jerk is used
+        backwards; beyond a plan's window, zero jerk.
 
         :return: (3, 2) state, or None before the first solve.
         """
-        last = self._last
+        last = self._plan_at(t)
         if last is None:
             return None
-        u = t / self.T - last.tick          # position in the previous plan [samples]
+        u = t / self.T - last.tick          # position in that plan [samples]
         j = int(min(max(math.floor(u), 0), self.N))
         jerk = last.jerk[j] if j < self.N else np.zeros(2)
         return integrate(last.com[j], jerk, (u - j) * self.T)
 
+    def _plan_at(self, t: float) -> MpcResult | None:
+        """The plan in force at time ``t`` [s]: the newest one starting at or before t."""
+        plans = self._plans
+        if not plans:
+            return None
+        for plan in reversed(plans):
+            if plan.tick * self.T <= t + 1e-9:
+                return plan
+        return plans[0]
+
     def advance_state(self, state, t0: float, t1: float) -> np.ndarray:
         """
-        Integrate a state from ``t0`` to ``t1`` [s] along the jerk of the previous plan.
+        Integrate a state from ``t0`` to ``t1`` [s] along the jerk commanded meanwhile.
 
-        The interval is split at the plan's samples (piecewise-constant jerk, exact for the
-        LIPM); outside the plan's window the jerk is the nearest sample's, or zero without a
-        plan. ``t1 < t0`` integrates backwards.
+        The interval is split at the samples (piecewise-constant jerk, exact for the LIPM);
+        each piece takes the jerk of the plan in force then (:meth:`_plan_at`); beyond a
+        plan's window the jerk is its last sample's, zero without a plan. ``t1 < t0``
+        integrates backwards.
         """
         state = np.asarray(state, dtype=float)
-        last = self._last
-        if last is None or t1 == t0:
+        if not self._plans or t1 == t0:
             return integrate(state, np.zeros(2), t1 - t0)
         T = self.T
         lo, hi = sorted((t0, t1))
@@ -262,8 +276,10 @@ class WalkingMpc:
         if t1 < t0:
             cuts = cuts[::-1]
         for a, b in zip(cuts[:-1], cuts[1:]):
-            j = int(min(max(math.floor(0.5 * (a + b) / T) - last.tick, 0), self.N - 1))
-            state = integrate(state, last.jerk[j], b - a)
+            mid = 0.5 * (a + b)
+            plan = self._plan_at(mid)
+            j = int(min(max(math.floor(mid / T) - plan.tick, 0), self.N - 1))
+            state = integrate(state, plan.jerk[j], b - a)
         return state
 
     def step(self, state=None, tick: int | None = None, replace: bool = False) -> MpcResult:
@@ -397,6 +413,7 @@ class WalkingMpc:
         self.problem.bind_timeline(self.timeline)
         self.tick = k
         self._last = None
+        self._plans.clear()
         self._bounded_lam = None
         self.failures = 0
         self.fallen = False
@@ -641,9 +658,11 @@ class WalkingMpc:
         res.diverging = outside > self.config.mpc.divergence_margin
         if res.ok:
             self.failures = 0
+        if res.ok or self._last is not None:
             self._last = res
-        elif self._last is not None:
-            self._last = res
+            if self._plans and self._plans[-1].tick >= res.tick:   # solved again
+                self._plans.pop()
+            self._plans.append(res)
 
 
 def _rectangle_corners_many(pos: np.ndarray, yaw: np.ndarray, bounds) -> np.ndarray:

@@ -13,8 +13,10 @@ k = floor((t - t_0) / T) (:meth:`~walking_mpc.mpc.WalkingMpc.tick_at`), so a lat
 the sample it runs in and a skipped period advances the timeline (the core lands the steps
 that touched down meanwhile). A callback more than ``lead_lateness`` T after t_k plans sample
 k + 1 instead: the robot has run most of sample k on the previous plan, which cannot be
-changed after the fact, and the new plan is then out before its first sample starts. Every output is stamped t_k = t_0 + k T, and the footsteps'
-times are relative to that stamp, whatever the callback's lateness.
+changed after the fact, and the new plan is then out before its first sample starts; that
+sample's own tick solves it again with a newer estimate. Every output is stamped
+t_k = t_0 + k T, and the footsteps' times are relative to that stamp, whatever the
+callback's lateness.
 
 State at sample k (rows position, velocity, acceleration; columns x, y; world frame
 ``gait.frame_id``): :class:`walking_mpc.estimation.Estimator` pairs each ``com_state`` with
@@ -98,7 +100,8 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
-from walking_mpc.estimation import ACCEPT, Estimate, Estimator, EstimatorParams, REINITIALISE
+from walking_mpc.estimation import BLEND, Estimate, Estimator, EstimatorParams, REINITIALISE, \
+    REJECT
 from walking_mpc.exceptions import ConfigError, PlanError, StateError
 from walking_mpc.footsteps import load_plan
 from walking_mpc.lipm import check_state
@@ -476,13 +479,18 @@ class PatternGenerator(Node):
                 return self._reinitialise(k, t_k, est, off, 'first estimate far from the feet')
         if est.verdict == REINITIALISE:
             return self._reinitialise(k, t_k, est, off, 'the estimate jumped and stayed there')
-        if est.verdict != ACCEPT:
-            dp, dv = est.innovation
+        dp, dv = est.innovation
+        if est.verdict == REJECT:
             self._state_source = (f'open loop: estimate rejected (innovation {dp:.4f} m, '
                                   f'{dv:.3f} m/s)')
             self.get_logger().warning(self._state_source, throttle_duration_sec=WARN_PERIOD)
             return None
-        self._state_source = f'estimate ({est.zmp_source} acceleration)'
+        if est.verdict == BLEND:
+            self._state_source = (f'estimate blended with the prediction (innovation {dp:.4f} '
+                                  f'm, {dv:.3f} m/s beyond the gate)')
+            self.get_logger().warning(self._state_source, throttle_duration_sec=WARN_PERIOD)
+        else:
+            self._state_source = f'estimate ({est.zmp_source} acceleration)'
         return mpc.advance_state(est.state, est.stamp + off, self._mpc_time(t_k))
 
     def _reinitialise(self, k: int, t_k: int, est: Estimate, off: float,
@@ -600,7 +608,7 @@ class PatternGenerator(Node):
         elif self._cmd_vel_status.startswith('timeout'):
             level = DiagnosticStatus.WARN
             message += f'; cmd_vel {self._cmd_vel_status}'
-        elif self._state_source.startswith('open loop: estimate rejected'):
+        elif self._state_source.startswith(('open loop: estimate rejected', 'estimate blended')):
             level = DiagnosticStatus.WARN
             message += f'; {self._state_source}'
         est = self._estimator.last
@@ -624,6 +632,7 @@ class PatternGenerator(Node):
             'estimate.innovation_position': f'{est.innovation[0]:.6f}' if est else 'nan',
             'estimate.innovation_velocity': f'{est.innovation[1]:.6f}' if est else 'nan',
             'estimate.rejected': self._estimator.rejected,
+            'estimate.blended': self._estimator.blended,
             'reinitialisations': self.reinitialisations,
             'cmd_vel': self._cmd_vel_status,
             'skipped_samples': self.skipped_samples,

@@ -299,7 +299,7 @@ class LipmSimulator(Node):
         self._odom_pub = self.create_publisher(Odometry, 'com_state', 10)
         self._zmp_pub = self.create_publisher(PointStamped, 'zmp_measured', 10)
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
-                                 self._on_com_trajectory, 1)
+                                 self._on_com_trajectory, 10)   # every plan, in order
         self.create_subscription(WrenchStamped, 'push', self._on_push, 10)
         self.create_subscription(Empty, 'reset', self._on_reset, 1)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
@@ -370,7 +370,7 @@ class LipmSimulator(Node):
 
     @property
     def fallen(self) -> bool:
-        """Whether the robot has fallen (integration stopped until ``reset``)."""
+        """Tell whether the robot is down (integration stopped until a reset)."""
         return self.fallen_at is not None
 
     def _on_reset(self, msg: Empty) -> None:

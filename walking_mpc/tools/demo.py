@@ -85,20 +85,34 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--domain-id', type=int, default=None,
                         help='ROS_DOMAIN_ID (default: random in 1..230)')
     parser.add_argument('--quiet', action='store_true', help='no progress lines')
+    parser.add_argument('--layout', default='single', choices=('single', 'threads'),
+                        help='one SingleThreadedExecutor for all nodes, or a '
+                             'MultiThreadedExecutor with a thread per node')
 
 
-def _timed(cls):
-    """Subclass of a node class whose ``_on_tick`` records its own wall time."""
+def _timed(cls, period: float):
+    """
+    Subclass of a node class whose ``_on_tick`` records its duration and its lateness.
+
+    Lateness: start of the callback after its scheduled time first + n ``period`` (wall
+    clock), i.e. how long other callbacks (or other processes) kept the timer waiting.
+    """
     class Timed(cls):
-        """The node, with ``tick_times`` [s] of every ``_on_tick``."""
+        """The node, with ``tick_times`` and ``lateness`` [s] of every ``_on_tick``."""
 
         def __init__(self, **kwargs):
             """Create the node; ``kwargs`` go to the node class."""
             self.tick_times: list[float] = []
+            self.lateness: list[float] = []
+            self._first: float | None = None
             super().__init__(**kwargs)
 
         def _on_tick(self) -> None:
             t0 = time.perf_counter()
+            if self._first is None:
+                self._first = t0
+            n = math.floor((t0 - self._first) / period + 0.05)
+            self.lateness.append(t0 - (self._first + n * period))
             super()._on_tick()
             self.tick_times.append(time.perf_counter() - t0)
     Timed.__name__ = f'Timed{cls.__name__}'
@@ -124,7 +138,8 @@ def single_support_start(window, tick_ns: int, period: float) -> int | None:
 
 
 def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float = 15.0,
-             push_force: float = 1.2, domain_id: int | None = None, log=print) -> dict:
+             push_force: float = 1.2, domain_id: int | None = None, log=print,
+             layout: str = 'single') -> dict:
     """
     Run the closed loop, record it, plot it and summarise it.
 
@@ -134,7 +149,7 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
     os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
     import rclpy
     from geometry_msgs.msg import Twist, WrenchStamped
-    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from walking_mpc.nodes.conversions import ns_to_stamp
     from walking_mpc.nodes.ik import WholeBodyIkNode
@@ -157,15 +172,18 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
         sim = LipmSimulator(context=ctx, parameter_overrides=[
             Parameter('push_duration', value=PUSH_DURATION),
             Parameter('substeps', value=SUBSTEPS)])
-        gen = _timed(PatternGenerator)(context=ctx, parameter_overrides=[
+        gen = _timed(PatternGenerator, 0.1)(context=ctx, parameter_overrides=[
             Parameter('mpc.formulation', value=formulation)])
-        ik = _timed(WholeBodyIkNode)(context=ctx)
+        ik = _timed(WholeBodyIkNode, 0.01)(context=ctx)
         rec = BagRecorder(bag, RECORDED, context=ctx)
         driver = rclpy.create_node('demo_driver', context=ctx)
         nodes = [sim, gen, ik, rec, driver]
         cmd_pub = driver.create_publisher(Twist, 'cmd_vel', 10)
         push_pub = driver.create_publisher(WrenchStamped, 'push', 10)
-        ex = SingleThreadedExecutor(context=ctx)
+        if layout == 'threads':     # one thread per node (each its own callback group)
+            ex = MultiThreadedExecutor(num_threads=len(nodes), context=ctx)
+        else:
+            ex = SingleThreadedExecutor(context=ctx)
         for n in nodes:
             ex.add_node(n)
         log(f'demo: domain {domain}, formulation {formulation}, {duration:.1f} s, bag {bag}')
@@ -214,8 +232,8 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
             ex.spin_once(timeout_sec=0.002)
         cmd_pub.publish(Twist())
         period = gen.config.mpc.sampling_period
-        timing = {'generator': (list(gen.tick_times), period),
-                  'ik': (list(ik.tick_times), ik.dt)}
+        timing = {'generator': (list(gen.tick_times), period, list(gen.lateness)),
+                  'ik': (list(ik.tick_times), ik.dt, list(ik.lateness))}
         fallbacks = gen.mpc.fallbacks
         rec.close()
         ex.shutdown(timeout_sec=1.0)
@@ -227,7 +245,7 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
     plots = plot.plot_data(data, out, gen_bounds(), None)
     summary = summarise(data, timing, pushed)
     summary.update({'bag': str(bag), 'plots': [str(p) for p in plots], 'domain_id': domain,
-                    'formulation': formulation, 'fallbacks': fallbacks})
+                    'layout': layout, 'formulation': formulation, 'fallbacks': fallbacks})
     return summary
 
 
@@ -278,13 +296,17 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
            'solve_time_ms': {'median': 1e3 * float(np.median(solve)) if solve else float('nan'),
                              'max': 1e3 * float(np.max(solve)) if solve else float('nan')},
            'ticks': len(solve), 'deadline_misses': {}}
-    for name, (times, period) in timing.items():
-        arr = np.asarray(times)
+    for name, (times, period, late) in timing.items():
+        arr, late = np.asarray(times), np.asarray(late)
         out['deadline_misses'][name] = {
             'ticks': int(arr.size), 'period_ms': 1e3 * period,
             'misses': int(np.sum(arr > period)),
             'median_ms': 1e3 * float(np.median(arr)) if arr.size else float('nan'),
-            'max_ms': 1e3 * float(np.max(arr)) if arr.size else float('nan')}
+            'max_ms': 1e3 * float(np.max(arr)) if arr.size else float('nan'),
+            'late_p50_ms': 1e3 * float(np.median(late)) if late.size else float('nan'),
+            'late_p99_ms': 1e3 * float(np.percentile(late, 99)) if late.size else float('nan'),
+            'late_max_ms': 1e3 * float(np.max(late)) if late.size else float('nan'),
+            'late_beyond_period': int(np.sum(late > period))}
     return out
 
 
@@ -310,7 +332,8 @@ def format_summary(s: dict) -> str:
     for name, d in s['deadline_misses'].items():
         lines.append(f"{name} tick: median {d['median_ms']:.3f} ms, max {d['max_ms']:.3f} ms; "
                      f"deadline misses {d['misses']} of {d['ticks']} (period "
-                     f"{d['period_ms']:.0f} ms)")
+                     f"{d['period_ms']:.0f} ms); timer lateness p50 {d['late_p50_ms']:.1f} / "
+                     f"p99 {d['late_p99_ms']:.1f} / max {d['late_max_ms']:.1f} ms")
     lines.append(f"bag: {s['bag']}")
     lines += [f'plot: {p}' for p in s['plots']]
     return '\n'.join(lines)
@@ -320,6 +343,6 @@ def run(args: argparse.Namespace) -> int:
     """Run the demo from parsed arguments and print the summary."""
     log = (lambda *a, **k: None) if args.quiet else print
     summary = run_demo(args.output, args.formulation, args.duration, args.push_force,
-                       args.domain_id, log)
+                       args.domain_id, log, args.layout)
     print(format_summary(summary))
     return 0 if summary['steps_taken'] > 0 and not summary['diverged'] else 1

@@ -88,8 +88,8 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
         sim._zmp_pub = _Wire(gen._on_zmp_measured)
         rng = random.Random(seed)
         end = START_NS + int(duration * 1e9)
-        events = [(START_NS + i * SIM_STEP_NS, 0, 'sim') for i in range((end - START_NS)
-                                                                       // SIM_STEP_NS + 1)]
+        n_sim = (end - START_NS) // SIM_STEP_NS + 1
+        events = [(START_NS + i * SIM_STEP_NS, 0, 'sim') for i in range(n_sim)]
         lateness, ran, skipped = [], 0, 0
         for k in range((end - START_NS) // PERIOD_NS + 1):
             t = START_NS + k * PERIOD_NS
@@ -135,7 +135,8 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
         landed = 1 + max((s.index for s in res.footsteps if s.landed), default=-1)
         taken = max(landed - 2, 0)
         out = {'delay_max_ms': 1e3 * delay_max, 'skip': skip, 'push': push, 'seed': seed,
-               'steps': taken, 'fallen': sim.fallen, 'diverged': diverged, 'ticks': ran, 'skipped': skipped,
+               'steps': taken, 'fallen': sim.fallen, 'diverged': diverged, 'ticks': ran,
+               'skipped': skipped,
                'skipped_samples': gen.skipped_samples, 'open_loop_ticks': gen.open_loop_ticks,
                'rejected_estimates': gen.estimator.rejected,
                'reinitialisations': gen.reinitialisations,
@@ -219,4 +220,3 @@ def run(args: argparse.Namespace) -> int:
             json.dump(out, fh, indent=1)
     print('targets D >= 80 ms and p >= 10 %: ' + ('met' if ok else 'NOT met'))
     return 0 if ok else 1
-
