@@ -14,7 +14,8 @@ walking_pattern_generator:
       future_tolerance: 0.02      # [s] stamps later than now by more are refused
       innovation_position: 0.008  # [m] largest |c - c_pred| accepted from one estimate
       innovation_velocity: 0.12   # [m/s] largest |c' - c'_pred| accepted from one estimate
-      innovation_blend: 0.3       # gain of a blended estimate (gate < innovation <= 5 gates)
+      innovation_acceleration: 0.1  # [m/s^2] largest |c'' - c''_pred| accepted from one estimate
+      innovation_blend: 0.3       # blended: x_pred + 0.3 / r (x - x_pred), r in gates
       innovation_reject_ratio: 5.0  # innovations beyond this many gates are rejected
       innovation_timeout: 0.3     # [s] a disagreement this long is believed
       reinit_distance: 0.05       # [m] a believed jump beyond this re-initialises the feet

@@ -164,7 +164,10 @@ def test_output_equals_direct_core_call(ros_context):
     from walking_mpc.mpc import WalkingMpc
     from walking_mpc.params import find_config, WalkingConfig
 
-    node = make_node(ros_context, [Parameter('use_sim_time', value=True)])
+    # gates wide open: every estimate is used as it is (the gate has its own tests)
+    node = make_node(ros_context, [Parameter('use_sim_time', value=True)] + [
+        Parameter(f'estimator.innovation_{name}', value=10.0)
+        for name in ('position', 'velocity', 'acceleration')])
     try:
         config = WalkingConfig.from_yaml(find_config())
         assert node.config == config

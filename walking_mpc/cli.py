@@ -22,7 +22,9 @@ def build_parser() -> argparse.ArgumentParser:
                                ('plot', 'walking_mpc.tools.plot', 'plots from a rosbag2 bag'),
                                ('bench', 'walking_mpc.tools.bench', 'benchmark'),
                                ('jitter', 'walking_mpc.tools.jitter',
-                                'closed loop under late and skipped ticks (simulated clock)')):
+                                'closed loop under late and skipped ticks (simulated clock)'),
+                               ('blackbox', 'walking_mpc.tools.blackbox',
+                                'installed nodes with a faulty estimator relay')):
         p = sub.add_parser(name, help=text)
         p.set_defaults(module=module)
         try:

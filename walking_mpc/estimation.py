@@ -17,10 +17,14 @@ estimates of the last ``history`` seconds and applies these rules:
    t_k along the jerk it commanded (:meth:`walking_mpc.mpc.WalkingMpc.advance_state`).
 3. **Innovation gate.** The paired estimate is compared with the previous plan's state at s
    (the prediction), r = max(|c - c_pred| / ``innovation_position``,
-   |c' - c'_pred| / ``innovation_velocity``) (Euclidean norms). r <= 1: *accepted*.
-   1 < r <= ``innovation_reject_ratio``: *blended*, the state used is
-   x_pred + ``innovation_blend`` (x - x_pred) (a fixed-gain filter: one wrong estimate moves
-   the plan by a fraction of its error, a real deviation is followed within a few ticks).
+   |c' - c'_pred| / ``innovation_velocity``, |c'' - c''_pred| / ``innovation_acceleration``)
+   (Euclidean norms; c'' comes from the ZMP, so a CoM position off by e moves it by
+   g / c_z e). r <= 1: *accepted*. 1 < r <= ``innovation_reject_ratio``: *blended*, the state
+   used is x_pred + (``innovation_blend`` / r) (x - x_pred) for the whole state
+   x = (c, c', c'') (a saturated innovation: one wrong estimate moves the plan by at most
+   ``innovation_blend`` times the gate, a real deviation is followed a gate step per tick).
+   Measured on the LIPM loop: one tick with the CoM 9 mm off and its paired c'' makes the
+   walk fall; the same error in c alone does not.
    r > ``innovation_reject_ratio``: *rejected* (the tick runs open loop on the prediction),
    counted. Estimates that keep disagreeing (blended or rejected) for ``innovation_timeout``
    seconds are believed: the robot really was pushed, or the plant was reset. A believed
@@ -61,8 +65,11 @@ class EstimatorParams(_Validated):
                                        positive=True)
     innovation_velocity: float = param(0.12, 'Largest CoM velocity innovation accepted from '
                                        'one estimate', 'm/s', 0.0, 100.0, positive=True)
-    innovation_blend: float = param(0.3, 'Gain of a blended estimate: x_pred + gain (x - x_pred)',
-                                    '', 0.0, 1.0)
+    innovation_acceleration: float = param(0.1, 'Largest CoM acceleration innovation accepted '
+                                           'from one estimate (g / c_z times 2.7 mm)', 'm/s^2',
+                                           0.0, 1000.0, positive=True)
+    innovation_blend: float = param(0.3, 'Blended estimate: x_pred + gain / r (x - x_pred), r the '
+                                    'innovation in gates', '', 0.0, 1.0)
     innovation_reject_ratio: float = param(5.0, 'Innovations beyond this multiple of the gate '
                                            'are rejected (not blended)', '', 1.0, 1e6)
     innovation_timeout: float = param(0.3, 'Estimates disagreeing with the prediction this '
@@ -189,7 +196,9 @@ class Estimator:
         p = self.params
         dp = float(np.hypot(*(state[0] - predicted[0])))
         dv = float(np.hypot(*(state[1] - predicted[1])))
-        ratio = max(dp / p.innovation_position, dv / p.innovation_velocity)
+        da = float(np.hypot(*(state[2] - predicted[2])))
+        ratio = max(dp / p.innovation_position, dv / p.innovation_velocity,
+                    da / p.innovation_acceleration)
         if ratio <= 1.0:
             self._disagree_since = None
             return ACCEPT, (dp, dv)
@@ -198,7 +207,7 @@ class Estimator:
         if stamp - self._disagree_since + 1e-9 < p.innovation_timeout:
             if ratio <= p.innovation_reject_ratio:
                 self.blended += 1
-                state[:2] = predicted[:2] + p.innovation_blend * (state[:2] - predicted[:2])
+                state[:] = predicted + p.innovation_blend / ratio * (state - predicted)
                 return BLEND, (dp, dv)
             self.rejected += 1
             return REJECT, (dp, dv)

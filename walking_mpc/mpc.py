@@ -248,7 +248,7 @@ class WalkingMpc:
         return integrate(last.com[j], jerk, (u - j) * self.T)
 
     def _plan_at(self, t: float) -> MpcResult | None:
-        """The plan in force at time ``t`` [s]: the newest one starting at or before t."""
+        """Return the plan in force at time ``t`` [s]: the newest one starting at or before t."""
         plans = self._plans
         if not plans:
             return None

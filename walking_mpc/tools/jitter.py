@@ -53,7 +53,7 @@ def _set_time(node, t_ns: int) -> None:
 
 def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
              formulation: str = 'l1', steps: int = 20, duration: float = 14.5,
-             lead_lateness: float | None = None) -> dict:
+             lead_lateness: float | None = None, corrupt=None) -> dict:
     """
     One closed-loop run with injected tick delays and skipped periods.
 
@@ -61,6 +61,8 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
     :param delay_max: D [s]: each tick runs U(0, D) after its sample time.
     :param skip: p: probability that a period's tick does not run at all.
     :param lead_lateness: Override of the generator's ``lead_lateness`` (default: its own).
+    :param corrupt: Optional ``f(t_ns, msg) -> msg or None`` applied to every ``com_state``
+        on its way to the generator (None drops it): a faulty estimator.
     :return: ``walked``, ``steps``, ``diverged``, ``fallen``, tick statistics.
     """
     from geometry_msgs.msg import Twist, WrenchStamped
@@ -84,7 +86,14 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
             for attr in [a for a in vars(node) if a.endswith('_pub')]:
                 setattr(node, attr, _Wire())
         gen._trajectory_pub = _Wire(sim._on_com_trajectory)
-        sim._odom_pub = _Wire(gen._on_com_state)
+        if corrupt is None:
+            sim._odom_pub = _Wire(gen._on_com_state)
+        else:
+            def faulty(msg):
+                msg = corrupt(gen.get_clock().now().nanoseconds - START_NS, msg)
+                if msg is not None:
+                    gen._on_com_state(msg)
+            sim._odom_pub = _Wire(faulty)
         sim._zmp_pub = _Wire(gen._on_zmp_measured)
         rng = random.Random(seed)
         end = START_NS + int(duration * 1e9)
