@@ -5,6 +5,7 @@ walking_pattern_generator:
     state_timeout: 0.3  # [s] com_state / zmp_measured older than this are dropped
     plan_file: ''       # footstep plan walked from start-up, e.g. 'plans/forward.yaml'; '' = stand
     cmd_vel_timeout: 0.5  # [s] a velocity goal older than this stops the walk; 0 = never
+    wait_for_estimate: true  # start at the first com_state (diagnostics only before)
     lead_lateness: 0.5    # a tick later than this fraction of T plans the next sample
     max_plan_steps: 500   # footstep plans with more steps are refused
     estimator:            # pairing and innovation gating of the estimates (walking_mpc.estimation)
@@ -14,7 +15,7 @@ walking_pattern_generator:
       future_tolerance: 0.02      # [s] stamps later than now by more are refused
       innovation_position: 0.008  # [m] largest |c - c_pred| accepted from one estimate
       innovation_velocity: 0.12   # [m/s] largest |c' - c'_pred| accepted from one estimate
-      innovation_acceleration: 0.1  # [m/s^2] largest |c'' - c''_pred| accepted from one estimate
+      innovation_acceleration: 0.3  # [m/s^2] largest |c'' - c''_pred| accepted from one estimate
       innovation_blend: 0.3       # blended: x_pred + 0.3 / r (x - x_pred), r in gates
       innovation_reject_ratio: 5.0  # innovations beyond this many gates are rejected
       innovation_timeout: 0.3     # [s] a disagreement this long is believed

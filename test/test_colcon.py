@@ -141,7 +141,8 @@ def test_installed_generator_publishes_with_params_file(workspace, ros_context, 
 
     got = receive_from_installed(
         workspace, ros_context, executor, domain_id, 'walking_pattern_generator',
-        ['walking_mpc.yaml', 'walking_pattern_generator.yaml'], ['-p', 'mpc.formulation:=l1'],
+        ['walking_mpc.yaml', 'walking_pattern_generator.yaml'],
+        ['-p', 'mpc.formulation:=l1', '-p', 'wait_for_estimate:=false'],
         PointStamped, 'zmp')
     assert got[-1].header.frame_id == 'world'
     # standing on the default feet at +-5 cm: the ZMP reference stays between them

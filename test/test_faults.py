@@ -144,6 +144,7 @@ def make_generator(ctx, plan='plans/forward.yaml', capture=True, clock=False):
     from walking_mpc.nodes.pattern_generator import PatternGenerator
     from walking_mpc.params import find_config
     overrides = [Parameter('plan_file', value=plan)] if plan else []
+    overrides.append(Parameter('wait_for_estimate', value=False))   # open loop from start
     if clock:
         overrides.append(Parameter('use_sim_time', value=True))
     node = PatternGenerator(context=ctx, cli_args=['--ros-args', '--params-file', find_config()],

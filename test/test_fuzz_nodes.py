@@ -82,7 +82,8 @@ def make_generator(ctx):
     from walking_mpc.params import find_config
     node = PatternGenerator(context=ctx, cli_args=['--ros-args', '--params-file', find_config()],
                             parameter_overrides=[Parameter('plan_file',
-                                                           value='plans/forward.yaml')])
+                                                           value='plans/forward.yaml'),
+                                                 Parameter('wait_for_estimate', value=False)])
     use_sim_time(node)      # ticks follow a simulated clock (tick())
     pubs = {}
     for attr in ('_zmp_pub', '_preview_pub', '_com_pub', '_trajectory_pub', '_ref_pub',
@@ -131,7 +132,7 @@ def good_estimate(node, topic):
 
 
 # stamp offsets relative to now [s]; the node's state_timeout is 0.3 s
-FUTURE = st.floats(0.31, 1e6)
+FUTURE = st.floats(0.021, 1e6)      # estimator.future_tolerance is 0.02 s
 PAST = st.floats(0.31, 1e6)
 estimate_cases = st.one_of(
     st.tuples(st.just('non_finite'), st.integers(0, 3), NON_FINITE),

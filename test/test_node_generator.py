@@ -35,8 +35,12 @@ def make_node(ctx, overrides=()):
     from walking_mpc.nodes.pattern_generator import PatternGenerator
     from walking_mpc.params import find_config
 
+    from rclpy.parameter import Parameter
+    overrides = list(overrides)
+    if not any(p.name == 'wait_for_estimate' for p in overrides):     # open loop from start
+        overrides.append(Parameter('wait_for_estimate', value=False))
     node = PatternGenerator(context=ctx, cli_args=['--ros-args', '--params-file', find_config()],
-                            parameter_overrides=list(overrides))
+                            parameter_overrides=overrides)
     if not any(p.name == 'use_sim_time' for p in overrides):
         use_sim_time(node)      # ticks follow a simulated clock (tick())
     return node
@@ -739,7 +743,7 @@ def test_main_runs_with_the_params_files_and_stops_on_sigint(ros_context, execut
     proc = subprocess.Popen(
         [sys.executable, '-m', 'walking_mpc.nodes.pattern_generator', '--ros-args',
          '--params-file', find_config(), '--params-file',
-         find_config('walking_pattern_generator.yaml')],
+         find_config('walking_pattern_generator.yaml'), '-p', 'wait_for_estimate:=false'],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     probe = Node('main_probe', context=ros_context)
     got = []
@@ -843,5 +847,49 @@ def test_cmd_vel_timeout_stops_the_walk(ros_context, timeout):
         for _ in range(10):
             tick(node)
         assert node.mpc.timeline.swing_target(node.mpc.tick) is not None
+    finally:
+        node.destroy_node()
+
+
+def test_non_normalised_and_future_stamps_are_refused(ros_context):
+    node = make_node(ros_context)
+    try:
+        capture(node)
+        tick(node)
+        msg = odometry(node, (0.0, 0.0), (0.0, 0.0))
+        msg.header.stamp.nanosec = 1_500_000_000          # not normalised
+        node._on_com_state(msg)
+        assert 'not normalised' in node.drop_reasons['com_state']
+        tol = node.estimator.params.future_tolerance
+        node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0),
+                                    stamp=now_ns(node) + int(1.5 * tol * 1e9)))
+        assert 'in the future' in node.drop_reasons['com_state']
+        assert node.dropped['com_state'] == 2
+        # within the tolerance: taken
+        node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0),
+                                    stamp=now_ns(node) + int(0.5 * tol * 1e9)))
+        assert node.dropped['com_state'] == 2
+    finally:
+        node.destroy_node()
+
+
+def test_waits_for_the_first_estimate_before_walking(ros_context):
+    """wait_for_estimate: no plan (and no timeline progress) before the robot's state is known."""
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from rclpy.parameter import Parameter
+
+    node = make_node(ros_context, [plan_override(), Parameter('wait_for_estimate', value=True)])
+    try:
+        caps = capture(node)
+        for _ in range(5):
+            tick(node)
+        assert node.mpc.tick == 0 and node.last_result is None and not caps['zmp'].msgs
+        status, values = diag_values(caps['/diagnostics'].last)
+        assert status.level == DiagnosticStatus.WARN and 'waiting' in status.message
+        node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
+        tick(node)
+        # sample 0 is the first tick with an estimate: the plan starts from there
+        assert node.last_result.tick == 0 and node.open_loop_ticks == 0
+        assert node.epoch_ns == now_ns(node)
     finally:
         node.destroy_node()

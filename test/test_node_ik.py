@@ -5,7 +5,6 @@ Uses the private-context fixtures of ``conftest.py`` (``ros_context``, ``executo
 ``spin_until``).
 """
 import math
-import time
 
 from builtin_interfaces.msg import Duration, Time
 from diagnostic_msgs.msg import DiagnosticArray
@@ -227,19 +226,23 @@ def test_parameters(ros_context):
 
 
 def test_wiring_publishes_joint_targets_at_control_rate(ros_context, executor, spin_until):
-    node = WholeBodyIkNode(context=ros_context)
-    peer = None
+    from conftest import SimClock
+    from rclpy.parameter import Parameter
+    node = WholeBodyIkNode(context=ros_context,
+                           parameter_overrides=[Parameter('use_sim_time', value=True)])
+    peer = clock = None
     try:
         import rclpy.node
         peer = rclpy.node.Node('ik_test_peer', context=ros_context)
         received, diagnostics = [], []
         peer.create_subscription(JointState, 'joint_targets',
-                                 lambda m: received.append((time.monotonic(), m)), 50)
+                                 received.append, 100)
         peer.create_subscription(DiagnosticArray, '/diagnostics', diagnostics.append, 10)
         com_pub = peer.create_publisher(MultiDOFJointTrajectory, 'com_trajectory', 1)
         steps_pub = peer.create_publisher(MultiDOFJointTrajectory, 'footsteps/actual', 1)
         executor.add_node(node)
         executor.add_node(peer)
+        clock = SimClock(ros_context, executor, [node])      # rates in simulated time
         now = node.get_clock().now().to_msg()
         knots, _ = cubic_knots(n=20)
         com = com_msg(knots, stamp=now)
@@ -254,20 +257,22 @@ def test_wiring_publishes_joint_targets_at_control_rate(ros_context, executor, s
 
         assert spin_until(executor, inputs_arrived, timeout=5.0)
         start = len(received)
-        t0 = time.monotonic()
-        spin_until(executor, lambda: time.monotonic() - t0 > 0.5, timeout=1.0)
+        clock.advance(0.5)                             # 50 periods of the 100 Hz control rate
+        spin_until(executor, lambda: len(received) - start >= 50, timeout=5.0)
         got = received[start:]
-        assert len(got) >= 3
-        names = got[-1][1].name
+        assert len(got) >= 50
+        names = got[-1].name
         assert 'LHipYawPitch' in names and len(names) == 24
-        assert all(np.all(np.isfinite(m.position)) for _, m in got)
-        gaps = np.diff([t for t, _ in got])
-        assert 0.004 < np.median(gaps) < 0.03            # 100 Hz on a shared machine
+        assert all(np.all(np.isfinite(m.position)) for m in got)
+        stamps = [m.header.stamp.sec * 10 ** 9 + m.header.stamp.nanosec for m in got]
+        assert np.all(np.diff(stamps) == 10_000_000), np.diff(stamps)
         assert diagnostics
         keys = {kv.key for kv in diagnostics[-1].status[0].values}
         assert {'com_error_m', 'limits_active', 'left_sole_position_error_m'} <= keys
         assert node.last_result.status == 'converged'
     finally:
+        if clock is not None:
+            clock.close()
         executor.remove_node(node)
         node.destroy_node()
         if peer is not None:

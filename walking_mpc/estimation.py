@@ -65,8 +65,8 @@ class EstimatorParams(_Validated):
                                        positive=True)
     innovation_velocity: float = param(0.12, 'Largest CoM velocity innovation accepted from '
                                        'one estimate', 'm/s', 0.0, 100.0, positive=True)
-    innovation_acceleration: float = param(0.1, 'Largest CoM acceleration innovation accepted '
-                                           'from one estimate (g / c_z times 2.7 mm)', 'm/s^2',
+    innovation_acceleration: float = param(0.3, 'Largest CoM acceleration innovation accepted '
+                                           'from one estimate (g / c_z times 8 mm)', 'm/s^2',
                                            0.0, 1000.0, positive=True)
     innovation_blend: float = param(0.3, 'Blended estimate: x_pred + gain / r (x - x_pred), r the '
                                     'innovation in gates', '', 0.0, 1.0)

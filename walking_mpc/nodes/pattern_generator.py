@@ -127,6 +127,9 @@ class GeneratorParams(_Validated):
     cmd_vel_timeout: float = param(0.5, 'A velocity goal older than this stops the walk (finish '
                                    'the step, close the feet, stand); 0 = never', 's', 0.0,
                                    3600.0)
+    wait_for_estimate: bool = param(True, 'Start ticking (and walking) at the first com_state; '
+                                    'before it only /diagnostics (WARN); false: open loop from '
+                                    'start-up')
     lead_lateness: float = param(0.5, 'A tick later than this fraction of T after its sample '
                                  'plans for the next sample (published before that sample '
                                  'starts); 1 = never', '', 0.0, 1.0)
@@ -514,6 +517,9 @@ class PatternGenerator(Node):
         T = self._mpc.T
         T_ns = conv.seconds_to_ns(T)
         if self._epoch_ns is None:
+            if self._params.wait_for_estimate and self._base_ns is None:
+                self._publish_waiting(now)          # the robot's state is not known yet
+                return
             self._epoch_ns = now                    # sample 0: the first tick
         if self._call_ns is not None and now < self._call_ns:
             self.get_logger().warning('ROS time jumped back: input stamps and estimates reset',
@@ -567,6 +573,18 @@ class PatternGenerator(Node):
         self.last_result = result
         self._tick_ns = t_k
         self._publish(result, t_k)
+
+    def _publish_waiting(self, now: int) -> None:
+        """Diagnostics only, before the first estimate (``wait_for_estimate``)."""
+        status = DiagnosticStatus(
+            name=f'{self.get_name()}: mpc', hardware_id='walking_mpc',
+            level=DiagnosticStatus.WARN,
+            message='waiting for the first com_state: the walk starts from the robot\'s state')
+        status.values = [KeyValue(key='state', value='waiting for the first estimate')] + [
+            KeyValue(key=f'dropped.{topic}', value=str(self.dropped[topic])) for topic in INPUTS]
+        array = DiagnosticArray(status=[status])
+        conv.fill_stamp(array.header.stamp, now)
+        self._diagnostics_pub.publish(array)
 
     def _publish(self, res: MpcResult, now: int) -> None:
         cfg = self.config

@@ -166,7 +166,9 @@ def run_phase(phase: str, duration: float, state_rate: float = 1000.0,
     try:
         gen = PatternGenerator(
             context=ctx, cli_args=['--ros-args', '--params-file', find_config()],
-            parameter_overrides=[Parameter('plan_file', value='plans/forward.yaml')])
+            parameter_overrides=[Parameter('plan_file', value='plans/forward.yaml'),
+                                 # the load echoes the generator's own state back
+                                 Parameter('wait_for_estimate', value=False)])
         nodes.append(gen)
         probes = {'generator': TimerProbe(gen._timer, gen.config.mpc.sampling_period)}
         counters = {}
