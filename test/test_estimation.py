@@ -1,0 +1,115 @@
+"""The estimate rules (walking_mpc.estimation): pairing by stamp, selection, innovation gate."""
+import numpy as np
+import pytest
+
+from walking_mpc.estimation import ACCEPT, BLEND, Estimator, EstimatorParams, REINITIALISE, \
+    REJECT
+
+G, C_Z = 9.8, 0.26
+W2 = G / C_Z
+
+
+def make(**changes):
+    return Estimator(EstimatorParams().replace(**changes) if changes else EstimatorParams(),
+                     C_Z, G, state_timeout=0.3)
+
+
+def com(x, y=0.0, vx=0.0, vy=0.0):
+    return np.array([[x, y], [vx, vy]])
+
+
+def test_the_zmp_of_the_same_instant_is_paired_never_an_older_one():
+    est = make()
+    est.add_zmp(0.00, np.array([0.01, 0.0]))
+    est.add_com(0.10, com(0.02))
+    # the only ZMP is 0.1 s older: not paired, the prediction's acceleration is used
+    predicted = np.array([[0.02, 0.0], [0.0, 0.0], [0.5, -0.2]])
+    e = est.estimate(0.1, 0.1, lambda s: predicted)
+    assert e.zmp_source == 'predicted'
+    np.testing.assert_allclose(e.state[2], predicted[2])
+    # a ZMP within zmp_pair_tolerance of the stamp: c'' = g / c_z (c - z)
+    est.add_zmp(0.201, np.array([0.015, 0.001]))
+    est.add_com(0.20, com(0.02))
+    e = est.estimate(0.2, 0.2, lambda s: None)
+    assert e.zmp_source == 'paired'
+    np.testing.assert_allclose(e.state[2], W2 * (np.array([0.02, 0.0]) - [0.015, 0.001]))
+    # between two ZMPs 40 ms apart: linear interpolation at the stamp
+    est.add_zmp(0.28, np.array([0.0, 0.0]))
+    est.add_com(0.30, com(0.01))
+    est.add_zmp(0.32, np.array([0.004, 0.002]))
+    e = est.estimate(0.3, 0.33, lambda s: None)
+    assert e.zmp_source == 'interpolated'
+    np.testing.assert_allclose(e.state[2], W2 * (np.array([0.01, 0.0]) - [0.002, 0.001]))
+    # ZMPs farther apart than zmp_max_gap are not interpolated
+    est.add_zmp(0.50, np.array([0.0, 0.0]))
+    est.add_com(0.55, com(0.01))
+    est.add_zmp(0.61, np.array([0.0, 0.0]))
+    assert est.estimate(0.6, 0.61, lambda s: None).zmp_source == 'predicted'
+
+
+def test_the_newest_unused_estimate_at_or_before_the_sample_is_chosen_once():
+    est = make()
+    for s in (0.00, 0.01, 0.02, 0.13):
+        est.add_com(s, com(s))
+    e = est.estimate(0.1, 0.13, lambda s: None)
+    assert e.stamp == pytest.approx(0.02)          # 0.13 is after the sample
+    assert est.estimate(0.1, 0.13, lambda s: None).stamp == pytest.approx(0.13)  # used after
+    assert est.estimate(0.2, 0.2, lambda s: None) is None                     # nothing new
+    # unused estimates older than state_timeout are counted as stale, never used
+    est.add_com(0.3, com(0.3))
+    assert est.estimate(0.7, 0.7, lambda s: None) is None and est.stale == 1
+
+
+def test_gate_accepts_blends_rejects_and_believes_a_lasting_disagreement():
+    p = EstimatorParams()
+    est = make()
+
+    def predicted(s):
+        return np.zeros((3, 2))
+
+    # within the gate: accepted as it is
+    est.add_com(0.0, com(0.5 * p.innovation_position))
+    e = est.estimate(0.0, 0.0, predicted)
+    assert e.verdict == ACCEPT and e.state[0, 0] == pytest.approx(0.5 * p.innovation_position)
+    # 2 gates: blended, saturated to innovation_blend gates
+    est.add_com(0.1, com(2.0 * p.innovation_position))
+    e = est.estimate(0.1, 0.1, predicted)
+    assert e.verdict == BLEND
+    assert e.state[0, 0] == pytest.approx(p.innovation_blend * p.innovation_position)
+    # 100 gates: rejected (open loop), counted
+    est.add_com(0.2, com(100 * p.innovation_position))
+    assert est.estimate(0.2, 0.2, predicted).verdict == REJECT and est.rejected == 1
+    # the same disagreement for innovation_timeout: believed; at rest and beyond
+    # reinit_distance it re-initialises
+    t = 0.2
+    verdicts = []
+    while t < 0.2 + p.innovation_timeout + 0.15:
+        t += 0.1
+        est.add_com(t, com(100 * p.innovation_position))
+        verdicts.append(est.estimate(t, t, predicted).verdict)
+    assert 100 * p.innovation_position > p.reinit_distance
+    assert verdicts[0] == REJECT and REINITIALISE in verdicts   # (disagreeing since 0.1 s)
+    # a moving robot that disagrees as long is accepted, not re-initialised
+    est = make()
+    t = 0.0
+    verdicts = []
+    while t < p.innovation_timeout + 0.15:
+        est.add_com(t, com(0.2, vx=0.3))
+        verdicts.append(est.estimate(t, t, predicted).verdict)
+        t += 0.1
+    # (the constant prediction here never follows: after being believed it disagrees again)
+    assert REINITIALISE not in verdicts and verdicts[:3] == [REJECT] * 3
+    assert verdicts[3] == ACCEPT
+
+
+def test_a_position_error_moves_the_paired_acceleration_by_g_over_cz():
+    """Why the acceleration is gated: c'' = g / c_z (c - z) carries a CoM error e as g/c_z e."""
+    est = make()
+    est.add_zmp(0.0, np.array([0.0, 0.0]))
+    est.add_com(0.0, com(0.0, 0.009))
+    e = est.estimate(0.0, 0.0, lambda s: np.zeros((3, 2)))
+    ratio = max(0.009 / EstimatorParams().innovation_position,
+                W2 * 0.009 / EstimatorParams().innovation_acceleration)
+    assert e.verdict == BLEND and e.innovation[0] == pytest.approx(0.009)
+    np.testing.assert_allclose(e.state[2, 1], EstimatorParams().innovation_blend / ratio
+                               * W2 * 0.009)
