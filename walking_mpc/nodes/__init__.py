@@ -1,26 +1,92 @@
 """ROS 2 nodes of walking_mpc; the only part of the package (with ``tools``) importing rclpy."""
+import os
+import signal
+import sys
+import threading
+
+
+def _program_name() -> str:
+    name = os.path.basename(sys.argv[0]) if sys.argv and sys.argv[0] else 'node'
+    return name[:-3] if name.endswith('.py') else name
+
+
+def startup_error(exc: BaseException, program: str | None = None) -> str:
+    """
+    One line for a node that could not start.
+
+    :param exc: The exception raised while creating the node (invalid parameters, bad paths).
+    :param program: Name to prefix (default the running executable).
+    :return: ``'<program>: error: <Type>: <message>'``, on one line.
+    """
+    text = ' '.join(str(exc).split()) or repr(exc)
+    return f'{program or _program_name()}: error: {type(exc).__name__}: {text}'
 
 
 def spin_node(factory, args=None) -> None:
     """
-    Run a node until shutdown, in the Jazzy form.
+    Run a node until shutdown, in the Jazzy form, guarded.
 
-    ``rclpy.init``, then spin; Ctrl-C and an external shutdown end it quietly; the node is
-    destroyed and rclpy shut down in every case.
+    ``rclpy.init``, create the node, guard it (:func:`walking_mpc.nodes.guard.guard_node`: a
+    malformed parameter request is refused with a reason, an exception in any callback is
+    logged, counted, reported on ``/diagnostics`` and survived), then spin. SIGINT and SIGTERM
+    never raise ``KeyboardInterrupt``: a Python handler records them and rclpy's own handler
+    (which chains to it) shuts the context down, which ends the spin; signals arriving during
+    the clean-up (closing a bag) are recorded, and after it SIGINT and SIGTERM are ignored
+    until the process exits (Python's finalisation would otherwise reset them to the default
+    and a late Ctrl-C would kill the process with -2), so a double Ctrl-C exits cleanly with
+    status 0; call it from the ``main()`` of a process. The node is destroyed and rclpy shut
+    down in every case.
+
+    A start-up error (invalid parameters or arguments, a file not found, an output that cannot
+    be created) prints one line on stderr, without a traceback, and exits with status 1.
 
     :param factory: Callable returning the node (its class).
     :param args: ROS command-line arguments (default ``sys.argv``).
+    :raises SystemExit: With status 1 after a start-up error.
     """
     import rclpy
-    from rclpy.executors import ExternalShutdownException
-    rclpy.init(args=args)
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+    from walking_mpc.nodes.guard import guard_node, spin_guarded
+
+    signals = []
+    _catch_signals(signals)
     node = None
+    executor = None
+    failed = None
     try:
+        rclpy.init(args=args)
+        executor = SingleThreadedExecutor()
         node = factory()
-        rclpy.spin(node)
+        if not signals:
+            guard = guard_node(node)
+            executor.add_node(node)
+            spin_guarded(executor, guard)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except Exception as exc:            # noqa: B902 -- any start-up error: one clear line
+        if not signals:                 # not a side effect of an interrupted start-up
+            failed = exc
     finally:
+        if executor is not None:
+            executor.shutdown(timeout_sec=1.0)
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        _ignore_signals()   # the interpreter's finalisation would reset them to SIG_DFL
+    if failed is not None:
+        print(startup_error(failed), file=sys.stderr, flush=True)
+        raise SystemExit(1)
+
+
+def _catch_signals(caught: list) -> None:
+    """Record SIGINT/SIGTERM in ``caught`` instead of raising (rclpy chains to this)."""
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, lambda signum, frame: caught.append(signum))
+
+
+def _ignore_signals() -> None:
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)

@@ -452,3 +452,7 @@ def main(args: list[str] | None = None) -> None:
     :param args: ROS command-line arguments (default ``sys.argv``).
     """
     spin_node(WholeBodyIkNode, args)
+
+
+if __name__ == '__main__':
+    main()
