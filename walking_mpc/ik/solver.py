@@ -25,9 +25,11 @@ the free-flyer coordinates are unbounded (+-1e3). Building the QP (:func:`build_
 place in preallocated arrays) is separate from solving it (:meth:`WholeBodyIk.solve_qp`).
 H is positive definite, so when the Newton step u = -H^-1 g (one Cholesky solve) lies in the
 box it is the QP solution; only when a bound would be violated is ProxQP called (workspace
-created once, then ``update``, cold start) and its point checked against the box and the
-projected-gradient optimality condition. All tasks are linearised in one kinematics pass
-(``computeJointJacobians``, frame placements, ``jacobianCenterOfMass`` from the same data).
+created once, then ``update``, cold start) and its point polished to the exact solution of its
+active set (:func:`polish_box_qp`, which makes the result reproducible bit for bit), or else
+checked against the box and the projected-gradient optimality condition. All tasks are
+linearised in one kinematics pass (``computeJointJacobians``, frame placements,
+``jacobianCenterOfMass`` from the same data).
 A tick stops when g is below the QP tolerance (u = 0 is optimal), when the step is below
 ``step_tolerance`` or when it (or the next step, predicted from the contraction rate of the
 last two) moves every task by less than ``task_step_tolerance``; a tick whose bounded steps
@@ -332,8 +334,11 @@ class WholeBodyIk:
         self.q = None
         self.consecutive_failures = 0
         # How the QP steps were solved: the unconstrained Newton step (feasible, hence the
-        # QP optimum), ProxQP (a bound active), or rejected by the optimality check.
-        self.qp_counts = {'newton': 0, 'proxqp': 0, 'proxqp_cold': 0, 'rejected': 0}
+        # QP optimum), ProxQP (a bound active) then polished, or rejected.
+        # ProxQP points are polished (polish_box_qp); 'unpolished' counts the ones accepted
+        # without (the polishing did not converge but the point passed the optimality check).
+        self.qp_counts = {'newton': 0, 'proxqp': 0, 'proxqp_cold': 0, 'unpolished': 0,
+                          'rejected': 0}
 
     def set_params(self, params: IkParams) -> None:
         """Replace the weights/settings (validated); applied at the next tick."""
@@ -406,9 +411,19 @@ class WholeBodyIk:
             else:
                 self._solver.update(H=qp.H, g=qp.g, l_box=qp.lo, u_box=qp.hi)
             self._solver.solve()
-            u = self._check_box_qp(qp, self._solver.results)
+            res = self._solver.results
+            if res.info.status != proxsuite.proxqp.PROXQP_SOLVED:
+                continue
+            x = np.array(res.x)
+            if not np.all(np.isfinite(x)):
+                continue
+            u = polish_box_qp(qp.H, qp.g, qp.lo, qp.hi, x)
             if u is not None:
                 self.qp_counts['proxqp_cold' if cold else 'proxqp'] += 1
+                return u
+            u = self._check_box_qp(qp, res)
+            if u is not None:
+                self.qp_counts['unpolished'] += 1
                 return u
         self.qp_counts['rejected'] += 1
         return None
@@ -619,6 +634,65 @@ def _joint_name_of_v(model: pin.Model, v_index: int) -> str:
         if model.joints[j].idx_v == v_index:
             return model.names[j]
     raise StateError(f'no joint at velocity index {v_index}')
+
+
+def polish_box_qp(H: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                  u0: np.ndarray, max_iterations: int = 20) -> np.ndarray | None:
+    """
+    Exact solution of a strictly convex box QP from a nearby point (primal active set).
+
+    min 1/2 u^T H u + g^T u s.t. lo <= u <= hi. The active set is guessed from ``u0`` (a
+    coordinate within 1e-7 of a bound, the gradient H u0 + g pushing outwards, sits on it);
+    then, repeatedly, the free coordinates solve H_FF u_F = -(g_F + H_FA u_A) (Cholesky), a
+    free coordinate outside the box joins the active set at its bound and an active one whose
+    multiplier has the wrong sign is released, until the KKT conditions hold.
+
+    The result is a function of (H, g, lo, hi) and the final active set only, not of the
+    last bits of ``u0``: ProxQP's points differ in their last bits from process to process
+    (its vectorised kernels depend on the memory alignment of its workspace, i.e. on the heap
+    layout, which even ``PYTHONHASHSEED`` changes), the polished point does not.
+
+    :param H: (n, n) symmetric positive definite.
+    :param g: (n,) linear term.
+    :param lo: (n,) lower bounds, ``lo <= hi``.
+    :param hi: (n,) upper bounds.
+    :param u0: (n,) approximate solution (e.g. ProxQP's).
+    :param max_iterations: Active-set changes allowed.
+    :return: The solution (n,), or ``None`` if the active set did not settle or a reduced
+        Hessian was not positive definite.
+    """
+    u = np.clip(u0, lo, hi)
+    grad = H @ u + g
+    scale = 1.0 + float(np.max(np.abs(g)))
+    near = 1e-7 * (1.0 + np.abs(lo) + np.abs(hi))
+    at_lo = (u - lo <= near) & (grad > 0.0)
+    at_hi = (hi - u <= near) & (grad < 0.0) & ~at_lo
+    dual_tol = 1e-10 * scale
+    for _ in range(max_iterations + 1):
+        free = ~(at_lo | at_hi)
+        u = np.where(at_lo, lo, hi)
+        u[free] = 0.0
+        if free.any():
+            Hff = H[np.ix_(free, free)]
+            rhs = g[free] + H[np.ix_(free, ~free)] @ u[~free]
+            _, x, info = dposv(Hff, rhs)
+            if info != 0 or not np.all(np.isfinite(x)):
+                return None
+            u[free] = -x
+        out_lo = free & (u < lo)
+        out_hi = free & (u > hi)
+        if out_lo.any() or out_hi.any():
+            at_lo |= out_lo
+            at_hi |= out_hi
+            continue
+        grad = H @ u + g
+        wrong_lo = at_lo & (grad < -dual_tol)
+        wrong_hi = at_hi & (grad > dual_tol)
+        if not (wrong_lo.any() or wrong_hi.any()):
+            return u
+        at_lo &= ~wrong_lo
+        at_hi &= ~wrong_hi
+    return None
 
 
 def build_ik_qp(qp: IkQp, robot: RobotModel, params: IkParams, q: np.ndarray,
