@@ -35,6 +35,7 @@ TEST_REQUIRES = [
     'flake8>=6',
     'pydocstyle>=6',
     'quadprog',
+    'mcap>=1.1',          # the second, independent bag reader of test_bag_crash
     'colcon-core',
     'colcon-ros',
     'colcon-bash',

@@ -325,8 +325,8 @@ def render_node_table(node: str) -> str:
     """
     Parameter table of a node of the package.
 
-    :param node: ``walking_pattern_generator``, ``lipm_simulator``, ``whole_body_ik``; any
-        other name gives the core parameters (all groups).
+    :param node: ``walking_pattern_generator``, ``lipm_simulator``, ``whole_body_ik``,
+        ``bag_recorder``; any other name gives the core parameters (all groups).
     :return: Markdown table.
     """
     if node == 'lipm_simulator':
@@ -335,6 +335,9 @@ def render_node_table(node: str) -> str:
     if node == 'whole_body_ik':
         from walking_mpc.nodes.ik import parameter_table
         return parameter_table()
+    if node == 'bag_recorder':
+        from walking_mpc.tools.recorder import RECORDER_SPECS
+        return render_parameter_table(RECORDER_SPECS)
     if node == 'walking_pattern_generator':
         from walking_mpc.nodes.pattern_generator import parameter_table
         return parameter_table()
