@@ -7,6 +7,9 @@ lipm_simulator:
     substeps: 1          # ticks per period
     initial_com: [0.0, 0.0]  # [m] initial CoM (x, y), at rest
     push_duration: 0.1   # [s] duration a push force acts
+    push_max_force: 100.0        # [N] a push with a larger |F| is refused
+    push_future_tolerance: 2.0   # [s] a push stamped further ahead is refused
+    push_max_pending: 100        # pushes kept at once (pending or acting)
     frame_id: 'world'
     lipm:
       gravity: 9.8

@@ -341,3 +341,70 @@ def test_config_file_matches_declared_parameters():
     for name, value in flat.items():
         assert type(value) is type(defaults[name]) or isinstance(defaults[name], tuple), name
         assert (tuple(value) if isinstance(value, list) else value) == defaults[name], name
+
+
+def make_wrench(t, force=(1.0, 0.0, 0.0), torque=(0.0, 0.0, 0.0), nanosec=None):
+    msg = make_push(t, force[:2])
+    msg.wrench.force.z = float(force[2])
+    msg.wrench.torque.x, msg.wrench.torque.y, msg.wrench.torque.z = map(float, torque)
+    if nanosec is not None:
+        msg.header.stamp.nanosec = nanosec
+    return msg
+
+
+@pytest.mark.parametrize('msg,reason', [
+    (lambda: make_wrench(T0, force=(100.01, 0.0, 0.0)), 'push_max_force'),
+    (lambda: make_wrench(T0, force=(60.0, 60.0, 60.0)), 'push_max_force'),   # |F| = 103.9
+    (lambda: make_wrench(T0, force=(1.7e308, 0.0, 0.0)), 'push_max_force'),
+    (lambda: make_wrench(T0, torque=(float('nan'), 0.0, 0.0)), 'torque is not finite'),
+    (lambda: make_wrench(T0, torque=(0.0, 0.0, float('inf'))), 'torque is not finite'),
+    (lambda: make_wrench(T0, force=(1.0, 0.0, float('-inf'))), 'force is not finite'),
+    (lambda: make_wrench(T0, nanosec=1_000_000_000), 'not normalised'),
+    (lambda: make_wrench(T0 + 2.0 + 1e-3), 'in the future'),
+    (lambda: make_wrench(T0 + 3600.0), 'in the future'),
+], ids=['fx', 'norm', 'dbl_max', 'nan_torque', 'inf_torque', 'inf_fz', 'nanosec',
+        'future', 'far_future'])
+def test_implausible_push_refused_with_reason(harness, msg, reason):
+    sim = harness.sim
+    harness.push_pub.publish(msg())
+    assert spin_until(harness.executor, lambda: sim.dropped['push'] == 1, 5.0)
+    assert not sim._pushes
+    # the reason reaches the log: push_from_msg / _on_push say it (checked in the core call)
+    from walking_mpc.nodes.simulator import push_from_msg
+    if reason not in ('in the future',):
+        with pytest.raises(ValueError, match=reason):
+            push_from_msg(msg(), 'world', MASS, sim._sim.push_max_force)
+    msg = harness.set_clock(T0 + 0.05)
+    lin = msg.twist.twist.linear
+    assert (lin.x, lin.y) == (0.0, 0.0)          # nothing was applied
+
+
+def test_push_at_the_bounds_is_accepted_and_applied(harness):
+    force = np.array([100.0, 0.0])                # exactly push_max_force
+    harness.push_pub.publish(make_wrench(T0 + 2.0, force=(100.0, 0.0, 0.0)))   # at tolerance
+    assert spin_until(harness.executor, lambda: len(harness.sim._pushes) == 1, 5.0)
+    assert harness.sim.dropped['push'] == 0
+    start, end, acc = harness.sim._pushes[0]
+    assert start == int(round((T0 + 2.0) * 1e9)) and end - start == int(0.1 * 1e9)
+    np.testing.assert_allclose(acc, force / MASS)
+
+
+def test_pending_pushes_are_bounded_and_expire(ros_context, executor):
+    from rclpy.parameter import Parameter
+    harness = Harness(ros_context, executor, [Parameter('push_max_pending', value=5)])
+    try:
+        sim = harness.sim
+        for k in range(8):                            # pending: stamped 1 s ahead
+            harness.push_pub.publish(make_wrench(T0 + 1.0 + 0.01 * k))
+            assert spin_until(harness.executor,
+                              lambda: len(sim._pushes) + sim.dropped['push'] == k + 1, 5.0)
+        assert len(sim._pushes) == 5 and sim.dropped['push'] == 3
+        # they act, end at T0 + 1.17 at the latest and are forgotten HISTORY_DURATION later
+        for k in range(1, 50):
+            harness.set_clock(T0 + 0.05 * k)
+        assert not sim._pushes
+        harness.push_pub.publish(make_wrench(T0 + 2.5))  # room again
+        assert spin_until(harness.executor, lambda: len(sim._pushes) == 1, 5.0)
+        assert sim.dropped['push'] == 3
+    finally:
+        harness.close()

@@ -21,7 +21,11 @@ exact.
 Input ``push`` (geometry_msgs/WrenchStamped, frame ``frame_id``): the force F (x, y) acts on the
 CoM from ``header.stamp`` (or the reception time if the stamp is zero or already past) for
 ``push_duration`` seconds. F / m is integrated into velocity and position only, so the
-commanded acceleration and the ZMP are unchanged (an unmodelled disturbance).
+commanded acceleration and the ZMP are unchanged (an unmodelled disturbance). Refused with a
+reason (counted in ``dropped['push']``): a wrong frame, a non-normalised stamp, a non-finite
+force or torque, |F| above ``push_max_force``, a stamp more than ``push_future_tolerance``
+ahead of the clock, and any push beyond ``push_max_pending`` kept at once; a push is
+forgotten ``HISTORY_DURATION`` after it ended.
 
 Outputs, every ``period / substeps`` seconds of ROS time (``use_sim_time`` works):
 ``com_state`` (nav_msgs/Odometry, pose.position = (c_x, c_y, c_z), twist.linear = CoM velocity,
@@ -70,6 +74,15 @@ class SimulatorParams(_Validated):
                                'm', -1000.0, 1000.0, read_only=True)
     push_duration: float = param(0.1, 'Duration a push force acts on the CoM', 's', 0.0, 10.0,
                                  positive=True)
+    push_max_force: float = param(
+        100.0, 'Plausibility bound on the push force norm |F| (x, y, z); a stronger push is '
+        'refused (100 N is 1.9 g on the 5.3 kg NAO)', 'N', 0.0, 1e6, positive=True)
+    push_future_tolerance: float = param(
+        2.0, 'A push stamped further ahead than this is refused (the generator plans 1.5 s)',
+        's', 0.0, 60.0)
+    push_max_pending: int = param(
+        100, 'Most pushes kept at once (pending or acting); more are refused until some end',
+        '', 1, 100000)
     frame_id: str = param('world', 'World frame of com_trajectory, push and the outputs',
                           read_only=True)
 
@@ -199,21 +212,33 @@ def splice_plans(old: JerkPlan | None, new: JerkPlan, start_ns: int | None = Non
     return JerkPlan(times_ns, jerks.reshape(-1, 2), s)
 
 
-def push_from_msg(msg: WrenchStamped, frame_id: str, mass: float) -> np.ndarray:
+def push_from_msg(msg: WrenchStamped, frame_id: str, mass: float,
+                  max_force: float = math.inf) -> np.ndarray:
     """
     Check a ``push`` message and convert its force to an acceleration F / m.
 
-    :param msg: The wrench; only force x, y act on the LIPM.
+    :param msg: The wrench; only force x, y act on the LIPM (force z and the torque are
+        checked, then ignored).
     :param frame_id: The expected ``header.frame_id``.
     :param mass: Robot mass m [kg].
+    :param max_force: Plausibility bound on |F| (x, y, z) [N].
     :return: Acceleration (2,) [m/s^2].
-    :raises ValueError: If the frame is wrong or the force is not finite.
+    :raises ValueError: If the frame is wrong, the stamp is not normalised, the force or the
+        torque is not finite, or |F| exceeds ``max_force``.
     """
     if msg.header.frame_id != frame_id:
         raise ValueError(f'frame {msg.header.frame_id!r} is not {frame_id!r}')
-    f = msg.wrench.force
+    stamp = msg.header.stamp
+    if stamp.sec < 0 or not 0 <= stamp.nanosec < 1_000_000_000:
+        raise ValueError(f'stamp ({stamp.sec} s, {stamp.nanosec} ns) is not normalised')
+    f, m = msg.wrench.force, msg.wrench.torque
     if not all(math.isfinite(v) for v in (f.x, f.y, f.z)):
         raise ValueError('force is not finite')
+    if not all(math.isfinite(v) for v in (m.x, m.y, m.z)):
+        raise ValueError('torque is not finite')
+    norm = math.sqrt(f.x * f.x + f.y * f.y + f.z * f.z)
+    if norm > max_force:
+        raise ValueError(f'|force| {norm:.6g} N exceeds push_max_force {max_force:g} N')
     return np.array([f.x, f.y]) / mass
 
 
@@ -336,16 +361,33 @@ class LipmSimulator(Node):
         self.replayed_plans += 1
 
     def _on_push(self, msg: WrenchStamped) -> None:
+        sim = self._sim
         try:
-            acc = push_from_msg(msg, self._sim.frame_id, self._lipm.mass)
+            acc = push_from_msg(msg, sim.frame_id, self._lipm.mass, sim.push_max_force)
         except ValueError as exc:
             self._drop('push', str(exc))
             return
         now = self.get_clock().now().nanoseconds
         start = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        ahead = (start - now) * 1e-9
+        if ahead > sim.push_future_tolerance:
+            self._drop('push', f'stamp {start * 1e-9:.3f} s is {ahead:.3f} s in the future '
+                       f'(now {now * 1e-9:.3f} s, push_future_tolerance '
+                       f'{sim.push_future_tolerance:g} s)')
+            return
         floor = self._t_ns if self._t_ns is not None else now
+        self._expire_pushes(max(floor, now))
+        if len(self._pushes) >= sim.push_max_pending:
+            self._drop('push', f'{len(self._pushes)} pushes pending or acting already '
+                       f'(push_max_pending)')
+            return
         start = max(start, floor)
-        self._pushes.append((start, start + int(round(self._sim.push_duration * 1e9)), acc))
+        self._pushes.append((start, start + int(round(sim.push_duration * 1e9)), acc))
+
+    def _expire_pushes(self, now: int) -> None:
+        """Forget pushes that ended before the replay history (they can no longer act)."""
+        oldest = now - int(HISTORY_DURATION * 1e9)
+        self._pushes = [p for p in self._pushes if p[1] > oldest]
 
     def _on_tick(self) -> None:
         now = self.get_clock().now().nanoseconds
@@ -362,7 +404,7 @@ class LipmSimulator(Node):
             self._state = advance(self._state, self._t_ns, now, self._plan, self._pushes)
             self._t_ns = now
             oldest = now - int(HISTORY_DURATION * 1e9)
-            self._pushes = [p for p in self._pushes if p[1] > oldest]
+            self._expire_pushes(now)
             while self._history and self._history[0][0] < oldest:
                 self._history.popleft()
         self._history.append((now, self._state.copy()))
