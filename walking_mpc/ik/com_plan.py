@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..exceptions import StateError
+from ..lipm import MAX_ACCELERATION, MAX_POSITION, MAX_VELOCITY
 
 
 @dataclass
@@ -42,7 +43,8 @@ class CubicComPlan:
         :param positions: (K, 3) [m].
         :param velocities: (K, 3) [m/s].
         :param accelerations: (K, 3) [m/s^2].
-        :raises StateError: On wrong shapes, non-finite values or non-increasing times.
+        :raises StateError: On wrong shapes, non-finite values, values beyond the plausibility
+            bounds of :func:`walking_mpc.lipm.check_state` or non-increasing times.
         """
         t = np.asarray(times, dtype=float)
         arrays = [np.asarray(a, dtype=float) for a in (positions, velocities, accelerations)]
@@ -53,6 +55,12 @@ class CubicComPlan:
                 raise StateError(f'CoM knots must have shape ({t.size}, 3), got {a.shape}')
         if not all(np.all(np.isfinite(a)) for a in [t] + arrays):
             raise StateError('CoM plan has non-finite values')
+        for a, name, limit in zip(arrays, ('position', 'velocity', 'acceleration'),
+                                  (MAX_POSITION, MAX_VELOCITY, MAX_ACCELERATION)):
+            peak = float(np.abs(a).max())
+            if peak > limit:
+                raise StateError(f'CoM plan {name} {peak:.6g} exceeds {limit:g} (SI units): '
+                                 'not a walking robot plan')
         if np.any(np.diff(t) <= 0.0):
             raise StateError('CoM knot times must increase strictly')
         self.times = t

@@ -49,6 +49,7 @@ import proxsuite
 from scipy.linalg.lapack import dposv
 
 from ..exceptions import StateError
+from ..lipm import MAX_POSITION
 from ..params import _Validated, param
 from .model import RobotModel
 
@@ -97,6 +98,9 @@ class IkParams(_Validated):
                               positive=True)
     qp_eps_rel: float = param(0.0, 'ProxQP relative tolerance', '', 0.0, 1e-2)
     qp_max_iter: int = param(1000, 'ProxQP iteration cap', '', 1, 1000000)
+    max_target_spread: float = param(
+        10.0, 'Plausibility bound: the CoM and sole targets farther apart than this (soles in '
+        'the torso frame farther from it) are refused', 'm', 0.01, 1e4)
 
 
 @dataclass
@@ -177,6 +181,9 @@ def as_se3(pose, name: str = 'pose') -> pin.SE3:
     # A sum of finite entries is finite unless it overflows (no rigid transform does).
     if not (math.isfinite(R.sum()) and math.isfinite(p.sum())):
         raise StateError(f'{name} must be a finite 4x4 transform')
+    if np.abs(p).max() > MAX_POSITION:
+        raise StateError(f'{name} position {p.tolist()} exceeds {MAX_POSITION:g} m: not a '
+                         'plausible target')
     RtR = R.T @ R
     RtR.flat[::4] -= 1.0
     if np.abs(RtR).max() > 1e-6 or np.linalg.det(R) < 0:
@@ -333,6 +340,7 @@ class WholeBodyIk:
         self._last_step_bounded = False     # the last solve_qp needed ProxQP (a bound binds)
         self.q = None
         self.consecutive_failures = 0
+        self.poisoned_resets = 0        # configurations dropped as non-finite/implausible
         # How the QP steps were solved: the unconstrained Newton step (feasible, hence the
         # QP optimum), ProxQP (a bound active) then polished, or rejected.
         # ProxQP points are polished (polish_box_qp); 'unpolished' counts the ones accepted
@@ -481,6 +489,7 @@ class WholeBodyIk:
         if not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0.0):
             raise StateError(f'dt must be finite and > 0, got {dt!r}')
         targets = self._targets(com, left_sole, right_sole, torso_yaw)
+        self._reset_if_poisoned()
         if self.q is None or self._fixed_base:
             return self.initialize(com, left_sole, right_sole, torso_yaw)
         return self._run(targets, float(dt), self.params.max_iterations)
@@ -505,7 +514,8 @@ class WholeBodyIk:
         if dt is not None and not (isinstance(dt, (int, float)) and math.isfinite(dt)
                                    and dt > 0.0):
             raise StateError(f'dt must be finite and > 0 or None, got {dt!r}')
-        targets = self._targets(np.zeros(3), left_sole, right_sole, 0.0)
+        targets = self._targets(np.zeros(3), left_sole, right_sole, 0.0, in_base=True)
+        self._reset_if_poisoned()
         if self.q is None or not self._fixed_base:
             self.q = np.array(self.robot.q_nominal, dtype=float)
             self._fixed_base = True
@@ -524,17 +534,43 @@ class WholeBodyIk:
         pin.framesForwardKinematics(robot.model, robot.data, q)
         return pin.SE3ToXYZQUAT(robot.data.oMf[robot.torso_id].inverse())
 
-    def _targets(self, com, left_sole, right_sole, torso_yaw) -> IkTargets:
+    def _targets(self, com, left_sole, right_sole, torso_yaw,
+                 in_base: bool = False) -> IkTargets:
         try:
             c = np.array(com, dtype=float).reshape(-1)
         except (TypeError, ValueError):
             raise StateError('CoM target is not numeric') from None
         if c.shape != (3,) or not np.all(np.isfinite(c)):
             raise StateError('CoM target must be finite with shape (3,)')
+        if np.abs(c).max() > MAX_POSITION:
+            raise StateError(f'CoM target {c.tolist()} exceeds {MAX_POSITION:g} m: not a '
+                             'plausible target')
         if not isinstance(torso_yaw, (int, float, np.floating)) or not math.isfinite(torso_yaw):
             raise StateError('torso yaw must be a finite number')
-        return IkTargets(c, as_se3(left_sole, 'left sole'), as_se3(right_sole, 'right sole'),
-                         float(torso_yaw))
+        targets = IkTargets(c, as_se3(left_sole, 'left sole'), as_se3(right_sole, 'right sole'),
+                            float(torso_yaw))
+        spread = self.params.max_target_spread
+        points = {'left sole': targets.left_arrays[0], 'right sole': targets.right_arrays[0]}
+        if in_base:         # soles in the torso frame: their distance from it
+            pairs = [(name, np.zeros(3), p) for name, p in points.items()]
+        else:
+            pairs = [('CoM and left sole', c, points['left sole']),
+                     ('CoM and right sole', c, points['right sole']),
+                     ('left and right soles', points['left sole'], points['right sole'])]
+        for name, a, b in pairs:
+            d = float(np.linalg.norm(a - b))
+            if d > spread:
+                raise StateError(f'{name} targets {d:.6g} m apart exceed max_target_spread '
+                                 f'{spread:g} m: not a plausible target')
+        return targets
+
+    def _reset_if_poisoned(self) -> None:
+        """Forget a configuration that is not finite or not plausible (start again next)."""
+        q = self.q
+        if q is not None and not (np.all(np.isfinite(q))
+                                  and np.abs(q[:3]).max() <= 2.0 * MAX_POSITION):
+            self.q = None
+            self.poisoned_resets += 1
 
     def _run(self, targets: IkTargets, dt: float | None, iterations: int,
              fixed_base: bool = False) -> IkResult:
@@ -576,6 +612,10 @@ class WholeBodyIk:
                 if change >= last_change and self._last_step_bounded:
                     break       # a bound binds and the steps no longer contract
                 last_change = change
+        if status != STATUS_SOLVER_FAILED and not (
+                np.all(np.isfinite(q)) and np.abs(q[:3]).max() <= 2.0 * MAX_POSITION):
+            status = STATUS_SOLVER_FAILED       # never keep a poisoned configuration
+            done = max(done, 1)
         if status == STATUS_SOLVER_FAILED:
             self.consecutive_failures += 1
             q = q_start.copy()        # hold the last command

@@ -31,8 +31,12 @@ message, or one more than ``MAX_SOLE_POSES_GAP`` after the previous stamp, is so
 velocity bounds; later ones bound the joint motion by the velocity limits over the stamp
 difference (1 / ``control_rate`` when the stamps do not increase).
 
-Bad messages (non-finite values, wrong frame, empty or inconsistent) are dropped with a
-throttled warning; the last good message stays in use. The IK never raises out of the tick:
+Bad messages (non-finite values, wrong frame, empty or inconsistent, more than ``max_points``
+points, beyond the plausibility bounds of :func:`walking_mpc.lipm.check_state`: positions
+1e4 m, velocities 100 m/s, accelerations 1e4 m/s^2) are dropped with a throttled warning; the
+last good message stays in use. Targets farther apart than ``ik.max_target_spread`` are
+refused by the IK (a failure, the last command held), and a configuration that is not finite
+is never kept: the IK starts again from the nominal posture. The IK never raises out of the tick:
 an unreachable target is clamped and reported, a malformed target (``WalkingMpcError``) holds
 the last command and counts a failure.
 """
@@ -53,11 +57,12 @@ from rclpy.parameter import Parameter
 from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from walking_mpc.exceptions import ConfigError, WalkingMpcError
+from walking_mpc.exceptions import ConfigError, StateError, WalkingMpcError
 from walking_mpc.ik.com_plan import CubicComPlan
 from walking_mpc.ik.model import load_robot, ROBOTS
 from walking_mpc.ik.solver import IkParams, STATUS_CONVERGED, STATUS_SOLVER_FAILED, WholeBodyIk
 from walking_mpc.ik.swing import SoleScheduler, StepTarget
+from walking_mpc.lipm import MAX_POSITION
 from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.params import _Validated, param
 
@@ -83,6 +88,9 @@ class IkNodeParams(_Validated):
     frame_id: str = param('world', 'World frame of the inputs', read_only=True)
     interop_sole_poses: bool = param(True, 'ros-sports interop: motion/sole_poses (torso '
                                      'frame) -> effectors/joint_positions', read_only=True)
+    max_points: int = param(10000, 'Most points accepted in a com_trajectory or '
+                            'footsteps/actual message; a larger one is refused', '', 1,
+                            1000000)
 
     def _validate_cross(self) -> None:
         if not self.frame_id:
@@ -144,6 +152,8 @@ def _pose(transform) -> pin.SE3:
     p = _vec(transform.translation)
     if not np.all(np.isfinite(p)):
         raise ValueError('translation is not finite')
+    if np.abs(p).max() > MAX_POSITION:
+        raise ValueError(f'translation {p.tolist()} exceeds {MAX_POSITION:g} m')
     q = pin.Quaternion(quat[3], quat[0], quat[1], quat[2])
     q.normalize()
     return pin.SE3(q.matrix(), p)
@@ -173,11 +183,19 @@ class _PoseAsTransform:
         self.translation, self.rotation = pose.position, pose.orientation
 
 
-def com_plan_from_msg(msg: MultiDOFJointTrajectory, frame_id: str) -> CubicComPlan:
+def _check_size(msg, max_points: int) -> None:
+    if len(msg.points) > max_points:
+        raise ValueError(f'{len(msg.points)} points exceed max_points {max_points}')
+
+
+def com_plan_from_msg(msg: MultiDOFJointTrajectory, frame_id: str,
+                      max_points: int = 10000) -> CubicComPlan:
     """
     Check a ``com_trajectory`` message and build its plan (absolute times [s]).
 
-    :raises ValueError: If the frame, names, sizes, times or values are wrong.
+    :param max_points: Size bound of the message.
+    :raises ValueError: If the frame, names, sizes, times or values are wrong, or beyond the
+        plausibility bounds (|p| <= 1e4 m, |v| <= 100 m/s, |a| <= 1e4 m/s^2).
     """
     if msg.header.frame_id != frame_id:
         raise ValueError(f'frame {msg.header.frame_id!r} is not {frame_id!r}')
@@ -185,6 +203,7 @@ def com_plan_from_msg(msg: MultiDOFJointTrajectory, frame_id: str) -> CubicComPl
         raise ValueError(f"joint_names must be ['com'], got {list(msg.joint_names)}")
     if not msg.points:
         raise ValueError('empty trajectory')
+    _check_size(msg, max_points)
     t0 = _stamp_s(msg.header.stamp)
     times, p, v, a = [], [], [], []
     for j, pt in enumerate(msg.points):
@@ -200,16 +219,20 @@ def com_plan_from_msg(msg: MultiDOFJointTrajectory, frame_id: str) -> CubicComPl
         raise ValueError(str(exc)) from None
 
 
-def steps_from_msg(msg: MultiDOFJointTrajectory, frame_id: str) -> list[StepTarget]:
+def steps_from_msg(msg: MultiDOFJointTrajectory, frame_id: str,
+                   max_points: int = 10000) -> list[StepTarget]:
     """
     Check a ``footsteps/actual`` message and convert it (absolute touch-down times [s]).
 
-    :raises ValueError: If the frame, names, sizes, times or values are wrong.
+    :param max_points: Size bound of the message.
+    :raises ValueError: If the frame, names, sizes, times or values are wrong, or a position
+        exceeds 1e4 m.
     """
     if msg.header.frame_id != frame_id:
         raise ValueError(f'frame {msg.header.frame_id!r} is not {frame_id!r}')
     if not msg.points:
         raise ValueError('no footsteps')
+    _check_size(msg, max_points)
     if len(msg.joint_names) != len(msg.points):
         raise ValueError(f'{len(msg.joint_names)} names for {len(msg.points)} steps')
     t0 = _stamp_s(msg.header.stamp)
@@ -308,13 +331,14 @@ class WholeBodyIkNode(Node):
 
     def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
         try:
-            self._com_plan = com_plan_from_msg(msg, self._params.frame_id)
+            self._com_plan = com_plan_from_msg(msg, self._params.frame_id,
+                                               self._params.max_points)
         except ValueError as exc:
             self._drop('com_trajectory', str(exc))
 
     def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
         try:
-            steps = steps_from_msg(msg, self._params.frame_id)
+            steps = steps_from_msg(msg, self._params.frame_id, self._params.max_points)
         except ValueError as exc:
             self._drop('footsteps/actual', str(exc))
             return
@@ -337,6 +361,9 @@ class WholeBodyIkNode(Node):
             dt = self.dt
         try:
             res = self.interop_ik.solve_in_base(left, right, dt)
+        except StateError as exc:          # refused input (plausibility bounds)
+            self._drop('motion/sole_poses', str(exc))
+            return
         except WalkingMpcError as exc:
             self.failures += 1
             self.get_logger().warning(f'sole_poses IK failed: {exc}',
