@@ -174,37 +174,40 @@ def estimate(node, offset=(0.0, 0.0)):
 
 
 @pytest.mark.ros
-@pytest.mark.parametrize('how', ['iteration_cap', 'backend_failure'])
-def test_node_solver_failure_is_a_counted_reported_fallback(ros_context, how):
-    from diagnostic_msgs.msg import DiagnosticStatus
+def test_iteration_caps_that_lose_the_walk_are_refused(ros_context):
     from rclpy.parameter import Parameter
+    node = make_generator(ros_context)
+    try:
+        for value in (1, 2, 30, 199):
+            res = node.set_parameters([Parameter('mpc.max_iterations', value=value)])[0]
+            assert not res.successful and 'max_iterations' in res.reason, value
+            assert node.config.mpc.max_iterations == 1000
+        assert node.set_parameters([Parameter('mpc.max_iterations', value=200)])[0].successful
+        assert node.config.mpc.max_iterations == 200
+    finally:
+        node.destroy_node()
+
+
+@pytest.mark.ros
+def test_node_solver_failure_is_a_counted_reported_fallback(ros_context):
+    from diagnostic_msgs.msg import DiagnosticStatus
     node = make_generator(ros_context)
     try:
         for _ in range(4):
             node._on_tick()
         previous = node.last_result
-        if how == 'iteration_cap':
-            assert node.set_parameters([Parameter('mpc.max_iterations', value=1)])[0].successful
-            real = None
-        else:
-            real = node.mpc._backend, node.mpc._bound_backend
-            node.mpc._backend = node.mpc._bound_backend = _Failing()
+        real = node.mpc._backend, node.mpc._bound_backend
+        node.mpc._backend = node.mpc._bound_backend = _Failing()
         for _ in range(3):
             node._on_tick()
         res = node.last_result
         status, values = diagnostics(node)
-        if how == 'iteration_cap' and not res.fallback:
-            pytest.skip('daqp solved within 1 iteration (warm working set): nothing injected')
         assert res.fallback and not res.ok
         assert status.level == DiagnosticStatus.ERROR and 'fallback' in status.message
         assert int(values['fallbacks']) >= 3 and int(values['consecutive_failures']) >= 3
         assert np.all(np.isfinite(res.zmp))
         assert previous.ok
-        if real is None:
-            assert node.set_parameters([Parameter('mpc.max_iterations',
-                                                  value=1000)])[0].successful
-        else:
-            node.mpc._backend, node.mpc._bound_backend = real
+        node.mpc._backend, node.mpc._bound_backend = real
         node._on_tick()
         status, values = diagnostics(node)
         assert node.last_result.ok and status.level != DiagnosticStatus.ERROR

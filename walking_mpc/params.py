@@ -188,7 +188,12 @@ class MpcParams(_Validated):
                              'sample (daqp)')
     solver_tolerance: float = param(1e-9, 'Primal/dual tolerance handed to the solver', '',
                                     1e-14, 1e-2, positive=True)
-    max_iterations: int = param(1000, 'Iteration cap of the solver', '', 1, 1000000)
+    # Low bound measured with `walking-mpc simulate` (daqp, 10-step plan, the 1 N push and
+    # velocity mode, every formulation): 0 fallbacks need 30 iterations at N = 15 (linf,
+    # velocity mode) and 100 at N = 22; below, the walk is lost. 200 keeps a margin.
+    max_iterations: int = param(1000, 'Iteration cap of the solver (at least 200: fewer lose '
+                                'the walk, 30 are needed at N = 15 and 100 at N = 22)', '', 200,
+                                1000000)
     stop_after_failures: int = param(5, 'After this many consecutive failed solves the walk '
                                      'is stopped: one final step beside the stance foot', '',
                                      1, 1000)
