@@ -26,7 +26,9 @@ BAG``) then rebuilds a complete bag from every complete record of the file (and 
 bag of any rosbags writer killed before its ``close()``).
 
 The seam for tests: :attr:`DurableFile.pwrite` (default ``os.pwrite``) writes the bytes; a
-test replaces it on an instance to inject ``OSError(ENOSPC)``.
+test replaces it on an instance to inject ``OSError(ENOSPC)``. This relies on the attributes
+``bio``, ``chunk`` and ``close_chunk`` of rosbags' MCAP storage writer (rosbags 0.10-0.11,
+checked at :meth:`DurableWriter.open`).
 """
 from __future__ import annotations
 
@@ -162,6 +164,10 @@ class DurableWriter(Writer):
     def open(self) -> None:
         """Create the bag; the MCAP file is then written through :class:`DurableFile`."""
         super().open()
+        if not all(hasattr(self.storage, a) for a in ('bio', 'chunk', 'close_chunk')):
+            self.abort()
+            raise RuntimeError('this rosbags version\'s MCAP writer has no bio/chunk/'
+                               'close_chunk: DurableWriter needs rosbags 0.10-0.11')
         buffered = self.storage.bio
         buffered.flush()
         position = buffered.tell()
