@@ -45,6 +45,16 @@ def output_of(proc) -> str:
     return proc.stdout.read() if proc.stdout else ''
 
 
+def bag_count(bag) -> int:
+    """Messages in the bag's last checkpoint (its metadata.yaml), -1 before the first."""
+    import yaml
+    try:
+        meta = yaml.safe_load((bag / 'metadata.yaml').read_text())
+    except (OSError, yaml.YAMLError):
+        return -1
+    return meta['rosbag2_bagfile_information']['message_count']
+
+
 def parameter_msg(name: str, type_code: int, **fields):
     from rcl_interfaces.msg import Parameter, ParameterValue
     return Parameter(name=name, value=ParameterValue(type=type_code, **fields))
@@ -194,7 +204,7 @@ def test_double_sigint_exits_cleanly_and_closes_the_bag(ros_context, executor, d
             msg = PointStamped()
             msg.point.x = float(k)
             pub.publish(msg)
-        spin_until(executor, lambda: False, 0.5)
+        assert spin_until(executor, lambda: bag_count(bag) == 3, 60.0)   # recorded
         proc.send_signal(signal.SIGINT)
         time.sleep(gap)
         proc.send_signal(signal.SIGINT)
@@ -307,3 +317,42 @@ def test_spin_guarded_survives_callbacks_created_after_the_guard(ros_context):
     finally:
         executor.shutdown(timeout_sec=1.0)
         node.destroy_node()
+
+
+def test_recorder_refuses_malformed_parameter_requests_and_keeps_recording(
+        ros_context, executor, domain_id, tmp_path):
+    from geometry_msgs.msg import PointStamped
+    from rcl_interfaces.msg import ParameterType
+    from rcl_interfaces.srv import SetParameters
+    from rclpy.node import Node
+
+    from walking_mpc.tools.recorder import read_bag
+
+    bag = tmp_path / 'bag'
+    proc = start('tools.recorder', domain_id, '-o', str(bag), 'zmp')
+    probe = Node('recorder_probe', context=ros_context)
+    pub = probe.create_publisher(PointStamped, 'zmp', 10)
+    client = probe.create_client(SetParameters, '/bag_recorder/set_parameters')
+    executor.add_node(probe)
+    try:
+        assert spin_until(executor, lambda: (pub.get_subscription_count() > 0
+                                             and client.service_is_ready())
+                          or proc.poll() is not None, 60.0)
+        assert proc.poll() is None, output_of(proc)
+        reply = call(executor, client, SetParameters.Request(parameters=[
+            parameter_msg('flush_period', 99), parameter_msg('flush_period', 0),
+            parameter_msg('flush_period', ParameterType.PARAMETER_DOUBLE, double_value=0.5)]))
+        assert [r.successful for r in reply.results] == [False, False, False]   # read-only
+        assert all(r.reason for r in reply.results)
+        for k in range(3):
+            msg = PointStamped()
+            msg.point.x = float(k)
+            pub.publish(msg)
+        assert spin_until(executor, lambda: bag_count(bag) == 3, 60.0)   # still recording
+    finally:
+        stop_process(proc)
+        executor.remove_node(probe)
+        probe.destroy_node()
+    output = output_of(proc)
+    assert proc.returncode == 0 and 'Traceback' not in output, output
+    assert [m.point.x for _, m in read_bag(bag)['/zmp']] == [0.0, 1.0, 2.0]
