@@ -96,7 +96,7 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
@@ -113,6 +113,9 @@ from walking_mpc.params import _Validated, find_config, param, WalkingConfig
 NODE_NAME = 'walking_pattern_generator'
 WARN_PERIOD = 1.0  # [s] throttle of the warnings
 INPUTS = ('com_state', 'zmp_measured', 'cmd_vel', 'footsteps')
+PLAN_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
+                      reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 @dataclass(frozen=True)
@@ -233,8 +236,9 @@ class PatternGenerator(Node):
         self._zmp_pub = self.create_publisher(PointStamped, 'zmp', 10)
         self._preview_pub = self.create_publisher(Path, 'zmp_preview', 10)
         self._com_pub = self.create_publisher(Odometry, 'com', 10)
+        # transient local: a plant (simulator, IK) that joins late gets the plans in force
         self._trajectory_pub = self.create_publisher(MultiDOFJointTrajectory, 'com_trajectory',
-                                                     10)
+                                                     PLAN_QOS)
         self._ref_pub = self.create_publisher(MultiDOFJointTrajectory, 'footsteps/ref', 10)
         self._actual_pub = self.create_publisher(MultiDOFJointTrajectory, 'footsteps/actual',
                                                  10)

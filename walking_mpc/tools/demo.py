@@ -152,6 +152,7 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
     from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
     from rclpy.parameter import Parameter
     from walking_mpc.nodes.conversions import ns_to_stamp
+    from walking_mpc.nodes.guard import guard_node
     from walking_mpc.nodes.ik import WholeBodyIkNode
     from walking_mpc.nodes.pattern_generator import PatternGenerator
     from walking_mpc.nodes.simulator import LipmSimulator
@@ -178,6 +179,8 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
         rec = BagRecorder(bag, RECORDED, context=ctx)
         driver = rclpy.create_node('demo_driver', context=ctx)
         nodes = [sim, gen, ik, rec, driver]
+        for n in nodes[:4]:     # a callback exception is logged and survived, as in spin_node
+            guard_node(n)
         cmd_pub = driver.create_publisher(Twist, 'cmd_vel', 10)
         push_pub = driver.create_publisher(WrenchStamped, 'push', 10)
         if layout == 'threads':     # one thread per node (each its own callback group)
