@@ -18,7 +18,10 @@ Differences from ros-naoqi, on purpose:
 - the ankle pitch links are ``LAnklePitchLink``/``RAnklePitchLink`` so that no link shares the
   name of a joint (Pinocchio frame names stay unique);
 - RHipYawPitch carries ``<mimic joint="LHipYawPitch"/>``: one motor drives both hips;
-- visuals are boxes and cylinders, no meshes.
+- visuals are boxes and cylinders, no meshes;
+- each foot has one ``<collision>`` box: the sole rectangle (front +0.100, back -0.050, outer
+  0.0517, inner 0.0388 m from the sole point, measured from the foot meshes), 12 mm thick,
+  its bottom face on the sole plane (physics engines need it; Pinocchio ignores it).
 
 Run ``python3 generate_nao_urdf.py [output]``; the default output is ``nao.urdf`` next to this
 script.
@@ -185,6 +188,23 @@ VISUALS = {
 }
 
 
+# Sole rectangle of the left foot in the l_sole frame [m]: front, back, outer (+y), inner.
+SOLE_RECTANGLE = (0.100, -0.050, 0.0517, -0.0388)
+SOLE_THICKNESS = 0.012      # [m] collision box height above the sole plane
+
+
+def _sole_box(side: int) -> tuple:
+    """Collision box (size, xyz) of a foot in its ankle frame; ``side`` +1 left, -1 right."""
+    front, back, outer, inner = SOLE_RECTANGLE
+    size = (front - back, outer - inner, SOLE_THICKNESS)
+    xyz = (0.5 * (front + back), side * 0.5 * (outer + inner),
+           -FOOT_HEIGHT + 0.5 * SOLE_THICKNESS)
+    return tuple(round(v, 6) for v in size), tuple(round(v, 6) for v in xyz)
+
+
+COLLISIONS = {'l_ankle': _sole_box(1), 'r_ankle': _sole_box(-1)}
+
+
 def _fmt(values) -> str:
     return ' '.join(repr(float(v)) for v in values)
 
@@ -209,6 +229,12 @@ def _link(name: str) -> list[str]:
                 f'      <origin xyz="{_fmt(xyz)}" rpy="{_fmt(rpy)}"/>',
                 f'      <geometry>{geometry}</geometry>',
                 '    </visual>']
+    if name in COLLISIONS:
+        size, xyz = COLLISIONS[name]
+        out += ['    <collision>',
+                f'      <origin xyz="{_fmt(xyz)}" rpy="0 0 0"/>',
+                f'      <geometry><box size="{_fmt(size)}"/></geometry>',
+                '    </collision>']
     out.append('  </link>')
     return out
 

@@ -219,6 +219,10 @@
       <origin xyz="0.025 0.0065 -0.03919" rpy="0.0 0.0 0.0"/>
       <geometry><box size="0.15 0.0905 0.012"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.025 0.00645 -0.03919" rpy="0 0 0"/>
+      <geometry><box size="0.15 0.0905 0.012"/></geometry>
+    </collision>
   </link>
   <joint name="LAnkleRoll" type="revolute">
     <parent link="LAnklePitchLink"/>
@@ -316,6 +320,10 @@
       <origin xyz="0.025 -0.0065 -0.03919" rpy="0.0 0.0 0.0"/>
       <geometry><box size="0.15 0.0905 0.012"/></geometry>
     </visual>
+    <collision>
+      <origin xyz="0.025 -0.00645 -0.03919" rpy="0 0 0"/>
+      <geometry><box size="0.15 0.0905 0.012"/></geometry>
+    </collision>
   </link>
   <joint name="RAnkleRoll" type="revolute">
     <parent link="RAnklePitchLink"/>

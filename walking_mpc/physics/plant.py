@@ -1,0 +1,236 @@
+"""
+The MuJoCo plant: servo targets in, simulated sensors and ground truth out.
+
+Configurations are exchanged in Pinocchio's convention (:mod:`walking_mpc.ik.model`): q (nq,)
+= (torso position (3,), quaternion x y z w, joint angles in the Pinocchio model's order).
+MuJoCo's quaternion is w x y z and its joint order is the URDF's; :class:`JointMap` converts.
+
+Sensors (:class:`Sensors`), what a NAO has:
+
+- joint encoders: every joint angle [rad] (Pinocchio order);
+- inertial unit in the torso: orientation quaternion (x y z w) of the torso in the world,
+  angular velocity [rad/s] and specific force [m/s^2] in the IMU frame;
+- foot pressure (FSR): per foot the total normal force f_n [N] and the centre of pressure
+  (2,) [m] in the sole frame, p = sum_i f_i r_i / sum_i f_i over the contact points i of that
+  foot with the floor (ideal FSRs: the force-weighted mean of the contact points; NAO
+  computes the same from its four cells).
+
+Ground truth (for the evaluation only, never for the controller): CoM, torso tilt, sole
+poses, total contact CoP, joint torques. A fall is a torso tilt above ``fall_tilt`` or a
+torso origin below ``fall_height``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from .model import FOOT_BODIES, MIMIC_SLAVE, PlantParams, ROOT_JOINT, build_model
+
+
+@dataclass
+class FootPressure:
+    """FSR reading of one foot: normal force [N], CoP (2,) [m] in the sole frame."""
+
+    force: float
+    cop: np.ndarray
+
+
+@dataclass
+class Sensors:
+    """One sample of the simulated sensors (see the module docstring)."""
+
+    time: float
+    encoders: np.ndarray        # (n_joints,) [rad], Pinocchio order
+    imu_quat: np.ndarray        # (4,) x y z w, torso in world
+    gyro: np.ndarray            # (3,) [rad/s], IMU frame
+    accelerometer: np.ndarray   # (3,) [m/s^2], IMU frame
+    feet: dict                  # side -> FootPressure
+
+
+class JointMap:
+    """Index maps between Pinocchio joint order (``names``) and the MuJoCo model."""
+
+    def __init__(self, model: mujoco.MjModel, names: list[str]):
+        """:param names: Joint names in Pinocchio order (actuated, 1 DoF each)."""
+        self.names = list(names)
+        jid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in names]
+        if min(jid) < 0:
+            raise KeyError(f'joints missing in MuJoCo: {[n for n, j in zip(names, jid) if j < 0]}')
+        self.qpos = np.array([model.jnt_qposadr[j] for j in jid])
+        self.dof = np.array([model.jnt_dofadr[j] for j in jid])
+        self.sensor = np.array([model.sensor_adr[mujoco.mj_name2id(
+            model, mujoco.mjtObj.mjOBJ_SENSOR, 'enc_' + n)] for n in names])
+        act = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in names]
+        self.actuated = np.array([a >= 0 for a in act])
+        self.actuator = np.array([a for a in act if a >= 0])
+
+    def to_mujoco(self, q: np.ndarray, qpos: np.ndarray) -> None:
+        """Write a Pinocchio configuration ``q`` into ``qpos`` (in place)."""
+        qpos[:3] = q[:3]
+        qpos[3:7] = (q[6], q[3], q[4], q[5])
+        qpos[self.qpos] = q[7:]
+
+    def to_pinocchio(self, qpos: np.ndarray) -> np.ndarray:
+        """Return the Pinocchio configuration of ``qpos``."""
+        q = np.empty(7 + len(self.names))
+        q[:3] = qpos[:3]
+        q[3:7] = (qpos[4], qpos[5], qpos[6], qpos[3])
+        q[7:] = qpos[self.qpos]
+        return q
+
+
+class MujocoPlant:
+    """
+    NAO in MuJoCo with position servos.
+
+    :param joint_names: Joint names in the controller's (Pinocchio) order.
+    :param params: :class:`PlantParams`.
+    """
+
+    def __init__(self, joint_names: list[str], params: PlantParams | None = None):
+        self.params = params or PlantParams()
+        self.model = build_model(self.params)
+        self.data = mujoco.MjData(self.model)
+        self.map = JointMap(self.model, joint_names)
+        m = self.model
+        self._floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, 'floor')
+        self._torso = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, 'torso')
+        self._foot_body = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, b)
+                           for s, b in FOOT_BODIES.items()}
+        self._sole_site = {s: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, s[0] + '_sole')
+                           for s in FOOT_BODIES}
+        adr = {n: m.sensor_adr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, n)]
+               for n in ('imu_quat', 'imu_gyro', 'imu_acc')}
+        self._imu = adr
+        self.effort = np.array(m.actuator_forcerange[:, 1])
+        self.mass = float(np.sum(m.body_mass))
+        self._force6 = np.zeros(6)
+        self.fallen = False
+        self.fall_time = None
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return float(self.data.time)
+
+    def reset(self, q: np.ndarray) -> None:
+        """Place the robot at the Pinocchio configuration ``q``, at rest, servos holding it."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.map.to_mujoco(np.asarray(q, dtype=float), self.data.qpos)
+        self.set_targets(q[7:])
+        mujoco.mj_forward(self.model, self.data)
+        self.fallen = False
+        self.fall_time = None
+
+    def set_targets(self, joints: np.ndarray) -> None:
+        """Servo targets (n_joints,) [rad] in Pinocchio order (the mimic slave is ignored)."""
+        self.data.ctrl[self.map.actuator] = np.asarray(joints, dtype=float)[self.map.actuated]
+
+    def set_push(self, force: np.ndarray) -> None:
+        """External force (3,) [N] on the torso at its centre of mass, world frame."""
+        self.data.xfrc_applied[self._torso, :3] = force
+
+    def step(self, duration: float, targets_end: np.ndarray | None = None) -> None:
+        """
+        Integrate ``duration`` [s]; the servo targets ramp linearly to ``targets_end``.
+
+        :param targets_end: Joint targets (Pinocchio order) at the end; None holds them.
+        """
+        n = max(1, int(round(duration / self.model.opt.timestep)))
+        start = self.data.ctrl.copy()
+        end = start.copy()
+        if targets_end is not None:
+            end[self.map.actuator] = np.asarray(targets_end, dtype=float)[self.map.actuated]
+        for i in range(1, n + 1):
+            self.data.ctrl[:] = start + (end - start) * (i / n)
+            mujoco.mj_step(self.model, self.data)
+            if not self.fallen and self.check_fall():
+                self.fallen = True
+                self.fall_time = self.time
+
+    # ------------------------------------------------------------ sensors
+    def sensors(self) -> Sensors:
+        """Read the simulated sensors (see the module docstring)."""
+        d, a = self.data, self._imu
+        w, x, y, z = d.sensordata[a['imu_quat']:a['imu_quat'] + 4]
+        gyro = d.sensordata[a['imu_gyro']:a['imu_gyro'] + 3].copy()
+        return Sensors(self.time, d.sensordata[self.map.sensor].copy(),
+                       np.array([x, y, z, w]), gyro,
+                       d.sensordata[a['imu_acc']:a['imu_acc'] + 3].copy(),
+                       {s: self._foot_pressure(s) for s in FOOT_BODIES})
+
+    def contact_points(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """Floor contacts of a foot: positions (k, 3) and forces on the foot (k, 3), world."""
+        d, m = self.data, self.model
+        body = self._foot_body[side]
+        pos, force = [], []
+        for i in range(d.ncon):
+            c = d.contact[i]
+            if self._floor not in (c.geom1, c.geom2):
+                continue
+            other = c.geom2 if c.geom1 == self._floor else c.geom1
+            if m.geom_bodyid[other] != body:
+                continue
+            mujoco.mj_contactForce(m, d, i, self._force6)
+            f = c.frame.reshape(3, 3).T @ self._force6[:3]
+            pos.append(c.pos.copy())
+            force.append(f if c.geom1 == self._floor else -f)
+        return np.array(pos).reshape(-1, 3), np.array(force).reshape(-1, 3)
+
+    def _foot_pressure(self, side: str) -> FootPressure:
+        pos, force = self.contact_points(side)
+        fn = force[:, 2] if len(force) else np.zeros(0)
+        total = float(np.sum(fn))
+        if total <= 1e-9:
+            return FootPressure(0.0, np.zeros(2))
+        p = (fn @ pos) / total
+        site = self._sole_site[side]
+        R = self.data.site_xmat[site].reshape(3, 3)
+        local = R.T @ (p - self.data.site_xpos[site])
+        return FootPressure(total, local[:2])
+
+    # ------------------------------------------------------------ ground truth
+    def com(self) -> np.ndarray:
+        """Ground-truth centre of mass (3,) [m]."""
+        return self.data.subtree_com[0].copy()
+
+    def cop(self) -> np.ndarray | None:
+        """Ground-truth centre of pressure (2,) of all foot contacts, or None in the air."""
+        pos, force = [], []
+        for side in FOOT_BODIES:
+            p, f = self.contact_points(side)
+            pos.append(p)
+            force.append(f)
+        pos, force = np.vstack(pos), np.vstack(force)
+        total = float(np.sum(force[:, 2])) if len(force) else 0.0
+        if total <= 1e-9:
+            return None
+        return (force[:, 2] @ pos[:, :2]) / total
+
+    def sole_pose(self, side: str) -> tuple[np.ndarray, np.ndarray]:
+        """Ground-truth sole position (3,) and rotation (3, 3)."""
+        s = self._sole_site[side]
+        return self.data.site_xpos[s].copy(), self.data.site_xmat[s].reshape(3, 3).copy()
+
+    def tilt(self) -> float:
+        """Angle [rad] between the torso z axis and the vertical."""
+        R = self.data.xmat[self._torso].reshape(3, 3)
+        return float(np.arccos(np.clip(R[2, 2], -1.0, 1.0)))
+
+    def check_fall(self) -> bool:
+        """True when the torso tilts beyond ``fall_tilt`` or drops below ``fall_height``."""
+        return (self.tilt() > self.params.fall_tilt
+                or self.data.xpos[self._torso][2] < self.params.fall_height)
+
+    def torque_ratio(self) -> float:
+        """Largest |tau| / effort over the servos (1 = at the clamp)."""
+        return float(np.max(np.abs(self.data.actuator_force) / self.effort))
+
+    def configuration(self) -> np.ndarray:
+        """Ground-truth Pinocchio configuration."""
+        return self.map.to_pinocchio(self.data.qpos)
+
+
+__all__ = ['MujocoPlant', 'Sensors', 'FootPressure', 'JointMap', 'MIMIC_SLAVE', 'ROOT_JOINT']
