@@ -225,8 +225,17 @@ class MujocoPlant:
                 or self.data.xpos[self._torso][2] < self.params.fall_height)
 
     def torque_ratio(self) -> float:
-        """Largest |tau| / effort over the servos (1 = at the clamp)."""
-        return float(np.max(np.abs(self.data.actuator_force) / self.effort))
+        """
+        Largest |tau*| / effort over the servos, tau* = kp (q* - q) - kv q' before the clamp.
+
+        Above 1 the servo saturates (MuJoCo applies the clamped torque).
+        """
+        m, d = self.model, self.data
+        q = d.actuator_length
+        qd = d.actuator_velocity
+        demand = m.actuator_gainprm[:, 0] * d.ctrl + m.actuator_biasprm[:, 1] * q \
+            + m.actuator_biasprm[:, 2] * qd
+        return float(np.max(np.abs(demand) / self.effort))
 
     def configuration(self) -> np.ndarray:
         """Ground-truth Pinocchio configuration."""

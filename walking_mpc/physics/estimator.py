@@ -1,0 +1,202 @@
+"""
+State estimation from NAO's sensors: kinematic CoM anchored on the stance foot, LIPM filter.
+
+Kinematics (:class:`KinematicEstimator`). The joint encoders give every sole pose T_bs in the
+torso (base) frame (Pinocchio forward kinematics with the base at the identity). The stance
+foot s is assumed flat on the floor at its anchor pose A_s (x, y, yaw; z = 0). The base
+orientation is the IMU's roll and pitch with the yaw that the kinematics implies,
+
+    R_kin = R_A R_bs^T,    R_b = Rz(yaw(R_kin) - yaw(R_imu)) R_imu,
+
+(the IMU yaw drifts on a robot; roll and pitch are observable from gravity) and the base
+position puts the stance sole on its anchor: p_b = p_A - R_b p_bs. The CoM is Pinocchio's at
+that configuration. The FSRs decide contact (normal force above ``PlantParams.contact_force``)
+and the stance foot: the anchor moves to the other foot when that foot carries more than
+``switch_ratio`` of the total normal force; its anchor is then its estimated pose, flattened
+(z = 0, roll = pitch = 0). The measured ZMP is the force-weighted mean of the FSR CoPs mapped
+to the world through the estimated sole poses.
+
+Filter (:class:`LipmFilter`). Per horizontal axis, the state x = (c, c', c'') of the LIPM (1)
+with the plan's jerk as input, x+ = A x + B u (the MPC's matrices at the control period), and
+the measurements y = (c_kin, p) with p = c - (c_z / g) c'' (the ZMP, eq. (3)):
+
+    y = C x + v,   C = [[1, 0, 0], [1, 0, -c_z / g]].
+
+Process noise Q = sigma_u^2 B B^T + diag(0, sigma_v^2, 0) (the jerk the servos did not
+deliver, and unmodelled forces such as a push, as a velocity random walk); measurement noise
+R = diag(sigma_c^2, sigma_p^2). The gain is the steady-state Kalman gain from the discrete
+algebraic Riccati equation, computed once.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+from scipy.linalg import solve_discrete_are
+
+from ..ik.model import RobotModel
+from ..lipm import state_matrices
+from ..params import _Validated, param
+from .plant import Sensors
+
+SIDES = ('left', 'right')
+
+
+@dataclass(frozen=True)
+class EstimatorParams(_Validated):
+    """Noise model and contact logic of the estimator."""
+
+    contact_force: float = param(2.0, 'Foot normal force above which the foot is in contact',
+                                 'N', 0.0, 100.0)
+    switch_ratio: float = param(0.6, 'Share of the total normal force that makes a foot the '
+                                'stance (anchor) foot', '', 0.5, 1.0)
+    sigma_jerk: float = param(5.0, 'Process noise: jerk not delivered by the servos',
+                              'm/s^3', 0.0, 1e4)
+    sigma_velocity: float = param(0.02, 'Process noise: velocity random walk per control '
+                                  'period (unmodelled forces)', 'm/s', 0.0, 10.0)
+    sigma_com: float = param(0.001, 'Noise of the kinematic CoM', 'm', 1e-6, 1.0,
+                             positive=True)
+    sigma_cop: float = param(0.01, 'Noise of the FSR ZMP (includes the multibody effects the '
+                             'LIPM neglects)', 'm', 1e-6, 1.0, positive=True)
+
+
+def yaw_of(R: np.ndarray) -> float:
+    """Yaw [rad] of a rotation matrix (z-y-x convention)."""
+    return math.atan2(R[1, 0], R[0, 0])
+
+
+def rot_z(yaw: float) -> np.ndarray:
+    """(3, 3) rotation about z."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def flat(pose: pin.SE3) -> pin.SE3:
+    """Project a sole pose onto the floor: z = 0, roll = pitch = 0, same x, y, yaw."""
+    p = pose.translation.copy()
+    p[2] = 0.0
+    return pin.SE3(rot_z(yaw_of(pose.rotation)), p)
+
+
+@dataclass
+class KinematicEstimate:
+    """Output of :meth:`KinematicEstimator.update` (world frame)."""
+
+    com: np.ndarray            # (3,) [m]
+    zmp: np.ndarray | None     # (2,) [m] FSR ZMP, None when no foot is in contact
+    contacts: dict             # side -> bool
+    stance: str                # anchor side
+    soles: dict                # side -> pin.SE3, estimated
+    q: np.ndarray              # (nq,) estimated configuration
+
+
+class KinematicEstimator:
+    """
+    CoM and sole poses from encoders, IMU and FSRs (see the module docstring).
+
+    :param robot: Pinocchio model (its ``data`` is used here).
+    :param params: :class:`EstimatorParams`.
+    :param soles: Initial sole poses {side: pin.SE3}, world (the robot starts on them).
+    :param stance: Initial anchor side.
+    """
+
+    def __init__(self, robot: RobotModel, params: EstimatorParams, soles: dict,
+                 stance: str = 'right'):
+        params.validate()
+        self.robot = robot
+        self.params = params
+        self.anchor = {s: flat(soles[s]) for s in SIDES}
+        self.stance = stance
+        self._sole_id = {'left': robot.left_sole_id, 'right': robot.right_sole_id}
+        self.switches = 0
+
+    def update(self, sensors: Sensors) -> KinematicEstimate:
+        """Estimate from one sensor sample."""
+        robot, p = self.robot, self.params
+        model, data = robot.model, robot.data
+        forces = {s: sensors.feet[s].force for s in SIDES}
+        contacts = {s: forces[s] > p.contact_force for s in SIDES}
+        total = forces['left'] + forces['right']
+        other = 'left' if self.stance == 'right' else 'right'
+        q = np.array(robot.q_nominal, dtype=float)
+        q[:7] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+        q[7:] = sensors.encoders
+        pin.framesForwardKinematics(model, data, q)
+        if contacts[other] and total > 0.0 and forces[other] > p.switch_ratio * total:
+            soles = self._place(q, sensors.imu_quat)
+            self.anchor[other] = flat(soles[other])
+            self.stance = other
+            self.switches += 1
+        soles = self._place(q, sensors.imu_quat)
+        com = pin.centerOfMass(model, data, q, False).copy()
+        zmp = None
+        if total > p.contact_force:
+            zmp = np.zeros(2)
+            for s in SIDES:
+                if forces[s] > 0.0:
+                    R, t = soles[s].rotation, soles[s].translation
+                    zmp += forces[s] * (t[:2] + R[:2, :2] @ sensors.feet[s].cop)
+            zmp /= total
+        return KinematicEstimate(com, zmp, contacts, self.stance, soles, q.copy())
+
+    def _base(self, q: np.ndarray, imu_quat: np.ndarray) -> np.ndarray:
+        """Set q's free flyer from the anchor (FK at the identity base must be current)."""
+        bs = self.robot.data.oMf[self._sole_id[self.stance]]
+        A = self.anchor[self.stance]
+        R_kin = A.rotation @ bs.rotation.T
+        R_imu = pin.Quaternion(np.asarray(imu_quat)).normalized().toRotationMatrix()
+        R_b = rot_z(yaw_of(R_kin) - yaw_of(R_imu)) @ R_imu
+        q[:3] = A.translation - R_b @ bs.translation
+        q[3:7] = pin.Quaternion(R_b).coeffs()
+        return q
+
+    def _place(self, q: np.ndarray, imu_quat: np.ndarray) -> dict:
+        """Place the base (in q), update the frames and return the world sole poses."""
+        model, data = self.robot.model, self.robot.data
+        q[:7] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+        pin.framesForwardKinematics(model, data, q)
+        self._base(q, imu_quat)
+        pin.framesForwardKinematics(model, data, q)
+        return {s: pin.SE3(data.oMf[self._sole_id[s]]) for s in SIDES}
+
+
+class LipmFilter:
+    """
+    Steady-state Kalman filter of the LIPM state per axis (see the module docstring).
+
+    :param dt: Filter period [s].
+    :param com_height: c_z [m].
+    :param gravity: g [m/s^2].
+    :param params: :class:`EstimatorParams` (noise levels).
+    """
+
+    def __init__(self, dt: float, com_height: float, gravity: float, params: EstimatorParams):
+        A, B, _, _, _ = state_matrices(dt, com_height, gravity)
+        self.A, self.B = A, B.reshape(3)
+        self.C = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, -com_height / gravity]])
+        Q = params.sigma_jerk ** 2 * np.outer(self.B, self.B)
+        Q[1, 1] += params.sigma_velocity ** 2
+        Q += 1e-14 * np.eye(3)
+        R = np.diag([params.sigma_com ** 2, params.sigma_cop ** 2])
+        P = solve_discrete_are(A.T, self.C.T, Q, R)          # prior covariance
+        S = self.C @ P @ self.C.T + R
+        self.K = P @ self.C.T @ np.linalg.inv(S)              # (3, 2)
+        self.x = None                                         # (3, 2): rows c, c', c''
+
+    def reset(self, state: np.ndarray) -> None:
+        """Start from ``state`` (3, 2)."""
+        self.x = np.array(state, dtype=float)
+
+    def predict(self, jerk: np.ndarray) -> None:
+        """Propagate one period with the jerk (2,) of the plan."""
+        self.x = self.A @ self.x + np.outer(self.B, jerk)
+
+    def correct(self, com: np.ndarray, zmp: np.ndarray | None) -> np.ndarray:
+        """Fuse the kinematic CoM (2,) and the FSR ZMP (2,) (None: CoM only); return x."""
+        if zmp is None:
+            zmp = self.C[1] @ self.x          # no ZMP measured: no innovation on it
+        y = np.vstack([com[:2], zmp])         # (2 measurements, 2 axes)
+        self.x = self.x + self.K @ (y - self.C @ self.x)
+        return self.x.copy()

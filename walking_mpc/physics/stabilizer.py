@@ -1,0 +1,112 @@
+"""
+Feedback below the MPC: DCM tracking through a desired ZMP, realised by CoM admittance.
+
+Between two MPC ticks the plan gives the CoM c_p, c'_p, c''_p (constant jerk, exact), hence
+its ZMP z_p = c_p - c''_p / omega^2 (eq. (1)) and its divergent component of motion (DCM,
+capture point) xi_p = c_p + c'_p / omega, omega = sqrt(g / c_z). With the estimated state
+(c, c') and xi = c + c' / omega, the LIPM gives xi' = omega (xi - z); the desired ZMP
+
+    z_d = z_p + (1 + k_xi / omega) (xi - xi_p)
+
+makes the DCM error decay as (xi - xi_p)' = -k_xi (xi - xi_p) (lipm_walking_controller's DCM
+feedback, without its integral term). A position-controlled robot cannot command a ZMP; it is
+realised by CoM admittance (the same controller's "CoM admittance"): the CoM target of the IK
+gets an offset dc whose velocity follows the ZMP error,
+
+    dc' = A_c (p - z_d) - dc / tau_leak,    |dc| <= dc_max,
+
+so a ZMP p behind z_d pulls the CoM back, whose backward acceleration moves the ZMP forward.
+The leak returns dc to zero when the errors vanish.
+
+Servo sag. A stiff position servo under gravity load settles off its target, so the CoM the
+encoders measure lags the IK's CoM by a slowly varying b. Uncorrected, replanning from the
+measured state every tick re-anchors the plan on the sagged CoM and the command drifts by b
+per tick. The estimate b_hat, a first-order filter (time constant ``sag_time_constant``) of
+c_ik - c_kin, is added to the CoM target.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..params import _Validated, param
+
+
+@dataclass(frozen=True)
+class StabilizerParams(_Validated):
+    """Gains of the DCM stabilizer and of the servo-sag compensation."""
+
+    dcm_gain: float = param(8.0, 'DCM error decay rate k_xi (0 disables the DCM feedback)',
+                            '1/s', 0.0, 100.0)
+    com_admittance: float = param(3.0, 'CoM admittance A_c: CoM velocity offset per metre '
+                                  'of ZMP error (0 disables)', '1/s', 0.0, 100.0)
+    leak_time_constant: float = param(1.0, 'Time constant tau_leak returning the CoM offset '
+                                      'to zero', 's', 0.01, 100.0, positive=True)
+    max_offset: float = param(0.03, 'Largest CoM offset dc', 'm', 0.0, 0.2)
+    max_zmp_offset: float = param(0.05, 'Largest |z_d - z_p|', 'm', 0.0, 0.2)
+    sag_time_constant: float = param(0.3, 'Time constant of the servo-sag estimate b_hat (0 '
+                                     'disables the compensation)', 's', 0.0, 100.0)
+
+
+@dataclass
+class StabilizerOutput:
+    """CoM offset (2,) to add to the plan, desired ZMP (2,), DCM error (2,)."""
+
+    offset: np.ndarray
+    zmp_desired: np.ndarray
+    dcm_error: np.ndarray
+
+
+class DcmStabilizer:
+    """
+    DCM feedback + CoM admittance + servo-sag compensation (see the module docstring).
+
+    :param params: :class:`StabilizerParams`.
+    :param com_height: c_z [m].
+    :param gravity: g [m/s^2].
+    """
+
+    def __init__(self, params: StabilizerParams, com_height: float, gravity: float):
+        params.validate()
+        self.params = params
+        self.omega = math.sqrt(gravity / com_height)
+        self.offset = np.zeros(2)
+        self.sag = np.zeros(2)
+
+    def update(self, dt: float, plan: tuple, state: np.ndarray,
+               zmp: np.ndarray | None) -> StabilizerOutput:
+        """
+        One control period.
+
+        :param dt: Period [s].
+        :param plan: (c_p, c'_p, c''_p), each (2,), the plan at this time.
+        :param state: (3, 2) estimated CoM state.
+        :param zmp: (2,) measured ZMP, or None.
+        :return: :class:`StabilizerOutput`.
+        """
+        p, w = self.params, self.omega
+        c_p, v_p, a_p = (np.asarray(v, dtype=float)[:2] for v in plan)
+        z_p = c_p - a_p / w ** 2
+        xi_err = (state[0] + state[1] / w) - (c_p + v_p / w)
+        dz = (1.0 + p.dcm_gain / w) * xi_err if p.dcm_gain > 0.0 else np.zeros(2)
+        norm = float(np.linalg.norm(dz))
+        if norm > p.max_zmp_offset:
+            dz *= p.max_zmp_offset / norm
+        z_d = z_p + dz
+        rate = -self.offset / p.leak_time_constant
+        if zmp is not None and p.com_admittance > 0.0:
+            rate = rate + p.com_admittance * (zmp - z_d)
+        self.offset = self.offset + dt * rate
+        norm = float(np.linalg.norm(self.offset))
+        if norm > p.max_offset:
+            self.offset *= p.max_offset / norm
+        return StabilizerOutput(self.offset.copy(), z_d, xi_err)
+
+    def update_sag(self, dt: float, com_commanded: np.ndarray, com_measured: np.ndarray):
+        """Filter b_hat towards c_ik - c_kin (2,); return b_hat (zeros when disabled)."""
+        tau = self.params.sag_time_constant
+        if tau > 0.0:
+            self.sag += min(dt / tau, 1.0) * ((com_commanded[:2] - com_measured[:2]) - self.sag)
+        return self.sag.copy()

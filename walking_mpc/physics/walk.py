@@ -1,0 +1,241 @@
+"""
+The whole stack in physics: MPC + whole-body IK + stabilizer + estimator + MuJoCo, closed loop.
+
+Clocks: the MPC ticks every T (0.1 s, one ``WalkingMpc.step(state)`` per tick), the IK, the
+stabilizer and the estimator every control period dt (0.01 s), MuJoCo every
+``PlantParams.timestep`` (servo targets ramped linearly over dt). Each MPC tick:
+
+1. the state c_k given to the MPC is the filter's estimate (``feedback='estimate'``), the
+   MPC's own prediction (``'open_loop'``), or the raw kinematic CoM with c'' from the FSR
+   ZMP, c'' = g / c_z (c - p), and c' by finite differences (``'raw'``, the naive loop);
+2. the MPC's CoM trajectory becomes a :class:`~walking_mpc.ik.com_plan.CubicComPlan`, its
+   footsteps (adapted by l1/l-inf) feed the :class:`~walking_mpc.ik.swing.SoleScheduler`.
+
+Each control period: the plan sample and the estimate give the stabilizer's CoM offset; the
+IK gets the CoM target c_p + dc + b_hat at c_z, the swing foot from the scheduler and the
+stance foot at the estimator's anchor (the measured stance foot), and its joint angles become
+the servo targets; after the plant step the sensors update the estimator and the filter
+(predicted with the plan's jerk). Nothing of the controller reads MuJoCo's ground truth; the
+log keeps the ground truth for the evaluation (:mod:`walking_mpc.physics.report`).
+"""
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from ..footsteps import FootstepPlan
+from ..ik.com_plan import CubicComPlan
+from ..ik.model import load_robot
+from ..ik.solver import WholeBodyIk
+from ..ik.swing import SoleScheduler, StepTarget, xyzyaw_to_pose
+from ..mpc import WalkingMpc
+from ..params import _Validated, param, WalkingConfig
+from ..simulation import Push
+from .estimator import EstimatorParams, KinematicEstimator, LipmFilter, yaw_of
+from .model import PlantParams
+from .plant import MujocoPlant
+from .stabilizer import DcmStabilizer, StabilizerParams
+
+FEEDBACKS = ('estimate', 'open_loop', 'raw')
+
+
+@dataclass(frozen=True)
+class PhysicsParams(_Validated):
+    """Closed-loop settings of :func:`run_physics`."""
+
+    control_period: float = param(0.01, 'Period of the IK, stabilizer and estimator', 's',
+                                  0.001, 0.1, positive=True)
+    settle_duration: float = param(0.3, 'Standing time in physics before the MPC starts', 's',
+                                   0.0, 10.0)
+    feedback: str = param('estimate', 'State given to the MPC each tick', '',
+                          choices=FEEDBACKS)
+    stabilizer: bool = param(True, 'DCM stabilizer and servo-sag compensation on', '')
+    anchor_stance: bool = param(True, 'Stance foot target at the measured stance foot', '')
+    settle_after: float = param(1.0, 'Simulated time after the last touch-down', 's',
+                                0.0, 10.0)
+
+
+@dataclass
+class PhysicsLog:
+    """Per control period: time, ground truth and controller signals (lists of arrays)."""
+
+    config: WalkingConfig
+    params: PhysicsParams
+    plant_params: PlantParams
+    push: Push | None = None
+    t: list = field(default_factory=list)
+    com_true: list = field(default_factory=list)
+    com_est: list = field(default_factory=list)
+    com_plan: list = field(default_factory=list)
+    zmp_plan: list = field(default_factory=list)
+    cop_true: list = field(default_factory=list)       # (2,) or None
+    zmp_est: list = field(default_factory=list)
+    tilt: list = field(default_factory=list)
+    torque_ratio: list = field(default_factory=list)
+    soles_true: list = field(default_factory=list)     # {side: (pos (3,), in contact)}
+    offset: list = field(default_factory=list)
+    frames: list = field(default_factory=list)          # qpos snapshots for the GIF
+    results: list = field(default_factory=list)         # MpcResult per tick
+    fallen: bool = False
+    fall_time: float | None = None
+    wall_time: float = 0.0
+    sim_time: float = 0.0
+
+
+def _steps_of(res) -> list:
+    return [StepTarget(f.side, xyzyaw_to_pose(np.array([f.actual[0], f.actual[1], 0.0,
+                                                        f.actual[2]])),
+                       f.touchdown_time, f.ds_duration) for f in res.footsteps]
+
+
+def _com_plan(res, t0: float, T: float, c_z: float) -> CubicComPlan:
+    n = res.com.shape[0]
+    times = t0 + T * np.arange(n)
+    pos = np.column_stack([res.com[:, 0, :], np.full(n, c_z)])
+    vel = np.column_stack([res.com[:, 1, :], np.zeros(n)])
+    acc = np.column_stack([res.com[:, 2, :], np.zeros(n)])
+    return CubicComPlan(times, pos, vel, acc)
+
+
+def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
+                velocity_goal: tuple | None = None, duration: float | None = None,
+                push: Push | None = None, params: PhysicsParams | None = None,
+                plant_params: PlantParams | None = None,
+                estimator_params: EstimatorParams | None = None,
+                stabilizer_params: StabilizerParams | None = None,
+                record_frames: int = 0) -> PhysicsLog:
+    """
+    Walk in MuJoCo, closed loop (see the module docstring).
+
+    :param config: Walking configuration (formulation, gains, gait).
+    :param plan: Footstep plan (footstep mode); or ``velocity_goal`` (vx, vy, wz).
+    :param duration: Simulated time after the settling [s]; default: until ``settle_after``
+        past the last touch-down of the plan (velocity mode: 10 s).
+    :param push: Force on the torso (the MPC is not told).
+    :param record_frames: Keep a qpos snapshot every this many control periods (0: none).
+    :return: :class:`PhysicsLog`.
+    """
+    wall0 = time.perf_counter()
+    params = params or PhysicsParams()
+    plant_params = plant_params or PlantParams()
+    est_params = estimator_params or EstimatorParams(contact_force=plant_params.contact_force)
+    stab_params = stabilizer_params or StabilizerParams()
+    for p in (params, plant_params, est_params, stab_params):
+        p.validate()
+    c_z, g = config.lipm.com_height, config.lipm.gravity
+    T, dt = config.mpc.sampling_period, params.control_period
+    ratio = int(round(T / dt))
+    robot = load_robot('nao')
+    ik = WholeBodyIk(robot)
+    mpc = WalkingMpc(config, plan)
+    if velocity_goal is not None:
+        mpc.set_velocity_goal(*velocity_goal)
+    if duration is None:
+        duration = 10.0 if plan is None else \
+            plan.touchdown_times()[-1] + config.gait.double_support_duration + \
+            params.settle_after
+    sched = SoleScheduler(config.gait.double_support_duration, config.gait.step_height)
+    st = mpc.timeline.steps
+    initial = {s.side: xyzyaw_to_pose(np.array([s.actual[0], s.actual[1], 0.0, s.yaw]))
+               for s in st[:2]}
+    com0 = np.array([*(0.5 * (st[0].actual + st[1].actual)), c_z])
+    yaw0 = 0.5 * (st[0].yaw + st[1].yaw)
+    q0 = ik.initialize(com0, initial['left'], initial['right'], yaw0).q
+    plant = MujocoPlant(robot.joint_names, plant_params)
+    plant.reset(q0)
+    plant.step(params.settle_duration) if params.settle_duration > 0 else None
+    t_offset = plant.time
+    estimator = KinematicEstimator(robot, est_params, initial, st[1].side)
+    filt = LipmFilter(dt, c_z, g, est_params)
+    stab = DcmStabilizer(stab_params, c_z, g)
+    first = estimator.update(plant.sensors())
+    state = np.zeros((3, 2))
+    state[0] = first.com[:2]
+    filt.reset(state)
+    log = PhysicsLog(config, params, plant_params, push)
+    com_plan, jerk = None, np.zeros(2)
+    raw_prev = first.com[:2].copy()
+    estimate = first
+    n = int(round(duration / dt))
+    for k in range(n):
+        t = k * dt
+        if k % ratio == 0:
+            if params.feedback == 'estimate':
+                res = mpc.step(filt.x.copy())
+            elif params.feedback == 'raw':
+                raw = np.zeros((3, 2))
+                raw[0] = estimate.com[:2]
+                raw[1] = (estimate.com[:2] - raw_prev) / dt
+                if estimate.zmp is not None:
+                    raw[2] = g / c_z * (estimate.com[:2] - estimate.zmp)
+                res = mpc.step(raw if k > 0 else filt.x.copy())
+            else:
+                res = mpc.step(None if k > 0 else filt.x.copy())
+            log.results.append(res)
+            com_plan = _com_plan(res, t, T, c_z)
+            sched.set_steps(_steps_of(res))
+        sample = com_plan.sample(t)
+        j = min(int((t - com_plan.times[0]) / T + 1e-9), len(com_plan.jerk) - 1)
+        jerk = com_plan.jerk[j][:2]
+        targets = sched.sample(t, initial)
+        soles = {s: targets[s][0] for s in ('left', 'right')}
+        if params.anchor_stance and targets[estimate.stance][1]:
+            soles[estimate.stance] = estimator.anchor[estimate.stance]
+        com_cmd = sample.position.copy()
+        out = None
+        if params.stabilizer:
+            out = stab.update(dt, (sample.position, sample.velocity, sample.acceleration),
+                              filt.x, estimate.zmp)
+            com_cmd[:2] += out.offset + stab.sag
+        yaw = np.arctan2(np.sin(yaw_of(soles['left'].rotation))
+                         + np.sin(yaw_of(soles['right'].rotation)),
+                         np.cos(yaw_of(soles['left'].rotation))
+                         + np.cos(yaw_of(soles['right'].rotation)))
+        ik_res = ik.solve(com_cmd, soles['left'], soles['right'], float(yaw), dt)
+        force = np.zeros(3)
+        if push is not None and push.start <= t + 1e-9 < push.start + push.duration:
+            force[:2] = (push.fx, push.fy)
+        plant.set_push(force)
+        plant.step(dt, ik_res.q[7:])
+        raw_prev = estimate.com[:2].copy()
+        estimate = estimator.update(plant.sensors())
+        filt.predict(jerk)
+        filt.correct(estimate.com, estimate.zmp)
+        if params.stabilizer:
+            stab.update_sag(dt, com_cmd - ik_res.com_error, estimate.com)
+        _log(log, plant, t + dt, filt.x, com_plan.sample(t + dt), c_z, g, out)
+        if record_frames and k % record_frames == 0:
+            log.frames.append(plant.data.qpos.copy())
+        if plant.fallen:
+            break
+    log.fallen = plant.fallen
+    log.fall_time = None if plant.fall_time is None else plant.fall_time - t_offset
+    log.sim_time = plant.time - t_offset
+    log.wall_time = time.perf_counter() - wall0
+    log.plant = plant
+    return log
+
+
+def _log(log: PhysicsLog, plant: MujocoPlant, t: float, x: np.ndarray, sample, c_z: float,
+         g: float, out) -> None:
+    log.t.append(t)
+    log.com_true.append(plant.com())
+    log.com_est.append(x[0].copy())
+    log.com_plan.append(sample.position[:2].copy())
+    log.zmp_plan.append(sample.position[:2] - c_z / g * sample.acceleration[:2])
+    log.cop_true.append(plant.cop())
+    log.tilt.append(plant.tilt())
+    log.torque_ratio.append(plant.torque_ratio())
+    soles = {}
+    for side in ('left', 'right'):
+        pos, _ = plant.sole_pose(side)
+        _, f = plant.contact_points(side)
+        soles[side] = (pos, bool(len(f)) and float(np.sum(f[:, 2])) > plant.params.contact_force)
+    log.soles_true.append(soles)
+    log.offset.append(np.zeros(2) if out is None else out.offset)
+
+
+__all__ = ['PhysicsParams', 'PhysicsLog', 'run_physics', 'FEEDBACKS', 'pin']
