@@ -13,7 +13,10 @@ position puts the stance sole on its anchor: p_b = p_A - R_b p_bs. The CoM is Pi
 that configuration. The FSRs decide contact (normal force above ``PlantParams.contact_force``)
 and the stance foot: the anchor moves to the other foot when that foot carries more than
 ``switch_ratio`` of the total normal force; its anchor is then its estimated pose, flattened
-(z = 0, roll = pitch = 0). The measured ZMP is the force-weighted mean of the FSR CoPs mapped
+(z = 0, roll = pitch = 0). A foot that touches down (FSR contact rising) is anchored at its
+estimated pose at that instant; the controller then holds every foot in contact at its anchor,
+so that in double support the two legs do not fight over a few millimetres of landing error.
+The measured ZMP is the force-weighted mean of the FSR CoPs mapped
 to the world through the estimated sole poses.
 
 Filter (:class:`LipmFilter`). Per horizontal axis, the state x = (c, c', c'') of the LIPM (1)
@@ -111,6 +114,7 @@ class KinematicEstimator:
         self.stance = stance
         self._sole_id = {'left': robot.left_sole_id, 'right': robot.right_sole_id}
         self.switches = 0
+        self._contacts = {s: True for s in SIDES}
 
     def update(self, sensors: Sensors) -> KinematicEstimate:
         """Estimate from one sensor sample."""
@@ -130,6 +134,10 @@ class KinematicEstimator:
             self.stance = other
             self.switches += 1
         soles = self._place(q, sensors.imu_quat)
+        for side in SIDES:          # a foot touching down is anchored where it landed
+            if contacts[side] and not self._contacts[side] and side != self.stance:
+                self.anchor[side] = flat(soles[side])
+        self._contacts = contacts
         com = pin.centerOfMass(model, data, q, False).copy()
         zmp = None
         if total > p.contact_force:

@@ -27,7 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..footsteps import FootstepPlan
-from ..ik.com_plan import CubicComPlan
+from ..ik.com_plan import ComSample, CubicComPlan
 from ..ik.model import load_robot
 from ..ik.solver import WholeBodyIk
 from ..ik.swing import SoleScheduler, StepTarget, xyzyaw_to_pose
@@ -53,9 +53,13 @@ class PhysicsParams(_Validated):
     feedback: str = param('estimate', 'State given to the MPC each tick', '',
                           choices=FEEDBACKS)
     stabilizer: bool = param(True, 'DCM stabilizer and servo-sag compensation on', '')
-    anchor_stance: bool = param(True, 'Stance foot target at the measured stance foot', '')
+    anchor_stance: bool = param(True, 'Feet in contact held at their measured (anchored) '
+                                'poses', '')
     settle_after: float = param(1.0, 'Simulated time after the last touch-down', 's',
                                 0.0, 10.0)
+    blend_duration: float = param(0.0, 'The CoM target moves from the previous plan to the '
+                                  'new one over this time after each MPC tick (smoothstep); '
+                                  '0 switches at once', 's', 0.0, 1.0)
 
 
 @dataclass
@@ -98,6 +102,27 @@ def _com_plan(res, t0: float, T: float, c_z: float) -> CubicComPlan:
     vel = np.column_stack([res.com[:, 1, :], np.zeros(n)])
     acc = np.column_stack([res.com[:, 2, :], np.zeros(n)])
     return CubicComPlan(times, pos, vel, acc)
+
+
+def _blend(old: CubicComPlan | None, new: CubicComPlan, t: float, t_tick: float,
+           duration: float) -> ComSample:
+    """
+    CoM target c = (1 - s) c_old + s c_new, s = 3 u^2 - 2 u^3, u = (t - t_tick) / duration.
+
+    Derivatives include s' and s'' (the blend is C1 in position at both ends).
+    """
+    b = new.sample(t)
+    if old is None or duration <= 0.0 or t - t_tick >= duration:
+        return b
+    a = old.sample(t)
+    u = (t - t_tick) / duration
+    s, ds, dds = 3 * u ** 2 - 2 * u ** 3, (6 * u - 6 * u ** 2) / duration, \
+        (6 - 12 * u) / duration ** 2
+    d = b.position - a.position
+    dv = b.velocity - a.velocity
+    return ComSample(a.position + s * d, a.velocity + s * dv + ds * d,
+                     a.acceleration + s * (b.acceleration - a.acceleration) + 2 * ds * dv
+                     + dds * d, False)
 
 
 def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
@@ -156,7 +181,7 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
     state[0] = first.com[:2]
     filt.reset(state)
     log = PhysicsLog(config, params, plant_params, push)
-    com_plan, jerk = None, np.zeros(2)
+    com_plan, prev_plan, t_tick, jerk = None, None, 0.0, np.zeros(2)
     raw_prev = first.com[:2].copy()
     estimate = first
     n = int(round(duration / dt))
@@ -175,15 +200,18 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
             else:
                 res = mpc.step(None if k > 0 else filt.x.copy())
             log.results.append(res)
-            com_plan = _com_plan(res, t, T, c_z)
+            prev_plan, com_plan = com_plan, _com_plan(res, t, T, c_z)
+            t_tick = t
             sched.set_steps(_steps_of(res))
-        sample = com_plan.sample(t)
+        sample = _blend(prev_plan, com_plan, t, t_tick, params.blend_duration)
         j = min(int((t - com_plan.times[0]) / T + 1e-9), len(com_plan.jerk) - 1)
         jerk = com_plan.jerk[j][:2]
         targets = sched.sample(t, initial)
         soles = {s: targets[s][0] for s in ('left', 'right')}
-        if params.anchor_stance and targets[estimate.stance][1]:
-            soles[estimate.stance] = estimator.anchor[estimate.stance]
+        if params.anchor_stance:
+            for side in ('left', 'right'):
+                if targets[side][1] and (estimate.contacts[side] or side == estimate.stance):
+                    soles[side] = estimator.anchor[side]
         com_cmd = sample.position.copy()
         out = None
         if params.stabilizer:
