@@ -1,9 +1,10 @@
 """
-The ``walking-mpc`` command: simulate, demo, plot, bench.
+The ``walking-mpc`` command: simulate, demo, plot, bench, physics.
 
 ``simulate`` runs the closed loop on the LIPM in plain Python (no ROS); ``demo`` runs the ROS 2
 nodes in one process; ``plot`` draws figures from a rosbag2 bag; ``bench`` times the
-formulations and solver backends. Each subcommand lives in its own module and is imported only
+formulations and solver backends; ``physics`` walks NAO closed loop in MuJoCo (no ROS). Each
+subcommand lives in its own module and is imported only
 when used, so ``simulate`` never imports rclpy.
 """
 from __future__ import annotations
@@ -20,7 +21,9 @@ def build_parser() -> argparse.ArgumentParser:
     sim_args(sub.add_parser('simulate', help='closed-loop LIPM simulation (no ROS)'))
     for name, module, text in (('demo', 'walking_mpc.tools.demo', 'ROS 2 demo in one process'),
                                ('plot', 'walking_mpc.tools.plot', 'plots from a rosbag2 bag'),
-                               ('bench', 'walking_mpc.tools.bench', 'benchmark')):
+                               ('bench', 'walking_mpc.tools.bench', 'benchmark'),
+                               ('physics', 'walking_mpc.physics.report',
+                                'closed-loop walk of NAO in MuJoCo (no ROS)')):
         p = sub.add_parser(name, help=text)
         p.set_defaults(module=module)
         try:

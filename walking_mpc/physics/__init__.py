@@ -3,3 +3,7 @@ NAO in physics: a MuJoCo plant, state estimation from its sensors, a stabilizer,
 
 ``mujoco`` is imported only in this subpackage (``model`` and ``plant``). No ROS here.
 """
+import os
+
+# Headless rendering (GIFs): MuJoCo picks its GL backend when it is first imported.
+os.environ.setdefault('MUJOCO_GL', 'egl')

@@ -32,6 +32,8 @@ WristYaw                                   RE-max 17    50.61       0.00023
 """
 from __future__ import annotations
 
+import math
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
 import mujoco
@@ -112,6 +114,57 @@ def urdf_with_free_joint(path: str) -> str:
     return text.replace('<link name="torso">', root, 1)
 
 
+def _quat_rpy(roll: float, pitch: float, yaw: float) -> list[float]:
+    """Quaternion (w, x, y, z) of R = Rz(yaw) Ry(pitch) Rx(roll)."""
+    cr, sr = math.cos(roll / 2), math.sin(roll / 2)
+    cp, sp = math.cos(pitch / 2), math.sin(pitch / 2)
+    cy, sy = math.cos(yaw / 2), math.sin(yaw / 2)
+    return [cr * cp * cy + sr * sp * sy, sr * cp * cy - cr * sp * sy,
+            cr * sp * cy + sr * cp * sy, cr * cp * sy - sr * sp * cy]
+
+
+def add_visuals(spec: mujoco.MjSpec, urdf_text: str) -> int:
+    """
+    Add the URDF's box/cylinder visuals as non-colliding, massless geoms (group 1).
+
+    MuJoCo's URDF import discards visuals; these only serve rendering.
+
+    :return: Number of geoms added.
+    """
+    bodies = {b.name: b for b in spec.bodies}
+    added = 0
+    for link in ET.fromstring(urdf_text).iter('link'):
+        body = bodies.get(link.get('name'))
+        for visual in link.findall('visual'):
+            if body is None:
+                continue
+            origin = visual.find('origin')
+            xyz = [float(v) for v in origin.get('xyz', '0 0 0').split()] if origin is not None \
+                else [0.0, 0.0, 0.0]
+            rpy = [float(v) for v in origin.get('rpy', '0 0 0').split()] if origin is not None \
+                else [0.0, 0.0, 0.0]
+            geom_xml = visual.find('geometry')
+            box, cyl = geom_xml.find('box'), geom_xml.find('cylinder')
+            geom = body.add_geom()
+            if box is not None:
+                geom.type = mujoco.mjtGeom.mjGEOM_BOX
+                geom.size = [0.5 * float(v) for v in box.get('size').split()]
+            elif cyl is not None:
+                geom.type = mujoco.mjtGeom.mjGEOM_CYLINDER
+                geom.size = [float(cyl.get('radius')), 0.5 * float(cyl.get('length')), 0.0]
+            else:
+                body.delete(geom) if hasattr(body, 'delete') else None
+                continue
+            geom.pos = xyz
+            geom.quat = _quat_rpy(*rpy)
+            geom.contype = geom.conaffinity = 0
+            geom.group = 1
+            geom.mass = 0.0
+            geom.rgba = [0.85, 0.85, 0.9, 1.0]
+            added += 1
+    return added
+
+
 def build_spec(params: PlantParams | None = None, urdf: str | None = None) -> mujoco.MjSpec:
     """
     Build the editable MuJoCo spec of NAO (see the module docstring).
@@ -122,7 +175,8 @@ def build_spec(params: PlantParams | None = None, urdf: str | None = None) -> mu
     """
     params = params or PlantParams()
     params.validate()
-    spec = mujoco.MjSpec.from_string(urdf_with_free_joint(urdf or find_robot_file('nao.urdf')))
+    text = urdf_with_free_joint(urdf or find_robot_file('nao.urdf'))
+    spec = mujoco.MjSpec.from_string(text)
     spec.option.timestep = params.timestep
     spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
     spec.option.cone = mujoco.mjtCone.mjCONE_ELLIPTIC
@@ -131,10 +185,16 @@ def build_spec(params: PlantParams | None = None, urdf: str | None = None) -> mu
     floor.type = mujoco.mjtGeom.mjGEOM_PLANE
     floor.size = [0.0, 0.0, 0.05]
     floor.friction = [params.friction, 0.005, 0.0001]
+    floor.rgba = [0.35, 0.4, 0.45, 1.0]
     for geom in spec.geoms:
         if geom.name != 'floor':
             geom.friction = [params.friction, 0.005, 0.0001]
             geom.condim = 3
+    spec.compiler.discardvisual = False     # keep the render-only geoms added below
+    add_visuals(spec, text)
+    light = spec.worldbody.add_light()
+    light.pos = [0.0, 0.0, 3.0]
+    light.dir = [0.0, 0.0, -1.0]
     bodies = {b.name: b for b in spec.bodies}
     imu = bodies['torso'].add_site()
     imu.name = 'imu'

@@ -83,6 +83,7 @@ class PhysicsLog:
     offset: list = field(default_factory=list)
     frames: list = field(default_factory=list)          # qpos snapshots for the GIF
     results: list = field(default_factory=list)         # MpcResult per tick
+    footsteps: list = field(default_factory=list)       # StepReport of every step, at the end
     fallen: bool = False
     fall_time: float | None = None
     wall_time: float = 0.0
@@ -239,6 +240,7 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
             log.frames.append(plant.data.qpos.copy())
         if plant.fallen:
             break
+    log.footsteps = mpc.report_steps()
     log.fallen = plant.fallen
     log.fall_time = None if plant.fall_time is None else plant.fall_time - t_offset
     log.sim_time = plant.time - t_offset
