@@ -15,6 +15,7 @@ CORE_REQUIRES = [
     'example-robot-data>=4',
     'matplotlib>=3.6',
     'rosbags>=0.10',
+    'mujoco==4.1.0',    # walking_mpc.physics; pinned: its URDF import changed between versions
 ]
 
 ROS_REQUIRES = [

@@ -11,7 +11,7 @@ CORE = ['walking_mpc', 'walking_mpc.lipm', 'walking_mpc.params', 'walking_mpc.fo
         'walking_mpc.window', 'walking_mpc.velocity', 'walking_mpc.mpc', 'walking_mpc.qp.problem',
         'walking_mpc.qp.solvers', 'walking_mpc.simulation', 'walking_mpc.cli',
         'walking_mpc.ik.model', 'walking_mpc.ik.solver', 'walking_mpc.ik.swing',
-        'walking_mpc.ik.zmp']
+        'walking_mpc.ik.zmp', 'walking_mpc.physics.walk', 'walking_mpc.physics.report']
 
 
 @pytest.mark.linter

@@ -109,6 +109,7 @@ class MujocoPlant:
         self._force6 = np.zeros(6)
         self.fallen = False
         self.fall_time = None
+        self.max_applied_ratio = 0.0     # largest |tau| / effort applied so far (clamped)
 
     @property
     def time(self) -> float:
@@ -123,6 +124,7 @@ class MujocoPlant:
         mujoco.mj_forward(self.model, self.data)
         self.fallen = False
         self.fall_time = None
+        self.max_applied_ratio = 0.0
 
     def set_targets(self, joints: np.ndarray) -> None:
         """Servo targets (n_joints,) [rad] in Pinocchio order (the mimic slave is ignored)."""
@@ -146,13 +148,15 @@ class MujocoPlant:
         for i in range(1, n + 1):
             self.data.ctrl[:] = start + (end - start) * (i / n)
             mujoco.mj_step(self.model, self.data)
+            applied = float(np.max(np.abs(self.data.actuator_force) / self.effort))
+            self.max_applied_ratio = max(self.max_applied_ratio, applied)
             if not self.fallen and self.check_fall():
                 self.fallen = True
                 self.fall_time = self.time
 
     # ------------------------------------------------------------ sensors
     def sensors(self) -> Sensors:
-        """Read the simulated sensors (see the module docstring)."""
+        """Return one sample of every simulated sensor (module docstring: what is read)."""
         d, a = self.data, self._imu
         w, x, y, z = d.sensordata[a['imu_quat']:a['imu_quat'] + 4]
         gyro = d.sensordata[a['imu_gyro']:a['imu_gyro'] + 3].copy()
@@ -220,7 +224,7 @@ class MujocoPlant:
         return float(np.arccos(np.clip(R[2, 2], -1.0, 1.0)))
 
     def check_fall(self) -> bool:
-        """True when the torso tilts beyond ``fall_tilt`` or drops below ``fall_height``."""
+        """Tell whether the torso tilts beyond ``fall_tilt`` or is below ``fall_height``."""
         return (self.tilt() > self.params.fall_tilt
                 or self.data.xpos[self._torso][2] < self.params.fall_height)
 

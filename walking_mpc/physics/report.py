@@ -13,6 +13,7 @@ Summary keys (all from MuJoCo's ground truth, never from the controller's estima
 - ``cop_zmp_rms_m``: RMS of the contact CoP minus the plan's ZMP (while a foot is in contact);
 - ``max_torque_ratio``: largest |tau*| / effort of the servo demand before the clamp, and
   ``torque_saturated_fraction``: the share of control periods with a servo at its clamp;
+  ``max_applied_torque_ratio``: the largest |tau| / effort MuJoCo applied (the clamp);
 - ``max_foot_displacement_m``: largest |F_i - F_i^ref| of the MPC's footsteps (l1 / l-inf);
 - ``wall_time``, ``sim_time`` and ``real_time_factor`` (simulated / wall).
 """
@@ -77,6 +78,7 @@ def summary(log: PhysicsLog) -> dict:
         'cop_zmp_rms_m': float(math.sqrt(np.mean(err))) if err else float('nan'),
         'max_torque_ratio': float(np.max(torque)),
         'torque_saturated_fraction': float(np.mean(torque > 1.0)),
+        'max_applied_torque_ratio': float(log.plant.max_applied_ratio),
         'max_foot_displacement_m': max(disp, default=0.0),
         'mpc_fallbacks': sum(1 for r in log.results if r.fallback),
         'sim_time': log.sim_time,

@@ -24,7 +24,6 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-import pinocchio as pin
 
 from ..footsteps import FootstepPlan
 from ..ik.com_plan import ComSample, CubicComPlan
@@ -84,6 +83,7 @@ class PhysicsLog:
     frames: list = field(default_factory=list)          # qpos snapshots for the GIF
     results: list = field(default_factory=list)         # MpcResult per tick
     footsteps: list = field(default_factory=list)       # StepReport of every step, at the end
+    plant: MujocoPlant | None = None                    # the plant at the end (rendering)
     fallen: bool = False
     fall_time: float | None = None
     wall_time: float = 0.0
@@ -108,7 +108,7 @@ def _com_plan(res, t0: float, T: float, c_z: float) -> CubicComPlan:
 def _blend(old: CubicComPlan | None, new: CubicComPlan, t: float, t_tick: float,
            duration: float) -> ComSample:
     """
-    CoM target c = (1 - s) c_old + s c_new, s = 3 u^2 - 2 u^3, u = (t - t_tick) / duration.
+    Blend the CoM targets: c = (1 - s) c_old + s c_new, s = 3 u^2 - 2 u^3, u = (t - t0) / d.
 
     Derivatives include s' and s'' (the blend is C1 in position at both ends).
     """
@@ -268,4 +268,4 @@ def _log(log: PhysicsLog, plant: MujocoPlant, t: float, x: np.ndarray, sample, c
     log.offset.append(np.zeros(2) if out is None else out.offset)
 
 
-__all__ = ['PhysicsParams', 'PhysicsLog', 'run_physics', 'FEEDBACKS', 'pin']
+__all__ = ['PhysicsParams', 'PhysicsLog', 'run_physics', 'FEEDBACKS']
