@@ -19,16 +19,24 @@ so that in double support the two legs do not fight over a few millimetres of la
 The measured ZMP is the force-weighted mean of the FSR CoPs mapped
 to the world through the estimated sole poses.
 
-Filter (:class:`LipmFilter`). Per horizontal axis, the state x = (c, c', c'') of the LIPM (1)
-with the plan's jerk as input, x+ = A x + B u (the MPC's matrices at the control period), and
-the measurements y = (c_kin, p) with p = c - (c_z / g) c'' (the ZMP, eq. (3)):
+Filter (:class:`LipmFilter`). Per horizontal axis, the state x = (c, c', c'', d) holds the
+LIPM state (1) and d, an external force per unit mass (a push). The servos move the CoM as
+commanded, so the plan's jerk u drives (c, c', c'') with the MPC's matrices at the control
+period, and d is a random walk:
 
-    y = C x + v,   C = [[1, 0, 0], [1, 0, -c_z / g]].
+    x+ = blockdiag(A, 1) x + (B, 0) u.
 
-Process noise Q = sigma_u^2 B B^T + diag(0, sigma_v^2, 0) (the jerk the servos did not
-deliver, and unmodelled forces such as a push, as a velocity random walk); measurement noise
-R = diag(sigma_c^2, sigma_p^2). The gain is the steady-state Kalman gain from the discrete
-algebraic Riccati equation, computed once.
+A force on a robot that stands stiff does not accelerate its CoM: it moves the ZMP, because
+the ground must balance it, c'' = omega^2 (c - p) + d. The measurements are the kinematic CoM
+and the FSR ZMP,
+
+    y = C x + v,   C = [[1, 0, 0, 0], [1, 0, -1 / omega^2, 1 / omega^2]].
+
+Process noise Q = diag(sigma_u^2 B B^T + diag(0, sigma_v^2, 0), sigma_d^2) (the jerk the
+servos did not deliver, unmodelled velocity changes, the change of d per period);
+measurement noise R = diag(sigma_c^2, sigma_p^2). The gain is the steady-state Kalman gain
+from the discrete algebraic Riccati equation, computed once. The MPC gets (c, c', c''); the
+stabilizer compares the LIPM part of the measured ZMP, p - d / omega^2, with its desired ZMP.
 """
 from __future__ import annotations
 
@@ -63,6 +71,9 @@ class EstimatorParams(_Validated):
                              positive=True)
     sigma_cop: float = param(0.01, 'Noise of the FSR ZMP (includes the multibody effects the '
                              'LIPM neglects)', 'm', 1e-6, 1.0, positive=True)
+    sigma_force: float = param(0.05, 'Process noise: change of the external force per unit '
+                               'mass per control period (0: no force state)', 'm/s^2', 0.0,
+                               100.0)
 
 
 def yaw_of(R: np.ndarray) -> float:
@@ -181,21 +192,41 @@ class LipmFilter:
     """
 
     def __init__(self, dt: float, com_height: float, gravity: float, params: EstimatorParams):
-        A, B, _, _, _ = state_matrices(dt, com_height, gravity)
-        self.A, self.B = A, B.reshape(3)
-        self.C = np.array([[1.0, 0.0, 0.0], [1.0, 0.0, -com_height / gravity]])
+        A3, B3, _, _, _ = state_matrices(dt, com_height, gravity)
+        A = np.eye(4)
+        A[:3, :3] = A3
+        self.A, self.B = A, np.r_[B3.reshape(3), 0.0]
+        k = com_height / gravity
+        self.C = np.array([[1.0, 0.0, 0.0, 0.0], [1.0, 0.0, -k, k]])
+        self.omega2 = 1.0 / k
         Q = params.sigma_jerk ** 2 * np.outer(self.B, self.B)
         Q[1, 1] += params.sigma_velocity ** 2
-        Q += 1e-14 * np.eye(3)
+        Q[3, 3] += params.sigma_force ** 2
+        Q += 1e-14 * np.eye(4)
+        if params.sigma_force == 0.0:       # no force state: d stays 0
+            Q[3, 3] = 0.0
+            self.C[1, 3] = 0.0
+            A[3, 3] = 0.0
         R = np.diag([params.sigma_com ** 2, params.sigma_cop ** 2])
         P = solve_discrete_are(A.T, self.C.T, Q, R)          # prior covariance
         S = self.C @ P @ self.C.T + R
-        self.K = P @ self.C.T @ np.linalg.inv(S)              # (3, 2)
-        self.x = None                                         # (3, 2): rows c, c', c''
+        self.K = P @ self.C.T @ np.linalg.inv(S)              # (4, 2)
+        self.x = None                                         # (4, 2): rows c, c', c'', d
+
+    @property
+    def state(self) -> np.ndarray:
+        """The LIPM state (3, 2): rows c, c', c''."""
+        return self.x[:3].copy()
+
+    @property
+    def force(self) -> np.ndarray:
+        """The external force per unit mass d (2,) [m/s^2]."""
+        return self.x[3].copy()
 
     def reset(self, state: np.ndarray) -> None:
-        """Start from ``state`` (3, 2)."""
-        self.x = np.array(state, dtype=float)
+        """Start from the LIPM ``state`` (3, 2), no external force."""
+        self.x = np.zeros((4, 2))
+        self.x[:3] = state
 
     def predict(self, jerk: np.ndarray) -> None:
         """Propagate one period with the jerk (2,) of the plan."""

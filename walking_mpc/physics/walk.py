@@ -56,6 +56,8 @@ class PhysicsParams(_Validated):
                                 'poses', '')
     settle_after: float = param(1.0, 'Simulated time after the last touch-down', 's',
                                 0.0, 10.0)
+    force_to_mpc: bool = param(False, 'Give the MPC c\'\' + d, the acceleration a LIPM would '
+                               'have under the estimated external force d', '')
     blend_duration: float = param(0.0, 'The CoM target moves from the previous plan to the '
                                   'new one over this time after each MPC tick (smoothstep); '
                                   '0 switches at once', 's', 0.0, 1.0)
@@ -190,16 +192,19 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
         t = k * dt
         if k % ratio == 0:
             if params.feedback == 'estimate':
-                res = mpc.step(filt.x.copy())
+                state = filt.state
+                if params.force_to_mpc:
+                    state[2] += filt.force
+                res = mpc.step(state)
             elif params.feedback == 'raw':
                 raw = np.zeros((3, 2))
                 raw[0] = estimate.com[:2]
                 raw[1] = (estimate.com[:2] - raw_prev) / dt
                 if estimate.zmp is not None:
                     raw[2] = g / c_z * (estimate.com[:2] - estimate.zmp)
-                res = mpc.step(raw if k > 0 else filt.x.copy())
+                res = mpc.step(raw if k > 0 else filt.state)
             else:
-                res = mpc.step(None if k > 0 else filt.x.copy())
+                res = mpc.step(None if k > 0 else filt.state)
             log.results.append(res)
             prev_plan, com_plan = com_plan, _com_plan(res, t, T, c_z)
             t_tick = t
@@ -217,7 +222,8 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
         out = None
         if params.stabilizer:
             out = stab.update(dt, (sample.position, sample.velocity, sample.acceleration),
-                              filt.x, estimate.zmp)
+                              filt.state, None if estimate.zmp is None else
+                              estimate.zmp - filt.force / filt.omega2)
             com_cmd[:2] += out.offset + stab.sag
         yaw = np.arctan2(np.sin(yaw_of(soles['left'].rotation))
                          + np.sin(yaw_of(soles['right'].rotation)),
