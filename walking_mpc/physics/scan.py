@@ -1,0 +1,172 @@
+"""
+Push scan and ablation of the physics closed loop: ``python3 -m walking_mpc.physics.scan``.
+
+Push scan: for each formulation (bounded, l1, l-inf), each push start t0 over one gait cycle
+(one single + double support per foot, 1.2 s at the default gait) and each lateral force
+F_y on a grid, one closed-loop 10-step walk in MuJoCo (:func:`run_physics`, push duration
+``--push-duration``). The largest force survived at a phase is the largest F such that every
+grid force up to F walked without a fall. Writes a markdown table and a figure.
+
+Ablation: the same walk with the pieces of the loop switched off one at a time, unpushed and
+pushed, to measure what each changes.
+
+Runs use a process pool (``--jobs``); every run is deterministic.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+
+from ..footsteps import straight_plan
+from ..params import WalkingConfig
+from ..simulation import Push
+from .estimator import EstimatorParams
+from .report import summary
+from .stabilizer import StabilizerParams
+from .walk import PhysicsParams, run_physics
+
+FORMULATIONS = ('bounded', 'l1', 'linf')
+
+# name -> (PhysicsParams changes, EstimatorParams changes, StabilizerParams changes)
+VARIANTS = {
+    'full (default)': ({}, {}, {}),
+    'open loop, no stabilizer': ({'feedback': 'open_loop', 'stabilizer': False}, {}, {}),
+    'open loop + stabilizer': ({'feedback': 'open_loop'}, {}, {}),
+    'raw state + stabilizer': ({'feedback': 'raw'}, {}, {}),
+    'estimate, no stabilizer': ({'stabilizer': False}, {}, {}),
+    'no DCM feedback (k_xi = 0)': ({}, {}, {'dcm_gain': 0.0}),
+    'no CoM admittance': ({}, {}, {'com_admittance': 0.0}),
+    'no servo-sag compensation': ({}, {}, {'sag_time_constant': 0.0}),
+    'feet not anchored': ({'anchor_stance': False}, {}, {}),
+    'no force state in the filter': ({}, {'sigma_force': 0.0}, {}),
+    'force given to the MPC': ({'force_to_mpc': True}, {}, {}),
+    'CoM plan blended over 0.1 s': ({'blend_duration': 0.1}, {}, {}),
+}
+
+
+def _run(job: dict) -> dict:
+    config = WalkingConfig().replace(mpc={'formulation': job['formulation']})
+    plan = straight_plan(job.get('steps', 10), 0.04, config.gait)
+    push = None if job.get('force', 0.0) == 0.0 else \
+        Push(0.0, job['force'], job['t0'], job['duration'])
+    p, e, s = VARIANTS[job.get('variant', 'full (default)')]
+    log = run_physics(config, plan, push=push, params=PhysicsParams(**p),
+                      estimator_params=EstimatorParams(**e),
+                      stabilizer_params=StabilizerParams(**s))
+    out = summary(log)
+    out.pop('push')
+    return {**job, **out}
+
+
+def push_scan(forces, phases, duration: float, jobs: int, t_start: float) -> list:
+    """Run every (formulation, phase, force) walk; return the rows."""
+    grid = [{'formulation': f, 't0': round(t_start + ph, 3), 'force': float(F),
+             'duration': duration} for f in FORMULATIONS for ph in phases for F in forces]
+    with ProcessPoolExecutor(jobs) as pool:
+        return list(pool.map(_run, grid))
+
+
+def largest_survived(rows: list, formulation: str, t0: float) -> float:
+    """Largest F such that every grid force up to F walked (0 if the first fell)."""
+    best = 0.0
+    for r in sorted((r for r in rows if r['formulation'] == formulation
+                     and r['t0'] == t0), key=lambda r: r['force']):
+        if r['fallen']:
+            break
+        best = r['force']
+    return best
+
+
+def scan_table(rows: list, phases, t_start: float) -> str:
+    """Markdown table: largest survived force per formulation and push start."""
+    t0s = [round(t_start + p, 3) for p in phases]
+    lines = ['| formulation | ' + ' | '.join(f't0 = {t:.1f} s' for t in t0s) + ' |',
+             '|---|' + '---|' * len(t0s)]
+    for f in FORMULATIONS:
+        lines.append(f'| {f} | ' + ' | '.join(f'{largest_survived(rows, f, t):.1f} N'
+                                              for t in t0s) + ' |')
+    return '\n'.join(lines)
+
+
+def save_scan_figure(rows: list, phases, t_start: float, path: str, duration: float) -> None:
+    """Largest survived force against push start, one line per formulation."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+    t0s = [round(t_start + p, 3) for p in phases]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for f, m in zip(FORMULATIONS, 'os^'):
+        ax.plot(t0s, [largest_survived(rows, f, t) for t in t0s], marker=m, label=f)
+    ax.set_xlabel('push start t0 [s] (touch-downs at 0.8 + 0.6 k s)')
+    ax.set_ylabel('largest lateral force survived [N]')
+    ax.set_title(f'NAO in MuJoCo, closed loop: lateral push of {duration} s on the torso')
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def ablation(jobs: int, force: float, t0: float, duration: float) -> list:
+    """Every variant unpushed and pushed (bounded)."""
+    grid = [{'formulation': 'bounded', 'variant': v, 'force': F, 't0': t0,
+             'duration': duration} for v in VARIANTS for F in (0.0, force)]
+    with ProcessPoolExecutor(jobs) as pool:
+        return list(pool.map(_run, grid))
+
+
+def ablation_table(rows: list) -> str:
+    """Markdown table of the ablation."""
+    lines = ['| variant | push [N] | fell at [s] | distance - plan [mm] | CoP - ZMP RMS [mm] | '
+             'max slip [mm] | max tilt [deg] | torque demand max | saturated |',
+             '|---|---|---|---|---|---|---|---|---|']
+    for r in rows:
+        fell = f'{r["fall_time"]:.2f}' if r['fallen'] else 'no fall'
+        lines.append(f'| {r["variant"]} | {r["force"]:.0f} | {fell} | '
+                     f'{1000 * (r["distance"] - r["planned_distance"]):+.1f} | '
+                     f'{1000 * r["cop_zmp_rms_m"]:.1f} | {1000 * r["max_slip_m"]:.1f} | '
+                     f'{r["max_tilt_deg"]:.1f} | {r["max_torque_ratio"]:.2f} | '
+                     f'{100 * r["torque_saturated_fraction"]:.0f} % |')
+    return '\n'.join(lines)
+
+
+def main(argv=None) -> int:
+    """Run the scan and/or the ablation; print markdown; write figure and JSON."""
+    p = argparse.ArgumentParser(prog='python3 -m walking_mpc.physics.scan',
+                                description=__doc__.split('\n\n')[0])
+    p.add_argument('--forces', type=float, nargs='+', default=[1, 2, 3, 4, 5, 6, 7, 8])
+    p.add_argument('--phases', type=float, nargs='+', default=[0.0, 0.2, 0.4, 0.6, 0.8, 1.0],
+                   help='push starts after --t-start [s]')
+    p.add_argument('--t-start', type=float, default=2.0, help='[s] start of the gait cycle')
+    p.add_argument('--push-duration', type=float, default=0.4, help='[s]')
+    p.add_argument('--jobs', type=int, default=2)
+    p.add_argument('--figure', default='docs/physics_push_scan.png')
+    p.add_argument('--json', help='write every run as JSON')
+    p.add_argument('--ablation', action='store_true', help='run the ablation instead')
+    p.add_argument('--ablation-force', type=float, default=4.0, help='[N]')
+    args = p.parse_args(argv)
+    if args.ablation:
+        rows = ablation(args.jobs, args.ablation_force, args.t_start, args.push_duration)
+        print(ablation_table(rows))
+    else:
+        rows = push_scan(args.forces, args.phases, args.push_duration, args.jobs, args.t_start)
+        print(scan_table(rows, args.phases, args.t_start))
+        save_scan_figure(rows, args.phases, args.t_start, args.figure, args.push_duration)
+        print(f'wrote {args.figure}')
+        moved = {f: max((r['max_foot_displacement_m'] for r in rows
+                         if r['formulation'] == f and not r['fallen']), default=0.0)
+                 for f in FORMULATIONS}
+        print('largest foot displacement in a walk that did not fall [m]: '
+              + ', '.join(f'{f} {v:.3f}' for f, v in moved.items()))
+    if args.json:
+        with open(args.json, 'w', encoding='utf-8') as fh:
+            json.dump(rows, fh, indent=1, default=lambda o: np.asarray(o).tolist())
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
