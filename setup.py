@@ -68,6 +68,7 @@ setup(
             'walking-mpc = walking_mpc.cli:main',
             'walking_pattern_generator = walking_mpc.nodes.pattern_generator:main',
             'lipm_simulator = walking_mpc.nodes.simulator:main',
+            'mujoco_simulator = walking_mpc.nodes.mujoco_simulator:main',
             'whole_body_ik = walking_mpc.nodes.ik:main',
             'bag_recorder = walking_mpc.tools.recorder:main',
         ],

@@ -215,7 +215,7 @@ class LipmFilter:
 
     @property
     def state(self) -> np.ndarray:
-        """The LIPM state (3, 2): rows c, c', c''."""
+        """The LIPM part (3, 2) of the estimate: rows c, c', c''."""
         return self.x[:3].copy()
 
     @property

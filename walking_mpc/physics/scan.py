@@ -30,6 +30,11 @@ from .stabilizer import StabilizerParams
 from .walk import PhysicsParams, run_physics
 
 FORMULATIONS = ('bounded', 'l1', 'linf')
+# lines of the scan: name -> (formulation, variant); the last is the baseline of PHYSICS
+# measurements: the plan ignores the push (open loop), no stabilizer
+LINES = {'bounded': ('bounded', 'full (default)'), 'l1': ('l1', 'full (default)'),
+         'linf': ('linf', 'full (default)'),
+         'bounded, open loop': ('bounded', 'open loop, no stabilizer')}
 
 # name -> (PhysicsParams changes, EstimatorParams changes, StabilizerParams changes)
 VARIANTS = {
@@ -64,16 +69,17 @@ def _run(job: dict) -> dict:
 
 def push_scan(forces, phases, duration: float, jobs: int, t_start: float) -> list:
     """Run every (formulation, phase, force) walk; return the rows."""
-    grid = [{'formulation': f, 't0': round(t_start + ph, 3), 'force': float(F),
-             'duration': duration} for f in FORMULATIONS for ph in phases for F in forces]
+    grid = [{'line': name, 'formulation': f, 'variant': v, 't0': round(t_start + ph, 3),
+             'force': float(F), 'duration': duration}
+            for name, (f, v) in LINES.items() for ph in phases for F in forces]
     with ProcessPoolExecutor(jobs) as pool:
         return list(pool.map(_run, grid))
 
 
-def largest_survived(rows: list, formulation: str, t0: float) -> float:
+def largest_survived(rows: list, line: str, t0: float) -> float:
     """Largest F such that every grid force up to F walked (0 if the first fell)."""
     best = 0.0
-    for r in sorted((r for r in rows if r['formulation'] == formulation
+    for r in sorted((r for r in rows if r['line'] == line
                      and r['t0'] == t0), key=lambda r: r['force']):
         if r['fallen']:
             break
@@ -86,7 +92,7 @@ def scan_table(rows: list, phases, t_start: float) -> str:
     t0s = [round(t_start + p, 3) for p in phases]
     lines = ['| formulation | ' + ' | '.join(f't0 = {t:.1f} s' for t in t0s) + ' |',
              '|---|' + '---|' * len(t0s)]
-    for f in FORMULATIONS:
+    for f in LINES:
         lines.append(f'| {f} | ' + ' | '.join(f'{largest_survived(rows, f, t):.1f} N'
                                               for t in t0s) + ' |')
     return '\n'.join(lines)
@@ -99,11 +105,12 @@ def save_scan_figure(rows: list, phases, t_start: float, path: str, duration: fl
     import matplotlib.pyplot as plt
     t0s = [round(t_start + p, 3) for p in phases]
     fig, ax = plt.subplots(figsize=(7, 4))
-    for f, m in zip(FORMULATIONS, 'os^'):
-        ax.plot(t0s, [largest_survived(rows, f, t) for t in t0s], marker=m, label=f)
+    for f, m in zip(LINES, 'os^x'):
+        ax.plot(t0s, [largest_survived(rows, f, t) for t in t0s], marker=m, label=f,
+                ls=':' if 'open' in f else '-')
     ax.set_xlabel('push start t0 [s] (touch-downs at 0.8 + 0.6 k s)')
     ax.set_ylabel('largest lateral force survived [N]')
-    ax.set_title(f'NAO in MuJoCo, closed loop: lateral push of {duration} s on the torso')
+    ax.set_title(f'NAO in MuJoCo: lateral push (+y) of {duration} s on the torso')
     ax.grid(alpha=0.3)
     ax.legend()
     fig.tight_layout()
@@ -158,8 +165,8 @@ def main(argv=None) -> int:
         save_scan_figure(rows, args.phases, args.t_start, args.figure, args.push_duration)
         print(f'wrote {args.figure}')
         moved = {f: max((r['max_foot_displacement_m'] for r in rows
-                         if r['formulation'] == f and not r['fallen']), default=0.0)
-                 for f in FORMULATIONS}
+                         if r['line'] == f and not r['fallen']), default=0.0)
+                 for f in LINES}
         print('largest foot displacement in a walk that did not fall [m]: '
               + ', '.join(f'{f} {v:.3f}' for f, v in moved.items()))
     if args.json:

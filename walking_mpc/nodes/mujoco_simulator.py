@@ -1,0 +1,247 @@
+"""
+ROS 2 node ``mujoco_simulator``: NAO in MuJoCo, a drop-in for ``lipm_simulator``.
+
+The plant, its sensors and the state estimator are :class:`walking_mpc.physics.runner.
+PlantRunner` (no ROS there); this node converts messages and keeps the clock. It is the time
+source: every ``control_period`` of simulated time it publishes ``/clock``, so the other nodes
+run with ``use_sim_time``. Its own timer is a steady (wall) timer, one simulated period per
+``control_period / real_time_factor`` of wall time.
+
+Inputs: ``joint_targets`` (sensor_msgs/JointState from ``whole_body_ik``; names matched, the
+servos ramp to the latest positions over the next period), ``push`` (geometry_msgs/
+WrenchStamped, force on the torso for ``push_duration`` from its stamp, or from reception if
+the stamp is zero or past), ``com_trajectory`` (optional: its jerk drives the filter's
+prediction, as in ``lipm_simulator``).
+
+Outputs, stamped with the simulated time: ``joint_states`` (encoder positions, velocities),
+``imu`` (sensor_msgs/Imu, frame ``torso``: orientation, angular velocity, linear
+acceleration), ``com_state`` (nav_msgs/Odometry, the estimate from encoders + IMU + FSR, not
+MuJoCo's ground truth), ``zmp_measured`` (geometry_msgs/PointStamped, the FSR ZMP),
+``/diagnostics`` (ERROR once fallen, the fall time).
+
+Lockstep (``lockstep: true``): the plant advances from t to t + dt only after a
+``joint_targets`` stamped at t or later has arrived (the controller has answered the clock
+t); the run is then independent of CPU load. A free-running plant holds the last targets.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PointStamped, WrenchStamped
+from nav_msgs.msg import Odometry
+import numpy as np
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock as ClockMsg
+from sensor_msgs.msg import Imu, JointState
+from trajectory_msgs.msg import MultiDOFJointTrajectory
+
+from walking_mpc.exceptions import ConfigError
+from walking_mpc.nodes import ros_params, spin_node
+from walking_mpc.nodes.conversions import (fill_com_odometry, fill_point, fill_stamp,
+                                           stamp_to_ns)
+from walking_mpc.nodes.simulator import plan_from_msg
+from walking_mpc.params import _Validated, param, WalkingConfig
+from walking_mpc.physics.model import PlantParams
+from walking_mpc.physics.runner import PlantRunner
+
+NODE_NAME = 'mujoco_simulator'
+WARN_PERIOD = 1.0   # [s]
+
+
+@dataclass(frozen=True)
+class MujocoSimulatorParams(_Validated):
+    """Parameters of the ``mujoco_simulator`` node."""
+
+    control_period: float = param(0.01, 'Simulated time per step and /clock period', 's',
+                                  0.001, 0.1, read_only=True, positive=True)
+    real_time_factor: float = param(1.0, 'Simulated seconds per wall second (free-running)',
+                                    '', 0.01, 100.0, read_only=True, positive=True)
+    lockstep: bool = param(False, 'Advance only when joint_targets for the current time '
+                           'arrived', '', read_only=True)
+    start_time: float = param(100.0, 'Simulated time of the first /clock', 's', 0.0, 1e6,
+                              read_only=True)
+    leg_kp: float = param(200.0, 'Position gain of the leg servos', 'N m/rad', 1.0, 1e4,
+                          read_only=True, positive=True)
+    push_duration: float = param(0.1, 'Duration a push force acts on the torso', 's', 0.0,
+                                 10.0, positive=True)
+    initial_com: tuple = param((0.0, 0.0), 'Midpoint (x, y) of the initial feet, world', 'm',
+                               -1000.0, 1000.0, read_only=True)
+    frame_id: str = param('world', 'World frame of push, com_trajectory and the outputs',
+                          read_only=True)
+
+    def _validate_cross(self) -> None:
+        if len(self.initial_com) != 2:
+            raise ConfigError('initial_com', self.initial_com, 'needs exactly (x, y)')
+
+
+def specs() -> list[ros_params.Spec]:
+    """Parameter specifications: the node's fields, then the ``lipm`` group."""
+    defaults = MujocoSimulatorParams()
+    return [(f.name, getattr(defaults, f.name), dict(f.metadata))
+            for f in dataclasses.fields(MujocoSimulatorParams)] + ros_params.group_specs('lipm')
+
+
+class MujocoSimulator(Node):
+    """MuJoCo plant in the loop: joint targets in, sensors and the estimate out."""
+
+    def __init__(self, **kwargs: Any):
+        """
+        Declare the parameters, build the plant, create the interfaces and the steady timer.
+
+        :param kwargs: Forwarded to ``rclpy.node.Node`` (``context``, ``parameter_overrides``).
+        """
+        super().__init__(NODE_NAME, **kwargs)
+        self._specs = specs()
+        ros_params.declare_specs(self, self._specs)
+        values = ros_params.read_values(self, self._specs)
+        self.params = MujocoSimulatorParams.from_dict(
+            {k: v for k, v in values.items() if '.' not in k})
+        lipm = WalkingConfig.from_flat(
+            {k: v for k, v in values.items() if k.startswith('lipm.')}).lipm
+        p = self.params
+        self.runner = PlantRunner(lipm, plant_params=PlantParams(leg_kp=p.leg_kp),
+                                  filter_period=p.control_period, initial_com=p.initial_com)
+        self._index = {n: i for i, n in enumerate(self.runner.joint_names)}
+        self._targets = self.runner.initial_targets
+        self._targets_ns = -1
+        self._plan = None
+        self._pushes: list[tuple[int, int, np.ndarray]] = []
+        self._dt_ns = int(round(p.control_period * 1e9))
+        self._t_ns = int(round(p.start_time * 1e9))
+        self.dropped = {'joint_targets': 0, 'push': 0, 'com_trajectory': 0}
+        self.steps = 0
+        self._lipm = lipm
+
+        self._clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
+        self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
+        self._imu_pub = self.create_publisher(Imu, 'imu', 10)
+        self._odom_pub = self.create_publisher(Odometry, 'com_state', 10)
+        self._zmp_pub = self.create_publisher(PointStamped, 'zmp_measured', 10)
+        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.create_subscription(JointState, 'joint_targets', self._on_joint_targets, 10)
+        self.create_subscription(WrenchStamped, 'push', self._on_push, 10)
+        self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
+                                 self._on_com_trajectory, 1)
+        self._odom, self._zmp, self._imu = Odometry(), PointStamped(), Imu()
+        self._joints = JointState(name=list(self.runner.joint_names))
+        self._publish_clock()
+        self._timer = self.create_timer(p.control_period / p.real_time_factor, self._on_tick,
+                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s] of the last /clock."""
+        return self._t_ns * 1e-9
+
+    def _drop(self, topic: str, reason: str) -> None:
+        self.dropped[topic] += 1
+        self.get_logger().warning(f'dropped {topic} message: {reason}',
+                                  throttle_duration_sec=WARN_PERIOD)
+
+    def _on_joint_targets(self, msg: JointState) -> None:
+        if len(msg.name) != len(msg.position) or not all(math.isfinite(v)
+                                                         for v in msg.position):
+            self._drop('joint_targets', 'names and positions differ or are not finite')
+            return
+        targets = self._targets.copy()
+        for name, value in zip(msg.name, msg.position):
+            if name in self._index:
+                targets[self._index[name]] = value
+        self._targets = targets
+        self._targets_ns = max(self._targets_ns, stamp_to_ns(msg.header.stamp))
+
+    def _on_push(self, msg: WrenchStamped) -> None:
+        f = msg.wrench.force
+        if msg.header.frame_id != self.params.frame_id or not all(
+                math.isfinite(v) for v in (f.x, f.y, f.z)):
+            self._drop('push', 'wrong frame or non-finite force')
+            return
+        start = max(stamp_to_ns(msg.header.stamp), self._t_ns)
+        end = start + int(round(self.params.push_duration * 1e9))
+        self._pushes.append((start, end, np.array([f.x, f.y, f.z])))
+
+    def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+        try:
+            self._plan = plan_from_msg(msg, self.params.frame_id)
+        except ValueError as exc:
+            self._drop('com_trajectory', str(exc))
+
+    def _on_tick(self) -> None:
+        """Advance one period (in lockstep only once the targets for now arrived)."""
+        if self.params.lockstep and self._targets_ns < self._t_ns:
+            self._publish_clock()            # ask again: the controller may have missed it
+            return
+        self.step()
+
+    def step(self) -> None:
+        """Advance the plant by one period, publish the outputs and the new /clock."""
+        t0, t1 = self._t_ns, self._t_ns + self._dt_ns
+        mid = 0.5 * (t0 + t1)
+        force = sum((acc for s, e, acc in self._pushes if s <= mid < e), np.zeros(3))
+        jerk = None if self._plan is None else self._plan.jerk_at(mid)
+        out = self.runner.advance(self.params.control_period, self._targets, jerk, force)
+        self._t_ns = t1
+        self._pushes = [p for p in self._pushes if p[1] > t1]
+        self.steps += 1
+        self._publish(out)
+        self._publish_clock()
+
+    def _publish_clock(self) -> None:
+        msg = ClockMsg()
+        fill_stamp(msg.clock, self._t_ns)
+        self._clock_pub.publish(msg)
+
+    def _publish(self, out) -> None:
+        t, frame = self._t_ns, self.params.frame_id
+        js = self._joints
+        fill_stamp(js.header.stamp, t)
+        js.position = [float(v) for v in out.sensors.encoders]
+        js.velocity = [float(v) for v in out.joint_velocities]
+        self._joint_pub.publish(js)
+        imu = self._imu
+        fill_stamp(imu.header.stamp, t)
+        imu.header.frame_id = 'torso'
+        q = out.sensors.imu_quat
+        imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w = \
+            (float(v) for v in q)
+        g, a = out.sensors.gyro, out.sensors.accelerometer
+        imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = \
+            (float(v) for v in g)
+        imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = \
+            (float(v) for v in a)
+        self._imu_pub.publish(imu)
+        self._odom_pub.publish(fill_com_odometry(self._odom, t, frame, out.com_state,
+                                                 self._lipm.com_height))
+        if out.zmp is not None:
+            self._zmp_pub.publish(fill_point(self._zmp, t, frame, out.zmp))
+        status = DiagnosticStatus(name=f'{NODE_NAME}: plant', hardware_id='mujoco')
+        fall = self.runner.plant.fall_time
+        if out.fallen:
+            status.level = DiagnosticStatus.ERROR
+            status.message = f'fallen at t = {fall - self.runner.t0:.3f} s'
+        else:
+            status.level = DiagnosticStatus.OK
+            status.message = 'standing'
+        status.values = [KeyValue(key='time', value=f'{out.time:.3f}'),
+                         KeyValue(key='steps', value=str(self.steps))]
+        diag = DiagnosticArray(status=[status])
+        fill_stamp(diag.header.stamp, t)
+        self._diag_pub.publish(diag)
+
+
+def main(args: list[str] | None = None) -> None:
+    """
+    Run the ``mujoco_simulator`` node until shutdown.
+
+    :param args: ROS command-line arguments (default ``sys.argv``).
+    """
+    spin_node(MujocoSimulator, args)
+
+
+if __name__ == '__main__':
+    main()
