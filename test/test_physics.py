@@ -111,10 +111,13 @@ def test_pushed_walk_does_not_fall(walk):
     assert dy.max() > 5e-4
 
 
-@pytest.mark.parametrize('case', ['kp30', 'push20'])
+@pytest.mark.parametrize('case', ['kp30_open_loop', 'kp20', 'push20'])
 def test_negative_controls_fall(case):
-    if case == 'kp30':
-        log = run_physics(CFG, PLAN, plant_params=PlantParams(leg_kp=30.0))
+    if case == 'kp30_open_loop':       # the plan replayed on soft servos (no feedback)
+        log = run_physics(CFG, PLAN, plant_params=PlantParams(leg_kp=30.0),
+                          params=PhysicsParams(feedback='open_loop', stabilizer=False))
+    elif case == 'kp20':               # closed loop, servos too soft
+        log = run_physics(CFG, PLAN, plant_params=PlantParams(leg_kp=20.0))
     else:
         log = run_physics(CFG, PLAN, push=Push(0.0, 20.0, 2.0, 0.4))
     assert log.fallen and log.fall_time is not None
@@ -127,8 +130,8 @@ def test_negative_controls_fall(case):
         assert log.fall_time > 2.0      # not before the push
 
 
-def test_without_stabilizer_the_estimate_loop_falls():
-    log = run_physics(CFG, PLAN, params=PhysicsParams(stabilizer=False))
+def test_mpc_from_the_raw_estimate_without_stabilizer_falls():
+    log = run_physics(CFG, PLAN, params=PhysicsParams(stabilizer=False, state_gain=1.0))
     assert log.fallen
 
 

@@ -39,10 +39,12 @@ LINES = {'bounded': ('bounded', 'full (default)'), 'l1': ('l1', 'full (default)'
 # name -> (PhysicsParams changes, EstimatorParams changes, StabilizerParams changes)
 VARIANTS = {
     'full (default)': ({}, {}, {}),
+    'MPC from the estimate itself (lambda = 1)': ({'state_gain': 1.0}, {}, {}),
     'open loop, no stabilizer': ({'feedback': 'open_loop', 'stabilizer': False}, {}, {}),
     'open loop + stabilizer': ({'feedback': 'open_loop'}, {}, {}),
     'raw state + stabilizer': ({'feedback': 'raw'}, {}, {}),
-    'estimate, no stabilizer': ({'stabilizer': False}, {}, {}),
+    'no stabilizer': ({'stabilizer': False}, {}, {}),
+    'lambda = 1, no stabilizer': ({'stabilizer': False, 'state_gain': 1.0}, {}, {}),
     'no DCM feedback (k_xi = 0)': ({}, {}, {'dcm_gain': 0.0}),
     'no CoM admittance': ({}, {}, {'com_admittance': 0.0}),
     'no servo-sag compensation': ({}, {}, {'sag_time_constant': 0.0}),

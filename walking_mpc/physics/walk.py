@@ -5,9 +5,16 @@ Clocks: the MPC ticks every T (0.1 s, one ``WalkingMpc.step(state)`` per tick), 
 stabilizer and the estimator every control period dt (0.01 s), MuJoCo every
 ``PlantParams.timestep`` (servo targets ramped linearly over dt). Each MPC tick:
 
-1. the state c_k given to the MPC is the filter's estimate (``feedback='estimate'``), the
-   MPC's own prediction (``'open_loop'``), or the raw kinematic CoM with c'' from the FSR
-   ZMP, c'' = g / c_z (c - p), and c' by finite differences (``'raw'``, the naive loop);
+1. the state c_k given to the MPC is, with ``feedback='estimate'``, its own prediction
+   c_pred (the previous plan at t_k) corrected towards the filter's estimate c_est,
+
+       c_k = c_pred + lambda (c_est - c_pred),   lambda = ``state_gain`` (default 0.3),
+
+   a per-tick observer gain: a persistent deviation enters the plan with a time constant of
+   about T / lambda (0.3 s), a transient one that the stiff servos undo by themselves is
+   mostly ignored (lambda = 1: the estimate itself). ``'open_loop'`` gives the MPC its
+   prediction, ``'raw'`` the kinematic CoM with c'' from the FSR ZMP, c'' = g / c_z (c - p),
+   and c' by finite differences (the naive loop);
 2. the MPC's CoM trajectory becomes a :class:`~walking_mpc.ik.com_plan.CubicComPlan`, its
    footsteps (adapted by l1/l-inf) feed the :class:`~walking_mpc.ik.swing.SoleScheduler`.
 
@@ -56,6 +63,9 @@ class PhysicsParams(_Validated):
                                 'poses', '')
     settle_after: float = param(1.0, 'Simulated time after the last touch-down', 's',
                                 0.0, 10.0)
+    state_gain: float = param(0.3, 'feedback = estimate: the MPC starts from c_pred + '
+                              'lambda (c_est - c_pred), c_pred its own prediction (1: the '
+                              'estimate itself)', '', 0.0, 1.0)
     force_to_mpc: bool = param(False, 'Give the MPC c\'\' + d, the acceleration a LIPM would '
                                'have under the estimated external force d', '')
     blend_duration: float = param(0.0, 'The CoM target moves from the previous plan to the '
@@ -195,6 +205,9 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
                 state = filt.state
                 if params.force_to_mpc:
                     state[2] += filt.force
+                pred = mpc.predicted_state()
+                if pred is not None and params.state_gain < 1.0:
+                    state = pred + params.state_gain * (state - pred)
                 res = mpc.step(state)
             elif params.feedback == 'raw':
                 raw = np.zeros((3, 2))
