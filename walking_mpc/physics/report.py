@@ -6,7 +6,8 @@ Summary keys (all from MuJoCo's ground truth, never from the controller's estima
 - ``fallen``, ``fall_time`` [s after the start of the walk];
 - ``steps_taken``: footsteps after the two initial feet that the MPC saw land;
 - ``distance``: displacement of the midpoint of the two soles, start to end [m];
-  ``planned_distance``: the same for the MPC's footsteps (as adapted) [m];
+  ``planned_distance``: the same for the MPC's footsteps (as adapted), from the initial feet
+  to the last two steps the MPC saw land [m];
 - ``max_tilt_deg``: largest torso tilt from the vertical;
 - ``max_slip_m``: largest horizontal displacement of a foot while in contact, from where it
   touched down;
@@ -57,8 +58,9 @@ def summary(log: PhysicsLog) -> dict:
     first, last = log.soles_true[0], log.soles_true[-1]
     mid0 = 0.5 * (first['left'][0][:2] + first['right'][0][:2])
     mid1 = 0.5 * (last['left'][0][:2] + last['right'][0][:2])
+    down = [f for f in steps if f.landed] or steps[:2]
     plan0 = 0.5 * (steps[0].actual[:2] + steps[1].actual[:2])
-    plan1 = 0.5 * (steps[-1].actual[:2] + steps[-2].actual[:2])
+    plan1 = 0.5 * (down[-1].actual[:2] + down[-2].actual[:2])
     err = [np.sum((c - z) ** 2) for c, z in zip(log.cop_true, log.zmp_plan) if c is not None]
     disp = [float(np.hypot(*(f.actual[:2] - f.ref[:2]))) for f in steps]
     torque = np.array(log.torque_ratio)

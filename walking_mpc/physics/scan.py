@@ -52,6 +52,9 @@ VARIANTS = {
     'no force state in the filter': ({}, {'sigma_force': 0.0}, {}),
     'force given to the MPC': ({'force_to_mpc': True}, {}, {}),
     'CoM plan blended over 0.1 s': ({'blend_duration': 0.1}, {}, {}),
+    'lambda = 1, no force state': ({'state_gain': 1.0}, {'sigma_force': 0.0}, {}),
+    'lambda = 1, force given to the MPC': ({'state_gain': 1.0, 'force_to_mpc': True}, {}, {}),
+    'lambda = 1, CoM plan blended': ({'state_gain': 1.0, 'blend_duration': 0.1}, {}, {}),
 }
 
 
