@@ -14,6 +14,7 @@ import pytest
 from walking_mpc.cli import main as cli_main
 from walking_mpc.footsteps import straight_plan
 from walking_mpc.ik.model import load_robot
+from walking_mpc.ik.zmp import NAO_FOOT_RECTANGLE
 from walking_mpc.params import WalkingConfig
 from walking_mpc.physics.estimator import EstimatorParams, KinematicEstimator
 from walking_mpc.physics.model import armature, build_model, PlantParams
@@ -66,6 +67,23 @@ def test_armature_is_rotor_inertia_times_ratio_squared():
     assert model.nu == 23      # RHipYawPitch follows LHipYawPitch through the equality
 
 
+def test_foot_collision_boxes_are_the_sole_rectangle():
+    model = build_model()
+    for side, body, sign in (('left', 'l_ankle', 1.0), ('right', 'r_ankle', -1.0)):
+        bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body)
+        geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == bid
+                 and model.geom_contype[g]]
+        assert len(geoms) == 1
+        pos, half = model.geom_pos[geoms[0]], model.geom_size[geoms[0]]
+        front, back, outer, inner = NAO_FOOT_RECTANGLE
+        assert pos[0] + half[0] == pytest.approx(front) and pos[0] - half[0] == \
+            pytest.approx(back)
+        y = sorted((sign * outer, sign * inner))
+        assert pos[1] - half[1] == pytest.approx(y[0]) and pos[1] + half[1] == \
+            pytest.approx(y[1])
+        assert pos[2] - half[2] == pytest.approx(-0.04519)       # on the sole plane
+
+
 def test_standing_cop_is_com_projection_and_estimate_matches(robot):
     plant = MujocoPlant(robot.joint_names)
     q = robot.q_nominal.copy()
@@ -88,6 +106,8 @@ def test_closed_loop_walk_ten_steps(walk):
     assert abs(s['distance'] - s['planned_distance']) < 0.010
     assert s['max_slip_m'] < 0.005
     assert s['max_applied_torque_ratio'] <= 1.0 + 1e-9    # the clamp at the URDF effort
+    # the servo demand before the clamp exceeds the effort only briefly (stance hip roll)
+    assert s['max_torque_ratio'] < 1.5 and s['torque_saturated_fraction'] < 0.05
     assert s['max_tilt_deg'] < 5.0
     # closed loop: every tick started from the estimate, not from the previous prediction
     res = walk.results
