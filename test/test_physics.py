@@ -106,8 +106,8 @@ def test_closed_loop_walk_ten_steps(walk):
     assert abs(s['distance'] - s['planned_distance']) < 0.010
     assert s['max_slip_m'] < 0.005
     assert s['max_applied_torque_ratio'] <= 1.0 + 1e-9    # the clamp at the URDF effort
-    # the servo demand before the clamp exceeds the effort only briefly (stance hip roll)
-    assert s['max_torque_ratio'] < 1.5 and s['torque_saturated_fraction'] < 0.05
+    # the servo demand before the clamp (kp (q* - q) - kv q') stays within the effort
+    assert s['max_torque_ratio'] <= 1.0 and s['torque_saturated_fraction'] == 0.0
     assert s['max_tilt_deg'] < 5.0
     # closed loop: every tick started from the estimate, not from the previous prediction
     res = walk.results

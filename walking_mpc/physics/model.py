@@ -11,6 +11,9 @@ drives both hips, as on the robot. The builder adds
 - the foot collision boxes of the URDF (the sole rectangle, bottom on the sole plane);
 - position servos on every actuated joint: tau = kp (q* - q) - kv q', clamped at the URDF
   effort (the actuator's force range, and the joint's ``actuatorfrcrange`` from the URDF);
+  legs kp = 200 N m/rad, arms and head 20, wrists 2, kv = 0.025 kp (damping ratio
+  kv / (2 sqrt(kp I_a)) about 1.1 on the leg roll joints, 1.6 on the pitch joints; with
+  kv = 0.01 kp the stance hip roll asked up to 116 % of its effort in walking, 99 % here);
 - reflected rotor inertia (MuJoCo ``armature``) I_a = J_rotor r^2 with the reduction ratio r
   of each joint and the rotor inertia of its motor class, :data:`ROTOR_INERTIA`;
 - sites: ``imu`` (torso, the NAO inertial unit position), ``l_sole``/``r_sole`` (FootHeight
@@ -72,7 +75,7 @@ class PlantParams(_Validated):
                           1e4, positive=True)
     wrist_kp: float = param(2.0, 'Position gain of the wrist servos', 'N m/rad', 0.01, 1e3,
                             positive=True)
-    kv_ratio: float = param(0.01, 'Servo damping kv = kv_ratio x kp', 's', 0.0, 1.0)
+    kv_ratio: float = param(0.025, 'Servo damping kv = kv_ratio x kp', 's', 0.0, 1.0)
     effort_scale: float = param(1.0, 'Torque clamp as a fraction of the URDF effort', '',
                                 0.01, 10.0, positive=True)
     friction: float = param(1.0, 'Sliding friction coefficient foot-floor', '', 0.01, 5.0,
