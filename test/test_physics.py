@@ -165,3 +165,10 @@ def test_cli_writes_summary(tmp_path, capsys):
         assert key in data['summary']
     assert data['summary']['steps_taken'] == 2 and not data['summary']['fallen']
     assert 'fallen: False' in capsys.readouterr().out
+
+
+def test_deterministic():
+    plan = straight_plan(2, 0.04, CFG.gait)
+    a, b = run_physics(CFG, plan), run_physics(CFG, plan)
+    assert np.array_equal(np.array(a.com_true), np.array(b.com_true))
+    assert np.array_equal(np.array(a.com_est), np.array(b.com_est))
