@@ -172,3 +172,22 @@ def test_deterministic():
     a, b = run_physics(CFG, plan), run_physics(CFG, plan)
     assert np.array_equal(np.array(a.com_true), np.array(b.com_true))
     assert np.array_equal(np.array(a.com_est), np.array(b.com_est))
+
+
+def test_estimated_external_force_matches_the_cop_shift_of_a_push():
+    """Standing, pushed sideways: the filter's d equals omega^2 (CoP - CoM) of MuJoCo."""
+    from walking_mpc.physics.runner import PlantRunner
+    runner = PlantRunner()
+    hold = runner.initial_targets
+    for _ in range(50):
+        runner.advance(0.01, hold)
+    assert np.abs(runner.filter.force).max() < 0.1        # no force while standing
+    for _ in range(100):
+        out = runner.advance(0.01, hold, force=np.array([0.0, 3.0, 0.0]))
+    assert not out.fallen
+    plant = runner.plant
+    w2 = CFG.lipm.gravity / CFG.lipm.com_height
+    expected = w2 * (plant.cop() - plant.com()[:2])        # ground truth, static balance
+    d = runner.filter.force
+    assert d[1] > 0.3                                     # in the direction of the push
+    assert np.abs(d - expected).max() < 0.1 * abs(expected[1]) + 0.02

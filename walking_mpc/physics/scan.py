@@ -34,6 +34,9 @@ FORMULATIONS = ('bounded', 'l1', 'linf')
 # measurements: the plan ignores the push (open loop), no stabilizer
 LINES = {'bounded': ('bounded', 'full (default)'), 'l1': ('l1', 'full (default)'),
          'linf': ('linf', 'full (default)'),
+         'bounded, gated admittance': ('bounded', 'admittance gated by the force estimate'),
+         'l1, gated admittance': ('l1', 'admittance gated by the force estimate'),
+         'linf, gated admittance': ('linf', 'admittance gated by the force estimate'),
          'bounded, open loop': ('bounded', 'open loop, no stabilizer')}
 
 # name -> (PhysicsParams changes, EstimatorParams changes, StabilizerParams changes)
@@ -52,6 +55,7 @@ VARIANTS = {
     'no force state in the filter': ({}, {'sigma_force': 0.0}, {}),
     'force given to the MPC': ({'force_to_mpc': True}, {}, {}),
     'CoM plan blended over 0.1 s': ({'blend_duration': 0.1}, {}, {}),
+    'admittance gated by the force estimate': ({}, {}, {'force_gate': 0.5}),
     'lambda = 1, no force state': ({'state_gain': 1.0}, {'sigma_force': 0.0}, {}),
     'lambda = 1, force given to the MPC': ({'state_gain': 1.0, 'force_to_mpc': True}, {}, {}),
     'lambda = 1, CoM plan blended': ({'state_gain': 1.0, 'blend_duration': 0.1}, {}, {}),
@@ -109,10 +113,12 @@ def save_scan_figure(rows: list, phases, t_start: float, path: str, duration: fl
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     t0s = [round(t_start + p, 3) for p in phases]
-    fig, ax = plt.subplots(figsize=(7, 4))
-    for f, m in zip(LINES, 'os^x'):
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    styles = {'bounded': 'tab:blue', 'l1': 'tab:orange', 'linf': 'tab:green'}
+    for f, m in zip(LINES, 'os^os^x'):
+        colour = 'tab:red' if 'open' in f else styles[f.split(',')[0]]
         ax.plot(t0s, [largest_survived(rows, f, t) for t in t0s], marker=m, label=f,
-                ls=':' if 'open' in f else '-')
+                color=colour, ls=':' if 'open' in f else '--' if 'gated' in f else '-')
     ax.set_xlabel('push start t0 [s] (touch-downs at 0.8 + 0.6 k s)')
     ax.set_ylabel('largest lateral force survived [N]')
     ax.set_title(f'NAO in MuJoCo: lateral push (+y) of {duration} s on the torso')
@@ -150,7 +156,7 @@ def main(argv=None) -> int:
     """Run the scan and/or the ablation; print markdown; write figure and JSON."""
     p = argparse.ArgumentParser(prog='python3 -m walking_mpc.physics.scan',
                                 description=__doc__.split('\n\n')[0])
-    p.add_argument('--forces', type=float, nargs='+', default=[1, 2, 3, 4, 5, 6, 7, 8])
+    p.add_argument('--forces', type=float, nargs='+', default=[1, 2, 3, 4, 5, 6, 7, 8, 9, 10])
     p.add_argument('--phases', type=float, nargs='+', default=[0.0, 0.2, 0.4, 0.6, 0.8, 1.0],
                    help='push starts after --t-start [s]')
     p.add_argument('--t-start', type=float, default=2.0, help='[s] start of the gait cycle')

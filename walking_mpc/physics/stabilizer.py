@@ -16,7 +16,10 @@ gets an offset dc whose velocity follows the ZMP error,
     dc' = A_c (p - z_d) - dc / tau_leak,    |dc| <= dc_max,
 
 so a ZMP p behind z_d pulls the CoM back, whose backward acceleration moves the ZMP forward.
-The leak returns dc to zero when the errors vanish.
+The leak returns dc to zero when the errors vanish. p is the LIPM part of the measured ZMP
+(the estimator removes the CoP shift d / omega^2 of an external force d). The admittance
+yields to a push; ``force_gate`` > 0 scales A_c by max(0, 1 - |d| / gate), so that the
+robot stays stiff while a force acts (off by default: measured trade-off in docs/physics.md).
 
 Servo sag. A stiff position servo under gravity load settles off its target, so the CoM the
 encoders measure lags the IK's CoM by a slowly varying b. Uncorrected, replanning from the
@@ -46,6 +49,9 @@ class StabilizerParams(_Validated):
                                       'to zero', 's', 0.01, 100.0, positive=True)
     max_offset: float = param(0.03, 'Largest CoM offset dc', 'm', 0.0, 0.2)
     max_zmp_offset: float = param(0.05, 'Largest |z_d - z_p|', 'm', 0.0, 0.2)
+    force_gate: float = param(0.0, 'The admittance gain is scaled by max(0, 1 - |d| / gate) '
+                              'with d the estimated external force per unit mass (0: off)',
+                              'm/s^2', 0.0, 100.0)
     sag_time_constant: float = param(0.3, 'Time constant of the servo-sag estimate b_hat (0 '
                                      'disables the compensation)', 's', 0.0, 100.0)
 
@@ -76,7 +82,7 @@ class DcmStabilizer:
         self.sag = np.zeros(2)
 
     def update(self, dt: float, plan: tuple, state: np.ndarray,
-               zmp: np.ndarray | None) -> StabilizerOutput:
+               zmp: np.ndarray | None, force: np.ndarray | None = None) -> StabilizerOutput:
         """
         One control period.
 
@@ -84,6 +90,7 @@ class DcmStabilizer:
         :param plan: (c_p, c'_p, c''_p), each (2,), the plan at this time.
         :param state: (3, 2) estimated CoM state.
         :param zmp: (2,) measured ZMP, or None.
+        :param force: (2,) estimated external force per unit mass d (for ``force_gate``).
         :return: :class:`StabilizerOutput`.
         """
         p, w = self.params, self.omega
@@ -96,8 +103,11 @@ class DcmStabilizer:
             dz *= p.max_zmp_offset / norm
         z_d = z_p + dz
         rate = -self.offset / p.leak_time_constant
-        if zmp is not None and p.com_admittance > 0.0:
-            rate = rate + p.com_admittance * (zmp - z_d)
+        gain = p.com_admittance
+        if p.force_gate > 0.0 and force is not None:
+            gain *= max(0.0, 1.0 - float(np.linalg.norm(force)) / p.force_gate)
+        if zmp is not None and gain > 0.0:
+            rate = rate + gain * (zmp - z_d)
         self.offset = self.offset + dt * rate
         norm = float(np.linalg.norm(self.offset))
         if norm > p.max_offset:

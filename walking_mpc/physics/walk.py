@@ -236,7 +236,7 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
         if params.stabilizer:
             out = stab.update(dt, (sample.position, sample.velocity, sample.acceleration),
                               filt.state, None if estimate.zmp is None else
-                              estimate.zmp - filt.force / filt.omega2)
+                              estimate.zmp - filt.force / filt.omega2, filt.force)
             com_cmd[:2] += out.offset + stab.sag
         yaw = np.arctan2(np.sin(yaw_of(soles['left'].rotation))
                          + np.sin(yaw_of(soles['right'].rotation)),
