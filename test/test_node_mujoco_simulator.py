@@ -64,10 +64,11 @@ def test_lockstep_publishes_clock_sensors_and_estimate(ros_context, executor):
         imu = got['imu'][-1]
         assert abs(imu.linear_acceleration.z - 9.81) < 0.5     # standing still: gravity
         assert got['diag'][-1].status[0].level == DiagnosticStatus.OK
-        # without answers the lockstep plant waits
+        # without answers the lockstep plant waits (answers already in flight drain first)
         executor.remove_node(driver)
-        before = sim.steps
         spin_until(executor, lambda: False, 0.3)
+        before = sim.steps
+        spin_until(executor, lambda: False, 0.5)
         assert sim.steps == before
     finally:
         executor.remove_node(sim)

@@ -184,7 +184,8 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
     q0 = ik.initialize(com0, initial['left'], initial['right'], yaw0).q
     plant = MujocoPlant(robot.joint_names, plant_params)
     plant.reset(q0)
-    plant.step(params.settle_duration) if params.settle_duration > 0 else None
+    if params.settle_duration > 0.0:
+        plant.step(params.settle_duration)      # stand still, servos holding q0
     t_offset = plant.time
     estimator = KinematicEstimator(robot, est_params, initial, st[1].side)
     filt = LipmFilter(dt, c_z, g, est_params)
