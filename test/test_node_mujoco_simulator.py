@@ -91,6 +91,8 @@ def test_push_makes_it_fall_and_diagnostics_say_error(ros_context, executor):
     executor.add_node(sim)
     executor.add_node(driver)
     try:
+        bad = sim.set_parameters([Parameter('push_duration', value=-1.0)])
+        assert not bad[0].successful and sim.params.push_duration == 1.0
         push = WrenchStamped()
         push.header.frame_id = 'world'
         push.wrench.force.y = 20.0

@@ -34,8 +34,10 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import numpy as np
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
@@ -86,6 +88,11 @@ def specs() -> list[ros_params.Spec]:
             for f in dataclasses.fields(MujocoSimulatorParams)] + ros_params.group_specs('lipm')
 
 
+def parameter_table() -> str:
+    """Markdown table of the node's parameters, for the README."""
+    return ros_params.render_parameter_table(specs())
+
+
 class MujocoSimulator(Node):
     """MuJoCo plant in the loop: joint targets in, sensors and the estimate out."""
 
@@ -103,6 +110,7 @@ class MujocoSimulator(Node):
             {k: v for k, v in values.items() if '.' not in k})
         lipm = WalkingConfig.from_flat(
             {k: v for k, v in values.items() if k.startswith('lipm.')}).lipm
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         p = self.params
         self.runner = PlantRunner(lipm, plant_params=PlantParams(leg_kp=p.leg_kp),
                                   filter_period=p.control_period, initial_com=p.initial_com)
@@ -137,6 +145,17 @@ class MujocoSimulator(Node):
     def time(self) -> float:
         """Simulated time [s] of the last /clock."""
         return self._t_ns * 1e-9
+
+    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+        """Validate a change (push_duration is the only dynamic one) and apply it."""
+        try:
+            values = ros_params.proposed_values(self, self._specs, parameters)
+            params = MujocoSimulatorParams.from_dict(
+                {k: v for k, v in values.items() if '.' not in k})
+        except ConfigError as exc:
+            return SetParametersResult(successful=False, reason=str(exc))
+        self.params = params
+        return SetParametersResult(successful=True)
 
     def _drop(self, topic: str, reason: str) -> None:
         self.dropped[topic] += 1

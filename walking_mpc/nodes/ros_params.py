@@ -325,8 +325,8 @@ def render_node_table(node: str) -> str:
     """
     Parameter table of a node of the package.
 
-    :param node: ``walking_pattern_generator``, ``lipm_simulator``, ``whole_body_ik``; any
-        other name gives the core parameters (all groups).
+    :param node: ``walking_pattern_generator``, ``lipm_simulator``, ``whole_body_ik``,
+        ``mujoco_simulator``; any other name gives the core parameters (all groups).
     :return: Markdown table.
     """
     if node == 'lipm_simulator':
@@ -337,6 +337,9 @@ def render_node_table(node: str) -> str:
         return parameter_table()
     if node == 'walking_pattern_generator':
         from walking_mpc.nodes.pattern_generator import parameter_table
+        return parameter_table()
+    if node == 'mujoco_simulator':
+        from walking_mpc.nodes.mujoco_simulator import parameter_table
         return parameter_table()
     return render_parameter_table(config_specs())
 
