@@ -15,6 +15,7 @@ CORE_REQUIRES = [
     'example-robot-data>=4',
     'matplotlib>=3.6',
     'rosbags>=0.10',
+    'mujoco==4.1.0',    # walking_mpc.physics; pinned: its URDF import changed between versions
 ]
 
 ROS_REQUIRES = [
@@ -68,6 +69,7 @@ setup(
             'walking-mpc = walking_mpc.cli:main',
             'walking_pattern_generator = walking_mpc.nodes.pattern_generator:main',
             'lipm_simulator = walking_mpc.nodes.simulator:main',
+            'mujoco_simulator = walking_mpc.nodes.mujoco_simulator:main',
             'whole_body_ik = walking_mpc.nodes.ik:main',
             'bag_recorder = walking_mpc.tools.recorder:main',
         ],

@@ -1,9 +1,10 @@
 """
-The ``walking-mpc`` command: simulate, demo, plot, bench.
+The ``walking-mpc`` command: simulate, demo, plot, bench, physics.
 
 ``simulate`` runs the closed loop on the LIPM in plain Python (no ROS); ``demo`` runs the ROS 2
 nodes in one process; ``plot`` draws figures from a rosbag2 bag; ``bench`` times the
-formulations and solver backends. Each subcommand lives in its own module and is imported only
+formulations and solver backends; ``physics`` walks NAO closed loop in MuJoCo (no ROS). Each
+subcommand lives in its own module and is imported only
 when used, so ``simulate`` never imports rclpy.
 """
 from __future__ import annotations
@@ -24,7 +25,9 @@ def build_parser() -> argparse.ArgumentParser:
                                ('jitter', 'walking_mpc.tools.jitter',
                                 'closed loop under late and skipped ticks (simulated clock)'),
                                ('blackbox', 'walking_mpc.tools.blackbox',
-                                'installed nodes with a faulty estimator relay')):
+                                'installed nodes with a faulty estimator relay'),
+                               ('physics', 'walking_mpc.physics.report',
+                                'closed-loop walk of NAO in MuJoCo (no ROS)')):
         p = sub.add_parser(name, help=text)
         p.set_defaults(module=module)
         try:
