@@ -69,8 +69,9 @@ def call(executor, client, request, timeout=20.0):
 # (module, node name, a declared double parameter, a valid new value, topic, message type)
 NODES = [
     ('nodes.simulator', 'lipm_simulator', 'lipm.mass', 6.0, 'com_state', 'nav_msgs.msg.Odometry'),
-    ('nodes.pattern_generator', 'walking_pattern_generator', 'mpc.alpha', 160.0, 'zmp',
-     'geometry_msgs.msg.PointStamped'),
+    # (no estimate arrives: the generator waits for one and publishes /diagnostics only)
+    ('nodes.pattern_generator', 'walking_pattern_generator', 'mpc.alpha', 160.0,
+     '/diagnostics', 'diagnostic_msgs.msg.DiagnosticArray'),
     ('nodes.ik', 'whole_body_ik', 'ik.com_weight', 2.0, '/diagnostics',
      'diagnostic_msgs.msg.DiagnosticArray'),
 ]

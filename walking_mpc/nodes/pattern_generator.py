@@ -96,7 +96,7 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
@@ -113,9 +113,6 @@ from walking_mpc.params import _Validated, find_config, param, WalkingConfig
 NODE_NAME = 'walking_pattern_generator'
 WARN_PERIOD = 1.0  # [s] throttle of the warnings
 INPUTS = ('com_state', 'zmp_measured', 'cmd_vel', 'footsteps')
-PLAN_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                      reliability=ReliabilityPolicy.RELIABLE,
-                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 @dataclass(frozen=True)
@@ -130,9 +127,9 @@ class GeneratorParams(_Validated):
     cmd_vel_timeout: float = param(0.5, 'A velocity goal older than this stops the walk (finish '
                                    'the step, close the feet, stand); 0 = never', 's', 0.0,
                                    3600.0)
-    wait_for_estimate: bool = param(True, 'Start ticking (and walking) at the first com_state; '
-                                    'before it only /diagnostics (WARN); false: open loop from '
-                                    'start-up')
+    wait_for_estimate: bool = param(True, 'Start ticking (and walking) once a com_state has '
+                                    'arrived and com_trajectory has a subscriber; before, only '
+                                    '/diagnostics (WARN); false: open loop from start-up')
     lead_lateness: float = param(0.5, 'A tick later than this fraction of T after its sample '
                                  'plans for the next sample (published before that sample '
                                  'starts); 1 = never', '', 0.0, 1.0)
@@ -236,9 +233,8 @@ class PatternGenerator(Node):
         self._zmp_pub = self.create_publisher(PointStamped, 'zmp', 10)
         self._preview_pub = self.create_publisher(Path, 'zmp_preview', 10)
         self._com_pub = self.create_publisher(Odometry, 'com', 10)
-        # transient local: a plant (simulator, IK) that joins late gets the plans in force
         self._trajectory_pub = self.create_publisher(MultiDOFJointTrajectory, 'com_trajectory',
-                                                     PLAN_QOS)
+                                                     10)
         self._ref_pub = self.create_publisher(MultiDOFJointTrajectory, 'footsteps/ref', 10)
         self._actual_pub = self.create_publisher(MultiDOFJointTrajectory, 'footsteps/actual',
                                                  10)
@@ -521,8 +517,9 @@ class PatternGenerator(Node):
         T = self._mpc.T
         T_ns = conv.seconds_to_ns(T)
         if self._epoch_ns is None:
-            if self._params.wait_for_estimate and self._base_ns is None:
-                self._publish_waiting(now)          # the robot's state is not known yet
+            if self._params.wait_for_estimate and (
+                    self._base_ns is None or self._trajectory_pub.get_subscription_count() == 0):
+                self._publish_waiting(now)          # no robot state yet, or nobody follows
                 return
             self._epoch_ns = now                    # sample 0: the first tick
         if self._call_ns is not None and now < self._call_ns:
@@ -583,7 +580,8 @@ class PatternGenerator(Node):
         status = DiagnosticStatus(
             name=f'{self.get_name()}: mpc', hardware_id='walking_mpc',
             level=DiagnosticStatus.WARN,
-            message='waiting for the first com_state: the walk starts from the robot\'s state')
+            message='waiting for the first com_state and a com_trajectory subscriber: the walk '
+                    'starts from the robot\'s state, with a plant that follows it')
         status.values = [KeyValue(key='state', value='waiting for the first estimate')] + [
             KeyValue(key=f'dropped.{topic}', value=str(self.dropped[topic])) for topic in INPUTS]
         array = DiagnosticArray(status=[status])

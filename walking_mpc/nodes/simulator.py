@@ -56,7 +56,6 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 from std_msgs.msg import Empty
 from trajectory_msgs.msg import MultiDOFJointTrajectory
@@ -324,12 +323,8 @@ class LipmSimulator(Node):
 
         self._odom_pub = self.create_publisher(Odometry, 'com_state', 10)
         self._zmp_pub = self.create_publisher(PointStamped, 'zmp_measured', 10)
-        # every plan, in order; transient local: the plans in force when this node joins
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
-                                 self._on_com_trajectory, QoSProfile(
-                                     history=HistoryPolicy.KEEP_LAST, depth=10,
-                                     reliability=ReliabilityPolicy.RELIABLE,
-                                     durability=DurabilityPolicy.TRANSIENT_LOCAL))
+                                 self._on_com_trajectory, 10)   # every plan, in order
         self.create_subscription(WrenchStamped, 'push', self._on_push, 10)
         self.create_subscription(Empty, 'reset', self._on_reset, 1)
         self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)

@@ -43,7 +43,7 @@ class _Wire:
             self.deliver(copy.deepcopy(msg))
 
     def get_subscription_count(self) -> int:
-        return 0
+        return 0 if self.deliver is None else 1
 
 
 def _set_time(node, t_ns: int) -> None:
