@@ -893,3 +893,26 @@ def test_waits_for_the_first_estimate_before_walking(ros_context):
         assert node.epoch_ns == now_ns(node)
     finally:
         node.destroy_node()
+
+
+def test_plans_beyond_max_plan_steps_are_refused_before_parsing(ros_context):
+    from rclpy.parameter import Parameter
+
+    node = make_node(ros_context, [plan_override(), Parameter('max_plan_steps', value=20)])
+    try:
+        caps = capture(node)
+        for _ in range(3):
+            tick(node)
+        before = snapshot(node)
+        msg = _footsteps(node, caps)
+        while len(msg.points) <= 20:                 # a valid-looking plan, too long
+            msg.points.append(copy.deepcopy(msg.points[-1]))
+            msg.joint_names.append(msg.joint_names[-2])
+        node._on_footsteps(msg)
+        assert node.dropped['footsteps'] == 1
+        assert 'rule size' in node.drop_reasons['footsteps']
+        assert snapshot(node) == before
+        tick(node)
+        assert node.last_result.ok
+    finally:
+        node.destroy_node()
