@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..exceptions import StateError
 from ..footsteps import FootstepPlan
 from ..ik.com_plan import ComSample, CubicComPlan
 from ..ik.model import load_robot
@@ -199,30 +200,35 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
     raw_prev = first.com[:2].copy()
     estimate = first
     n = int(round(duration / dt))
+    runaway_at = None           # the plan left the plausible range: the robot is down
     for k in range(n):
         t = k * dt
         if k % ratio == 0:
-            if params.feedback == 'estimate':
-                state = filt.state
-                if params.force_to_mpc:
-                    state[2] += filt.force
-                pred = mpc.predicted_state()
-                if pred is not None and params.state_gain < 1.0:
-                    state = pred + params.state_gain * (state - pred)
-                res = mpc.step(state)
-            elif params.feedback == 'raw':
-                raw = np.zeros((3, 2))
-                raw[0] = estimate.com[:2]
-                raw[1] = (estimate.com[:2] - raw_prev) / dt
-                if estimate.zmp is not None:
-                    raw[2] = g / c_z * (estimate.com[:2] - estimate.zmp)
-                res = mpc.step(raw if k > 0 else filt.state)
-            else:
-                res = mpc.step(None if k > 0 else filt.state)
-            log.results.append(res)
-            prev_plan, com_plan = com_plan, _com_plan(res, t, T, c_z)
-            t_tick = t
-            sched.set_steps(_steps_of(res))
+            try:
+                if params.feedback == 'estimate':
+                    state = filt.state
+                    if params.force_to_mpc:
+                        state[2] += filt.force
+                    pred = mpc.predicted_state()
+                    if pred is not None and params.state_gain < 1.0:
+                        state = pred + params.state_gain * (state - pred)
+                    res = mpc.step(state)
+                elif params.feedback == 'raw':
+                    raw = np.zeros((3, 2))
+                    raw[0] = estimate.com[:2]
+                    raw[1] = (estimate.com[:2] - raw_prev) / dt
+                    if estimate.zmp is not None:
+                        raw[2] = g / c_z * (estimate.com[:2] - estimate.zmp)
+                    res = mpc.step(raw if k > 0 else filt.state)
+                else:
+                    res = mpc.step(None if k > 0 else filt.state)
+                log.results.append(res)
+                prev_plan, com_plan = com_plan, _com_plan(res, t, T, c_z)
+                t_tick = t
+                sched.set_steps(_steps_of(res))
+            except StateError:      # the MPC or its CoM plan ran away: the robot is going
+                if runaway_at is None:  # down; the physics goes on with the last plan
+                    runaway_at = t
         sample = _blend(prev_plan, com_plan, t, t_tick, params.blend_duration)
         j = min(int((t - com_plan.times[0]) / T + 1e-9), len(com_plan.jerk) - 1)
         jerk = com_plan.jerk[j][:2]
@@ -261,8 +267,8 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
         if plant.fallen:
             break
     log.footsteps = mpc.report_steps()
-    log.fallen = plant.fallen
-    log.fall_time = None if plant.fall_time is None else plant.fall_time - t_offset
+    log.fallen = plant.fallen or runaway_at is not None
+    log.fall_time = runaway_at if plant.fall_time is None else plant.fall_time - t_offset
     log.sim_time = plant.time - t_offset
     log.wall_time = time.perf_counter() - wall0
     log.plant = plant
