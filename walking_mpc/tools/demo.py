@@ -90,29 +90,25 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'MultiThreadedExecutor with a thread per node')
 
 
-def _timed(cls, period: float):
+def _timed(cls):
     """
-    Subclass of a node class whose ``_on_tick`` records its duration and its lateness.
+    Subclass of a node class whose ``_on_tick`` records its duration and its start times.
 
-    Lateness: start of the callback after its scheduled time first + n ``period`` (wall
-    clock), i.e. how long other callbacks (or other processes) kept the timer waiting.
+    The intervals between successive starts (wall clock) show how long other callbacks (or
+    other processes) kept the timer waiting: the period when nothing did.
     """
     class Timed(cls):
-        """The node, with ``tick_times`` and ``lateness`` [s] of every ``_on_tick``."""
+        """The node, with ``tick_times`` [s] and ``starts`` [s] of every ``_on_tick``."""
 
         def __init__(self, **kwargs):
             """Create the node; ``kwargs`` go to the node class."""
             self.tick_times: list[float] = []
-            self.lateness: list[float] = []
-            self._first: float | None = None
+            self.starts: list[float] = []
             super().__init__(**kwargs)
 
         def _on_tick(self) -> None:
             t0 = time.perf_counter()
-            if self._first is None:
-                self._first = t0
-            n = math.floor((t0 - self._first) / period + 0.05)
-            self.lateness.append(t0 - (self._first + n * period))
+            self.starts.append(t0)
             super()._on_tick()
             self.tick_times.append(time.perf_counter() - t0)
     Timed.__name__ = f'Timed{cls.__name__}'
@@ -173,9 +169,9 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
         sim = LipmSimulator(context=ctx, parameter_overrides=[
             Parameter('push_duration', value=PUSH_DURATION),
             Parameter('substeps', value=SUBSTEPS)])
-        gen = _timed(PatternGenerator, 0.1)(context=ctx, parameter_overrides=[
+        gen = _timed(PatternGenerator)(context=ctx, parameter_overrides=[
             Parameter('mpc.formulation', value=formulation)])
-        ik = _timed(WholeBodyIkNode, 0.01)(context=ctx)
+        ik = _timed(WholeBodyIkNode)(context=ctx)
         rec = BagRecorder(bag, RECORDED, context=ctx)
         driver = rclpy.create_node('demo_driver', context=ctx)
         nodes = [sim, gen, ik, rec, driver]
@@ -235,11 +231,11 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
             ex.spin_once(timeout_sec=0.002)
         cmd_pub.publish(Twist())
         period = gen.config.mpc.sampling_period
-        timing = {'generator': (list(gen.tick_times), period, list(gen.lateness)),
-                  'ik': (list(ik.tick_times), ik.dt, list(ik.lateness))}
+        timing = {'generator': (list(gen.tick_times), period, np.diff(gen.starts)),
+                  'ik': (list(ik.tick_times), ik.dt, np.diff(ik.starts))}
         fallbacks = gen.mpc.fallbacks
+        ex.shutdown(timeout_sec=1.0)    # no callback runs (in another thread) any more
         rec.close()
-        ex.shutdown(timeout_sec=1.0)
     finally:
         for n in nodes:
             n.destroy_node()
@@ -299,17 +295,18 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
            'solve_time_ms': {'median': 1e3 * float(np.median(solve)) if solve else float('nan'),
                              'max': 1e3 * float(np.max(solve)) if solve else float('nan')},
            'ticks': len(solve), 'deadline_misses': {}}
-    for name, (times, period, late) in timing.items():
-        arr, late = np.asarray(times), np.asarray(late)
+    for name, (times, period, gaps) in timing.items():
+        arr, gaps = np.asarray(times), np.asarray(gaps)
         out['deadline_misses'][name] = {
             'ticks': int(arr.size), 'period_ms': 1e3 * period,
             'misses': int(np.sum(arr > period)),
             'median_ms': 1e3 * float(np.median(arr)) if arr.size else float('nan'),
             'max_ms': 1e3 * float(np.max(arr)) if arr.size else float('nan'),
-            'late_p50_ms': 1e3 * float(np.median(late)) if late.size else float('nan'),
-            'late_p99_ms': 1e3 * float(np.percentile(late, 99)) if late.size else float('nan'),
-            'late_max_ms': 1e3 * float(np.max(late)) if late.size else float('nan'),
-            'late_beyond_period': int(np.sum(late > period))}
+            'interval_p50_ms': 1e3 * float(np.median(gaps)) if gaps.size else float('nan'),
+            'interval_p99_ms': 1e3 * float(np.percentile(gaps, 99)) if gaps.size
+            else float('nan'),
+            'interval_max_ms': 1e3 * float(np.max(gaps)) if gaps.size else float('nan'),
+            'intervals_over_2_periods': int(np.sum(gaps > 2 * period))}
     return out
 
 
@@ -335,8 +332,10 @@ def format_summary(s: dict) -> str:
     for name, d in s['deadline_misses'].items():
         lines.append(f"{name} tick: median {d['median_ms']:.3f} ms, max {d['max_ms']:.3f} ms; "
                      f"deadline misses {d['misses']} of {d['ticks']} (period "
-                     f"{d['period_ms']:.0f} ms); timer lateness p50 {d['late_p50_ms']:.1f} / "
-                     f"p99 {d['late_p99_ms']:.1f} / max {d['late_max_ms']:.1f} ms")
+                     f"{d['period_ms']:.0f} ms); interval between ticks p50 "
+                     f"{d['interval_p50_ms']:.1f} / p99 {d['interval_p99_ms']:.1f} / max "
+                     f"{d['interval_max_ms']:.1f} ms, {d['intervals_over_2_periods']} over two "
+                     "periods")
     lines.append(f"bag: {s['bag']}")
     lines += [f'plot: {p}' for p in s['plots']]
     return '\n'.join(lines)
