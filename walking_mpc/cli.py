@@ -12,6 +12,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .exceptions import WalkingMpcError
+
 
 def build_parser() -> argparse.ArgumentParser:
     """Argument parser of every subcommand."""
@@ -42,14 +44,18 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point of ``walking-mpc``."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if args.command == 'simulate':
-        from .simulation import run_cli
-        return run_cli(args)
     if getattr(args, 'import_error', None):
         print(f'walking-mpc {args.command}: unavailable ({args.import_error})', file=sys.stderr)
         return 2
-    mod = __import__(args.module, fromlist=['run'])
-    return int(mod.run(args) or 0)
+    try:
+        if args.command == 'simulate':
+            from .simulation import run_cli
+            return run_cli(args)
+        mod = __import__(args.module, fromlist=['run'])
+        return int(mod.run(args) or 0)
+    except (OSError, WalkingMpcError) as exc:      # bad paths, full disks, refused inputs
+        print(f'walking-mpc {args.command}: error: {exc}', file=sys.stderr)
+        return 1
 
 
 if __name__ == '__main__':
