@@ -128,3 +128,19 @@ def test_cli_simulate_json(tmp_path):
     assert {'status', 'iterations', 'solve_time'} <= set(data['ticks'][0])
     assert png.stat().st_size > 10000
     assert 'largest foot displacement' in proc.stdout
+
+
+def test_xi_bounds_are_not_computed_for_bounded_and_l2():
+    """Section V-E bounds concern l1/linf; elsewhere they are NaN / None, never a fake 0."""
+    import math
+    from walking_mpc.params import WalkingConfig
+    from walking_mpc.simulation import simulate
+    for formulation, computed in (('bounded', False), ('l2', False), ('l1', True)):
+        log = simulate(WalkingConfig().replace(mpc={'formulation': formulation}))
+        s = log.summary()
+        assert (s['max_xi_bound_l1'] is not None) == computed, formulation
+        if computed:        # every tick with a foot that may move has its bound
+            assert all(math.isfinite(r.xi_bound_l1) for r in log.results if r.window.variable)
+        else:
+            assert all(math.isnan(r.xi_bound_l1) and math.isnan(r.xi_bound_linf)
+                       for r in log.results), formulation

@@ -486,8 +486,7 @@ class WalkingMpc:
         res.solve_time, res.update_time, res.iterations = solve_time, update_time, iterations
         res.residual = sol.residual
         res.foot_displacement = dF
-        if formulation == 'bounded':
-            Zfixed = Z
+        # the Section V-E bounds concern l1/linf only: NaN ("not computed") otherwise
         if Zfixed is not None and win.variable:
             self._exact_penalty_bounds(res, win, Zfixed, g)
         elif Zfixed is not None:

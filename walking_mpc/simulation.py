@@ -84,10 +84,11 @@ class SimulationLog:
             'solve_ms_median': float(np.median(solve)) if len(solve) else 0.0,
             'solve_ms_max': float(np.max(solve)) if len(solve) else 0.0,
             'tick_ms_median': float(np.median(tick_ms)) if len(tick_ms) else 0.0,
-            'max_xi_bound_l1': max(xi1, default=0.0),
-            'max_xi_bound_linf': max(xinf, default=0.0),
-            'median_xi_bound_l1': float(np.median(xi1)) if xi1 else 0.0,
-            'median_xi_bound_linf': float(np.median(xinf)) if xinf else 0.0,
+            # None: not computed (the bounds exist for l1 and linf only)
+            'max_xi_bound_l1': max(xi1, default=None),
+            'max_xi_bound_linf': max(xinf, default=None),
+            'median_xi_bound_l1': float(np.median(xi1)) if xi1 else None,
+            'median_xi_bound_linf': float(np.median(xinf)) if xinf else None,
         }
 
     def to_json(self) -> dict:
@@ -338,7 +339,9 @@ def run_cli(args) -> int:
         print(f'  fallen at t = {s["fall_time"]:.1f} s: {s["fall_reason"]}')
     print(f'  fallbacks {s["fallbacks"]}; solve median {s["solve_ms_median"]:.3f} ms, max '
           f'{s["solve_ms_max"]:.3f} ms; tick median {s["tick_ms_median"]:.3f} ms')
-    if any(t['xi_bound_l1'] is not None for t in log.ticks):
+    if s['max_xi_bound_l1'] is None:
+        print('  exact-penalty bound on xi (Section V-E): not computed (l1 and linf only)')
+    else:
         print(f'  exact-penalty bound on xi (Section V-E), median / max over ticks: l1 '
               f'{s["median_xi_bound_l1"]:.0f} / {s["max_xi_bound_l1"]:.3g}, linf '
               f'{s["median_xi_bound_linf"]:.0f} / {s["max_xi_bound_linf"]:.3g} (feet move only '

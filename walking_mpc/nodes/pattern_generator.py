@@ -85,6 +85,7 @@ Run::
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 import os
 from typing import Any
@@ -638,9 +639,11 @@ class PatternGenerator(Node):
             'solve_time': f'{res.solve_time:.6f}', 'update_time': f'{res.update_time:.6f}',
             'iterations': res.iterations, 'residual': f'{res.residual:.3e}',
             'xi_bound_l1': f'{res.xi_bound_l1:.6g}', 'l1_xi': pen.l1_xi,
-            'l1_exact': bool(res.xi_bound_l1 <= pen.l1_xi),
+            'l1_exact': (bool(res.xi_bound_l1 <= pen.l1_xi) if math.isfinite(res.xi_bound_l1)
+                         else 'not computed'),
             'xi_bound_linf': f'{res.xi_bound_linf:.6g}', 'linf_xi': pen.linf_xi,
-            'linf_exact': bool(res.xi_bound_linf <= pen.linf_xi),
+            'linf_exact': (bool(res.xi_bound_linf <= pen.linf_xi)
+                           if math.isfinite(res.xi_bound_linf) else 'not computed'),
             'fallbacks': self._mpc.fallbacks, 'consecutive_failures': self._mpc.failures,
             'diverging': res.diverging,
             'capture_point_error': f'{res.capture_point_error:.6f}',
