@@ -144,3 +144,23 @@ def test_xi_bounds_are_not_computed_for_bounded_and_l2():
         else:
             assert all(math.isnan(r.xi_bound_l1) and math.isnan(r.xi_bound_linf)
                        for r in log.results), formulation
+
+
+@pytest.mark.parametrize('ff_mode', ['theta', 'two_theta', 'hull'])
+@pytest.mark.parametrize('initial_ds', [0.4, 0.6])
+def test_exact_penalties_never_move_a_foot_without_a_push(ff_mode, initial_ds):
+    """l1 (20) and l-inf (21) are exact: without a push every foot lands on its reference."""
+    from walking_mpc.footsteps import straight_plan
+    from walking_mpc.params import WalkingConfig
+    from walking_mpc.simulation import simulate
+    for formulation in ('l1', 'linf'):
+        cfg = WalkingConfig().replace(mpc={'formulation': formulation, 'ff_mode': ff_mode},
+                                      gait={'initial_double_support_duration': initial_ds})
+        log = simulate(cfg, straight_plan(15, 0.04, cfg.gait))
+        s = log.summary()
+        assert not s['fallen'] and s['steps_taken'] == 15
+        assert s['max_foot_displacement'] < 1e-7, (formulation, s['max_foot_displacement'])
+        # with a margin: the final double support ramps to the mid-point (its reference used
+        # to overshoot to theta 2/3 and come back, which lifted the l-inf bound to 3552)
+        assert s['max_xi_bound_linf'] < 0.85 * cfg.penalty.linf_xi, s['max_xi_bound_linf']
+        assert s['max_xi_bound_l1'] < 0.85 * cfg.penalty.l1_xi, s['max_xi_bound_l1']

@@ -76,7 +76,7 @@ def test_window_starting_in_double_support_is_ff():
           kind=[D] + [S] * 4 + [D] * 2 + [S] * 4 + [D] * 2 + [D] * 2,
           a=[1] + [2] * 4 + [2, 2] + [3] * 4 + [3] * 4,
           b=[2] + [2] * 4 + [3, 3] + [3] * 4 + [4] * 4,
-          theta=[2 / 3] + [0] * 4 + [1 / 3, 2 / 3] + [0] * 4 + [1 / 3, 2 / 3, 0.5, 0.5],
+          theta=[2 / 3] + [0] * 4 + [1 / 3, 2 / 3] + [0] * 4 + [0.25, 0.5, 0.5, 0.5],  # final DS
           ff=[True] + [False] * 14,
           yaw=[0.0] + [0.1] * 6 + [0.2] * 8)
     assert win.variable == [3, 4]
@@ -97,9 +97,9 @@ def test_window_at_stop_ends_centred():
     tl = timeline()
     tl.land_steps(20)
     win = build_window(tl, 20, N, MPC)               # now: DS 3 -> 4 (last), samples 21 ..
-    check(win, kind=[D] * N, a=[3] * N, b=[4] * N, theta=[2 / 3] + [0.5] * (N - 1),
+    check(win, kind=[D] * N, a=[3] * N, b=[4] * N, theta=[0.5] * N,   # final DS: up to 0.5
           ff=[True] * N, yaw=[0.2] * N)
-    np.testing.assert_allclose(win.zmp_ref[1:], np.tile((F[3] + F[4]) / 2, (N - 1, 1)))
+    np.testing.assert_allclose(win.zmp_ref, np.tile((F[3] + F[4]) / 2, (N, 1)))
     win = build_window(tl, 30, N, MPC)
     assert win.standing and win.variable == []
     np.testing.assert_allclose(win.zmp_ref, np.tile((F[3] + F[4]) / 2, (N, 1)))
@@ -151,3 +151,16 @@ def test_window_after_velocity_start_rotates_rectangles():
           yaw=[0.0] * 9 + [0.24] * 6)
     assert win.variable == [2, 3]
     assert tl.steps[3].yaw == pytest.approx(0.48)
+
+
+def test_final_double_support_ramps_monotonically_to_the_mid_point():
+    from walking_mpc.footsteps import straight_plan, Timeline
+    from walking_mpc.params import MpcParams, GaitParams
+    from walking_mpc.window import build_window
+    gait = GaitParams()
+    tl = Timeline.from_plan(straight_plan(4, 0.04, gait), 0.1, gait)
+    last = len(tl.steps) - 1
+    td = tl.steps[last].touchdown
+    win = build_window(tl, td - 3, 15, MpcParams())
+    th = [t for t, b, k in zip(win.theta, win.step_b, win.kind) if b == last and k != 0]
+    assert th == sorted(th) and max(th) == pytest.approx(0.5) and th[-1] == 0.5

@@ -61,10 +61,18 @@ class Window:
         return self.centres[j]
 
 
-def theta_reference(j: int, n: int, profile: tuple) -> float:
-    """Predefined theta of DS sample j (0-based) of n: ``profile[j]`` or (j + 1) / (n + 1)."""
+def theta_reference(j: int, n: int, profile: tuple, final: bool = False) -> float:
+    """
+    Predefined theta of DS sample j (0-based) of n: ``profile[j]`` or (j + 1) / (n + 1).
+
+    The final double support (the robot stops between the last two steps) ramps to the
+    mid-point instead, 0.5 (j + 1) / n, so that its reference never passes the standing
+    theta 0.5 that follows (with (j + 1) / (n + 1) it went 1/3, 2/3, then back to 0.5).
+    """
     if n <= 0:
         return 0.5
+    if final:
+        return 0.5 * (j + 1.0) / n
     if len(profile) == n:
         return float(profile[j])
     return (j + 1.0) / (n + 1.0)
@@ -88,6 +96,7 @@ def build_window(timeline: Timeline, tick: int, N: int, params: MpcParams,
     now_double = now[0] == 'double'
     standing = now_double and now[4] == 0
     profile = params.theta_profile
+    last_step = len(timeline.steps) - 1
     # plain Python lists, one array each at the end: at N ~ 15 this beats NumPy scalar writes
     kind, a_list, b_list, theta, ff = [], [], [], [], []
     for k_, a, b, jj, n in phases[1:]:
@@ -99,7 +108,7 @@ def build_window(timeline: Timeline, tick: int, N: int, params: MpcParams,
             ff.append(False)
         else:
             kind.append(DOUBLE)
-            theta.append(theta_reference(jj, n, profile))
+            theta.append(theta_reference(jj, n, profile, final=b == last_step))
             ff.append(now_double and a == now[1] and b == now[2])
     steps = timeline.steps
     lock_ticks = params.lock_time / T
