@@ -19,14 +19,27 @@ acceleration), ``com_state`` (nav_msgs/Odometry, the estimate from encoders + IM
 MuJoCo's ground truth), ``zmp_measured`` (geometry_msgs/PointStamped, the FSR ZMP),
 ``/diagnostics`` (ERROR once fallen, the fall time).
 
+Controller (``controller: true``): the node also runs what ``walking-mpc physics`` runs below
+the MPC (:class:`walking_mpc.physics.controller.PlanFollower`: DCM stabilizer, stance feet held
+at their measured poses, whole-body IK) on ``com_trajectory`` and ``footsteps/actual`` from
+``walking_pattern_generator``, every period, and publishes the ``joint_targets`` it applies
+(``whole_body_ik`` is then not needed; its ``joint_targets`` are ignored). Before the first
+plan the robot stands on its initial posture.
+
 Lockstep (``lockstep: true``): the plant advances from t to t + dt only after a
 ``joint_targets`` stamped at t or later has arrived (the controller has answered the clock
-t); the run is then independent of CPU load. A free-running plant holds the last targets.
+t); with ``controller: true``, only while a ``com_trajectory`` stamped later than
+t - ``plan_period`` has arrived (the generator has answered its last tick), the plant running
+free until the first plan (the generator waits for an estimate). The run is then independent
+of CPU load. A plant that waited ``lockstep_timeout`` of wall time advances anyway (counted on
+``/diagnostics``: a generator that stopped does not freeze the clock). A free-running plant
+holds the last targets.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -42,12 +55,14 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from walking_mpc.exceptions import ConfigError
+from walking_mpc.exceptions import ConfigError, WalkingMpcError
 from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.nodes.conversions import (fill_com_odometry, fill_point, fill_stamp,
                                            stamp_to_ns)
+from walking_mpc.nodes.ik import com_plan_from_msg, steps_from_msg
 from walking_mpc.nodes.simulator import plan_from_msg
 from walking_mpc.params import _Validated, param, WalkingConfig
+from walking_mpc.physics.controller import PlanFollower
 from walking_mpc.physics.model import PlantParams
 from walking_mpc.physics.runner import PlantRunner
 
@@ -65,6 +80,16 @@ class MujocoSimulatorParams(_Validated):
                                     '', 0.01, 100.0, read_only=True, positive=True)
     lockstep: bool = param(False, 'Advance only when joint_targets for the current time '
                            'arrived', '', read_only=True)
+    controller: bool = param(False, 'Run stabilizer, anchored feet and IK on com_trajectory '
+                             'and footsteps/actual; publish joint_targets', '', read_only=True)
+    plan_period: float = param(0.1, 'controller + lockstep: period of the com_trajectory '
+                               '(mpc.sampling_period)', 's', 0.001, 10.0, read_only=True,
+                               positive=True)
+    lockstep_timeout: float = param(2.0, 'lockstep: wall time waited before advancing anyway',
+                                    's', 0.01, 1000.0, read_only=True, positive=True)
+    settle_duration: float = param(0.0, 'Standing time before the first /clock (the servos '
+                                   'holding the initial posture)', 's', 0.0, 10.0,
+                                   read_only=True)
     start_time: float = param(100.0, 'Simulated time of the first /clock', 's', 0.0, 1e6,
                               read_only=True)
     leg_kp: float = param(200.0, 'Position gain of the leg servos', 'N m/rad', 1.0, 1e4,
@@ -113,7 +138,8 @@ class MujocoSimulator(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         p = self.params
         self.runner = PlantRunner(lipm, plant_params=PlantParams(leg_kp=p.leg_kp),
-                                  filter_period=p.control_period, initial_com=p.initial_com)
+                                  filter_period=p.control_period, initial_com=p.initial_com,
+                                  settle_duration=p.settle_duration)
         self._index = {n: i for i, n in enumerate(self.runner.joint_names)}
         self._targets = self.runner.initial_targets
         self._targets_ns = -1
@@ -121,9 +147,15 @@ class MujocoSimulator(Node):
         self._pushes: list[tuple[int, int, np.ndarray]] = []
         self._dt_ns = int(round(p.control_period * 1e9))
         self._t_ns = int(round(p.start_time * 1e9))
-        self.dropped = {'joint_targets': 0, 'push': 0, 'com_trajectory': 0}
+        self.dropped = {'joint_targets': 0, 'push': 0, 'com_trajectory': 0,
+                        'footsteps/actual': 0}
         self.steps = 0
         self._lipm = lipm
+        self.follower = PlanFollower(self.runner, dt=p.control_period) if p.controller else None
+        self._plan_ns = None        # stamp of the last com_trajectory
+        self._wait_since = None     # wall time the lockstep wait began
+        self.lockstep_timeouts = 0
+        self.ik_failures = 0
 
         self._clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
         self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
@@ -131,7 +163,12 @@ class MujocoSimulator(Node):
         self._odom_pub = self.create_publisher(Odometry, 'com_state', 10)
         self._zmp_pub = self.create_publisher(PointStamped, 'zmp_measured', 10)
         self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self.create_subscription(JointState, 'joint_targets', self._on_joint_targets, 10)
+        if p.controller:
+            self._targets_pub = self.create_publisher(JointState, 'joint_targets', 10)
+            self.create_subscription(MultiDOFJointTrajectory, 'footsteps/actual',
+                                     self._on_footsteps, 1)
+        else:
+            self.create_subscription(JointState, 'joint_targets', self._on_joint_targets, 10)
         self.create_subscription(WrenchStamped, 'push', self._on_push, 10)
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
                                  self._on_com_trajectory, 1)
@@ -186,15 +223,39 @@ class MujocoSimulator(Node):
 
     def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
         try:
-            self._plan = plan_from_msg(msg, self.params.frame_id)
+            plan = plan_from_msg(msg, self.params.frame_id)
+            if self.follower is not None:
+                self.follower.set_plan(com_plan=com_plan_from_msg(msg, self.params.frame_id))
+                self._plan_ns = stamp_to_ns(msg.header.stamp)
+            self._plan = plan
         except ValueError as exc:
             self._drop('com_trajectory', str(exc))
 
+    def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
+        try:
+            self.follower.set_plan(steps=steps_from_msg(msg, self.params.frame_id))
+        except ValueError as exc:
+            self._drop('footsteps/actual', str(exc))
+
+    def _waiting(self) -> bool:
+        """Lockstep: the input for the current time has not arrived."""
+        if self.follower is None:
+            return self._targets_ns < self._t_ns
+        if self._plan_ns is None:
+            return False                     # stand until the generator starts
+        return self._plan_ns + int(round(self.params.plan_period * 1e9)) <= self._t_ns
+
     def _on_tick(self) -> None:
-        """Advance one period (in lockstep only once the targets for now arrived)."""
-        if self.params.lockstep and self._targets_ns < self._t_ns:
-            self._publish_clock()            # ask again: the controller may have missed it
-            return
+        """Advance one period (in lockstep only once the input for now arrived)."""
+        if self.params.lockstep and self._waiting():
+            now = time.monotonic()
+            if self._wait_since is None:
+                self._wait_since = now
+            if now - self._wait_since < self.params.lockstep_timeout:
+                self._publish_clock()        # ask again: the controller may have missed it
+                return
+            self.lockstep_timeouts += 1
+        self._wait_since = None
         self.step()
 
     def step(self) -> None:
@@ -203,7 +264,20 @@ class MujocoSimulator(Node):
         mid = 0.5 * (t0 + t1)
         force = sum((acc for s, e, acc in self._pushes if s <= mid < e), np.zeros(3))
         jerk = None if self._plan is None else self._plan.jerk_at(mid)
+        if self.follower is not None and self.follower.ready and not self.runner.plant.fallen:
+            try:
+                self._targets, jerk = self.follower.command(t0 * 1e-9)
+            except WalkingMpcError as exc:    # refused plan: hold the last targets
+                self.ik_failures += 1
+                self.get_logger().warning(f'controller: {exc}', throttle_duration_sec=WARN_PERIOD)
+            else:
+                msg = JointState(name=list(self.runner.joint_names))
+                fill_stamp(msg.header.stamp, t0)
+                msg.position = [float(v) for v in self._targets]
+                self._targets_pub.publish(msg)
         out = self.runner.advance(self.params.control_period, self._targets, jerk, force)
+        if self.follower is not None and self.follower.ready:
+            self.follower.after_step()
         self._t_ns = t1
         self._pushes = [p for p in self._pushes if p[1] > t1]
         self.steps += 1
@@ -247,7 +321,9 @@ class MujocoSimulator(Node):
             status.level = DiagnosticStatus.OK
             status.message = 'standing'
         status.values = [KeyValue(key='time', value=f'{out.time:.3f}'),
-                         KeyValue(key='steps', value=str(self.steps))]
+                         KeyValue(key='steps', value=str(self.steps)),
+                         KeyValue(key='lockstep_timeouts', value=str(self.lockstep_timeouts)),
+                         KeyValue(key='ik_failures', value=str(self.ik_failures))]
         diag = DiagnosticArray(status=[status])
         fill_stamp(diag.header.stamp, t)
         self._diag_pub.publish(diag)

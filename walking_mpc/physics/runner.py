@@ -47,12 +47,15 @@ class PlantRunner:
     :param estimator_params: :class:`EstimatorParams`.
     :param filter_period: Period of the estimator [s] (the expected ``advance`` duration).
     :param initial_com: (x, y) [m] midpoint of the initial feet.
+    :param settle_duration: Standing time [s] before the estimator starts and time 0 (the
+        servos holding the initial posture, as ``run_physics``'s ``settle_duration``).
     """
 
     def __init__(self, lipm: LipmParams | None = None, gait: GaitParams | None = None,
                  plant_params: PlantParams | None = None,
                  estimator_params: EstimatorParams | None = None,
-                 filter_period: float = 0.01, initial_com=(0.0, 0.0)):
+                 filter_period: float = 0.01, initial_com=(0.0, 0.0),
+                 settle_duration: float = 0.0):
         self.lipm = lipm or LipmParams()
         gait = gait or GaitParams()
         self.robot = load_robot('nao')
@@ -60,12 +63,15 @@ class PlantRunner:
         x0, y0 = float(initial_com[0]), float(initial_com[1])
         soles = {'left': xyzyaw_to_pose(np.array([x0, y0 + w, 0.0, 0.0])),
                  'right': xyzyaw_to_pose(np.array([x0, y0 - w, 0.0, 0.0]))}
-        ik = WholeBodyIk(self.robot)
+        self.soles = soles          # initial sole poses (world)
+        self.ik = ik = WholeBodyIk(self.robot)
         self.q0 = ik.initialize(np.array([x0, y0, self.lipm.com_height]), soles['left'],
                                 soles['right'], 0.0).q
         self.joint_names = list(self.robot.joint_names)
         self.plant = MujocoPlant(self.joint_names, plant_params)
         self.plant.reset(self.q0)
+        if settle_duration > 0.0:
+            self.plant.step(settle_duration)
         est = estimator_params or EstimatorParams()
         self.estimator = KinematicEstimator(self.robot, est, soles, 'right')
         self.filter = LipmFilter(filter_period, self.lipm.com_height, self.lipm.gravity, est)
@@ -76,6 +82,11 @@ class PlantRunner:
         self._last = first
         self._encoders = self.plant.sensors().encoders
         self.t0 = self.plant.time
+
+    @property
+    def last_estimate(self):
+        """The last :class:`~walking_mpc.physics.estimator.KinematicEstimate`."""
+        return self._last
 
     @property
     def initial_targets(self) -> np.ndarray:

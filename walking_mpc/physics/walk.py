@@ -41,7 +41,8 @@ from ..ik.swing import SoleScheduler, StepTarget, xyzyaw_to_pose
 from ..mpc import WalkingMpc
 from ..params import _Validated, param, WalkingConfig
 from ..simulation import Push
-from .estimator import EstimatorParams, KinematicEstimator, LipmFilter, yaw_of
+from .controller import anchored_soles, mean_yaw
+from .estimator import EstimatorParams, KinematicEstimator, LipmFilter
 from .model import PlantParams
 from .plant import MujocoPlant
 from .stabilizer import DcmStabilizer, StabilizerParams
@@ -233,11 +234,8 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
         j = min(int((t - com_plan.times[0]) / T + 1e-9), len(com_plan.jerk) - 1)
         jerk = com_plan.jerk[j][:2]
         targets = sched.sample(t, initial)
-        soles = {s: targets[s][0] for s in ('left', 'right')}
-        if params.anchor_stance:
-            for side in ('left', 'right'):
-                if targets[side][1] and (estimate.contacts[side] or side == estimate.stance):
-                    soles[side] = estimator.anchor[side]
+        soles = anchored_soles(targets, estimate, estimator.anchor) if params.anchor_stance \
+            else {s: targets[s][0] for s in ('left', 'right')}
         com_cmd = sample.position.copy()
         out = None
         if params.stabilizer:
@@ -245,11 +243,7 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
                               filt.state, None if estimate.zmp is None else
                               estimate.zmp - filt.force / filt.omega2, filt.force)
             com_cmd[:2] += out.offset + stab.sag
-        yaw = np.arctan2(np.sin(yaw_of(soles['left'].rotation))
-                         + np.sin(yaw_of(soles['right'].rotation)),
-                         np.cos(yaw_of(soles['left'].rotation))
-                         + np.cos(yaw_of(soles['right'].rotation)))
-        ik_res = ik.solve(com_cmd, soles['left'], soles['right'], float(yaw), dt)
+        ik_res = ik.solve(com_cmd, soles['left'], soles['right'], mean_yaw(soles), dt)
         force = np.zeros(3)
         if push is not None and push.start <= t + 1e-9 < push.start + push.duration:
             force[:2] = (push.fx, push.fy)

@@ -15,6 +15,15 @@ One private ``rclpy.Context`` (a random DDS domain, discovery limited to this ma
 * 8 s: turn, vx = 0.05 m/s and wz = 0.3 rad/s;
 * 11.5 s: stop, zero ``cmd_vel``.
 
+``--plant mujoco``: ``mujoco_simulator`` (NAO in MuJoCo) replaces ``lipm_simulator`` and
+``whole_body_ik``: with ``controller`` it runs the stabilizer, the anchored stance feet and
+the IK of ``walking-mpc physics`` on the generator's plan, in ``lockstep`` (it waits for each
+tick's plan), and publishes ``/clock``; the generator and the driver run on ``use_sim_time``
+and the scenario is played in simulated time. The generator takes c'' from its plan
+(``zmp_measured`` remapped away) and small innovation gates with every excess blended
+(``MUJOCO_ESTIMATOR``; with its defaults its plan runs away within 0.5 s). The summary adds
+whether the plant fell, from its ``/diagnostics``.
+
 The push is stamped, not sent "now": the recovery depends strongly on the phase of the gait
 at which the push starts. With the default 1.2 N (+y), ``simulate`` (the core loop, l1)
 absorbs it from the start of a single support (16 mm of foot repositioning on the right foot,
@@ -71,6 +80,15 @@ PUSH_DURATION = 0.4     # [s] one single support (gait.single_support_duration)
 SUBSTEPS = 10           # simulator ticks per MPC period: com_state at 100 Hz
 BACK_TOLERANCE = 1e-3   # [m] a foot this close to its reference is "back"
 CMD_VEL_PERIOD = 0.1    # [s] the driver repeats its goal, as a teleop does
+MUJOCO_SETTLE = 0.3     # [s] the MuJoCo NAO stands before time 0 (as walking-mpc physics)
+# --plant mujoco: the generator's c'' comes from its plan, not from the FSR ZMP
+MUJOCO_GENERATOR_ARGS = ['--ros-args', '-r', 'zmp_measured:=zmp_measured_unused']
+# --plant mujoco: small innovation gates, every estimate beyond them blended, none believed
+# outright: the generator's state follows the estimate by a bounded step per tick
+MUJOCO_ESTIMATOR = {'estimator.innovation_position': 0.002,
+                    'estimator.innovation_velocity': 0.02,
+                    'estimator.innovation_reject_ratio': 1e6,
+                    'estimator.innovation_timeout': 10.0}
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -85,6 +103,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--domain-id', type=int, default=None,
                         help='ROS_DOMAIN_ID (default: random in 1..230)')
     parser.add_argument('--quiet', action='store_true', help='no progress lines')
+    parser.add_argument('--plant', default='lipm', choices=('lipm', 'mujoco'),
+                        help='lipm_simulator (wall time), or mujoco_simulator: NAO in MuJoCo '
+                             'with its stabilizer, anchored feet and IK, in lockstep on its '
+                             '/clock (simulated time)')
     parser.add_argument('--layout', default='single', choices=('single', 'threads'),
                         help='one SingleThreadedExecutor for all nodes, or a '
                              'MultiThreadedExecutor with a thread per node')
@@ -135,7 +157,7 @@ def single_support_start(window, tick_ns: int, period: float) -> int | None:
 
 def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float = 15.0,
              push_force: float = 1.2, domain_id: int | None = None, log=print,
-             layout: str = 'single') -> dict:
+             layout: str = 'single', plant: str = 'lipm') -> dict:
     """
     Run the closed loop, record it, plot it and summarise it.
 
@@ -150,6 +172,7 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
     from walking_mpc.nodes.conversions import ns_to_stamp
     from walking_mpc.nodes.guard import guard_node
     from walking_mpc.nodes.ik import WholeBodyIkNode
+    from walking_mpc.nodes.mujoco_simulator import MujocoSimulator
     from walking_mpc.nodes.pattern_generator import PatternGenerator
     from walking_mpc.nodes.simulator import LipmSimulator
     from walking_mpc.tools.recorder import BagRecorder, read_bag
@@ -165,17 +188,27 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain)
     nodes = []
+    mujoco = plant == 'mujoco'
+    sim_time = [Parameter('use_sim_time', value=True)] if mujoco else []
     try:
-        sim = LipmSimulator(context=ctx, parameter_overrides=[
-            Parameter('push_duration', value=PUSH_DURATION),
-            Parameter('substeps', value=SUBSTEPS)])
+        if mujoco:      # the plant node also runs stabilizer, anchored feet and IK
+            sim = _timed(MujocoSimulator)(context=ctx, parameter_overrides=[
+                Parameter('push_duration', value=PUSH_DURATION),
+                Parameter('controller', value=True), Parameter('lockstep', value=True),
+                Parameter('settle_duration', value=MUJOCO_SETTLE)])
+        else:
+            sim = LipmSimulator(context=ctx, parameter_overrides=[
+                Parameter('push_duration', value=PUSH_DURATION),
+                Parameter('substeps', value=SUBSTEPS)])
         gen = _timed(PatternGenerator)(context=ctx, parameter_overrides=[
-            Parameter('mpc.formulation', value=formulation)])
-        ik = _timed(WholeBodyIkNode)(context=ctx)
+            Parameter('mpc.formulation', value=formulation)] + sim_time + (
+                [Parameter(k, value=v) for k, v in MUJOCO_ESTIMATOR.items()] if mujoco else []),
+            cli_args=MUJOCO_GENERATOR_ARGS if mujoco else None)
+        ik = None if mujoco else _timed(WholeBodyIkNode)(context=ctx)
         rec = BagRecorder(bag, RECORDED, context=ctx)
-        driver = rclpy.create_node('demo_driver', context=ctx)
-        nodes = [sim, gen, ik, rec, driver]
-        for n in nodes[:4]:     # a callback exception is logged and survived, as in spin_node
+        driver = rclpy.create_node('demo_driver', context=ctx, parameter_overrides=sim_time)
+        nodes = [n for n in (sim, gen, ik, rec, driver) if n is not None]
+        for n in nodes[:-1]:    # a callback exception is logged and survived, as in spin_node
             guard_node(n)
         cmd_pub = driver.create_publisher(Twist, 'cmd_vel', 10)
         push_pub = driver.create_publisher(WrenchStamped, 'push', 10)
@@ -185,15 +218,17 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
             ex = SingleThreadedExecutor(context=ctx)
         for n in nodes:
             ex.add_node(n)
-        log(f'demo: domain {domain}, formulation {formulation}, {duration:.1f} s, bag {bag}')
+        log(f'demo: domain {domain}, formulation {formulation}, {duration:.1f} s, plant {plant}, '
+            f'bag {bag}')
         events = [(t * scale, vx, wz) for t, vx, wz in SCENARIO]
         pushed = None       # ROS time [s] at which the push begins
         start = time.monotonic()
+        start_sim = sim.time if mujoco else 0.0
         next_progress = 0.0
         goal = Twist()
         next_goal = 0.0     # the goal is repeated at 10 Hz, as a teleop does (cmd_vel_timeout)
         while True:
-            now = time.monotonic() - start
+            now = sim.time - start_sim if mujoco else time.monotonic() - start
             if now >= duration:
                 break
             while events and now >= events[0][0]:
@@ -225,14 +260,18 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
                 next_progress += 1.0
                 # steps are reported around the window only: count by step index
                 landed = 1 + max((s.index for s in res.footsteps if s.landed), default=-1)
-                c = sim.state[0]
+                c = sim.runner.filter.state[0] if mujoco else sim.state[0]
                 log(f'  t={now:5.2f} s  tick {res.tick:4d}  CoM ({c[0]:+.3f}, {c[1]:+.3f}) m  '
                     f'landed {landed:2d}  solve {1e3 * res.solve_time:6.3f} ms  {res.status}')
             ex.spin_once(timeout_sec=0.002)
         cmd_pub.publish(Twist())
         period = gen.config.mpc.sampling_period
-        timing = {'generator': (list(gen.tick_times), period, np.diff(gen.starts)),
-                  'ik': (list(ik.tick_times), ik.dt, np.diff(ik.starts))}
+        timing = {'generator': (list(gen.tick_times), period, np.diff(gen.starts))}
+        if mujoco:
+            timing['plant'] = (list(sim.tick_times), sim.params.control_period,
+                               np.diff(sim.starts))
+        else:
+            timing['ik'] = (list(ik.tick_times), ik.dt, np.diff(ik.starts))
         fallbacks = gen.mpc.fallbacks
         ex.shutdown(timeout_sec=1.0)    # no callback runs (in another thread) any more
         rec.close()
@@ -244,7 +283,8 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
     plots = plot.plot_data(data, out, gen_bounds(), None)
     summary = summarise(data, timing, pushed)
     summary.update({'bag': str(bag), 'plots': [str(p) for p in plots], 'domain_id': domain,
-                    'layout': layout, 'formulation': formulation, 'fallbacks': fallbacks})
+                    'layout': layout, 'formulation': formulation, 'fallbacks': fallbacks,
+                    'plant': plant})
     return summary
 
 
@@ -264,9 +304,18 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
     """
     t0 = plot.start_time(data)
     diverging, cp_error = [], 0.0
+    plant_fallen, fall_message, lockstep_timeouts = None, None, 0
     for _, msg in plot._topic(data, 'diagnostics'):
         for status in msg.status:
             values = {kv.key: kv.value for kv in status.values}
+            if status.name.startswith('mujoco_simulator'):    # the MuJoCo plant
+                level = status.level
+                fell = (ord(level) if isinstance(level, (bytes, str)) else int(level)) >= 2
+                if fell and not plant_fallen:
+                    fall_message = status.message
+                plant_fallen = bool(plant_fallen) or fell
+                lockstep_timeouts = max(lockstep_timeouts,
+                                        int(values.get('lockstep_timeouts', 0)))
             if 'pattern' in status.name and 'diverging' in values:
                 if values['diverging'] == 'True':
                     diverging.append(plot._stamp(msg.header) - t0)
@@ -294,7 +343,8 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
            else None, 'max_capture_point_error_m': cp_error,
            'solve_time_ms': {'median': 1e3 * float(np.median(solve)) if solve else float('nan'),
                              'max': 1e3 * float(np.max(solve)) if solve else float('nan')},
-           'ticks': len(solve), 'deadline_misses': {}}
+           'ticks': len(solve), 'deadline_misses': {}, 'plant_fallen': plant_fallen,
+           'plant_fall': fall_message, 'lockstep_timeouts': lockstep_timeouts}
     for name, (times, period, gaps) in timing.items():
         arr, gaps = np.asarray(times), np.asarray(gaps)
         out['deadline_misses'][name] = {
@@ -326,6 +376,9 @@ def format_summary(s: dict) -> str:
     lines.append('diverged: ' + (f"yes, from t={s['first_divergence_time']:.2f} s (capture "
                                  f"point up to {1e3 * s['max_capture_point_error_m']:.0f} mm "
                                  "outside the supports)" if s['diverged'] else 'no'))
+    if s.get('plant_fallen') is not None:
+        fell = f"yes, {s['plant_fall']}" if s['plant_fallen'] else 'no'
+        lines.append(f"plant (MuJoCo) fell: {fell}; lockstep timeouts {s['lockstep_timeouts']}")
     st = s['solve_time_ms']
     lines.append(f"solve time: median {st['median']:.3f} ms, max {st['max']:.3f} ms over "
                  f"{s['ticks']} ticks")
@@ -345,6 +398,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the demo from parsed arguments and print the summary."""
     log = (lambda *a, **k: None) if args.quiet else print
     summary = run_demo(args.output, args.formulation, args.duration, args.push_force,
-                       args.domain_id, log, args.layout)
+                       args.domain_id, log, args.layout, args.plant)
     print(format_summary(summary))
-    return 0 if summary['steps_taken'] > 0 and not summary['diverged'] else 1
+    return 0 if summary['steps_taken'] > 0 and not summary['diverged'] and \
+        not summary.get('plant_fallen') else 1
