@@ -282,11 +282,10 @@ def save_comparison(logs: list, path: str) -> None:
 
 
 # ---------------------------------------------------------------------- CLI
-def add_arguments(p) -> None:
-    """Arguments of ``walking-mpc simulate``."""
+def add_walk_arguments(p) -> None:
+    """Add the walk options of ``simulate`` and ``physics``: configuration, formulation, plan."""
     p.add_argument('--config', help='YAML parameter file (default: installed walking_mpc.yaml)')
     p.add_argument('--formulation', choices=['bounded', 'jerk', 'l2', 'l1', 'linf'])
-    p.add_argument('--solver', choices=['daqp', 'proxsuite', 'quadprog'])
     p.add_argument('--steps', type=int, default=10, help='number of steps of the default plan')
     p.add_argument('--step-length', type=float, default=0.04, help='[m] default plan')
     p.add_argument('--yaw-rate', type=float, default=0.0, help='[rad/step] default plan')
@@ -294,6 +293,12 @@ def add_arguments(p) -> None:
     p.add_argument('--vx', type=float, help='velocity goal [m/s] (velocity mode)')
     p.add_argument('--vy', type=float, default=0.0)
     p.add_argument('--wz', type=float, default=0.0)
+
+
+def add_arguments(p) -> None:
+    """Arguments of ``walking-mpc simulate``."""
+    add_walk_arguments(p)
+    p.add_argument('--solver', choices=['daqp', 'proxsuite', 'quadprog'])
     p.add_argument('--duration', type=float, help='[s] simulated time')
     p.add_argument('--push', nargs=4, type=float, metavar=('FX', 'FY', 'START', 'DURATION'),
                    help='force [N] on the CoM from START for DURATION [s]')

@@ -30,7 +30,7 @@ import numpy as np
 from ..exceptions import WalkingMpcError
 from ..footsteps import load_plan, straight_plan
 from ..params import load_config
-from ..simulation import Push
+from ..simulation import add_walk_arguments, Push
 from .model import PlantParams
 from .walk import FEEDBACKS, PhysicsLog, PhysicsParams, run_physics
 
@@ -187,20 +187,12 @@ def save_gif(log: PhysicsLog, path: str, fps: int = 20) -> None:
 # ---------------------------------------------------------------------- CLI
 def add_arguments(p) -> None:
     """Arguments of ``walking-mpc physics``."""
-    p.add_argument('--config', help='YAML parameter file (default: installed walking_mpc.yaml)')
-    p.add_argument('--formulation', choices=['bounded', 'jerk', 'l2', 'l1', 'linf'])
-    p.add_argument('--steps', type=int, default=10, help='number of steps of the default plan')
-    p.add_argument('--step-length', type=float, default=0.04, help='[m] default plan')
-    p.add_argument('--yaw-rate', type=float, default=0.0, help='[rad/step] default plan')
-    p.add_argument('--plan', help='footstep plan file (YAML or JSON)')
-    p.add_argument('--vx', type=float, help='velocity goal [m/s] (velocity mode)')
-    p.add_argument('--vy', type=float, default=0.0)
-    p.add_argument('--wz', type=float, default=0.0)
+    add_walk_arguments(p)
     p.add_argument('--duration', type=float, help='[s] simulated time (default: the plan)')
     p.add_argument('--push', nargs=4, type=float, metavar=('FX', 'FY', 'T0', 'DURATION'),
                    help='force [N] on the torso from T0 for DURATION [s]')
     p.add_argument('--kp', type=float, default=PlantParams().leg_kp,
-                   help='leg servo gain [N m/rad] (kv = kp / 100)')
+                   help='leg servo gain [N m/rad] (kv = kv_ratio kp, model.PlantParams)')
     p.add_argument('--feedback', choices=FEEDBACKS, default='estimate',
                    help='state given to the MPC: estimate (default), open_loop, raw')
     p.add_argument('--no-stabilizer', action='store_true', help='DCM stabilizer off')
