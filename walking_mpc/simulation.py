@@ -295,6 +295,28 @@ def add_walk_arguments(p) -> None:
     p.add_argument('--wz', type=float, default=0.0)
 
 
+def walk_from_args(args, **mpc_changes):
+    """
+    Build the configuration, plan and velocity goal from :func:`add_walk_arguments` options.
+
+    :param mpc_changes: Further ``mpc`` fields to set (None values are ignored).
+    :return: (config, plan or None, goal (vx, vy, wz) or None).
+    :raises WalkingMpcError: For a bad configuration or plan file.
+    """
+    config = load_config(args.config)
+    changes = {k: v for k, v in {'formulation': args.formulation, **mpc_changes}.items()
+               if v}
+    if changes:
+        config = config.replace(mpc=changes)
+    plan = None
+    if args.plan:
+        plan = load_plan(args.plan, config.gait)
+    elif args.vx is None:
+        plan = straight_plan(args.steps, args.step_length, config.gait, args.yaw_rate)
+    goal = None if args.vx is None else (args.vx, args.vy, args.wz)
+    return config, plan, goal
+
+
 def add_arguments(p) -> None:
     """Arguments of ``walking-mpc simulate``."""
     add_walk_arguments(p)
@@ -310,20 +332,7 @@ def add_arguments(p) -> None:
 def run_cli(args) -> int:
     """Run ``walking-mpc simulate``; prints a summary, returns 0 (1 on a config error)."""
     try:
-        config = load_config(args.config)
-        changes = {}
-        if args.formulation:
-            changes['formulation'] = args.formulation
-        if args.solver:
-            changes['solver'] = args.solver
-        if changes:
-            config = config.replace(mpc=changes)
-        plan = None
-        if args.plan:
-            plan = load_plan(args.plan, config.gait)
-        elif args.vx is None:
-            plan = straight_plan(args.steps, args.step_length, config.gait, args.yaw_rate)
-        goal = None if args.vx is None else (args.vx, args.vy, args.wz)
+        config, plan, goal = walk_from_args(args, solver=args.solver)
         push = Push(*args.push) if args.push else None
         log = simulate(config, plan, goal, args.duration, push)
     except WalkingMpcError as exc:

@@ -28,9 +28,7 @@ import sys
 import numpy as np
 
 from ..exceptions import WalkingMpcError
-from ..footsteps import load_plan, straight_plan
-from ..params import load_config
-from ..simulation import add_walk_arguments, Push
+from ..simulation import add_walk_arguments, Push, walk_from_args
 from .model import PlantParams
 from .walk import FEEDBACKS, PhysicsLog, PhysicsParams, run_physics
 
@@ -204,15 +202,7 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     """Run ``walking-mpc physics``: print the summary; 0, or 1 on a configuration error."""
     try:
-        config = load_config(args.config)
-        if args.formulation:
-            config = config.replace(mpc={'formulation': args.formulation})
-        plan = None
-        if args.plan:
-            plan = load_plan(args.plan, config.gait)
-        elif args.vx is None:
-            plan = straight_plan(args.steps, args.step_length, config.gait, args.yaw_rate)
-        goal = None if args.vx is None else (args.vx, args.vy, args.wz)
+        config, plan, goal = walk_from_args(args)
         push = Push(*args.push) if args.push else None
         params = PhysicsParams(feedback=args.feedback, stabilizer=not args.no_stabilizer)
         log = run_physics(config, plan, goal, args.duration, push, params,
