@@ -118,7 +118,6 @@ class WalkingMpc:
         self._diverging_since: int | None = None
         self.velocity_goal: np.ndarray | None = None
         self._planner = None
-        self._last: MpcResult | None = None
         self._plans: deque = deque(maxlen=PLANS_KEPT)     # the last plans, by tick
         self.failures = 0
         self.fallbacks = 0
@@ -138,6 +137,11 @@ class WalkingMpc:
     def time(self) -> float:
         """Time of the next tick to solve [s] (``tick * T``)."""
         return self.tick * self.T
+
+    @property
+    def _last(self) -> MpcResult | None:
+        """The last plan (result) kept, None before the first good solve."""
+        return self._plans[-1] if self._plans else None
 
     def tick_at(self, t: float) -> int:
         """
@@ -412,7 +416,6 @@ class WalkingMpc:
         self.timeline = Timeline.from_plan(plan, self.T, self.config.gait)
         self.problem.bind_timeline(self.timeline)
         self.tick = k
-        self._last = None
         self._plans.clear()
         self._bounded_lam = None
         self.failures = 0
@@ -658,7 +661,6 @@ class WalkingMpc:
         if res.ok:
             self.failures = 0
         if res.ok or self._last is not None:
-            self._last = res
             if self._plans and self._plans[-1].tick >= res.tick:   # solved again
                 self._plans.pop()
             self._plans.append(res)
