@@ -22,7 +22,6 @@ import argparse
 import copy
 import heapq
 import json
-import math
 import os
 import random
 
@@ -166,6 +165,7 @@ def scan(delays=(0.0, 0.02, 0.04, 0.06, 0.08, 0.09, 0.099), skips=(0.0, 0.05, 0.
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=random.randint(1, 230))
     rows = []
+    walks = {}          # (push, D, p) -> every seed walked
     cases = [(d, 0.0) for d in delays] + [(0.0, p) for p in skips if p > 0] + list(combined)
     try:
         for push in (False, True):
@@ -173,6 +173,7 @@ def scan(delays=(0.0, 0.02, 0.04, 0.06, 0.08, 0.09, 0.099), skips=(0.0, 0.05, 0.
                 for seed in seeds:
                     row = run_once(ctx, d, p, push, seed, formulation)
                     rows.append(row)
+                    walks[push, d, p] = walks.get((push, d, p), True) and row['walked']
                     log(f"D {row['delay_max_ms']:5.1f} ms  p {100 * p:4.0f} %  push "
                         f"{'yes' if push else 'no '}  seed {seed}: steps {row['steps']:2d}  "
                         f"{'walks' if row['walked'] else 'LOST'}  (skipped samples "
@@ -180,30 +181,23 @@ def scan(delays=(0.0, 0.02, 0.04, 0.06, 0.08, 0.09, 0.099), skips=(0.0, 0.05, 0.
     finally:
         rclpy.try_shutdown(context=ctx)
 
-    def largest(key, values, push):
-        ok = [v for v in values
-              if all(r['walked'] for r in rows if r['push'] == push
-                     and math.isclose(r[key], v if key == 'skip' else 1e3 * v)
-                     and (r['skip'] == 0.0 if key == 'delay_max_ms' else
-                          r['delay_max_ms'] == 0.0))]
-        prefix = []
-        for v in values:              # the largest value such that all smaller ones walk too
-            if v not in ok:
+    def largest(values, case):
+        """Return the largest value such that it and all smaller ones walk for every seed."""
+        best = None
+        for v in values:
+            if not walks[case(v)]:
                 break
-            prefix.append(v)
-        return prefix[-1] if prefix else None
+            best = v
+        return best
 
     summary = {}
     for push in (False, True):
-        name = 'push' if push else 'no_push'
-        d = largest('delay_max_ms', delays, push)
-        p = largest('skip', skips, push)
-        both = {f'{1e3 * dd:.0f}ms_{100 * pp:.0f}%': all(
-            r['walked'] for r in rows if r['push'] == push and
-            math.isclose(r['delay_max_ms'], 1e3 * dd) and math.isclose(r['skip'], pp))
-            for dd, pp in combined}
-        summary[name] = {'largest_delay_ms': None if d is None else 1e3 * d,
-                         'largest_skip': p, 'combined': both}
+        d = largest(delays, lambda v: (push, v, 0.0))
+        summary['push' if push else 'no_push'] = {
+            'largest_delay_ms': None if d is None else 1e3 * d,
+            'largest_skip': largest(skips, lambda v: (push, 0.0, v)),
+            'combined': {f'{1e3 * dd:.0f}ms_{100 * pp:.0f}%': walks[push, dd, pp]
+                         for dd, pp in combined}}
     return {'formulation': formulation, 'seeds': list(seeds), 'rows': rows,
             'summary': summary}
 
