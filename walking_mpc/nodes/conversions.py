@@ -67,6 +67,18 @@ def stamp_to_ns(stamp: Time) -> int:
     return int(stamp.sec) * NS + int(stamp.nanosec)
 
 
+def checked_stamp_ns(stamp: Time) -> int:
+    """
+    Nanoseconds of a normalised ``builtin_interfaces/Time`` (sec >= 0, 0 <= nanosec < 1e9).
+
+    :raises StateError: If the stamp is not normalised.
+    """
+    if stamp.sec < 0 or not 0 <= stamp.nanosec < NS:
+        raise StateError(f'stamp ({stamp.sec} s, {stamp.nanosec} ns) is not normalised '
+                         '(0 <= nanosec < 1e9, sec >= 0)')
+    return stamp_to_ns(stamp)
+
+
 def ns_to_stamp(t_ns: int) -> Time:
     """
     Convert integer nanoseconds (>= 0) to a ``builtin_interfaces/Time``.

@@ -343,12 +343,12 @@ class PatternGenerator(Node):
         if header.frame_id != frame:
             self._drop(topic, f'frame {header.frame_id!r} is not {frame!r}')
             return None
-        if not (0 <= header.stamp.nanosec < conv.NS and header.stamp.sec >= 0):
-            self._drop(topic, f'stamp ({header.stamp.sec} s, {header.stamp.nanosec} ns) is not '
-                       'normalised (0 <= nanosec < 1e9, sec >= 0)')
+        try:
+            stamp = conv.checked_stamp_ns(header.stamp)
+        except StateError as exc:
+            self._drop(topic, str(exc))
             return None
         now = self.get_clock().now().nanoseconds
-        stamp = conv.stamp_to_ns(header.stamp)
         if stamp == 0 and zero_is_now:
             stamp = now
         tolerance = self._estimator.params.future_tolerance

@@ -63,6 +63,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from walking_mpc.exceptions import ConfigError
 from walking_mpc.lipm import integrate, zmp_from_state
 from walking_mpc.nodes import ros_params, spin_node
+from walking_mpc.nodes.conversions import checked_stamp_ns
 from walking_mpc.params import _Validated, param, WalkingConfig
 
 NODE_NAME = 'lipm_simulator'
@@ -242,9 +243,7 @@ def push_from_msg(msg: WrenchStamped, frame_id: str, mass: float,
     """
     if msg.header.frame_id != frame_id:
         raise ValueError(f'frame {msg.header.frame_id!r} is not {frame_id!r}')
-    stamp = msg.header.stamp
-    if stamp.sec < 0 or not 0 <= stamp.nanosec < 1_000_000_000:
-        raise ValueError(f'stamp ({stamp.sec} s, {stamp.nanosec} ns) is not normalised')
+    checked_stamp_ns(msg.header.stamp)          # StateError is a ValueError
     f, m = msg.wrench.force, msg.wrench.torque
     if not all(math.isfinite(v) for v in (f.x, f.y, f.z)):
         raise ValueError('force is not finite')
