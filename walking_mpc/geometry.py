@@ -159,7 +159,7 @@ def halfplanes(polygon: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def signed_distance(point, polygon: np.ndarray) -> float:
-    """Facets n_f^T z <= b_f of a ccw convex polygon: unit outer normals (k, 2), offsets (k,)."""
+    """Signed distance [m] from ``point`` to the nearest facet line (ccw polygon), > 0 inside."""
     normals, offsets = halfplanes(polygon)
     return float(np.min(offsets - normals @ np.asarray(point, dtype=float)))
 
