@@ -4,6 +4,7 @@ Tests of footstep plans, their validation, plan files, the timeline phases and r
 Expected values are written by hand from the timeline rules (touch-down ticks, double support
 then single support), not computed with the code under test.
 """
+import dataclasses
 import json
 import math
 import os
@@ -12,11 +13,13 @@ import numpy as np
 import pytest
 
 from walking_mpc.exceptions import PlanError
-from walking_mpc.footsteps import (Footstep, FootstepPlan, load_plan, plan_from_dict,
-                                   safety_zone_box, straight_plan, Timeline, validate_plan)
+from walking_mpc.footsteps import (Footstep, FootstepPlan, INITIAL_TOUCHDOWN_LEAD, load_plan,
+                                   Phase, plan_from_dict, safety_zone_box, straight_plan,
+                                   Support, Timeline, validate_plan)
 from walking_mpc.params import GaitParams
 
 T = 0.1
+S, D = Support.SINGLE, Support.DOUBLE
 GAIT = GaitParams()
 CONFIG_PLANS = os.path.join(os.path.dirname(__file__), '..', 'config', 'plans')
 
@@ -216,15 +219,15 @@ def test_plan_from_dict_structure_errors():
 # ---------------------------------------------------------------------------- phases
 # Default timing (ds 0.2, ss 0.4, initial ds 0.4), start 0: touch-downs R1 0, L2 8, R3 14, L4 20.
 DEFAULT_TABLE = (
-    [(-2, ('double', 0, 1, 0, 0)), (-1, ('double', 0, 1, 0, 0))]
-    + [(k, ('double', 0, 1, k, 4)) for k in range(0, 4)]
-    + [(k, ('single', 1, 1, 0, 0)) for k in range(4, 8)]
-    + [(8, ('double', 1, 2, 0, 2)), (9, ('double', 1, 2, 1, 2))]
-    + [(k, ('single', 2, 2, 0, 0)) for k in range(10, 14)]
-    + [(14, ('double', 2, 3, 0, 2)), (15, ('double', 2, 3, 1, 2))]
-    + [(k, ('single', 3, 3, 0, 0)) for k in range(16, 20)]
-    + [(20, ('double', 3, 4, 0, 2)), (21, ('double', 3, 4, 1, 2))]
-    + [(k, ('double', 3, 4, 0, 0)) for k in (22, 23, 50, 1000)])
+    [(-2, (D, 0, 1, 0, 0)), (-1, (D, 0, 1, 0, 0))]
+    + [(k, (D, 0, 1, k, 4)) for k in range(0, 4)]
+    + [(k, (S, 1, 1, 0, 0)) for k in range(4, 8)]
+    + [(8, (D, 1, 2, 0, 2)), (9, (D, 1, 2, 1, 2))]
+    + [(k, (S, 2, 2, 0, 0)) for k in range(10, 14)]
+    + [(14, (D, 2, 3, 0, 2)), (15, (D, 2, 3, 1, 2))]
+    + [(k, (S, 3, 3, 0, 0)) for k in range(16, 20)]
+    + [(20, (D, 3, 4, 0, 2)), (21, (D, 3, 4, 1, 2))]
+    + [(k, (D, 3, 4, 0, 0)) for k in (22, 23, 50, 1000)])
 
 
 def test_phase_at_default_timing():
@@ -246,12 +249,12 @@ def timed_plan(ss, ds, ids, start):
 def test_phase_at_ss03_ds01_delayed_start():
     # ss 3 ticks, ds 1 tick, initial ds 2 ticks, start 0.5 s: R1 5, L2 5+2+3 = 10, R3 14
     tl = Timeline.from_plan(timed_plan(0.3, 0.1, 0.2, 0.5), T, GAIT)
-    table = {0: ('double', 0, 1, 0, 0), 4: ('double', 0, 1, 0, 0),
-             5: ('double', 0, 1, 0, 2), 6: ('double', 0, 1, 1, 2),
-             7: ('single', 1, 1, 0, 0), 8: ('single', 1, 1, 0, 0), 9: ('single', 1, 1, 0, 0),
-             10: ('double', 1, 2, 0, 1),
-             11: ('single', 2, 2, 0, 0), 12: ('single', 2, 2, 0, 0), 13: ('single', 2, 2, 0, 0),
-             14: ('double', 2, 3, 0, 1), 15: ('double', 2, 3, 0, 0), 30: ('double', 2, 3, 0, 0)}
+    table = {0: (D, 0, 1, 0, 0), 4: (D, 0, 1, 0, 0),
+             5: (D, 0, 1, 0, 2), 6: (D, 0, 1, 1, 2),
+             7: (S, 1, 1, 0, 0), 8: (S, 1, 1, 0, 0), 9: (S, 1, 1, 0, 0),
+             10: (D, 1, 2, 0, 1),
+             11: (S, 2, 2, 0, 0), 12: (S, 2, 2, 0, 0), 13: (S, 2, 2, 0, 0),
+             14: (D, 2, 3, 0, 1), 15: (D, 2, 3, 0, 0), 30: (D, 2, 3, 0, 0)}
     validate_plan(timed_plan(0.3, 0.1, 0.2, 0.5), GAIT, T)
     for tick, expected in table.items():
         assert tl.phase_at(tick) == expected, tick
@@ -260,19 +263,19 @@ def test_phase_at_ss03_ds01_delayed_start():
 def test_phase_at_ss05_ds03():
     # ss 5, ds 3, initial ds 3: R1 0 (DS 0-2, SS 3-7), L2 8 (DS 8-10, SS 11-15), R3 16
     tl = Timeline.from_plan(timed_plan(0.5, 0.3, 0.3, 0.0), T, GAIT)
-    expected = ([('double', 0, 1, j, 3) for j in range(3)] + [('single', 1, 1, 0, 0)] * 5
-                + [('double', 1, 2, j, 3) for j in range(3)] + [('single', 2, 2, 0, 0)] * 5
-                + [('double', 2, 3, j, 3) for j in range(3)] + [('double', 2, 3, 0, 0)] * 3)
+    expected = ([(D, 0, 1, j, 3) for j in range(3)] + [(S, 1, 1, 0, 0)] * 5
+                + [(D, 1, 2, j, 3) for j in range(3)] + [(S, 2, 2, 0, 0)] * 5
+                + [(D, 2, 3, j, 3) for j in range(3)] + [(D, 2, 3, 0, 0)] * 3)
     assert [tl.phase_at(k) for k in range(len(expected))] == expected
 
 
 def test_land_steps_and_swing_target():
     tl = walking_timeline()
     assert tl.swing_target(-1) == 2 and tl.swing_target(7) == 2
-    assert tl.land_steps(8) == [2]
+    assert tl.land(8) == [2]
     assert tl.swing_target(8) == 3
-    assert tl.land_steps(9) == []
-    assert tl.land_steps(25) == [3, 4]
+    assert tl.land(9) == []
+    assert tl.land(25) == [3, 4]
     assert tl.swing_target(25) is None
 
 
@@ -285,9 +288,9 @@ def test_fresh_walk_from_standing():
     tl.apply_plan(plan, 10, 1)
     # the standing DS becomes the initial DS (0.4 s = 4 ticks) from tick 10
     assert [tl.phase_at(k) for k in (9, 10, 13, 14, 17, 18, 19, 20)] == [
-        ('double', 0, 1, 0, 0), ('double', 0, 1, 0, 4), ('double', 0, 1, 3, 4),
-        ('single', 1, 1, 0, 0), ('single', 1, 1, 0, 0), ('double', 1, 2, 0, 2),
-        ('double', 1, 2, 1, 2), ('single', 2, 2, 0, 0)]
+        (D, 0, 1, 0, 0), (D, 0, 1, 0, 4), (D, 0, 1, 3, 4),
+        (S, 1, 1, 0, 0), (S, 1, 1, 0, 0), (D, 1, 2, 0, 2),
+        (D, 1, 2, 1, 2), (S, 2, 2, 0, 0)]
     assert [s.touchdown for s in tl.steps] == [-1, 0, 18, 24]
     assert tl.end_tick() == 26
     # consumers reading touchdown + ds_ticks find the lift-off of the first swing at 14
@@ -299,8 +302,8 @@ def test_fresh_walk_with_start_offset():
     tl = standing_timeline()
     plan = FootstepPlan(tuple(feet() + [Footstep('left', 0.05, 0.05)]), 0.3)
     tl.apply_plan(plan, 10, 1)
-    assert tl.phase_at(12) == ('double', 0, 1, 0, 0)
-    assert tl.phase_at(13) == ('double', 0, 1, 0, 4)
+    assert tl.phase_at(12) == (D, 0, 1, 0, 0)
+    assert tl.phase_at(13) == (D, 0, 1, 0, 4)
     assert tl.steps[2].touchdown == 21
 
 
@@ -334,7 +337,7 @@ def test_fresh_walk_must_match_feet_within_1mm():
 
 def test_replan_mid_walk_keeps_landed_steps():
     tl = walking_timeline()
-    tl.land_steps(11)
+    tl.land(11)
     landed = snapshot(tl)[:3]
     # tick 11: single support on L2, swing to R3 (touch-down 14), not locked with lock 1
     plan = FootstepPlan((Footstep('right', 0.0, -0.05), Footstep('left', 0.05, 0.05),
@@ -350,7 +353,7 @@ def test_replan_mid_walk_keeps_landed_steps():
 
 def test_replan_refuses_to_change_a_locked_step():
     tl = walking_timeline()
-    tl.land_steps(13)
+    tl.land(13)
     before = snapshot(tl)
     # R3 touches down at 14 = 13 + lock 1: locked; a plan from (R1, L2) would replace it
     plan = FootstepPlan((Footstep('right', 0.0, -0.05), Footstep('left', 0.05, 0.05),
@@ -373,8 +376,9 @@ def test_replan_refuses_to_change_a_locked_step():
 
 def test_replan_checks_first_step_against_actual_foot():
     tl = walking_timeline()
-    tl.land_steps(11)
-    tl.steps[2].actual = np.array([0.05, 0.0509])    # adapted by 0.9 mm to the left
+    tl.set_adapted(2, [0.05, 0.0509])    # adapted by 0.9 mm to the left before it landed
+    tl.land(11)
+    np.testing.assert_array_equal(tl.steps[2].actual, [0.05, 0.0509])
     before = snapshot(tl)
     # R3 is 0.08 m ahead of L2's reference (the zone's front edge) and wider by the zone
     # limit from the reference, so it is 0.9 mm outside the zone of the actual L2
@@ -397,9 +401,268 @@ def test_replan_not_connected_mid_walk():
     assert snapshot(tl) == before
 
 
-def test_copy_is_deep():
+def test_copy_is_independent_and_steps_are_read_only():
     tl = walking_timeline()
     cp = tl.copy()
-    cp.steps[2].actual[0] = 9.0
-    cp.steps[3].touchdown = 99
+    cp.set_adapted(2, [9.0, 0.05])
+    cp.replace_future(2, [Footstep('right', 0.1, -0.05, 0.0, 0.3, 0.5)])
+    cp.land(8)
     assert tl.steps[2].actual[0] == 0.05 and tl.steps[3].touchdown == 14
+    assert not tl.steps[2].landed and len(tl.steps) == 5
+    assert cp.steps[2].actual[0] == 9.0 and cp.steps[2].landed and len(cp.steps) == 4
+    # the steps can only change through the timeline's methods
+    with pytest.raises(ValueError):
+        cp.steps[2].actual[0] = 1.0
+    with pytest.raises(ValueError):
+        cp.steps[3].ref[2] = 1.0
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        cp.steps[3].touchdown = 99
+    with pytest.raises((AttributeError, TypeError)):
+        cp.steps.append(cp.steps[0])
+    with pytest.raises(TypeError):
+        cp.steps[3] = cp.steps[2]
+    with pytest.raises(AttributeError):
+        cp.steps = ()
+    assert cp.steps[3].touchdown == 14 and cp.steps[2].actual[0] == 9.0
+
+
+# ---------------------------------------------------------------------------- the timeline's rules
+def restarted_timeline():
+    """Standing feet, then a fresh walk of three steps from tick 10 (ds 4, ss 4, then 2 + 4)."""
+    tl = standing_timeline()
+    tl.apply_plan(FootstepPlan(tuple(feet() + [Footstep('left', 0.05, 0.05, 0.1),
+                                               Footstep('right', 0.08, -0.05, 0.2),
+                                               Footstep('left', 0.08, 0.05, 0.2)]), 0.0), 10, 1)
+    return tl
+
+
+@pytest.mark.parametrize('make', [walking_timeline, restarted_timeline, standing_timeline])
+def test_phases_are_typed_and_phase_at_is_one_of_phases(make):
+    tl = make()
+    ticks = range(-5, 40)
+    many = tl.phases(ticks[0], len(ticks))
+    for tick, ph in zip(ticks, many):
+        assert tl.phase_at(tick) == ph, tick
+        assert isinstance(ph, Phase) and isinstance(ph.support, Support)
+        assert ph.standing == (ph.support is D and ph.n == 0) == tl.standing(tick)
+        if ph.support is S:
+            assert ph.a == ph.b and ph.j == ph.n == 0
+        else:
+            assert ph.b == ph.a + 1 and (0 <= ph.j < ph.n or ph.j == ph.n == 0)
+    for t0 in (-3, 0, 7, 13, 21):            # any window start gives the same phases
+        assert tl.phases(t0, 10) == many[t0 - ticks[0]:t0 - ticks[0] + 10]
+
+
+def expected_heading(tl, tick):
+    """Heading by the rule, written out: mean yaw of a pair, linear between touch-downs."""
+    st = tl.steps
+    pair = [None] + [st[i - 1].yaw + math.remainder(st[i].yaw - st[i - 1].yaw, 2 * math.pi) / 2
+                     for i in range(1, len(st))]
+    down = [i for i in range(1, len(st)) if st[i].touchdown <= tick]
+    if not down:
+        return pair[1]
+    i = down[-1]
+    if i == len(st) - 1:
+        return pair[i]
+    begin = st[i].ds_start if st[i].ds_start is not None else st[i].touchdown
+    end = st[i + 1].touchdown
+    if tick <= begin:
+        return pair[i]
+    return pair[i] + (tick - begin) / (end - begin) * (pair[i + 1] - pair[i])
+
+
+@pytest.mark.parametrize('make', [walking_timeline, restarted_timeline])
+def test_headings_by_hand(make):
+    tl = make()
+    got = tl.headings(-3, 40)
+    np.testing.assert_allclose(got, [expected_heading(tl, k) for k in range(-3, 37)],
+                               atol=1e-12)
+    assert tl.headings(12, 1)[0] == pytest.approx(expected_heading(tl, 12))
+
+
+def test_land_lands_every_step_of_a_gap_of_ticks():
+    tl = walking_timeline()
+    assert tl.land(20) == [2, 3, 4]             # skipped ticks: every step touched down since
+    assert [s.landed for s in tl.steps] == [True] * 5
+    assert tl.land(30) == []
+
+
+def test_version_changes_with_every_mutation_and_only_then():
+    tl = walking_timeline()
+    seen = {tl.version}
+
+    def changed(before):
+        assert tl.version not in seen and tl.version > before
+        seen.add(tl.version)
+
+    v = tl.version
+    tl.land(8)
+    changed(v)
+    v = tl.version
+    assert tl.land(9) == [] and tl.version == v                     # nothing landed
+    tl.set_adapted(3, [0.11, -0.05])
+    changed(v)
+    v = tl.version
+    tl.set_adapted(3, [0.11, -0.05])                                # same position
+    assert tl.version == v
+    tl.replace_future(3, [Footstep('left', 0.12, 0.05, 0.0, 0.2, 0.4)])
+    changed(v)
+    v = tl.version
+    tl.land(30)
+    changed(v)
+    v = tl.version
+    tl.restart_double_support(40, 4, 4)
+    changed(v)
+    v = tl.version
+    tl.apply_plan(FootstepPlan((tl.steps[3].footstep(), tl.steps[4].footstep(),
+                                Footstep('right', 0.16, -0.05)), 0.0), 41, 1)
+    changed(v)
+    cp = tl.copy()
+    assert cp.version == tl.version                  # same content, same version
+    cp.land(60)
+    assert cp.version != tl.version and cp.version not in seen
+    # a new timeline never reuses a version (the velocity planner's cache key)
+    assert walking_timeline().version not in seen | {cp.version}
+
+
+def test_mutations_that_break_a_rule_are_refused_and_change_nothing():
+    tl = walking_timeline()
+    tl.land(8)
+    before, v = snapshot(tl), tl.version
+    refused = [
+        (lambda: tl.set_adapted(2, [0.06, 0.05]), 'landed'),     # landed: frozen
+        (lambda: tl.set_adapted(3, [np.nan, 0.0]), 'finite'),
+        (lambda: tl.set_adapted(3, [0.1, 0.0, 0.0]), 'finite'),
+        (lambda: tl.replace_future(1, [Footstep('left', 0.05, 0.05)]), 'landed'),
+        (lambda: tl.replace_future(2, [Footstep('left', 0.12, 0.05)]), 'timeline'),  # side
+        (lambda: tl.replace_future(9, []), 'timeline'),
+        (lambda: tl.restart_double_support(3, 4, 4), 'time'),    # before the last touch-down
+    ]
+    for call, rule in refused:
+        with pytest.raises(PlanError) as err:
+            call()
+        assert err.value.rule == rule
+        assert snapshot(tl) == before and tl.version == v
+    with pytest.raises(PlanError) as err:       # steps given directly are checked too
+        Timeline(T, list(tl.steps[:2]) + [tl.steps[3]], GAIT)
+    assert err.value.rule == 'timeline'
+
+
+def test_initial_foot_has_no_touchdown_time():
+    tl = walking_timeline()
+    assert [s.initial for s in tl.steps] == [True] + [False] * 4
+    # its touch-down is the placeholder one sample before the initial double support
+    assert INITIAL_TOUCHDOWN_LEAD == 1
+    assert tl.steps[0].touchdown == tl.steps[1].touchdown - 1 == -1
+    tl = Timeline.from_plan(FootstepPlan(tuple(feet()), 0.5), T, GAIT)
+    assert tl.steps[0].touchdown == 4 and tl.steps[1].touchdown == 5
+    tl.restart_double_support(2, 4, 4)          # started before the plan's start time
+    assert tl.steps[0].touchdown == 1 and tl.steps[0].initial
+
+
+def test_reports_give_no_touchdown_time_for_the_initial_foot():
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.params import WalkingConfig
+    from walking_mpc.simulation import simulate
+    mpc = WalkingMpc(WalkingConfig(), walk_plan())
+    reports = mpc.report_steps()
+    assert [r.initial for r in reports] == [True] + [False] * 4
+    assert [r.touchdown_time for r in reports[1:]] == pytest.approx([0.0, 0.8, 1.4, 2.0])
+    log = simulate(WalkingConfig(), walk_plan(), duration=1.0)
+    times = [f['touchdown_time'] for f in log.footsteps]
+    assert times[0] is None
+    assert times[1:] == pytest.approx([0.0, 0.8, 1.4, 2.0])
+
+
+def check_invariants(tl, landed_before):
+    """The timeline's rules, written out independently of the class."""
+    st = tl.steps
+    assert isinstance(st, tuple) and len(st) >= 2
+    flags = [s.landed for s in st]
+    assert flags[:2] == [True, True] and flags == sorted(flags, reverse=True)   # a prefix
+    assert st[0].initial and not any(s.initial for s in st[1:])
+    assert st[0].touchdown == st[1].touchdown - 1
+    for i in range(1, len(st)):
+        assert st[i].side != st[i - 1].side
+        assert st[i].touchdown > st[i - 1].touchdown
+        if i >= 2:
+            assert st[i].touchdown == (st[i - 1].touchdown + st[i - 1].ds_ticks
+                                       + st[i - 1].ss_ticks)
+    for s in st:
+        assert s.ds_ticks >= 0 and s.ss_ticks >= 0
+        if s.ds_start is not None:
+            assert s.touchdown <= s.ds_start <= s.touchdown + s.ds_ticks
+        assert s.ref.shape == (3,) and s.actual.shape == (2,)
+        assert np.all(np.isfinite(s.ref)) and np.all(np.isfinite(s.actual))
+    # a landed step keeps its pose for ever
+    for i, pose in landed_before.items():
+        assert (st[i].side, st[i].ref.tolist(), st[i].actual.tolist()) == pose
+
+
+OPS = ('tick', 'land', 'adapt', 'velocity', 'future', 'plan', 'restart', 'bad')
+
+
+@pytest.mark.parametrize('seed', range(6))
+def test_random_public_mutations_keep_the_invariants(seed):
+    from walking_mpc.velocity import VelocityPlanner
+    rng = np.random.default_rng(seed)
+    planner = VelocityPlanner(GAIT, T)
+    tl = walking_timeline() if seed % 2 else standing_timeline()
+    tick, landed = 0, {}
+    counts = {}
+    for _ in range(300):
+        op = str(rng.choice(OPS))
+        before, version = snapshot(tl), tl.version
+        try:
+            if op == 'tick':
+                tick += int(rng.integers(1, 4))
+            elif op == 'land':
+                tl.land(tick)
+            elif op == 'adapt':
+                i = int(rng.integers(0, len(tl.steps)))
+                tl.set_adapted(i, tl.steps[i].ref[:2] + rng.normal(0.0, 0.005, 2))
+            elif op == 'velocity':
+                goal = tuple(rng.uniform([-0.1, -0.05, -0.5], [0.1, 0.05, 0.5]) *
+                             rng.integers(0, 2))
+                planner.update(tl, tick, goal, 15)
+            elif op == 'future':
+                keep = int(rng.integers(1, len(tl.steps)))
+                prev, new = tl.steps[keep].footstep(), []
+                for _ in range(int(rng.integers(0, 4))):
+                    prev = planner.next_step(prev, (0.05, 0.0, 0.2))
+                    new.append(prev)
+                tl.replace_future(keep, new)
+            elif op == 'plan':
+                k = tl.last_landed(tick)
+                if rng.integers(0, 2) and k + 1 < len(tl.steps):
+                    k += 1
+                first = (tl.steps[k - 1].footstep(), replace_durations(tl.steps[k].footstep()))
+                prev, new = first[1], []
+                for _ in range(int(rng.integers(0, 4))):
+                    prev = planner.next_step(prev, tuple(rng.uniform(-0.1, 0.1, 3)))
+                    new.append(prev)
+                tl.apply_plan(FootstepPlan(first + tuple(new), 0.1 * int(rng.integers(0, 3))),
+                              tick, int(rng.integers(0, 3)))
+            elif op == 'restart':
+                tl.restart_double_support(tick + int(rng.integers(0, 3)), 4, 4)
+            else:
+                i = int(rng.integers(0, len(tl.steps)))
+                tl.replace_future(i, [Footstep(tl.steps[i].side, 0.0, 0.0)])   # same side
+        except PlanError:
+            counts['refused ' + op] = counts.get('refused ' + op, 0) + 1
+            assert snapshot(tl) == before and tl.version == version, op
+        else:
+            assert op != 'bad'
+            counts[op] = counts.get(op, 0) + 1
+            assert (tl.version == version) == (snapshot(tl) == before), op
+        check_invariants(tl, landed)
+        landed = {i: (s.side, s.ref.tolist(), s.actual.tolist())
+                  for i, s in enumerate(tl.steps) if s.landed}
+    # the run exercised every mutation, and refusals
+    assert set(OPS) - {'bad'} <= set(counts) and counts['refused bad'] > 10, counts
+    assert sum(s.landed for s in tl.steps) > 4
+
+
+def replace_durations(step):
+    """The plan's step 1 with the initial double support duration of the gait."""
+    return dataclasses.replace(step, ds_duration=GAIT.initial_double_support_duration)

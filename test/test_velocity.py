@@ -11,12 +11,13 @@ import numpy as np
 import pytest
 
 from walking_mpc.exceptions import StateError
-from walking_mpc.footsteps import Footstep, FootstepPlan, Timeline, validate_plan
+from walking_mpc.footsteps import Footstep, FootstepPlan, Support, Timeline, validate_plan
 from walking_mpc.params import GaitParams
 from walking_mpc.velocity import reference_velocity, VelocityPlanner
 
 T = 0.1
 N = 15
+S, D = Support.SINGLE, Support.DOUBLE
 GAIT = GaitParams()
 TS = 0.6      # step period [s]
 
@@ -51,7 +52,7 @@ def walk(planner, goal, ticks, tl=None, start=10, horizon=N):
     tl = tl or standing()
     for k in range(start, start + ticks):
         planner.update(tl, k, goal, horizon)
-        tl.land_steps(k)
+        tl.land(k)
     return tl
 
 
@@ -137,9 +138,9 @@ def test_start_from_standstill():
     first = planner.update(tl, 10, (0.05, 0.0, 0.0), N)
     assert first == 2
     # the standing DS becomes the initial DS (0.4 s) from tick 10, then 0.4 s single support
-    assert tl.phase_at(10) == ('double', 0, 1, 0, 4)
-    assert tl.phase_at(13) == ('double', 0, 1, 3, 4)
-    assert tl.phase_at(14) == ('single', 1, 1, 0, 0)
+    assert tl.phase_at(10) == (D, 0, 1, 0, 4)
+    assert tl.phase_at(13) == (D, 0, 1, 3, 4)
+    assert tl.phase_at(14) == (S, 1, 1, 0, 0)
     assert tl.steps[2].touchdown == 18 and tl.steps[2].side == 'left'
     assert tl.steps[1].touchdown + tl.steps[1].ds_ticks == 14      # lift-off of the swing
     assert [s[:3] for s in snapshot(tl.steps[:2])] == [s[:3] for s in feet]
@@ -157,7 +158,7 @@ def test_start_before_a_plan_started():
     tl = Timeline.from_plan(FootstepPlan((Footstep('left', 0.0, 0.05),
                                           Footstep('right', 0.0, -0.05, 0.0, 0.4)), 0.5), T, GAIT)
     VelocityPlanner(GAIT, T).update(tl, 2, (0.05, 0.0, 0.0), N)
-    expected = [('double', 0, 1, 0, 4), ('double', 0, 1, 3, 4), ('single', 1, 1, 0, 0)]
+    expected = [(D, 0, 1, 0, 4), (D, 0, 1, 3, 4), (S, 1, 1, 0, 0)]
     assert [tl.phase_at(k) for k in (2, 5, 6)] == expected
     assert [s.touchdown for s in tl.steps[:3]] == [1, 2, 10]
     validate_plan(as_plan(tl), GAIT, T)
@@ -220,7 +221,9 @@ def test_update_is_idempotent_and_follows_adapted_swing_target():
     planner.update(tl, 21, (0.05, 0.0, 0.0), N)
     assert snapshot(tl.steps) == before
     target = tl.swing_target(21)
-    tl.steps[target].actual = tl.steps[target].actual + np.array([0.01, 0.005])
+    version = tl.version
+    tl.set_adapted(target, tl.steps[target].actual + np.array([0.01, 0.005]))
+    assert tl.version != version
     planner.update(tl, 21, (0.05, 0.0, 0.0), N)
     d = tl.steps[target + 1].actual - tl.steps[target].actual
     assert d[0] == pytest.approx(0.03)
@@ -230,23 +233,23 @@ def test_reference_velocity_rotates_goal_by_heading():
     planner = VelocityPlanner(GAIT, T)
     tl = walk(planner, (0.05, 0.02, 0.3), 30)
     k = 40
-    ref = planner.reference_velocity(tl, k, N, (0.05, 0.02, 0.3))
+    ref = reference_velocity(tl, k, N, planner.achievable_goal((0.05, 0.02, 0.3)))
     assert ref.shape == (N, 2)
     np.testing.assert_allclose(np.linalg.norm(ref, axis=1), math.hypot(0.05, 0.02))
     for j in range(N):
-        h = tl.heading(k + 1 + j)
+        h = tl.headings(k + 1 + j, 1)[0]
         c, s = math.cos(h), math.sin(h)
         np.testing.assert_allclose(ref[j], [0.05 * c - 0.02 * s, 0.05 * s + 0.02 * c])
-    headings = [tl.heading(k + j) for j in range(N)]
+    headings = tl.headings(k, N)
     assert np.all(np.diff(headings) > 0)              # turning left, smoothly
     # heading at a touch-down is the mean yaw of the two feet
     i = tl.swing_target(k)
     td = tl.steps[i].touchdown
-    assert tl.heading(td) == pytest.approx((tl.steps[i].yaw + tl.steps[i - 1].yaw) / 2)
-    # the module-level function uses the raw goal; with the planner it is clamped
+    assert tl.headings(td, 1)[0] == pytest.approx((tl.steps[i].yaw + tl.steps[i - 1].yaw) / 2)
+    # the function uses the goal as given; clamped by the planner it follows the steps
     raw = reference_velocity(tl, k, N, (1.0, 0.0, 0.0))
     np.testing.assert_allclose(np.linalg.norm(raw, axis=1), 1.0)
-    clamped = planner.reference_velocity(tl, k, N, (1.0, 0.0, 0.0))
+    clamped = reference_velocity(tl, k, N, planner.achievable_goal((1.0, 0.0, 0.0)))
     np.testing.assert_allclose(np.linalg.norm(clamped, axis=1), 0.1)
 
 
@@ -274,8 +277,8 @@ def test_non_default_timing():
                                           Footstep('right', 0.0, -0.05, 0.0, 0.2, 0.5)), 0.0),
                             T, gait)
     planner.update(tl, 5, (0.05, 0.0, 0.0), N)
-    assert tl.phase_at(5) == ('double', 0, 1, 0, 2)
-    assert tl.phase_at(7) == ('single', 1, 1, 0, 0)
+    assert tl.phase_at(5) == (D, 0, 1, 0, 2)
+    assert tl.phase_at(7) == (S, 1, 1, 0, 0)
     tds = [s.touchdown for s in tl.steps[2:]]
     assert tds[0] == 5 + 2 + 5
     assert np.all(np.diff(tds) == 8)

@@ -12,6 +12,7 @@ import math
 import numpy as np
 import pytest
 
+from walking_mpc.footsteps import Support
 from walking_mpc.lipm import integrate
 from walking_mpc.mpc import WalkingMpc
 from walking_mpc.params import WalkingConfig
@@ -30,13 +31,13 @@ def run(goal, ticks, formulation='bounded', mpc=None, state=None):
         mpc = WalkingMpc(WalkingConfig().replace(mpc={'formulation': formulation}))
     mpc.set_velocity_goal(*goal)
     state = np.zeros((3, 2)) if state is None else state
-    states, headings = [state], [mpc.timeline.heading(mpc.tick)]
+    states, headings = [state], [mpc.timeline.headings(mpc.tick, 1)[0]]
     for _ in range(ticks):
         res = mpc.step(state)
         assert res.ok, res.status
         state = integrate(state, res.jerk[0], T)
         states.append(state)
-        headings.append(mpc.timeline.heading(mpc.tick))
+        headings.append(mpc.timeline.headings(mpc.tick, 1)[0])
     return mpc, np.array(states), np.array(headings)
 
 
@@ -95,8 +96,9 @@ def test_stop_ends_in_double_support_with_com_still():
     tl = mpc.timeline
     assert tl.standing(mpc.tick)
     kind, a, b, j, n = tl.phase_at(mpc.tick)
-    assert (kind, n) == ('double', 0)
+    assert (kind, n) == (Support.DOUBLE, 0)
     fa, fb = tl.steps[a], tl.steps[b]
+    n_steps = len(tl.steps)
     assert abs(fa.yaw - fb.yaw) < 1e-12
     assert np.linalg.norm(fa.actual - fb.actual) == pytest.approx(0.1, abs=1e-3)
     # CoM still, above the midpoint of the feet (ZMP centred)
@@ -107,7 +109,7 @@ def test_stop_ends_in_double_support_with_com_still():
     # and it stays there
     mpc, more, _ = run((0.0, 0.0, 0.0), 20, mpc=mpc, state=final)
     assert np.max(np.linalg.norm(more[:, 0] - final[0], axis=1)) < 2e-3
-    assert len(mpc.timeline.steps) == len(tl.steps)
+    assert len(mpc.timeline.steps) == n_steps
 
 
 def test_restart_after_stop():

@@ -61,6 +61,7 @@ class StepReport:
     ss_duration: float     # [s]
     landed: bool
     variable: bool
+    initial: bool = False  # on the ground before the timeline: touchdown_time is a placeholder
 
 
 @dataclass
@@ -323,9 +324,9 @@ class WalkingMpc:
             self._planner.update(self.timeline, k, tuple(self.velocity_goal), self.N)
             self.problem.bind_timeline(self.timeline)
             from .velocity import reference_velocity
-            velocity_ref = reference_velocity(self.timeline, k, self.N, tuple(self.velocity_goal),
-                                              self._planner)
-        self.timeline.land_steps(k)
+            velocity_ref = reference_velocity(self.timeline, k, self.N,
+                                              self._planner.achievable_goal(self.velocity_goal))
+        self.timeline.land(k)
         win = build_window(self.timeline, k, self.N, cfg.mpc,
                            adapt_feet=formulation in ADAPTIVE)
         g = self.problem.gradient(state, win.zmp_ref, velocity_ref)
@@ -381,8 +382,7 @@ class WalkingMpc:
 
     def _hold_feet(self) -> None:
         """Drop every step not yet landed: the robot stands on the last two landed steps."""
-        landed = self.timeline.last_landed(self.tick)
-        del self.timeline.steps[landed + 1:]
+        self.timeline.replace_future(self.timeline.last_landed(self.tick), ())
         self.problem.bind_timeline(self.timeline)
         self.velocity_goal = None
         self.stopping = True
@@ -402,7 +402,7 @@ class WalkingMpc:
         if k < self.tick:
             raise TickError(f'sample {k} is before the next sample {self.tick}')
         if feet is None:
-            yaw = self.timeline.heading(max(self.tick - 1, 0))
+            yaw = float(self.timeline.headings(max(self.tick - 1, 0), 1)[0])
             half = 0.5 * self.config.gait.step_width
             n = np.array([-np.sin(yaw), np.cos(yaw)])
             left = (*(state[0] + half * n), yaw)
@@ -585,7 +585,7 @@ class WalkingMpc:
             out.append(StepReport(i, s.side, s.ref.copy(),
                                   np.array([s.actual[0], s.actual[1], s.ref[2]]),
                                   s.touchdown * T, s.ds_ticks * T, s.ss_ticks * T, s.landed,
-                                  i in var))
+                                  i in var, s.initial))
         return out
 
     def _result(self, win, state, Z, jerk, formulation, ok, status) -> MpcResult:
@@ -631,9 +631,9 @@ class WalkingMpc:
 
     def _finish(self, res: MpcResult, win: Window, state) -> None:
         """Adapt feet, report footsteps and divergence, remember the plan."""
-        steps = self.timeline.steps
         for st, dF in res.foot_displacement.items():
-            steps[st].actual = steps[st].ref[:2] + dF
+            self.timeline.set_adapted(st, self.timeline.steps[st].ref[:2] + dF)
+        steps = self.timeline.steps
         var = win.variable if res.formulation in ADAPTIVE else ()
         first = int(win.step_a[0])
         # the steps around the window: the feet on the ground and REPORT_AHEAD beyond it

@@ -32,6 +32,23 @@ FORMULATIONS = ('bounded', 'jerk', 'l2', 'l1', 'linf')
 SOLVERS = ('daqp', 'proxsuite', 'quadprog')
 FF_MODES = ('theta', 'two_theta', 'hull')
 MAX_CONDITION = 1e12    # largest condition number of (14) accepted
+TICK_TOLERANCE = 1e-6   # [samples] a duration this close to k T is the multiple k T
+
+
+def ticks_of(duration: float, T: float) -> int | None:
+    """
+    Return the number of samples of period ``T`` in ``duration``, None if it is no multiple of T.
+
+    :param duration: A duration [s] (or a time, counted from sample 0).
+    :param T: Sampling period [s], > 0.
+    :return: k with |duration / T - k| <= ``TICK_TOLERANCE``, or None (also for non-finite
+        values).
+    """
+    r = duration / T
+    if not math.isfinite(r):
+        return None
+    k = round(r)
+    return int(k) if abs(r - k) <= TICK_TOLERANCE else None
 
 
 def param(default, description: str, unit: str = '', low=None, high=None,
@@ -335,7 +352,7 @@ class WalkingConfig:
         for name in ('single_support_duration', 'double_support_duration',
                      'initial_double_support_duration'):
             value = getattr(self.gait, name)
-            if abs(value / T - round(value / T)) > 1e-6:
+            if ticks_of(value, T) is None:
                 raise ConfigError(f'gait.{name}', value,
                                   f'must be a multiple of the sampling period {T}')
         # the ZMP-variable Hessian of (14) contains P_zu^-T P_zu^-1, whose condition number

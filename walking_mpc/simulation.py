@@ -165,12 +165,12 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
             log.fall_time, log.fall_reason = t, str(exc)
             break
         tick_time = time.perf_counter() - t0
-        kind, a, b, _, _ = mpc.timeline.phase_at(k)
+        support, a, b, _, _ = mpc.timeline.phase_at(k)
         zmp = zmp_from_state(state, lp.com_height, lp.gravity)
         log.samples.append({
             't': t, 'com': state[0].tolist(), 'com_vel': state[1].tolist(),
             'com_acc': state[2].tolist(), 'zmp': zmp.tolist(), 'jerk': res.jerk[0].tolist(),
-            'phase': kind, 'support': sorted({int(a), int(b)})})
+            'phase': support.name.lower(), 'support': sorted({int(a), int(b)})})
         log.ticks.append({
             'tick': k, 't': t, 'status': res.status, 'ok': res.ok, 'fallback': res.fallback,
             'iterations': res.iterations, 'solve_time': res.solve_time,
@@ -195,7 +195,8 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
         log.footsteps.append({
             'index': rep.index, 'side': rep.side, 'ref': rep.ref.tolist(),
             'actual': rep.actual.tolist(), 'landed': rep.landed,
-            'touchdown_time': rep.touchdown_time if math.isfinite(rep.touchdown_time) else None,
+            'touchdown_time': (None if rep.initial or not math.isfinite(rep.touchdown_time)
+                               else rep.touchdown_time),
             'first_contact_sample': ks[0] if ks else None,
             'last_contact_sample': ks[-1] if ks else None})
     return log

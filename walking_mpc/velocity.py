@@ -31,17 +31,15 @@ in the standing double support.
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import numpy.typing as npt
 
 from .exceptions import ConfigError, StateError
-from .footsteps import (Footstep, rotation, safety_zone_box, Timeline, TimelineStep,
-                        wrap_angle, YAW_TOLERANCE)
-from .params import GaitParams
+from .footsteps import (Footstep, MAX_RELATIVE_YAW, safety_zone_box, Timeline, TimelineStep,
+                        YAW_TOLERANCE)
+from .geometry import rotation, wrap_angle
+from .params import GaitParams, ticks_of
 
-MAX_RELATIVE_YAW = math.radians(30.0)   # [rad] yaw rule of validate_plan
 STOP_TOLERANCE = 1e-3                   # [m] feet closer than this to side by side are stopped
 GOAL_EPSILON = 1e-9                     # goal components below this are zero
 
@@ -70,9 +68,9 @@ class VelocityPlanner:
         for name in ('single_support_duration', 'double_support_duration',
                      'initial_double_support_duration'):
             v = getattr(gait, name)
-            if abs(v / T - round(v / T)) > 1e-6:
+            ticks[name] = ticks_of(v, T)
+            if ticks[name] is None:
                 raise ConfigError(name, v, f'must be a multiple of the sampling period {T}')
-            ticks[name] = int(round(v / T))
         self.gait = gait
         self.sampling_period = T
         self.ss_ticks = ticks['single_support_duration']
@@ -93,10 +91,7 @@ class VelocityPlanner:
             zone, 2 |v_y| T_s <= max_step_lateral (and the outer zone), |w_z| T_s <= max yaw.
         :raises StateError: If the goal is not three finite numbers.
         """
-        g = np.array(goal, dtype=float).ravel() if _numeric(goal) else None
-        if g is None or g.shape != (3,) or not np.all(np.isfinite(g)):
-            raise StateError(f'velocity goal must be three finite numbers (vx, vy, wz), got '
-                             f'{goal!r}')
+        g = goal_vector(goal)
         gait = self.gait
         Ts = self.step_period
         front, outer, back, inner = gait.safety_zone
@@ -179,15 +174,16 @@ class VelocityPlanner:
 
     def update(self, timeline: Timeline, tick: int, goal, horizon_ticks: int) -> int:
         """
-        Regenerate the future steps of ``timeline`` in place for a velocity goal.
+        Regenerate the future steps of ``timeline`` for a velocity goal.
 
         Landed steps and the swing target (first step with touchdown > tick) are kept; the
-        steps after it are replaced. For a non-zero goal, steps are generated until one touches
-        down after ``tick + horizon_ticks``, plus one more. For a zero goal at most one final
-        step is added, putting the feet side by side. From standstill, the open-ended double
-        support is restarted at ``tick`` as the initial double support.
+        steps after it are replaced (:meth:`Timeline.replace_future`). For a non-zero goal,
+        steps are generated until one touches down after ``tick + horizon_ticks``, plus one
+        more. For a zero goal at most one final step is added, putting the feet side by side.
+        From standstill, the open-ended double support is restarted at ``tick`` as the initial
+        double support.
 
-        :param timeline: The timeline (changed in place).
+        :param timeline: The timeline (changed through its methods).
         :param tick: Current tick.
         :param goal: (v_x, v_y, w_z) in the robot frame [m/s, m/s, rad/s].
         :param horizon_ticks: Preview length N [samples].
@@ -198,16 +194,13 @@ class VelocityPlanner:
         moving = any(v != 0.0 for v in g)
         steps = timeline.steps
         target = timeline.swing_target(tick)
-        # nothing to regenerate when the goal, the kept steps (the swing target and its
-        # adapted position) and the coverage of the horizon are those of the previous call:
-        # the generated steps would be the same (next_step is deterministic)
-        key = None
-        if target is not None and moving:
-            t = steps[target]
-            key = (g, target, len(steps), float(t.actual[0]), float(t.actual[1]),
-                   float(t.ref[2]), id(timeline))
-            if key == self._last_key and steps[-2].touchdown > tick + horizon_ticks:
-                return len(steps)
+        # nothing to regenerate when the goal, the swing target and the timeline (its version)
+        # are those the previous call left and the generated steps still cover the horizon:
+        # the steps would be the same (next_step is deterministic)
+        key = (g, target, timeline.version)
+        if moving and target is not None and key == self._last_key \
+                and steps[-2].touchdown > tick + horizon_ticks:
+            return len(steps)
         self._last_key = None
         if target is None:
             keep = len(steps) - 1
@@ -217,45 +210,40 @@ class VelocityPlanner:
                 timeline.restart_double_support(tick, self.initial_ds_ticks, self.ss_ticks)
         else:
             keep = target
-        del steps[keep + 1:]
-        first = len(steps)
-        T = self.sampling_period
+        kept = timeline.steps[keep]
         if not moving:
-            if not self.side_by_side(steps[keep - 1], steps[keep]):
-                self._append(timeline, self.stop_step(steps[-1].footstep()), T)
-            return first
+            stop = () if self.side_by_side(timeline.steps[keep - 1], kept) \
+                else (self.stop_step(kept.footstep()),)
+            return timeline.replace_future(keep, stop)
+        new = []
+        prev, touchdown = kept.footstep(), kept.touchdown
+        step_ticks = self.ds_ticks + self.ss_ticks
         while True:
-            beyond = steps[-1].touchdown > tick + horizon_ticks
-            self._append(timeline, self.next_step(steps[-1].footstep(), g), T)
-            if beyond and len(steps) > first:
-                if target is not None:
-                    t = steps[target]
-                    self._last_key = (g, target, len(steps), float(t.actual[0]),
-                                      float(t.actual[1]), float(t.ref[2]), id(timeline))
-                return first
+            beyond = touchdown > tick + horizon_ticks
+            prev = self.next_step(prev, g)
+            new.append(prev)
+            touchdown = kept.next_touchdown + (len(new) - 1) * step_ticks
+            if beyond:
+                break
+        first = timeline.replace_future(keep, new)
+        if target is not None:
+            self._last_key = (g, target, timeline.version)
+        return first
 
-    @staticmethod
-    def _append(timeline: Timeline, step: Footstep, T: float) -> None:
-        prev = timeline.steps[-1]
-        timeline.steps.append(TimelineStep(
-            side=step.side, ref=np.array([step.x, step.y, step.yaw]),
-            actual=np.array([step.x, step.y]), touchdown=prev.next_touchdown,
-            ds_ticks=int(round(step.ds_duration / T)), ss_ticks=int(round(step.ss_duration / T))))
 
-    def reference_velocity(self, timeline: Timeline, tick: int, N: int,
-                           goal) -> npt.NDArray[np.float64]:
-        """
-        World-frame CoM velocity reference C'_ref of the preview samples tick + 1 .. tick + N.
+def goal_vector(goal) -> np.ndarray:
+    """
+    Check a velocity goal and return it as an array.
 
-        :param timeline: The timeline (after :meth:`update`).
-        :param tick: Current tick k.
-        :param N: Number of preview samples.
-        :param goal: (v_x, v_y, w_z) in the robot frame.
-        :return: (N, 2) array: R(heading(k + j)) (v_x, v_y) of the achievable goal, zero where
-            the sample is in the standing double support.
-        :raises StateError: If the goal is not three finite numbers.
-        """
-        return reference_velocity(timeline, tick, N, goal, self)
+    :param goal: (v_x, v_y, w_z) in the robot frame [m/s, m/s, rad/s].
+    :return: (3,) float array.
+    :raises StateError: If the goal is not three finite numbers.
+    """
+    g = np.array(goal, dtype=float).ravel() if _numeric(goal) else None
+    if g is None or g.shape != (3,) or not np.all(np.isfinite(g)):
+        raise StateError(f'velocity goal must be three finite numbers (vx, vy, wz), got '
+                         f'{goal!r}')
+    return g
 
 
 def _numeric(goal) -> bool:
@@ -266,31 +254,23 @@ def _numeric(goal) -> bool:
     return True
 
 
-def reference_velocity(timeline: Timeline, tick: int, N: int, goal,
-                       planner: VelocityPlanner | None = None) -> npt.NDArray[np.float64]:
+def reference_velocity(timeline: Timeline, tick: int, N: int, goal) -> npt.NDArray[np.float64]:
     """
-    World-frame CoM velocity reference of the preview samples tick + 1 .. tick + N.
+    World-frame CoM velocity reference C'_ref of the preview samples tick + 1 .. tick + N.
 
     C'_ref(k + j) = R(heading(k + j)) (v_x, v_y), zero in the standing double support; the
-    heading is :meth:`~walking_mpc.footsteps.Timeline.heading`. With a ``planner`` the goal is
-    first clamped to what its step limits achieve (:meth:`VelocityPlanner.achievable_goal`).
+    heading is :meth:`~walking_mpc.footsteps.Timeline.headings`. The goal is used as given:
+    clamp it first with :meth:`VelocityPlanner.achievable_goal` to follow what the steps
+    achieve.
 
     :param timeline: The timeline (after :meth:`VelocityPlanner.update`).
     :param tick: Current tick k.
     :param N: Number of preview samples.
     :param goal: (v_x, v_y, w_z) in the robot frame [m/s, m/s, rad/s].
-    :param planner: Optional planner whose limits clamp the goal.
     :return: (N, 2) reference velocities [m/s].
     :raises StateError: If the goal is not three finite numbers.
     """
-    if planner is not None:
-        vx, vy, _ = planner.achievable_goal(goal)
-    else:
-        g = np.array(goal, dtype=float).ravel() if _numeric(goal) else None
-        if g is None or g.shape != (3,) or not np.all(np.isfinite(g)):
-            raise StateError(f'velocity goal must be three finite numbers (vx, vy, wz), got '
-                             f'{goal!r}')
-        vx, vy = float(g[0]), float(g[1])
+    vx, vy, _ = goal_vector(goal)
     out = np.zeros((N, 2))
     if vx == 0.0 and vy == 0.0:
         return out
@@ -299,7 +279,7 @@ def reference_velocity(timeline: Timeline, tick: int, N: int, goal,
     out[:, 0] = c * vx - s * vy
     out[:, 1] = s * vx + c * vy
     # zero in the open-ended standing double support (no step ahead of the sample)
-    standing = [ph[0] == 'double' and ph[4] == 0 and timeline.swing_target(tick + 1 + j) is None
+    standing = [ph.standing and timeline.swing_target(tick + 1 + j) is None
                 for j, ph in enumerate(timeline.phases(tick + 1, N))]
     out[np.array(standing, dtype=bool)] = 0.0
     return out

@@ -18,11 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .footsteps import Timeline
+from .footsteps import Support, Timeline
 from .params import MpcParams
 
-SINGLE = 0
-DOUBLE = 1
+SINGLE = Support.SINGLE
+DOUBLE = Support.DOUBLE
 
 
 @dataclass
@@ -93,23 +93,23 @@ def build_window(timeline: Timeline, tick: int, N: int, params: MpcParams,
     T = timeline.sampling_period
     phases = timeline.phases(tick, N + 1)
     now = phases[0]
-    now_double = now[0] == 'double'
-    standing = now_double and now[4] == 0
+    now_double = now.support == DOUBLE
+    standing = now.standing
     profile = params.theta_profile
     last_step = len(timeline.steps) - 1
     # plain Python lists, one array each at the end: at N ~ 15 this beats NumPy scalar writes
     kind, a_list, b_list, theta, ff = [], [], [], [], []
-    for k_, a, b, jj, n in phases[1:]:
+    for support, a, b, jj, n in phases[1:]:
         a_list.append(a)
         b_list.append(b)
-        if k_ == 'single':
+        if support == SINGLE:
             kind.append(SINGLE)
             theta.append(0.0)
             ff.append(False)
         else:
             kind.append(DOUBLE)
             theta.append(theta_reference(jj, n, profile, final=b == last_step))
-            ff.append(now_double and a == now[1] and b == now[2])
+            ff.append(now_double and a == now.a and b == now.b)
     steps = timeline.steps
     lock_ticks = params.lock_time / T
     first, last = min(a_list), max(b_list)
