@@ -166,9 +166,9 @@ class Timeline:
     ``steps`` is a read-only sequence; the mutation methods (:meth:`land`,
     :meth:`set_adapted`, :meth:`replace_future`, :meth:`restart_double_support`,
     :meth:`apply_plan`) keep the invariants of the module docstring and draw a new
-    ``version`` when they change a step (not when they leave every value as it was). Versions come from one process-wide sequence, so equal versions mean equal
-    contents (a :meth:`copy` keeps its original's version until either changes). Ticks are
-    integers k, time t = k * T.
+    ``version`` when they change a step (not when every value stays). Versions come from one
+    process-wide sequence, so equal versions mean equal contents (a :meth:`copy` keeps its
+    original's version until either changes). Ticks are integers k, time t = k * T.
     """
 
     def __init__(self, sampling_period: float, steps: Sequence[TimelineStep] = (),
