@@ -289,3 +289,26 @@ def test_config_checks():
     from walking_mpc.exceptions import ConfigError
     with pytest.raises(ConfigError):
         VelocityPlanner(GaitParams(single_support_duration=0.45), T)
+
+
+def test_regeneration_cache_never_mixes_timelines():
+    """The planner's cache key is the timeline's version: never reused by another timeline."""
+    goal = (0.05, 0.0, 0.1)
+    shared = VelocityPlanner(GAIT, T)
+    for x in (0.0, 0.5, 0.0, 1.0):
+        tl = walk(shared, goal, 12, standing(x=x))
+        copy = tl.copy()
+        shared.update(tl, 22, goal, N)
+        # the same walk with a planner of its own (no cache from other timelines)
+        alone = walk(VelocityPlanner(GAIT, T), goal, 12, standing(x=x))
+        alone_copy = alone.copy()
+        VelocityPlanner(GAIT, T).update(alone, 22, goal, N)
+        assert snapshot(tl.steps) == snapshot(alone.steps)
+        assert snapshot(copy.steps) == snapshot(alone_copy.steps)
+        # a copy changed apart from its original is regenerated from its own feet
+        target = copy.swing_target(22)
+        copy.set_adapted(target, copy.steps[target].actual + np.array([0.01, 0.0]))
+        shared.update(copy, 22, goal, N)
+        # (next_step is translation-equivariant: the next reference moves with the target)
+        np.testing.assert_allclose(copy.steps[target + 1].ref,
+                                   tl.steps[target + 1].ref + [0.01, 0.0, 0.0], atol=1e-12)

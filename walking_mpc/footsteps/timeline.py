@@ -34,6 +34,7 @@ refused plan leaves the timeline unchanged.
 from __future__ import annotations
 
 import itertools
+import math
 from dataclasses import dataclass, replace
 from enum import IntEnum
 from typing import NamedTuple, Sequence
@@ -86,7 +87,7 @@ _STANDING_ON_FEET = Phase(Support.DOUBLE, 0, 1, 0, 0)
 
 def _frozen(values, shape: tuple, name: str) -> np.ndarray:
     a = np.array(values, dtype=float)
-    if a.shape != shape or not np.all(np.isfinite(a)):
+    if a.shape != shape or not all(map(math.isfinite, a)):
         raise PlanError(f'timeline step {name} must be {shape[0]} finite numbers, got {values!r}',
                         None, 'finite')
     a.flags.writeable = False
@@ -114,6 +115,13 @@ class TimelineStep:
     def __post_init__(self):
         object.__setattr__(self, 'ref', _frozen(self.ref, (3,), 'ref'))
         object.__setattr__(self, 'actual', _frozen(self.actual, (2,), 'actual'))
+
+    def _with(self, **changes) -> 'TimelineStep':
+        """Return a copy with ``changes`` (values already checked: the timeline's fast path)."""
+        new = object.__new__(TimelineStep)
+        new.__dict__.update(self.__dict__)
+        new.__dict__.update(changes)
+        return new
 
     @classmethod
     def from_footstep(cls, step: Footstep, touchdown: int, T: float, landed: bool = False,
@@ -363,7 +371,7 @@ class Timeline:
         if newly:
             new = list(steps)
             for j in newly:
-                new[j] = replace(steps[j], landed=True)
+                new[j] = steps[j]._with(landed=True)
             self._commit(tuple(new), newly[0])
         return newly
 
@@ -383,11 +391,10 @@ class Timeline:
             raise PlanError(f'timeline step {index} has landed: its position is frozen',
                             index, 'landed')
         xy = _frozen(xy, (2,), 'actual')
-        if np.array_equal(xy, s.actual):
+        if xy[0] == s.actual[0] and xy[1] == s.actual[1]:
             return
         steps = self._steps
-        new = replace(s, actual=xy)
-        self._steps = steps[:index] + (new,) + steps[index + 1:]
+        self._steps = steps[:index] + (s._with(actual=xy),) + steps[index + 1:]
         self.version = next(_versions)
 
     def replace_future(self, keep: int, footsteps: Sequence[Footstep]) -> int:
