@@ -320,13 +320,13 @@ class WalkingMpc:
         cfg = self.config
         formulation = cfg.mpc.formulation
         velocity_ref = None
+        self.timeline.land(k)       # before planning: the planner's cache sees the landings
         if self.velocity_goal is not None and not self.fallen:    # no steps while down
             self._planner.update(self.timeline, k, tuple(self.velocity_goal), self.N)
             self.problem.bind_timeline(self.timeline)
             from .velocity import reference_velocity
             velocity_ref = reference_velocity(self.timeline, k, self.N,
                                               self._planner.achievable_goal(self.velocity_goal))
-        self.timeline.land(k)
         win = build_window(self.timeline, k, self.N, cfg.mpc,
                            adapt_feet=formulation in ADAPTIVE)
         g = self.problem.gradient(state, win.zmp_ref, velocity_ref)

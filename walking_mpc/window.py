@@ -21,8 +21,10 @@ import numpy as np
 from .footsteps import Support, Timeline
 from .params import MpcParams
 
-SINGLE = Support.SINGLE
-DOUBLE = Support.DOUBLE
+# the Support values as plain ints for the int8 ``kind`` arrays: NumPy compares its scalars
+# with an IntEnum on the slow object path (8 us against 0.04 us with an int)
+SINGLE = int(Support.SINGLE)
+DOUBLE = int(Support.DOUBLE)
 
 
 @dataclass

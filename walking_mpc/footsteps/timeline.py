@@ -82,6 +82,7 @@ class Phase(NamedTuple):
         return self.support == Support.DOUBLE and self.n == 0
 
 
+_SINGLE, _DOUBLE = Support.SINGLE, Support.DOUBLE
 _STANDING_ON_FEET = Phase(Support.DOUBLE, 0, 1, 0, 0)
 
 
@@ -254,6 +255,7 @@ class Timeline:
         last = len(steps) - 1
         i = self._last_touchdown(tick0)
         out = []
+        new, single, double = tuple.__new__, _SINGLE, _DOUBLE    # Phase(...) without a frame
         for tick in range(tick0, tick0 + n):
             while i < last and steps[i + 1].touchdown <= tick:
                 i += 1
@@ -262,14 +264,15 @@ class Timeline:
                 continue
             s = steps[i]
             begin = s.ds_begin
+            end = s.touchdown + s.ds_ticks
             if tick < begin:
-                out.append(Phase(Support.DOUBLE, i - 1, i, 0, 0))
-            elif tick < s.ds_end:
-                out.append(Phase(Support.DOUBLE, i - 1, i, tick - begin, s.ds_end - begin))
+                out.append(new(Phase, (double, i - 1, i, 0, 0)))
+            elif tick < end:
+                out.append(new(Phase, (double, i - 1, i, tick - begin, end - begin)))
             elif i == last:
-                out.append(Phase(Support.DOUBLE, i - 1, i, 0, 0))
+                out.append(new(Phase, (double, i - 1, i, 0, 0)))
             else:
-                out.append(Phase(Support.SINGLE, i, i, 0, 0))
+                out.append(new(Phase, (single, i, i, 0, 0)))
         return out
 
     def _last_touchdown(self, tick: int) -> int:
