@@ -666,3 +666,23 @@ def test_random_public_mutations_keep_the_invariants(seed):
 def replace_durations(step):
     """The plan's step 1 with the initial double support duration of the gait."""
     return dataclasses.replace(step, ds_duration=GAIT.initial_double_support_duration)
+
+
+def test_one_multiple_of_T_rule_for_params_velocity_and_plans():
+    from walking_mpc.exceptions import ConfigError
+    from walking_mpc.params import ticks_of, WalkingConfig
+    from walking_mpc.velocity import VelocityPlanner
+    assert [ticks_of(d, 0.1) for d in (0.0, 0.4, 0.1 + 0.2, -0.2, 1.00001, 1.0 + 1e-10)] == [
+        0, 4, 3, -2, None, 10]
+    assert ticks_of(0.45, 0.1) is None and ticks_of(0.01, 0.02) is None
+    assert ticks_of(float('nan'), 0.1) is None and ticks_of(float('inf'), 0.1) is None
+    assert ticks_of(0.06, 0.02) == 3
+    # the three users refuse the same duration
+    with pytest.raises(ConfigError):
+        WalkingConfig().replace(gait={'single_support_duration': 0.45})
+    with pytest.raises(ConfigError):
+        VelocityPlanner(GaitParams(single_support_duration=0.45), T)
+    with pytest.raises(PlanError) as err:
+        validate_plan(FootstepPlan(tuple(feet() + [Footstep('left', 0.05, 0.05, 0.0, 0.2, 0.45),
+                                                   Footstep('right', 0.05, -0.05)])), GAIT, T)
+    assert err.value.rule == 'time'
