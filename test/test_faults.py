@@ -11,14 +11,15 @@ Faults the walking stack must survive (issue 8): core and nodes.
 - The generator destroyed and recreated mid-walk while the simulator runs: the new node closes
   the loop on the next CoM estimate.
 """
-import copy
+import functools
 import warnings
 
 import numpy as np
 import pytest
 
-from conftest import SimClock, spin_until, tick, use_sim_time
 from geometry_check import corners, in_hull
+from helpers import ros
+from helpers.ros import diag_values, estimate, SimClock, spin_until, tick
 from walking_mpc.exceptions import StateError
 from walking_mpc.footsteps import straight_plan
 from walking_mpc.mpc import WalkingMpc
@@ -123,61 +124,13 @@ def test_core_solver_failure_falls_back_counts_and_recovers():
 
 
 # ============================================================================ nodes
-class Last:
-    def __init__(self):
-        self.msgs = []
-
-    def publish(self, msg):
-        self.msgs.append(copy.deepcopy(msg))
-
-    def get_subscription_count(self):
-        return 0
-
-    @property
-    def last(self):
-        return self.msgs[-1]
-
-
-def make_generator(ctx, plan='plans/forward.yaml', capture=True, clock=False):
-    """The generator on simulated time: set by tick(), or by a SimClock with ``clock``."""
-    from rclpy.parameter import Parameter
-    from walking_mpc.nodes.pattern_generator import PatternGenerator
-    from walking_mpc.params import find_config
-    overrides = [Parameter('plan_file', value=plan)] if plan else []
-    overrides.append(Parameter('wait_for_estimate', value=False))   # open loop from start
-    if clock:
-        overrides.append(Parameter('use_sim_time', value=True))
-    node = PatternGenerator(context=ctx, cli_args=['--ros-args', '--params-file', find_config()],
-                            parameter_overrides=overrides)
-    if not clock:
-        use_sim_time(node)      # ticks follow a simulated clock (tick())
-    if capture:
-        node.caps = {}
-        for attr in ('_zmp_pub', '_preview_pub', '_com_pub', '_trajectory_pub', '_ref_pub',
-                     '_actual_pub', '_markers_pub', '_diagnostics_pub'):
-            node.caps[attr] = Last()
-            setattr(node, attr, node.caps[attr])
-    return node
+#: The generator walking the forward plan, its outputs captured (no subscriber: no markers).
+make_generator = functools.partial(ros.make_generator, plan='plans/forward.yaml', capture=True,
+                                   subscriptions=0)
 
 
 def diagnostics(node):
-    status = node.caps['_diagnostics_pub'].last.status[0]
-    return status, {kv.key: kv.value for kv in status.values}
-
-
-def estimate(node, offset=(0.0, 0.0)):
-    """A com_state equal to the node's prediction for now plus ``offset``, stamped now."""
-    from nav_msgs.msg import Odometry
-    from walking_mpc.nodes import conversions as conv
-    c = node.mpc.state_at((node.get_clock().now().nanoseconds - node.epoch_ns) * 1e-9)
-    msg = Odometry()
-    msg.header.frame_id = 'world'
-    msg.header.stamp = conv.ns_to_stamp(node.get_clock().now().nanoseconds)
-    msg.pose.pose.position.x = float(c[0, 0] + offset[0])
-    msg.pose.pose.position.y = float(c[0, 1] + offset[1])
-    msg.pose.pose.orientation.w = 1.0
-    msg.twist.twist.linear.x, msg.twist.twist.linear.y = float(c[1, 0]), float(c[1, 1])
-    return msg
+    return diag_values(node.caps['/diagnostics'].last)
 
 
 @pytest.mark.ros

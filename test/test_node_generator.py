@@ -17,103 +17,21 @@ import time
 import numpy as np
 import pytest
 
-from conftest import SimClock, spin_until, stop_process, tick, use_sim_time
+from helpers.core import C_Z, G
+from helpers.process import stop_process
+from helpers.ros import (capture, diag_values, make_generator as make_node, now_ns, odometry,
+                         set_time, SimClock, spin_until, stamp_ns as _stamp_ns, tick, twist,
+                         zmp_point)
 
 pytestmark = pytest.mark.ros
 
-G, C_Z = 9.8, 0.26
 OUTPUTS = ('zmp', 'zmp_preview', 'com', 'com_trajectory', 'footsteps/ref', 'footsteps/actual',
            'markers', '/diagnostics')
-PUBLISHERS = {'zmp': '_zmp_pub', 'zmp_preview': '_preview_pub', 'com': '_com_pub',
-              'com_trajectory': '_trajectory_pub', 'footsteps/ref': '_ref_pub',
-              'footsteps/actual': '_actual_pub', 'markers': '_markers_pub',
-              '/diagnostics': '_diagnostics_pub'}
-
-
-def make_node(ctx, overrides=()):
-    """The generator with the production parameter file and ``overrides``."""
-    from walking_mpc.nodes.pattern_generator import PatternGenerator
-    from walking_mpc.params import find_config
-
-    from rclpy.parameter import Parameter
-    overrides = list(overrides)
-    if not any(p.name == 'wait_for_estimate' for p in overrides):     # open loop from start
-        overrides.append(Parameter('wait_for_estimate', value=False))
-    node = PatternGenerator(context=ctx, cli_args=['--ros-args', '--params-file', find_config()],
-                            parameter_overrides=overrides)
-    if not any(p.name == 'use_sim_time' for p in overrides):
-        use_sim_time(node)      # ticks follow a simulated clock (tick())
-    return node
 
 
 def plan_override(name='plans/forward.yaml'):
     from rclpy.parameter import Parameter
     return Parameter('plan_file', value=name)
-
-
-class Capture:
-    """Stands in for a publisher: keeps deep copies of what is published."""
-
-    def __init__(self):
-        self.msgs = []
-
-    def publish(self, msg):
-        self.msgs.append(copy.deepcopy(msg))
-
-    def get_subscription_count(self):
-        return 1
-
-    @property
-    def last(self):
-        return self.msgs[-1]
-
-
-def capture(node):
-    """Replace the node's publishers by captures; ``{topic: Capture}``."""
-    caps = {}
-    for topic, attr in PUBLISHERS.items():
-        caps[topic] = Capture()
-        setattr(node, attr, caps[topic])
-    return caps
-
-
-def now_ns(node):
-    return node.get_clock().now().nanoseconds
-
-
-def odometry(node, pos, vel, stamp=None, frame='world'):
-    from nav_msgs.msg import Odometry
-    from walking_mpc.nodes import conversions as conv
-    msg = Odometry()
-    msg.header.frame_id = frame
-    msg.header.stamp = conv.ns_to_stamp(now_ns(node) if stamp is None else stamp)
-    msg.pose.pose.position.x, msg.pose.pose.position.y = pos
-    msg.pose.pose.position.z = C_Z
-    msg.pose.pose.orientation.w = 1.0
-    msg.twist.twist.linear.x, msg.twist.twist.linear.y = vel
-    return msg
-
-
-def zmp_point(node, xy, stamp=None, frame='world'):
-    from geometry_msgs.msg import PointStamped
-    from walking_mpc.nodes import conversions as conv
-    msg = PointStamped()
-    msg.header.frame_id = frame
-    msg.header.stamp = conv.ns_to_stamp(now_ns(node) if stamp is None else stamp)
-    msg.point.x, msg.point.y = xy
-    return msg
-
-
-def twist(vx, vy=0.0, wz=0.0):
-    from geometry_msgs.msg import Twist
-    msg = Twist()
-    msg.linear.x, msg.linear.y, msg.angular.z = vx, vy, wz
-    return msg
-
-
-def diag_values(array):
-    status = array.status[0]
-    return status, {kv.key: kv.value for kv in status.values}
 
 
 def assert_outputs_equal_result(caps, res, config):
@@ -156,12 +74,6 @@ def assert_outputs_equal_result(caps, res, config):
 
 
 # ------------------------------------------------------------------------------ logic
-def set_time(node, t_ns):
-    """Set the node's simulated ROS time (the node runs with ``use_sim_time``)."""
-    from rclpy.time import Time
-    node.get_clock().set_ros_time_override(Time(nanoseconds=t_ns))
-
-
 def test_output_equals_direct_core_call(ros_context):
     from rclpy.parameter import Parameter
     from walking_mpc.lipm import integrate
@@ -247,10 +159,6 @@ def test_time_jump_back_resets_the_input_stamps(ros_context):
         assert node.open_loop_ticks == 1 and node.last_result.ok
     finally:
         node.destroy_node()
-
-
-def _stamp_ns(msg):
-    return msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
 
 
 def test_footsteps_topic_sets_the_plan(ros_context):
@@ -580,10 +488,6 @@ def test_node_parameter_file(ros_context, tmp_path):
 
 
 # ------------------------------------------------------------------------------ wiring
-def _stamp_s(msg):
-    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-
-
 def test_twist_in_outputs_at_10_hz(ros_context, executor):
     from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import PointStamped, Twist
