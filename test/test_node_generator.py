@@ -445,15 +445,6 @@ def test_out_of_range_override_at_construction_raises(ros_context):
         make_node(ros_context, [plan_override('plans/no_such_plan.yaml')])
 
 
-def test_parameter_table_lists_node_and_core_parameters():
-    from walking_mpc.nodes.pattern_generator import parameter_table
-
-    table = parameter_table()
-    for name in ('`state_timeout`', '`plan_file`', '`mpc.formulation`', '`gait.frame_id`'):
-        assert name in table
-    assert '| `mpc.horizon_steps` | integer | `15` |' in table
-
-
 def test_node_parameter_file(ros_context, tmp_path):
     from pathlib import Path
 

@@ -1,17 +1,26 @@
 """
-Tests of walking_mpc.nodes.ros_params: declaration, read-back, on-set validation, table.
+Tests of walking_mpc.nodes.ros_params (declaration, read-back, on-set validation) and of
+walking_mpc.tools.param_docs (the README tables); the package has no import cycle.
 
 Every group field is declared on a node in a private context; overrides come in through
 ``parameter_overrides``; out-of-range overrides raise; a bad ``set_parameters`` is refused by
 the dataclass validation with ``successful=False``.
 """
+import ast
 import os
+from pathlib import Path
+import pkgutil
 
 import pytest
+
+from helpers.ros import declare_config, read_config
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 pytestmark = pytest.mark.ros
+
+ROOT = Path(__file__).resolve().parents[1]
+RCLPY_PARAMETERS = {'use_sim_time', 'start_type_description_service'}   # every node's
 
 
 def _node(ctx, overrides=None, name='params_probe'):
@@ -21,12 +30,11 @@ def _node(ctx, overrides=None, name='params_probe'):
 
 def test_declare_all_groups_types_and_descriptors(ros_context):
     from rcl_interfaces.msg import ParameterType
-    from walking_mpc.nodes import ros_params
     from walking_mpc.params import WalkingConfig
 
     node = _node(ros_context)
     try:
-        names = ros_params.declare_config(node)
+        names = declare_config(node)
         assert names == list(WalkingConfig().flat())
         described = {d.name: d for d in node.describe_parameters(names)}
         assert described['mpc.alpha'].type == ParameterType.PARAMETER_DOUBLE
@@ -40,7 +48,7 @@ def test_declare_all_groups_types_and_descriptors(ros_context):
         assert '[m/s^2]' in described['lipm.gravity'].description
         fpr = described['lipm.com_height'].floating_point_range[0]
         assert (fpr.from_value, fpr.to_value) == (0.01, 5.0)
-        assert ros_params.read_config(node) == WalkingConfig()
+        assert read_config(node) == WalkingConfig()
         assert list(node.get_parameter('mpc.theta_profile').value) == []
     finally:
         node.destroy_node()
@@ -48,7 +56,6 @@ def test_declare_all_groups_types_and_descriptors(ros_context):
 
 def test_overrides_read_back(ros_context):
     from rclpy.parameter import Parameter
-    from walking_mpc.nodes import ros_params
 
     overrides = [Parameter('mpc.alpha', value=10.0),
                  Parameter('mpc.horizon_steps', value=20),
@@ -56,8 +63,8 @@ def test_overrides_read_back(ros_context):
                  Parameter('mpc.formulation', value='l1')]
     node = _node(ros_context, overrides)
     try:
-        ros_params.declare_config(node)
-        cfg = ros_params.read_config(node)
+        declare_config(node)
+        cfg = read_config(node)
         assert cfg.mpc.alpha == 10.0
         assert cfg.mpc.horizon_steps == 20
         assert cfg.mpc.theta_profile == (0.3, 0.6)
@@ -74,12 +81,11 @@ def test_overrides_read_back(ros_context):
 def test_out_of_range_override_raises(ros_context, name, value):
     from rclpy.exceptions import InvalidParameterValueException
     from rclpy.parameter import Parameter
-    from walking_mpc.nodes import ros_params
 
     node = _node(ros_context, [Parameter(name, value=value)])
     try:
         with pytest.raises(InvalidParameterValueException):
-            ros_params.declare_config(node)
+            declare_config(node)
     finally:
         node.destroy_node()
 
@@ -87,13 +93,12 @@ def test_out_of_range_override_raises(ros_context, name, value):
 def test_invalid_string_choice_raises_config_error_on_read(ros_context):
     from rclpy.parameter import Parameter
     from walking_mpc.exceptions import ConfigError
-    from walking_mpc.nodes import ros_params
 
     node = _node(ros_context, [Parameter('mpc.solver', value='nope')])
     try:
-        ros_params.declare_config(node)
+        declare_config(node)
         with pytest.raises(ConfigError):
-            ros_params.read_config(node)
+            read_config(node)
     finally:
         node.destroy_node()
 
@@ -115,7 +120,7 @@ def test_on_set_callback_validates(ros_context, name, value, ok):
     node = _node(ros_context)
     seen = []
     try:
-        ros_params.declare_config(node)
+        declare_config(node)
         node.add_on_set_parameters_callback(
             ros_params.make_on_set_parameters_callback(node, on_change=seen.append))
         result = node.set_parameters([Parameter(name, value=value)])[0]
@@ -134,11 +139,10 @@ def test_on_set_callback_validates(ros_context, name, value, ok):
 
 def test_read_only_refused(ros_context):
     from rclpy.parameter import Parameter
-    from walking_mpc.nodes import ros_params
 
     node = _node(ros_context)
     try:
-        ros_params.declare_config(node)
+        declare_config(node)
         result = node.set_parameters([Parameter('mpc.horizon_steps', value=20)])[0]
         assert not result.successful
     finally:
@@ -146,10 +150,10 @@ def test_read_only_refused(ros_context):
 
 
 def test_parameter_table_has_every_field():
-    from walking_mpc.nodes import ros_params
     from walking_mpc.params import WalkingConfig
+    from walking_mpc.tools import param_docs
 
-    table = ros_params.render_parameter_table()
+    table = param_docs.render_parameter_table()
     rows = [line for line in table.splitlines() if line.startswith('| `')]
     assert len(rows) == len(WalkingConfig().flat())
     assert all(len(r.split(' | ')) == 7 for r in rows)
@@ -158,26 +162,205 @@ def test_parameter_table_has_every_field():
 
 
 def test_update_readme_regenerates_marked_tables():
-    from walking_mpc.nodes import ros_params
+    from walking_mpc.tools import param_docs
 
     text = ('# x\n<!-- BEGIN PARAMETERS lipm_simulator -->\nstale\n'
             '<!-- END PARAMETERS lipm_simulator -->\ntail\n')
-    new = ros_params.update_readme(text)
+    new = param_docs.update_readme(text)
     assert 'stale' not in new and '| `push_duration` | double | `0.1` | s |' in new
     assert '| `lipm.mass` |' in new and new.endswith('tail\n')
-    assert ros_params.update_readme(new) == new
-    assert ros_params.update_readme('no markers\n') == 'no markers\n'
+    assert param_docs.update_readme(new) == new
+    assert param_docs.update_readme('no markers\n') == 'no markers\n'
+    with pytest.raises(ValueError, match='no matching'):
+        param_docs.update_readme('<!-- BEGIN PARAMETERS lipm_simulator -->\nstale\n')
+    with pytest.raises(ValueError, match='no parameter table'):
+        param_docs.update_readme('<!-- BEGIN PARAMETERS nobody -->\n'
+                                 '<!-- END PARAMETERS nobody -->\n')
+
+
+def test_generator_table_lists_node_and_core_parameters():
+    """Moved from test_node_generator: the table now comes from tools.param_docs."""
+    from walking_mpc.tools.param_docs import render_node_table
+
+    table = render_node_table('walking_pattern_generator')
+    for name in ('`state_timeout`', '`plan_file`', '`mpc.formulation`', '`gait.frame_id`'):
+        assert name in table
+    assert '| `mpc.horizon_steps` | integer | `15` |' in table
+
+
+def test_node_tables_render_what_each_node_declares(ros_context, tmp_path):
+    """Each README table lists exactly the parameters its node declares, once each."""
+    from walking_mpc.nodes.ik import WholeBodyIkNode
+    from walking_mpc.nodes.mujoco_simulator import MujocoSimulator
+    from walking_mpc.nodes.pattern_generator import PatternGenerator
+    from walking_mpc.nodes.simulator import LipmSimulator
+    from walking_mpc.tools import param_docs
+    from walking_mpc.tools.recorder import BagRecorder
+
+    factories = [PatternGenerator, LipmSimulator, WholeBodyIkNode, MujocoSimulator,
+                 lambda context: BagRecorder(tmp_path / 'bag', {}, context=context)]
+    names = set()
+    for factory in factories:
+        node = factory(context=ros_context)
+        try:
+            names.add(node.get_name())
+            declared = set(node.list_parameters([], 0).names) - RCLPY_PARAMETERS
+            table = param_docs.render_node_table(node.get_name())
+            rows = [line.split('`')[1] for line in table.splitlines() if line.startswith('| `')]
+            assert len(rows) == len(set(rows)) and set(rows) == declared, node.get_name()
+        finally:
+            node.destroy_node()
+    assert set(param_docs.NODE_SPECS) == names
+
+
+def test_param_docs_check_and_update_readme(tmp_path, capsys):
+    from walking_mpc.tools import param_docs
+
+    readme = tmp_path / 'README.md'
+    readme.write_text('<!-- BEGIN PARAMETERS whole_body_ik -->\nstale\n'
+                      '<!-- END PARAMETERS whole_body_ik -->\n', encoding='utf-8')
+    assert param_docs.main(['--check', str(readme)]) == 1
+    assert 'stale' in readme.read_text(encoding='utf-8')
+    assert param_docs.main(['--update-readme', str(readme)]) == 0
+    assert '| `ik.' in readme.read_text(encoding='utf-8')
+    assert param_docs.main(['--check', str(readme)]) == 0
+    capsys.readouterr()
+    assert param_docs.main(['--node', 'lipm_simulator']) == 0
+    assert capsys.readouterr().out == param_docs.render_node_table('lipm_simulator')
+    assert param_docs.main(['lipm']) == 0
+    assert '| `lipm.gravity` |' in capsys.readouterr().out
 
 
 def test_readme_parameter_tables_in_sync():
     """README tables between the markers must equal the rendering from the dataclasses."""
-    from pathlib import Path
-    from walking_mpc.nodes import ros_params
+    from walking_mpc.tools import param_docs
 
-    readme = Path(__file__).resolve().parents[1] / 'README.md'
-    if not readme.is_file() or 'BEGIN PARAMETERS' not in readme.read_text(encoding='utf-8'):
-        pytest.skip('README has no parameter table markers yet')
-    text = readme.read_text(encoding='utf-8')
-    assert ros_params.update_readme(text) == text, (
+    text = (ROOT / 'README.md').read_text(encoding='utf-8')
+    assert text.count('<!-- BEGIN PARAMETERS') == len(param_docs.NODE_SPECS)
+    assert param_docs.update_readme(text) == text, (
         'README parameter tables are stale: run '
-        'python -m walking_mpc.nodes.ros_params --update-readme README.md')
+        'python3 -m walking_mpc.tools.param_docs --update-readme README.md')
+
+
+# ------------------------------------------------------------------------- import graph
+def import_graph(lazy: bool = False) -> dict[str, set[str]]:
+    """
+    Imports between the modules of walking_mpc, read with ``ast`` (nothing runs).
+
+    Without ``lazy``, only the imports that run at import time (the module body's, not those
+    inside functions nor under ``if TYPE_CHECKING``); with ``lazy``, every import statement.
+    ``from pkg import mod`` is an edge to ``pkg.mod`` when that is a module, to ``pkg``
+    otherwise. The implicit import
+    of a module's parent package is no edge: Python runs the parent's ``__init__`` first, so a
+    package importing its own submodules forms no cycle.
+    """
+    import walking_mpc
+    modules = {'walking_mpc'} | {m.name for m in pkgutil.walk_packages(
+        walking_mpc.__path__, 'walking_mpc.')}
+    paths = {m: _source(m) for m in modules}
+    graph = {}
+    for name, path in paths.items():
+        package = name if path.name == '__init__.py' else name.rpartition('.')[0]
+        edges = set()
+        tree = ast.parse(path.read_text(encoding='utf-8'))
+        statements = (n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom)))
+        for node in statements if lazy else _top_level(tree):
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            else:
+                base = node.module or ''
+                if node.level:
+                    parts = package.split('.')
+                    parent = '.'.join(parts[:len(parts) - node.level + 1])
+                    base = f'{parent}.{base}' if base else parent
+                targets = [f'{base}.{a.name}' if f'{base}.{a.name}' in modules else base
+                           for a in node.names]
+            for target in targets:
+                while target and target not in modules:    # 'walking_mpc.x.Name' -> module
+                    target = target.rpartition('.')[0]
+                if target:
+                    edges.add(target)
+        edges.discard(name)
+        graph[name] = edges
+    return graph
+
+
+def _source(module: str) -> Path:
+    import importlib.util
+    return Path(importlib.util.find_spec(module).origin)
+
+
+def _top_level(tree: ast.Module):
+    """The import statements run at import time: module body, try/except, non-typing ifs."""
+    stack = list(tree.body)
+    while stack:
+        node = stack.pop()
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            yield node
+        elif isinstance(node, ast.Try):
+            stack.extend(node.body + node.orelse + node.finalbody
+                         + [n for h in node.handlers for n in h.body])
+        elif isinstance(node, ast.If) and 'TYPE_CHECKING' not in ast.unparse(node.test):
+            stack.extend(node.body + node.orelse)
+
+
+def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """Return one import cycle of ``graph`` (depth-first search), or None."""
+    state, path = {}, []
+
+    def visit(name):
+        state[name] = 'open'
+        path.append(name)
+        for dep in sorted(graph.get(name, ())):
+            if state.get(dep) == 'open':
+                return path[path.index(dep):] + [dep]
+            if dep not in state:
+                cycle = visit(dep)
+                if cycle:
+                    return cycle
+        state[name] = 'done'
+        path.pop()
+        return None
+
+    for name in sorted(graph):
+        if name not in state:
+            cycle = visit(name)
+            if cycle:
+                return cycle
+    return None
+
+
+def test_find_cycle_finds_a_cycle():
+    assert find_cycle({'a': {'b'}, 'b': {'c'}, 'c': {'a'}, 'd': {'a'}}) == ['a', 'b', 'c', 'a']
+    assert find_cycle({'a': {'b'}, 'b': {'c'}, 'c': set()}) is None
+
+
+@pytest.mark.linter
+@pytest.mark.parametrize('lazy', [False, True], ids=['top-level', 'with-lazy-imports'])
+def test_package_has_no_import_cycle(lazy):
+    """No import cycle, not even through an import inside a function (REVIEW 1.2)."""
+    graph = import_graph(lazy)
+    assert {'walking_mpc.mpc', 'walking_mpc.nodes.ros_params', 'walking_mpc.tools.param_docs',
+            'walking_mpc.qp.problem', 'walking_mpc.physics.walk'} <= set(graph)
+    assert 'walking_mpc.nodes.ros_params' in graph['walking_mpc.nodes.pattern_generator']
+    assert 'walking_mpc.params' in graph['walking_mpc']
+    cycle = find_cycle(graph)
+    assert cycle is None, ' -> '.join(cycle)
+
+
+@pytest.mark.linter
+def test_ros_params_imports_no_node_module_even_lazily():
+    """The runtime parameter module imports no node or tool module, not even in a function."""
+    path = _source('walking_mpc.nodes.ros_params')
+    imported = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+        if isinstance(node, ast.Import):
+            imported.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ''
+            imported.update(f'{base}.{a.name}' for a in node.names)
+            imported.add(base)
+    walking = {m for m in imported if m.startswith('walking_mpc')}
+    assert walking == {'walking_mpc.exceptions', 'walking_mpc.exceptions.ConfigError',
+                       'walking_mpc.params', 'walking_mpc.params.field_metadata',
+                       'walking_mpc.params.WalkingConfig'}, walking

@@ -111,13 +111,8 @@ def ik_node_specs() -> list[ros_params.Spec]:
                for f in dataclasses.fields(IkParams)])
 
 
-def parameter_table() -> str:
-    """
-    Markdown table of the node parameters, for the README.
-
-    :return: The rendered table.
-    """
-    return ros_params.render_parameter_table(ik_node_specs())
+#: The parameters the node declares (its README table: :mod:`walking_mpc.tools.param_docs`).
+SPECS: list[ros_params.Spec] = ik_node_specs()
 
 
 def split_values(values: dict[str, Any]) -> tuple[IkNodeParams, IkParams]:

@@ -113,9 +113,8 @@ def specs() -> list[ros_params.Spec]:
             for f in dataclasses.fields(MujocoSimulatorParams)] + ros_params.group_specs('lipm')
 
 
-def parameter_table() -> str:
-    """Markdown table of the node's parameters, for the README."""
-    return ros_params.render_parameter_table(specs())
+#: The parameters the node declares (its README table: :mod:`walking_mpc.tools.param_docs`).
+SPECS: list[ros_params.Spec] = specs()
 
 
 class MujocoSimulator(Node):

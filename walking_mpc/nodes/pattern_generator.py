@@ -156,13 +156,8 @@ def generator_specs() -> list[ros_params.Spec]:
     return own + estimator + ros_params.config_specs()
 
 
-def parameter_table() -> str:
-    """
-    Markdown table of the generator parameters, for the README.
-
-    :return: The table of :func:`walking_mpc.nodes.ros_params.render_parameter_table`.
-    """
-    return ros_params.render_parameter_table(generator_specs())
+#: The parameters the node declares (its README table: :mod:`walking_mpc.tools.param_docs`).
+SPECS: list[ros_params.Spec] = generator_specs()
 
 
 def _input_qos(depth: int) -> QoSProfile:

@@ -7,8 +7,9 @@ BOOL or DOUBLE_ARRAY, explicit so that an empty tuple default is a DOUBLE_ARRAY 
 BYTE_ARRAY), a description with the unit, a closed ``FloatingPointRange``/``IntegerRange`` where
 the metadata has both bounds (ROS checks it for scalars; the dataclass validation checks arrays,
 strict positivity, choices and cross-field rules) and ``read_only`` for fields that change QP
-sizes. The same metadata renders the README parameter table, so code, YAML and docs share one
-source of truth.
+sizes. The same metadata renders the README parameter tables
+(:mod:`walking_mpc.tools.param_docs`), so code, YAML and docs share one source of truth. This
+module imports no node module: the nodes import it.
 """
 from __future__ import annotations
 
@@ -27,14 +28,6 @@ from walking_mpc.params import field_metadata, WalkingConfig
 
 #: A parameter specification: (ROS name, default, field metadata).
 Spec = tuple[str, Any, dict]
-
-_TYPE_NAMES = {
-    ParameterType.PARAMETER_BOOL: 'bool',
-    ParameterType.PARAMETER_INTEGER: 'integer',
-    ParameterType.PARAMETER_DOUBLE: 'double',
-    ParameterType.PARAMETER_STRING: 'string',
-    ParameterType.PARAMETER_DOUBLE_ARRAY: 'double[]',
-}
 
 
 def group_specs(group: str) -> list[Spec]:
@@ -116,7 +109,7 @@ def build_descriptor(name: str, default: Any, meta: dict) -> ParameterDescriptor
             to_value=float(high) if high is not None else sys.float_info.max, step=0.0)]
         if ptype == ParameterType.PARAMETER_DOUBLE_ARRAY:
             descriptor.additional_constraints = (
-                f'every element in [{_fmt(low)}, {_fmt(high)}]')
+                f'every element in [{format_value(low)}, {format_value(high)}]')
     return descriptor
 
 
@@ -149,17 +142,6 @@ def declare_specs(node, specs: Sequence[Spec]) -> list[str]:
     return names
 
 
-def declare_config(node, groups: Iterable[str] = WalkingConfig.GROUPS) -> list[str]:
-    """
-    Declare every field of the given groups as ``group.field`` parameters.
-
-    :param node: An ``rclpy.node.Node``.
-    :param groups: Group names of :class:`~walking_mpc.params.WalkingConfig`.
-    :return: The declared names.
-    """
-    return declare_specs(node, config_specs(groups))
-
-
 def to_python(value: Any) -> Any:
     """
     Convert a ROS parameter value to the plain Python value the dataclasses expect.
@@ -182,7 +164,6 @@ def proposed_values(node, specs: Sequence[Spec], parameters) -> dict[str, Any]:
         ignored).
     :return: ``{name: python value}`` as they would be after the change.
     """
-    from rclpy.parameter import Parameter
     values = read_values(node, specs)
     values.update({p.name: to_python(p.value) for p in parameters
                    if p.type_ != Parameter.Type.NOT_SET})
@@ -204,20 +185,6 @@ def read_values(node, specs: Sequence[Spec]) -> dict[str, Any]:
         except ParameterUninitializedException:
             out[name] = to_python(default)
     return out
-
-
-def read_config(node, groups: Iterable[str] = WalkingConfig.GROUPS) -> WalkingConfig:
-    """
-    Build the validated configuration from the node's parameters.
-
-    Groups not declared take their defaults.
-
-    :param node: The node :func:`declare_config` ran on.
-    :param groups: The groups to read.
-    :return: The configuration.
-    :raises ConfigError: If a value breaks a dataclass or cross-group rule.
-    """
-    return WalkingConfig.from_flat(read_values(node, config_specs(groups)))
 
 
 def make_on_set_parameters_callback(
@@ -264,7 +231,13 @@ def make_on_set_parameters_callback(
     return callback
 
 
-def _fmt(value: Any) -> str:
+def format_value(value: Any) -> str:
+    """
+    Format a default or bound as written in YAML (the descriptors and the README tables).
+
+    :param value: None, bool, float, str, or a tuple or list of those.
+    :return: ``''`` for None, ``true``/``false``, ``inf``, a quoted string, ``[a, b]``.
+    """
     if value is None:
         return ''
     if isinstance(value, bool):
@@ -276,135 +249,5 @@ def _fmt(value: Any) -> str:
     if isinstance(value, str):
         return f"'{value}'"
     if isinstance(value, (tuple, list)):
-        return '[' + ', '.join(_fmt(v) for v in value) + ']'
+        return '[' + ', '.join(format_value(v) for v in value) + ']'
     return str(value)
-
-
-def format_range(meta: dict) -> str:
-    """
-    Human-readable range of a field for the parameter table.
-
-    :param meta: Field metadata.
-    :return: ``[low, high]``, with ``> 0`` or the choices appended; empty if unconstrained.
-    """
-    parts = []
-    if meta.get('low') is not None or meta.get('high') is not None:
-        parts.append(f'[{_fmt(meta.get("low")) or "-inf"}, {_fmt(meta.get("high")) or "inf"}]')
-    if meta.get('positive'):
-        parts.append('> 0')
-    if meta.get('choices'):
-        parts.append(', '.join(meta['choices']))
-    return '; '.join(parts)
-
-
-def render_parameter_table(specs: Sequence[Spec] | None = None) -> str:
-    """
-    Render parameters as a markdown table for the README.
-
-    :param specs: Specifications; default all groups of :class:`WalkingConfig`.
-    :return: Markdown with columns name, type, default, unit, range, read-only, description,
-        ending with a newline.
-    """
-    if specs is None:
-        specs = config_specs()
-    lines = ['| name | type | default | unit | range | read-only | description |',
-             '|---|---|---|---|---|---|---|']
-    for name, default, meta in specs:
-        cells = [f'`{name}`', _TYPE_NAMES[parameter_type(default)], f'`{_fmt(default)}`',
-                 meta.get('unit', ''), format_range(meta),
-                 'yes' if meta.get('read_only') else 'no', meta.get('description', '')]
-        lines.append('| ' + ' | '.join(c.replace('|', '\\|') for c in cells) + ' |')
-    return '\n'.join(lines) + '\n'
-
-
-README_BEGIN = '<!-- BEGIN PARAMETERS {node} -->'
-README_END = '<!-- END PARAMETERS {node} -->'
-
-
-def render_node_table(node: str) -> str:
-    """
-    Parameter table of a node of the package.
-
-    :param node: ``walking_pattern_generator``, ``lipm_simulator``, ``whole_body_ik``,
-        ``bag_recorder``, ``mujoco_simulator``; any other name gives the core parameters (all
-        groups).
-    :return: Markdown table.
-    """
-    if node == 'lipm_simulator':
-        from walking_mpc.nodes.simulator import parameter_table
-        return parameter_table()
-    if node == 'whole_body_ik':
-        from walking_mpc.nodes.ik import parameter_table
-        return parameter_table()
-    if node == 'bag_recorder':
-        from walking_mpc.tools.recorder import RECORDER_SPECS
-        return render_parameter_table(RECORDER_SPECS)
-    if node == 'walking_pattern_generator':
-        from walking_mpc.nodes.pattern_generator import parameter_table
-        return parameter_table()
-    if node == 'mujoco_simulator':
-        from walking_mpc.nodes.mujoco_simulator import parameter_table
-        return parameter_table()
-    return render_parameter_table(config_specs())
-
-
-def update_readme(text: str) -> str:
-    """
-    Replace every marked parameter table of a README by the current rendering.
-
-    A table sits between ``<!-- BEGIN PARAMETERS <node> -->`` and
-    ``<!-- END PARAMETERS <node> -->`` lines.
-
-    :param text: README contents.
-    :return: The contents with the tables regenerated (unchanged if there is no marker).
-    """
-    lines = text.splitlines(keepends=True)
-    out, k = [], 0
-    while k < len(lines):
-        line = lines[k]
-        out.append(line)
-        stripped = line.strip()
-        prefix = README_BEGIN.split('{node}')[0]
-        if stripped.startswith(prefix) and stripped.endswith('-->'):
-            node = stripped[len(prefix):-len(' -->')].strip()
-            end = README_END.format(node=node)
-            j = k + 1
-            while j < len(lines) and lines[j].strip() != end:
-                j += 1
-            if j == len(lines):
-                raise ValueError(f'README: {stripped} has no matching {end}')
-            out.append(render_node_table(node))
-            out.append(lines[j])
-            k = j
-        k += 1
-    return ''.join(out)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """
-    Print parameter tables, or regenerate the marked tables of a README in place.
-
-    ``python -m walking_mpc.nodes.ros_params [GROUP ...]`` prints the table of the groups
-    (default all); ``--node lipm_simulator`` prints a node's table; ``--update-readme PATH``
-    rewrites the tables between the README markers.
-
-    :param argv: Arguments; default ``sys.argv[1:]``.
-    :return: Exit status.
-    """
-    args = list(sys.argv[1:] if argv is None else argv)
-    if args[:1] == ['--update-readme'] and len(args) == 2:
-        with open(args[1], encoding='utf-8') as fh:
-            text = fh.read()
-        with open(args[1], 'w', encoding='utf-8') as fh:
-            fh.write(update_readme(text))
-        return 0
-    if args[:1] == ['--node'] and len(args) == 2:
-        sys.stdout.write(render_node_table(args[1]))
-        return 0
-    groups = args or list(WalkingConfig.GROUPS)
-    sys.stdout.write(render_parameter_table(config_specs(groups)))
-    return 0
-
-
-if __name__ == '__main__':
-    sys.exit(main())

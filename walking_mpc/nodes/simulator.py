@@ -120,13 +120,8 @@ def simulator_specs() -> list[ros_params.Spec]:
     return own + ros_params.group_specs('lipm')
 
 
-def parameter_table() -> str:
-    """
-    Markdown table of the simulator parameters, for the README.
-
-    :return: The table of :func:`walking_mpc.nodes.ros_params.render_parameter_table`.
-    """
-    return ros_params.render_parameter_table(simulator_specs())
+#: The parameters the node declares (its README table: :mod:`walking_mpc.tools.param_docs`).
+SPECS: list[ros_params.Spec] = simulator_specs()
 
 
 @dataclass
