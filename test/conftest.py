@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Shared pytest fixtures: a private rclpy context per test, its executor, bounded spinning.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """The README's topic tables match the topics each node really creates (name, type, direction)."""
 import re
 from pathlib import Path

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Tests of walking_mpc.nodes.ros_params (declaration, read-back, on-set validation) and of
 walking_mpc.tools.param_docs (the README tables); the package has no import cycle.
@@ -9,10 +11,10 @@ the dataclass validation with ``successful=False``.
 import ast
 import os
 from pathlib import Path
-import pkgutil
 
 import pytest
 
+from helpers.package import package_modules
 from helpers.ros import declare_config, read_config
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
@@ -254,10 +256,8 @@ def import_graph(lazy: bool = False) -> dict[str, set[str]]:
     of a module's parent package is no edge: Python runs the parent's ``__init__`` first, so a
     package importing its own submodules forms no cycle.
     """
-    import walking_mpc
-    modules = {'walking_mpc'} | {m.name for m in pkgutil.walk_packages(
-        walking_mpc.__path__, 'walking_mpc.')}
-    paths = {m: _source(m) for m in modules}
+    paths = package_modules()
+    modules = set(paths)
     graph = {}
     for name, path in paths.items():
         package = name if path.name == '__init__.py' else name.rpartition('.')[0]
@@ -283,11 +283,6 @@ def import_graph(lazy: bool = False) -> dict[str, set[str]]:
         edges.discard(name)
         graph[name] = edges
     return graph
-
-
-def _source(module: str) -> Path:
-    import importlib.util
-    return Path(importlib.util.find_spec(module).origin)
 
 
 def _top_level(tree: ast.Module):
@@ -351,7 +346,7 @@ def test_package_has_no_import_cycle(lazy):
 @pytest.mark.linter
 def test_ros_params_imports_no_node_module_even_lazily():
     """The runtime parameter module imports no node or tool module, not even in a function."""
-    path = _source('walking_mpc.nodes.ros_params')
+    path = package_modules()['walking_mpc.nodes.ros_params']
     imported = set()
     for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
         if isinstance(node, ast.Import):

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Soak test (issue 8): the generator, then the generator with the IK node, under input load.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Helpers shared by the tests (not collected: no ``test_`` modules here).
 

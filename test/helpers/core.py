@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Constants of the tests read from the core's defaults, never re-declared."""
 from walking_mpc.params import LipmParams
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 ROS test helpers: bounded spinning, simulated time, publisher captures, message builders.
 
