@@ -19,17 +19,14 @@ from pathlib import Path
 import shutil
 import signal
 import subprocess
-import sys
 
 from mcap.reader import make_reader
 import pytest
-import yaml
 
-from conftest import spin_until, stop_process
+from helpers.process import bag_count as metadata_count, start_module, stop_process
+from helpers.ros import spin_until
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
-
-REPO = Path(__file__).resolve().parents[1]
 
 
 def mcap_messages(bag: Path) -> list:
@@ -45,20 +42,8 @@ def bag_x(bag: Path, topic: str = '/zmp') -> list:
     return [m.point.x for _, m in read_bag(bag).get(topic, [])]
 
 
-def metadata_count(bag: Path) -> int:
-    try:
-        meta = yaml.safe_load((bag / 'metadata.yaml').read_text())
-    except (OSError, yaml.YAMLError):
-        return -1
-    return meta['rosbag2_bagfile_information']['message_count']
-
-
 def start_recorder(domain_id: int, bag: Path, *args: str, preexec_fn=None) -> subprocess.Popen:
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get('PYTHONPATH', '')]))
-    return subprocess.Popen([sys.executable, '-m', 'walking_mpc.tools.recorder', '-o', str(bag),
-                             *args], env=env, cwd=REPO, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True, preexec_fn=preexec_fn)
+    return start_module('tools.recorder', domain_id, '-o', str(bag), *args, preexec_fn=preexec_fn)
 
 
 def point(x: float):

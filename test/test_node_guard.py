@@ -13,48 +13,16 @@ must exit 0 without one. In process, :func:`walking_mpc.nodes.guard.guard_node` 
 report and survive exceptions raised by subscription, timer and service callbacks.
 """
 import os
-from pathlib import Path
 import signal
-import subprocess
-import sys
 
 import pytest
 
-from conftest import spin_until, stop_process
+from helpers.process import bag_count, output_of, start_module as start, stop_process
+from helpers.ros import spin_until
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 pytestmark = pytest.mark.ros
-
-REPO = Path(__file__).resolve().parents[1]
-
-
-def node_env(domain_id: int) -> dict:
-    """Environment of a node subprocess: the private domain, this checkout first."""
-    return dict(os.environ, ROS_DOMAIN_ID=str(domain_id),
-                ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', PYTHONUNBUFFERED='1',
-                PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get('PYTHONPATH', '')]))
-
-
-def start(module: str, domain_id: int, *args: str) -> subprocess.Popen:
-    """Start ``python -m walking_mpc.<module> args`` with its output captured."""
-    return subprocess.Popen([sys.executable, '-m', f'walking_mpc.{module}', *args],
-                            env=node_env(domain_id), cwd=REPO, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
-
-
-def output_of(proc) -> str:
-    return proc.stdout.read() if proc.stdout else ''
-
-
-def bag_count(bag) -> int:
-    """Messages in the bag's last checkpoint (its metadata.yaml), -1 before the first."""
-    import yaml
-    try:
-        meta = yaml.safe_load((bag / 'metadata.yaml').read_text())
-    except (OSError, yaml.YAMLError):
-        return -1
-    return meta['rosbag2_bagfile_information']['message_count']
 
 
 def parameter_msg(name: str, type_code: int, **fields):
