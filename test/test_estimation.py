@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
+from helpers.core import C_Z, G
 from walking_mpc.estimation import ACCEPT, BLEND, Estimator, EstimatorParams, REINITIALISE, \
     REJECT
 
-G, C_Z = 9.8, 0.26
 W2 = G / C_Z
 
 

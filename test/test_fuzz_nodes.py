@@ -16,49 +16,22 @@ Parameters: values out of the declared range or of the wrong type must be refuse
 import copy
 import math
 
-from conftest import tick, use_sim_time
 from hypothesis import given, HealthCheck, settings, strategies as st
 import numpy as np
 import pytest
+
+from helpers import ros
+from helpers.core import C_Z, G
+from helpers.ros import (Capture as Last, GENERATOR_PUBLISHERS, now_ns, NS,
+                         odometry_msg as odometry, point_msg as point, stamp, stamp_ns, tick)
 
 pytestmark = pytest.mark.ros
 
 EXAMPLES = 30
 FUZZ = settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
                 suppress_health_check=list(HealthCheck))
-NS = 1_000_000_000
 NON_FINITE = st.sampled_from([math.nan, math.inf, -math.inf])
 BAD_FRAMES = st.sampled_from(['', 'map', 'odom', 'World', ' world', 'world/', 'base_link'])
-C_Z = 0.26
-
-
-class Last:
-    """Stands in for a publisher; keeps the last message (a deep copy) and a count."""
-
-    def __init__(self):
-        self.last = None
-        self.count = 0
-
-    def publish(self, msg):
-        self.last = copy.deepcopy(msg)
-        self.count += 1
-
-    def get_subscription_count(self):
-        return 0
-
-
-def stamp(t_ns):
-    from builtin_interfaces.msg import Time
-    sec, nanosec = divmod(int(t_ns), NS)
-    return Time(sec=sec, nanosec=nanosec)
-
-
-def stamp_ns(msg):
-    return msg.header.stamp.sec * NS + msg.header.stamp.nanosec
-
-
-def now_ns(node):
-    return node.get_clock().now().nanoseconds
 
 
 def run_examples(strategy, body, examples=EXAMPLES):
@@ -77,22 +50,11 @@ def run_examples(strategy, body, examples=EXAMPLES):
 
 # ============================================================================ generator
 def make_generator(ctx):
-    from rclpy.parameter import Parameter
-    from walking_mpc.nodes.pattern_generator import PatternGenerator
-    from walking_mpc.params import find_config
-    node = PatternGenerator(context=ctx, cli_args=['--ros-args', '--params-file', find_config()],
-                            parameter_overrides=[Parameter('plan_file',
-                                                           value='plans/forward.yaml'),
-                                                 Parameter('wait_for_estimate', value=False)])
-    use_sim_time(node)      # ticks follow a simulated clock (tick())
-    pubs = {}
-    for attr in ('_zmp_pub', '_preview_pub', '_com_pub', '_trajectory_pub', '_ref_pub',
-                 '_actual_pub', '_markers_pub', '_diagnostics_pub'):
-        pubs[attr] = Last()
-        setattr(node, attr, pubs[attr])
+    """The generator walking the forward plan after 3 ticks; its captures by attribute."""
+    node = ros.make_generator(ctx, plan='plans/forward.yaml', capture=True, subscriptions=0)
     for _ in range(3):
         tick(node)
-    return node, pubs
+    return node, {GENERATOR_PUBLISHERS[topic]: cap for topic, cap in node.caps.items()}
 
 
 def plan_snapshot(node):
@@ -102,33 +64,12 @@ def plan_snapshot(node):
              for s in tl.steps], None if goal is None else tuple(goal))
 
 
-def odometry(pos, vel, t_ns, frame='world'):
-    from nav_msgs.msg import Odometry
-    msg = Odometry()
-    msg.header.frame_id = frame
-    msg.header.stamp = stamp(t_ns)
-    msg.pose.pose.position.x, msg.pose.pose.position.y = (float(v) for v in pos)
-    msg.pose.pose.position.z = C_Z
-    msg.pose.pose.orientation.w = 1.0
-    msg.twist.twist.linear.x, msg.twist.twist.linear.y = (float(v) for v in vel)
-    return msg
-
-
-def point(xy, t_ns, frame='world'):
-    from geometry_msgs.msg import PointStamped
-    msg = PointStamped()
-    msg.header.frame_id = frame
-    msg.header.stamp = stamp(t_ns)
-    msg.point.x, msg.point.y = (float(v) for v in xy)
-    return msg
-
-
 def good_estimate(node, topic):
     """An estimate equal to the node's own prediction for now, stamped now (accepted)."""
     c = node.mpc.state_at((now_ns(node) - node.epoch_ns) * 1e-9)
     if topic == 'com_state':
         return odometry(c[0], c[1], now_ns(node))
-    return point(c[0] - C_Z / 9.8 * c[2], now_ns(node))
+    return point(c[0] - C_Z / G * c[2], now_ns(node))
 
 
 # stamp offsets relative to now [s]; the node's state_timeout is 0.3 s

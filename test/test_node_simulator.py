@@ -12,7 +12,8 @@ import os
 import numpy as np
 import pytest
 
-from conftest import spin_until
+from helpers.core import C_Z, G, MASS
+from helpers.ros import spin_until
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
@@ -20,8 +21,6 @@ pytestmark = pytest.mark.ros
 
 T0 = 100.0        # [s] simulated start time
 PERIOD = 0.1      # [s] MPC period T
-MASS = 5.305      # [kg]
-C_Z, G = 0.26, 9.8
 INITIAL = (0.1, -0.05)
 
 

@@ -6,3 +6,4 @@ from walking_mpc.params import LipmParams
 LIPM = LipmParams()
 G = LIPM.gravity           # [m/s^2]
 C_Z = LIPM.com_height      # [m]
+MASS = LIPM.mass           # [kg]

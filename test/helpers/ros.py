@@ -153,7 +153,7 @@ class Capture:
         markers only for a subscriber).
     """
 
-    def __init__(self, subscriptions: int = 1):
+    def __init__(self, subscriptions: int = 0):
         self.msgs = []
         self.subscriptions = subscriptions
 
