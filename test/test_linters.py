@@ -2,11 +2,13 @@
 # SPDX-License-Identifier: BSD-3-Clause
 """
 Static checks: flake8 (ament's 99 columns), pep257, copyright headers, package.xml, no ROS in
-the core.
+the core, no import cycle.
 
 The core is every module of the package outside ``nodes/`` and ``tools/``, found by walking
-the source tree, so a new core module is checked without being listed here.
+the source tree, so a new core module is checked without being listed here. The import graph
+is read from the sources with ``ast``.
 """
+import ast
 import importlib.util
 import subprocess
 import sys
@@ -14,7 +16,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from helpers.package import package_modules
+from helpers.package import find_cycle, import_graph, package_modules
 from helpers.process import REPO as ROOT
 
 ROS_LAYERS = ('walking_mpc.nodes', 'walking_mpc.tools')
@@ -91,3 +93,39 @@ def test_add_headers_inserts_after_the_shebang_once():
     assert headers.add_header('x = 1\n') == headers.HEADER + 'x = 1\n'
     assert not headers.has_header('"""Doc."""\n' + headers.HEADER)   # not at the top
     assert not headers.has_header('# Copyright 2026 someone\n# SPDX-License-Identifier: MIT\n')
+
+
+def test_find_cycle_finds_a_cycle():
+    assert find_cycle({'a': {'b'}, 'b': {'c'}, 'c': {'a'}, 'd': {'a'}}) == ['a', 'b', 'c', 'a']
+    assert find_cycle({'a': {'b'}, 'b': {'c'}, 'c': set()}) is None
+
+
+@pytest.mark.linter
+@pytest.mark.parametrize('lazy', [False, True], ids=['top-level', 'with-lazy-imports'])
+def test_package_has_no_import_cycle(lazy):
+    """No import cycle, not even through an import inside a function (REVIEW 1.2)."""
+    graph = import_graph(lazy)
+    assert {'walking_mpc.mpc', 'walking_mpc.nodes.ros_params', 'walking_mpc.tools.param_docs',
+            'walking_mpc.qp.problem', 'walking_mpc.physics.walk'} <= set(graph)
+    assert 'walking_mpc.nodes.ros_params' in graph['walking_mpc.nodes.pattern_generator']
+    assert 'walking_mpc.params' in graph['walking_mpc']
+    cycle = find_cycle(graph)
+    assert cycle is None, ' -> '.join(cycle)
+
+
+@pytest.mark.linter
+def test_ros_params_imports_no_node_module_even_lazily():
+    """The runtime parameter module imports no node or tool module, not even in a function."""
+    path = package_modules()['walking_mpc.nodes.ros_params']
+    imported = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+        if isinstance(node, ast.Import):
+            imported.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ''
+            imported.update(f'{base}.{a.name}' for a in node.names)
+            imported.add(base)
+    walking = {m for m in imported if m.startswith('walking_mpc')}
+    assert walking == {'walking_mpc.exceptions', 'walking_mpc.exceptions.ConfigError',
+                       'walking_mpc.params', 'walking_mpc.params.field_metadata',
+                       'walking_mpc.params.WalkingConfig'}, walking

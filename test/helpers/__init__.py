@@ -4,6 +4,7 @@
 Helpers shared by the tests (not collected: no ``test_`` modules here).
 
 - :mod:`helpers.core`: constants read from the core's defaults (``G``, ``C_Z``); no ROS.
+- :mod:`helpers.package`: the package's modules and import graph, from the sources.
 - :mod:`helpers.process`: subprocess environments and starters for the executables.
 - :mod:`helpers.ros`: bounded spinning, simulated time, publisher captures, the generator
   built as in production, and message builders. ROS is imported inside the functions, so core
