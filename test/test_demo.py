@@ -1,12 +1,12 @@
 """The ``walking-mpc demo`` end to end, as a subprocess on its own DDS domain (slow)."""
 import json
-import os
 import subprocess
 import sys
 
 import pytest
 
-from conftest import next_domain_id
+from helpers.process import subprocess_env
+from helpers.ros import next_domain_id
 
 pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
@@ -20,9 +20,7 @@ def test_demo_short_run(tmp_path):
     their references.
     """
     out = tmp_path / 'demo'
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', MPLBACKEND='Agg')
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    env['PYTHONPATH'] = os.pathsep.join([root, env.get('PYTHONPATH', '')])
+    env = subprocess_env(MPLBACKEND='Agg')
     code = ('import json, sys; from walking_mpc.tools.demo import run_demo; '
             f's = run_demo({str(out)!r}, "l1", 6.0, 1.2, {next_domain_id()}, '
             'log=lambda *a: None); print("SUMMARY", json.dumps(s, default=str))')

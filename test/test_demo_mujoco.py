@@ -1,12 +1,12 @@
 """``walking-mpc demo --plant mujoco``: the ROS demo walking NAO in MuJoCo, in lockstep."""
 import json
-import os
 import subprocess
 import sys
 
 import pytest
 
-from conftest import next_domain_id
+from helpers.process import subprocess_env
+from helpers.ros import next_domain_id
 
 pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
@@ -19,9 +19,7 @@ def test_demo_mujoco_walks(tmp_path):
     CPU load: no wall-clock figure is asserted, and no lockstep wait may time out.
     """
     out = tmp_path / 'demo'
-    env = dict(os.environ, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST', MPLBACKEND='Agg')
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-    env['PYTHONPATH'] = os.pathsep.join([root, env.get('PYTHONPATH', '')])
+    env = subprocess_env(MPLBACKEND='Agg')
     code = ('import json; from walking_mpc.tools.demo import run_demo; '
             f's = run_demo({str(out)!r}, "l1", 5.0, 1.2, {next_domain_id()}, '
             'log=lambda *a: None, plant="mujoco"); print("SUMMARY", json.dumps(s, default=str))')

@@ -12,14 +12,13 @@ depend on the alignment of its workspace), which once turned ``limited`` into
 ``solver_failed``.
 """
 import json
-import os
-from pathlib import Path
 import subprocess
 import sys
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
+from helpers.process import REPO, subprocess_env
+
 
 SCRIPT = r'''
 import json, math, sys
@@ -69,8 +68,7 @@ json.dump(out, sys.stdout)
 
 
 def run(seed: int) -> dict:
-    env = dict(os.environ, PYTHONHASHSEED=str(seed),
-               PYTHONPATH=os.pathsep.join([str(REPO), os.environ.get('PYTHONPATH', '')]))
+    env = subprocess_env(PYTHONHASHSEED=str(seed))
     proc = subprocess.run([sys.executable, '-c', SCRIPT], cwd=REPO, env=env, capture_output=True,
                           text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-4000:]

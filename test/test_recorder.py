@@ -11,7 +11,8 @@ import os
 import numpy as np
 import pytest
 
-from conftest import spin_until, stop_process
+from helpers.process import stop_process, subprocess_env
+from helpers.ros import spin_until
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
@@ -163,15 +164,12 @@ def test_parse_topics():
 def test_cli_records_until_sigint(ros_context, executor, tmp_path, domain_id):
     import subprocess
     import sys
-    from pathlib import Path
 
     from geometry_msgs.msg import PointStamped
     from rclpy.node import Node
     from walking_mpc.tools.recorder import read_bag
 
-    repo = Path(__file__).resolve().parents[1]
-    env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
-               PYTHONPATH=os.pathsep.join([str(repo), os.environ.get('PYTHONPATH', '')]))
+    env = subprocess_env(domain_id)
     bag = tmp_path / 'cli_bag'
     proc = subprocess.Popen([sys.executable, '-m', 'walking_mpc.tools.recorder', '-o', str(bag),
                              'zmp_measured'], env=env, stdout=subprocess.PIPE,
