@@ -1,12 +1,7 @@
 """The ``walking-mpc demo`` end to end, as a subprocess on its own DDS domain (slow)."""
-import json
-import subprocess
-import sys
-
 import pytest
 
-from helpers.process import subprocess_env
-from helpers.ros import next_domain_id
+from helpers.process import demo_summary
 
 pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
@@ -20,15 +15,7 @@ def test_demo_short_run(tmp_path):
     their references.
     """
     out = tmp_path / 'demo'
-    env = subprocess_env(MPLBACKEND='Agg')
-    code = ('import json, sys; from walking_mpc.tools.demo import run_demo; '
-            f's = run_demo({str(out)!r}, "l1", 6.0, 1.2, {next_domain_id()}, '
-            'log=lambda *a: None); print("SUMMARY", json.dumps(s, default=str))')
-    proc = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True,
-                          text=True, timeout=180)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    line = next(ln for ln in proc.stdout.splitlines() if ln.startswith('SUMMARY '))
-    summary = json.loads(line[len('SUMMARY '):])
+    summary = demo_summary(out, 6.0, 1.2, timeout=180)
     assert summary['steps_taken'] > 0
     # the push happened, the walk recovered by repositioning the feet, and came back
     assert summary['push_time'] is not None

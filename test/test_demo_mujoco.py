@@ -1,12 +1,7 @@
 """``walking-mpc demo --plant mujoco``: the ROS demo walking NAO in MuJoCo, in lockstep."""
-import json
-import subprocess
-import sys
-
 import pytest
 
-from helpers.process import subprocess_env
-from helpers.ros import next_domain_id
+from helpers.process import demo_summary
 
 pytestmark = [pytest.mark.slow, pytest.mark.ros]
 
@@ -19,15 +14,7 @@ def test_demo_mujoco_walks(tmp_path):
     CPU load: no wall-clock figure is asserted, and no lockstep wait may time out.
     """
     out = tmp_path / 'demo'
-    env = subprocess_env(MPLBACKEND='Agg')
-    code = ('import json; from walking_mpc.tools.demo import run_demo; '
-            f's = run_demo({str(out)!r}, "l1", 5.0, 1.2, {next_domain_id()}, '
-            'log=lambda *a: None, plant="mujoco"); print("SUMMARY", json.dumps(s, default=str))')
-    proc = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True,
-                          text=True, timeout=120)
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    line = next(ln for ln in proc.stdout.splitlines() if ln.startswith('SUMMARY '))
-    summary = json.loads(line[len('SUMMARY '):])
+    summary = demo_summary(out, 5.0, 1.2, timeout=120, plant='mujoco')
     assert summary['plant'] == 'mujoco'
     assert summary['plant_fallen'] is False, summary
     assert summary['steps_taken'] >= 4, summary

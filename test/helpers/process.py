@@ -69,3 +69,28 @@ def bag_count(bag: Path) -> int:
     except (OSError, yaml.YAMLError):
         return -1
     return meta['rosbag2_bagfile_information']['message_count']
+
+
+def demo_summary(out: Path, duration: float, push: float, timeout: float, **options) -> dict:
+    """
+    Run ``walking_mpc.tools.demo.run_demo`` (l1) in a subprocess on a fresh domain; its summary.
+
+    :param out: Output directory of the demo.
+    :param duration: Walk duration [s].
+    :param push: Push force [N].
+    :param timeout: Wall-time limit of the subprocess [s].
+    :param options: Further ``run_demo`` keywords (``plant='mujoco'``), as Python literals.
+    :return: The summary dictionary the demo returned (JSON round trip).
+    """
+    import json
+
+    from helpers.ros import next_domain_id
+    extra = ''.join(f', {k}={v!r}' for k, v in options.items())
+    code = ('import json; from walking_mpc.tools.demo import run_demo; '
+            f's = run_demo({str(out)!r}, "l1", {duration!r}, {push!r}, {next_domain_id()}, '
+            f'log=lambda *a: None{extra}); print("SUMMARY", json.dumps(s, default=str))')
+    proc = subprocess.run([sys.executable, '-c', code], env=subprocess_env(MPLBACKEND='Agg'),
+                          capture_output=True, text=True, timeout=timeout)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    line = next(ln for ln in proc.stdout.splitlines() if ln.startswith('SUMMARY '))
+    return json.loads(line[len('SUMMARY '):])
