@@ -76,10 +76,11 @@ def test_core_imports_no_ros():
 
 @pytest.mark.linter
 def test_pep257():
-    """ament_pep257's checks (pydocstyle with ament's ignore list)."""
+    """ament_pep257's checks (pydocstyle with ament's ignore list), also on the test helpers."""
     ignore = 'D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404'
     proc = subprocess.run([sys.executable, '-m', 'pydocstyle', f'--ignore={ignore}',
-                           'walking_mpc'], cwd=ROOT, capture_output=True, text=True)
+                           'walking_mpc', 'test/helpers', '.ci'], cwd=ROOT, capture_output=True,
+                          text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 

@@ -44,7 +44,7 @@ def package_modules(exclude: tuple[str, ...] = ()) -> dict[str, Path]:
 
 def import_graph(lazy: bool = False) -> dict[str, set[str]]:
     """
-    Imports between the modules of walking_mpc, read with ``ast`` (nothing runs).
+    Read the imports between the modules of walking_mpc with ``ast`` (nothing runs).
 
     Without ``lazy``, only the imports that run at import time (the module body's, not those
     inside functions nor under ``if TYPE_CHECKING``); with ``lazy``, every import statement.
@@ -83,7 +83,7 @@ def import_graph(lazy: bool = False) -> dict[str, set[str]]:
 
 
 def _top_level(tree: ast.Module):
-    """The import statements run at import time: module body, try/except, non-typing ifs."""
+    """Yield the import statements run at import time: body, try/except, non-typing ifs."""
     stack = list(tree.body)
     while stack:
         node = stack.pop()

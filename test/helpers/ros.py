@@ -272,7 +272,7 @@ def stamp_s(msg) -> float:
 
 def odometry_msg(pos, vel, t_ns: int, frame: str = 'world'):
     """
-    A ``com_state``: CoM position and velocity (x, y) at height ``C_Z``, stamped ``t_ns``.
+    Build a ``com_state``: CoM position and velocity (x, y) at height ``C_Z``, at ``t_ns``.
 
     :param pos: (x, y) [m].
     :param vel: (x', y') [m/s].
@@ -290,18 +290,18 @@ def odometry_msg(pos, vel, t_ns: int, frame: str = 'world'):
 
 
 def odometry(node, pos, vel, stamp=None, frame='world'):
-    """A ``com_state`` for ``node``, stamped ``stamp`` [ns] or the node's now."""
+    """Build a ``com_state`` for ``node``, stamped ``stamp`` [ns] or the node's now."""
     return odometry_msg(pos, vel, now_ns(node) if stamp is None else stamp, frame)
 
 
 def estimate(node, offset=(0.0, 0.0)):
-    """A com_state equal to the generator's prediction for now plus ``offset``, stamped now."""
+    """Build a com_state: the generator's prediction for now plus ``offset``, stamped now."""
     c = node.mpc.state_at((now_ns(node) - node.epoch_ns) * 1e-9)
     return odometry(node, (c[0, 0] + offset[0], c[0, 1] + offset[1]), c[1])
 
 
 def point_msg(xy, t_ns: int, frame: str = 'world'):
-    """A ``geometry_msgs/PointStamped`` at (x, y), stamped ``t_ns``."""
+    """Build a ``geometry_msgs/PointStamped`` at (x, y), stamped ``t_ns``."""
     from geometry_msgs.msg import PointStamped
     msg = PointStamped()
     msg.header.frame_id = frame
@@ -311,12 +311,12 @@ def point_msg(xy, t_ns: int, frame: str = 'world'):
 
 
 def zmp_point(node, xy, stamp=None, frame='world'):
-    """A ``zmp_measured`` for ``node``, stamped ``stamp`` [ns] or the node's now."""
+    """Build a ``zmp_measured`` for ``node``, stamped ``stamp`` [ns] or the node's now."""
     return point_msg(xy, now_ns(node) if stamp is None else stamp, frame)
 
 
 def twist(vx, vy=0.0, wz=0.0):
-    """A ``cmd_vel``: forward, lateral [m/s] and yaw rate [rad/s]."""
+    """Build a ``cmd_vel``: forward, lateral [m/s] and yaw rate [rad/s]."""
     from geometry_msgs.msg import Twist
     msg = Twist()
     msg.linear.x, msg.linear.y, msg.angular.z = vx, vy, wz
@@ -324,7 +324,7 @@ def twist(vx, vy=0.0, wz=0.0):
 
 
 def diag_values(array):
-    """The first status of a ``DiagnosticArray`` and its ``{key: value}``."""
+    """Return the first status of a ``DiagnosticArray`` and its ``{key: value}``."""
     status = array.status[0]
     return status, {kv.key: kv.value for kv in status.values}
 
