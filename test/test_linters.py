@@ -84,6 +84,19 @@ def test_pep257():
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
+@pytest.mark.linter
+def test_copyright():
+    """Every source file opens with the copyright and SPDX lines (``.ci/add_headers.py``)."""
+    headers = _headers()
+    files = headers.sources()
+    assert ROOT / 'walking_mpc' / 'mpc.py' in files and ROOT / 'setup.py' in files
+    assert (ROOT / 'test' / 'helpers' / 'ros.py') in files
+    missing = [str(p.relative_to(ROOT)) for p in files
+               if not headers.has_header(p.read_text(encoding='utf-8'))]
+    assert not missing, ('no copyright header (run python3 .ci/add_headers.py): '
+                         + ', '.join(missing))
+
+
 def test_add_headers_inserts_after_the_shebang_once():
     headers = _headers()
     text = '#!/usr/bin/env python3\n"""Doc."""\nx = 1\n'
