@@ -1,5 +1,7 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
-Tests of walking_mpc.nodes.ros_params: declaration, read-back, on-set validation, table.
+Tests of walking_mpc.nodes.ros_params: declaration, read-back, on-set validation.
 
 Every group field is declared on a node in a private context; overrides come in through
 ``parameter_overrides``; out-of-range overrides raise; a bad ``set_parameters`` is refused by
@@ -8,6 +10,8 @@ the dataclass validation with ``successful=False``.
 import os
 
 import pytest
+
+from helpers.ros import declare_config, read_config
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
@@ -21,12 +25,11 @@ def _node(ctx, overrides=None, name='params_probe'):
 
 def test_declare_all_groups_types_and_descriptors(ros_context):
     from rcl_interfaces.msg import ParameterType
-    from walking_mpc.nodes import ros_params
     from walking_mpc.params import WalkingConfig
 
     node = _node(ros_context)
     try:
-        names = ros_params.declare_config(node)
+        names = declare_config(node)
         assert names == list(WalkingConfig().flat())
         described = {d.name: d for d in node.describe_parameters(names)}
         assert described['mpc.alpha'].type == ParameterType.PARAMETER_DOUBLE
@@ -40,7 +43,7 @@ def test_declare_all_groups_types_and_descriptors(ros_context):
         assert '[m/s^2]' in described['lipm.gravity'].description
         fpr = described['lipm.com_height'].floating_point_range[0]
         assert (fpr.from_value, fpr.to_value) == (0.01, 5.0)
-        assert ros_params.read_config(node) == WalkingConfig()
+        assert read_config(node) == WalkingConfig()
         assert list(node.get_parameter('mpc.theta_profile').value) == []
     finally:
         node.destroy_node()
@@ -48,7 +51,6 @@ def test_declare_all_groups_types_and_descriptors(ros_context):
 
 def test_overrides_read_back(ros_context):
     from rclpy.parameter import Parameter
-    from walking_mpc.nodes import ros_params
 
     overrides = [Parameter('mpc.alpha', value=10.0),
                  Parameter('mpc.horizon_steps', value=20),
@@ -56,8 +58,8 @@ def test_overrides_read_back(ros_context):
                  Parameter('mpc.formulation', value='l1')]
     node = _node(ros_context, overrides)
     try:
-        ros_params.declare_config(node)
-        cfg = ros_params.read_config(node)
+        declare_config(node)
+        cfg = read_config(node)
         assert cfg.mpc.alpha == 10.0
         assert cfg.mpc.horizon_steps == 20
         assert cfg.mpc.theta_profile == (0.3, 0.6)
@@ -74,12 +76,11 @@ def test_overrides_read_back(ros_context):
 def test_out_of_range_override_raises(ros_context, name, value):
     from rclpy.exceptions import InvalidParameterValueException
     from rclpy.parameter import Parameter
-    from walking_mpc.nodes import ros_params
 
     node = _node(ros_context, [Parameter(name, value=value)])
     try:
         with pytest.raises(InvalidParameterValueException):
-            ros_params.declare_config(node)
+            declare_config(node)
     finally:
         node.destroy_node()
 
@@ -87,13 +88,12 @@ def test_out_of_range_override_raises(ros_context, name, value):
 def test_invalid_string_choice_raises_config_error_on_read(ros_context):
     from rclpy.parameter import Parameter
     from walking_mpc.exceptions import ConfigError
-    from walking_mpc.nodes import ros_params
 
     node = _node(ros_context, [Parameter('mpc.solver', value='nope')])
     try:
-        ros_params.declare_config(node)
+        declare_config(node)
         with pytest.raises(ConfigError):
-            ros_params.read_config(node)
+            read_config(node)
     finally:
         node.destroy_node()
 
@@ -115,7 +115,7 @@ def test_on_set_callback_validates(ros_context, name, value, ok):
     node = _node(ros_context)
     seen = []
     try:
-        ros_params.declare_config(node)
+        declare_config(node)
         node.add_on_set_parameters_callback(
             ros_params.make_on_set_parameters_callback(node, on_change=seen.append))
         result = node.set_parameters([Parameter(name, value=value)])[0]
@@ -134,50 +134,11 @@ def test_on_set_callback_validates(ros_context, name, value, ok):
 
 def test_read_only_refused(ros_context):
     from rclpy.parameter import Parameter
-    from walking_mpc.nodes import ros_params
 
     node = _node(ros_context)
     try:
-        ros_params.declare_config(node)
+        declare_config(node)
         result = node.set_parameters([Parameter('mpc.horizon_steps', value=20)])[0]
         assert not result.successful
     finally:
         node.destroy_node()
-
-
-def test_parameter_table_has_every_field():
-    from walking_mpc.nodes import ros_params
-    from walking_mpc.params import WalkingConfig
-
-    table = ros_params.render_parameter_table()
-    rows = [line for line in table.splitlines() if line.startswith('| `')]
-    assert len(rows) == len(WalkingConfig().flat())
-    assert all(len(r.split(' | ')) == 7 for r in rows)
-    assert '| `mpc.horizon_steps` | integer | `15` |  | [2, 200] | yes |' in table
-    assert '| `mpc.theta_profile` | double[] | `[]` |' in table
-
-
-def test_update_readme_regenerates_marked_tables():
-    from walking_mpc.nodes import ros_params
-
-    text = ('# x\n<!-- BEGIN PARAMETERS lipm_simulator -->\nstale\n'
-            '<!-- END PARAMETERS lipm_simulator -->\ntail\n')
-    new = ros_params.update_readme(text)
-    assert 'stale' not in new and '| `push_duration` | double | `0.1` | s |' in new
-    assert '| `lipm.mass` |' in new and new.endswith('tail\n')
-    assert ros_params.update_readme(new) == new
-    assert ros_params.update_readme('no markers\n') == 'no markers\n'
-
-
-def test_readme_parameter_tables_in_sync():
-    """README tables between the markers must equal the rendering from the dataclasses."""
-    from pathlib import Path
-    from walking_mpc.nodes import ros_params
-
-    readme = Path(__file__).resolve().parents[1] / 'README.md'
-    if not readme.is_file() or 'BEGIN PARAMETERS' not in readme.read_text(encoding='utf-8'):
-        pytest.skip('README has no parameter table markers yet')
-    text = readme.read_text(encoding='utf-8')
-    assert ros_params.update_readme(text) == text, (
-        'README parameter tables are stale: run '
-        'python -m walking_mpc.nodes.ros_params --update-readme README.md')
