@@ -44,8 +44,12 @@ def param(default, description: str, unit: str = '', low=None, high=None,
     return field(default=default, metadata=meta)
 
 
-class _Validated:
-    """Mixin: generic validation from field metadata, plus ``replace`` and dict round trip."""
+class ParamGroup:
+    """
+    Base of every parameter dataclass: validation from field metadata, ``replace``, dicts.
+
+    Public: node and plant parameter groups outside this module derive from it.
+    """
 
     def validate(self) -> None:
         """
@@ -143,8 +147,11 @@ def _check_field(owner: str, f, value) -> None:
             raise ConfigError(name, value, 'must be > 0')
 
 
+_Validated = ParamGroup     # former private name, kept until every importer uses ParamGroup
+
+
 @dataclass(frozen=True)
-class LipmParams(_Validated):
+class LipmParams(ParamGroup):
     """Linear inverted pendulum: CoM at constant height above flat ground, eq. (1)."""
 
     gravity: float = param(9.8, 'Norm of the gravity acceleration g', 'm/s^2', 0.1, 100.0,
@@ -156,7 +163,7 @@ class LipmParams(_Validated):
 
 
 @dataclass(frozen=True)
-class MpcParams(_Validated):
+class MpcParams(ParamGroup):
     """LMPC problem (14)-(21): horizon, gains, ZMP support geometry, solver settings."""
 
     sampling_period: float = param(0.1, 'Sampling period T of the MPC (tick period)', 's',
@@ -213,7 +220,7 @@ class MpcParams(_Validated):
 
 
 @dataclass(frozen=True)
-class PenaltyParams(_Validated):
+class PenaltyParams(ParamGroup):
     """Foot-repositioning penalties: (18) l2 gain mu; (20) l1 mu, xi; (21) linf mu, nu, xi."""
 
     l2_mu: float = param(2e6, 'l2 (18): gain mu on ||dF||^2', '', 1e-9, 1e15, positive=True)
@@ -280,7 +287,7 @@ def check_directions(S: np.ndarray, positive_span: bool, name: str = 'directions
 
 
 @dataclass(frozen=True)
-class GaitParams(_Validated):
+class GaitParams(ParamGroup):
     """Step timing, foot safety zone (13) and velocity-mode step limits."""
 
     single_support_duration: float = param(0.4, 'Single support duration (4 samples)', 's',

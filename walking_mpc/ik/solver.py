@@ -50,7 +50,7 @@ from scipy.linalg.lapack import dposv
 
 from ..exceptions import StateError
 from ..lipm import MAX_POSITION
-from ..params import _Validated, param
+from ..params import ParamGroup, param
 from .model import RobotModel
 
 LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -64,7 +64,7 @@ STATUS_SOLVER_FAILED = 'solver_failed'
 
 
 @dataclass(frozen=True)
-class IkParams(_Validated):
+class IkParams(ParamGroup):
     """Weights, iteration and solver settings of the whole-body IK."""
 
     com_weight: float = param(1.0, 'Weight of the CoM position task', '1/m^2', 0.0, 1e6)
