@@ -3,24 +3,129 @@ The ``walking-mpc`` command: simulate, demo, plot, bench, physics.
 
 ``simulate`` runs the closed loop on the LIPM in plain Python (no ROS); ``demo`` runs the ROS 2
 nodes in one process; ``plot`` draws figures from a rosbag2 bag; ``bench`` times the
-formulations and solver backends; ``physics`` walks NAO closed loop in MuJoCo (no ROS). Each
-subcommand lives in its own module and is imported only
-when used, so ``simulate`` never imports rclpy.
+formulations and solver backends; ``physics`` walks NAO closed loop in MuJoCo (no ROS).
+``simulate``'s options and printout are here (its loop is :mod:`walking_mpc.simulation`, its
+figures :mod:`walking_mpc.tools.figures`); every other subcommand lives in its own module and
+is imported only when used, so ``simulate`` never imports rclpy.
 """
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 
 from .exceptions import WalkingMpcError
+from .footsteps import load_plan, straight_plan
+from .params import FORMULATIONS, load_config, SOLVERS
+from .simulation import Push, simulate
+
+#: ``simulate --compare``: the paper's Fig. 3-5 (``jerk`` is ``bounded`` in another variable)
+COMPARED = tuple(f for f in FORMULATIONS if f != 'jerk')
+
+
+def add_walk_arguments(p) -> None:
+    """Add the walk options of ``simulate`` and ``physics``: configuration, formulation, plan."""
+    p.add_argument('--config', help='YAML parameter file (default: installed walking_mpc.yaml)')
+    p.add_argument('--formulation', choices=FORMULATIONS)
+    p.add_argument('--steps', type=int, default=10, help='number of steps of the default plan')
+    p.add_argument('--step-length', type=float, default=0.04, help='[m] default plan')
+    p.add_argument('--yaw-rate', type=float, default=0.0, help='[rad/step] default plan')
+    p.add_argument('--plan', help='footstep plan file (YAML or JSON)')
+    p.add_argument('--vx', type=float, help='velocity goal [m/s] (velocity mode)')
+    p.add_argument('--vy', type=float, default=0.0)
+    p.add_argument('--wz', type=float, default=0.0)
+
+
+def walk_from_args(args, **mpc_changes):
+    """
+    Build the configuration, plan and velocity goal from :func:`add_walk_arguments` options.
+
+    :param mpc_changes: Further ``mpc`` fields to set (None values are ignored).
+    :return: (config, plan or None, goal (vx, vy, wz) or None).
+    :raises WalkingMpcError: For a bad configuration or plan file.
+    """
+    config = load_config(args.config)
+    changes = {k: v for k, v in {'formulation': args.formulation, **mpc_changes}.items()
+               if v}
+    if changes:
+        config = config.replace(mpc=changes)
+    plan = None
+    if args.plan:
+        plan = load_plan(args.plan, config.gait)
+    elif args.vx is None:
+        plan = straight_plan(args.steps, args.step_length, config.gait, args.yaw_rate)
+    goal = None if args.vx is None else (args.vx, args.vy, args.wz)
+    return config, plan, goal
+
+
+def add_simulate_arguments(p) -> None:
+    """Add the options of ``walking-mpc simulate`` to ``p``."""
+    add_walk_arguments(p)
+    p.add_argument('--solver', choices=SOLVERS)
+    p.add_argument('--duration', type=float, help='[s] simulated time')
+    p.add_argument('--push', nargs=4, type=float, metavar=('FX', 'FY', 'START', 'DURATION'),
+                   help='force [N] on the CoM from START for DURATION [s]')
+    p.add_argument('--json', help='write the log as JSON')
+    p.add_argument('--plot', help='write the paper-style figure (PNG)')
+    p.add_argument('--compare', help='write a comparison PNG of all formulations on the push')
+
+
+def run_simulate(args) -> int:
+    """Run ``walking-mpc simulate``; prints a summary, returns 0 (1 on a config error)."""
+    try:
+        config, plan, goal = walk_from_args(args, solver=args.solver)
+        push = Push(*args.push) if args.push else None
+        log = simulate(config, plan, goal, args.duration, push)
+    except WalkingMpcError as exc:
+        print(f'walking-mpc simulate: {exc}')
+        return 1
+    s = log.summary()
+    print(f'formulation {s["formulation"]}: {s["steps_taken"]} steps, '
+          f'{len(log.samples)} samples of {config.mpc.sampling_period} s')
+    back = s['feet_back_on_reference_at']
+    print(f'  largest foot displacement {1000 * s["max_foot_displacement"]:.2f} mm; '
+          + ('feet never moved' if s['max_foot_displacement'] <= 1e-6 else
+             'feet not back on the references' if back is None else
+             f'every step from t = {back:.1f} s on lands on its reference'))
+    print(f'  diverged: {s["diverged"]}'
+          + (f' (from t = {s["first_divergence_at"]:.1f} s: the fixed feet cannot absorb the '
+             'push)' if s['diverged'] else ''))
+    if s['fallen']:
+        print(f'  fallen at t = {s["fall_time"]:.1f} s: {s["fall_reason"]}')
+    print(f'  fallbacks {s["fallbacks"]}; solve median {s["solve_ms_median"]:.3f} ms, max '
+          f'{s["solve_ms_max"]:.3f} ms; tick median {s["tick_ms_median"]:.3f} ms')
+    if s['max_xi_bound_l1'] is None:
+        print('  exact-penalty bound on xi (Section V-E): not computed (l1 and linf only)')
+    else:
+        print(f'  exact-penalty bound on xi (Section V-E), median / max over ticks: l1 '
+              f'{s["median_xi_bound_l1"]:.0f} / {s["max_xi_bound_l1"]:.3g}, linf '
+              f'{s["median_xi_bound_linf"]:.0f} / {s["max_xi_bound_linf"]:.3g} (feet move only '
+              'where the bound exceeds xi)')
+    if args.json:
+        with open(args.json, 'w', encoding='utf-8') as fh:
+            json.dump(log.to_json(), fh, indent=1)
+        print(f'  wrote {args.json}')
+    if args.plot:
+        from .tools.figures import save_plot
+        save_plot(log, args.plot)
+        print(f'  wrote {args.plot}')
+    if args.compare:
+        from .tools.figures import save_comparison
+        logs = []
+        for f in COMPARED:
+            logs.append(simulate(config.replace(mpc={'formulation': f}), plan, goal,
+                                 args.duration, push))
+        save_comparison(logs, args.compare)
+        print(f'  wrote {args.compare}')
+    return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
     """Argument parser of every subcommand."""
     parser = argparse.ArgumentParser(prog='walking-mpc', description=__doc__.split('\n\n')[0])
     sub = parser.add_subparsers(dest='command', required=True)
-    from .simulation import add_arguments as sim_args
-    sim_args(sub.add_parser('simulate', help='closed-loop LIPM simulation (no ROS)'))
+    add_simulate_arguments(sub.add_parser('simulate',
+                                          help='closed-loop LIPM simulation (no ROS)'))
     for name, module, text in (('demo', 'walking_mpc.tools.demo', 'ROS 2 demo in one process'),
                                ('plot', 'walking_mpc.tools.plot', 'plots from a rosbag2 bag'),
                                ('bench', 'walking_mpc.tools.bench', 'benchmark'),
@@ -49,8 +154,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     try:
         if args.command == 'simulate':
-            from .simulation import run_cli
-            return run_cli(args)
+            return run_simulate(args)
         mod = __import__(args.module, fromlist=['run'])
         return int(mod.run(args) or 0)
     except (OSError, WalkingMpcError) as exc:      # bad paths, full disks, refused inputs

@@ -4,22 +4,23 @@ Closed-loop simulation on the LIPM, without ROS.
 The plant integrates the first jerk of each MPC
 solution exactly over T; an optional external force F on the CoM, unknown to the MPC, adds
 F / m to the CoM velocity and position only (so the plant's ZMP stays C_z of its state, eq.
-(3)). This is the paper's Section VI experiment: ``walking-mpc simulate``.
+(3)). This is the paper's Section VI experiment: ``walking-mpc simulate`` (its options live in
+:mod:`walking_mpc.cli`, its figures in :mod:`walking_mpc.tools.figures`); this module holds
+the loop and the JSON log only.
 """
 from __future__ import annotations
 
-import json
 import math
 import time
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from .exceptions import StateError, WalkingMpcError
-from .footsteps import FootstepPlan, load_plan, straight_plan
+from .exceptions import StateError
+from .footsteps import FootstepPlan, straight_plan
 from .lipm import integrate, zmp_from_state
 from .mpc import WalkingMpc
-from .params import WalkingConfig, load_config
+from .params import WalkingConfig
 
 
 @dataclass(frozen=True)
@@ -203,175 +204,3 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
 
 def _finite(v: float):
     return float(v) if math.isfinite(v) else None
-
-
-# ---------------------------------------------------------------------- plots (Fig. 3-5)
-def plot_top_view(ax, log: SimulationLog, title: str = '') -> None:
-    """Paper-style top view: ZMP squares, CoM line, reference (black) / actual (red) feet."""
-    from matplotlib.patches import Polygon
-    from .qp.problem import rectangle_corners
-    d = log.config.mpc.zmp_bounds
-    for f in log.footsteps:
-        ref = np.array(f['ref'])
-        act = np.array(f['actual'])
-        ax.add_patch(Polygon(rectangle_corners(ref[:2], ref[2], d), closed=True, fill=False,
-                             ec='k', lw=1.0))
-        if np.linalg.norm(act[:2] - ref[:2]) > 1e-6:
-            ax.add_patch(Polygon(rectangle_corners(act[:2], act[2], d), closed=True,
-                                 fill=False, ec='r', lw=1.2))
-            ax.plot(*act[:2], 's', color='r', ms=4)
-    zmp = np.array([s['zmp'] for s in log.samples])
-    com = np.array([s['com'] for s in log.samples])
-    ax.plot(zmp[:, 0], zmp[:, 1], 's', ms=3, mfc='none', color='b', label='ZMP')
-    ax.plot(com[:, 0], com[:, 1], '-', color='b', lw=1.2, label='CoM')
-    if log.push is not None:
-        ks = [k for k, s in enumerate(log.samples) if log.push.overlap(s['t'], s['t'] + 1e-9)
-              is not None or log.push.start <= s['t'] < log.push.start + log.push.duration]
-        if ks:
-            p = com[ks[0]]
-            ax.annotate('push', xy=p, xytext=(p[0], p[1] + 0.04),
-                        arrowprops={'arrowstyle': '<-', 'color': 'g'}, color='g', ha='center')
-    ax.set_aspect('equal')
-    ax.set_xlabel('x [m]')
-    ax.set_ylabel('y [m]')
-    ax.set_title(title or log.formulation)
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc='upper left', fontsize=8)
-
-
-def save_plot(log: SimulationLog, path: str) -> None:
-    """Top view plus ZMP/CoM y against time, as a PNG."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(2, 1, figsize=(9, 8), gridspec_kw={'height_ratios': [2, 1]})
-    s = log.summary()
-    plot_top_view(axes[0], log, f'{log.formulation}: max |dF| = '
-                  f'{1000 * s["max_foot_displacement"]:.1f} mm'
-                  + ('  (DIVERGED)' if s['diverged'] else ''))
-    t = [x['t'] for x in log.samples]
-    axes[1].plot(t, [x['zmp'][1] for x in log.samples], 'b.', ms=3, label='ZMP y')
-    axes[1].plot(t, [x['com'][1] for x in log.samples], 'b-', lw=1, label='CoM y')
-    axes[1].set_xlabel('t [s]')
-    axes[1].set_ylabel('y [m]')
-    axes[1].grid(True, alpha=0.3)
-    axes[1].legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-
-
-def save_comparison(logs: list, path: str) -> None:
-    """All formulations on the same push, side by side."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(len(logs), 1, figsize=(9, 3.2 * len(logs)))
-    for ax, log in zip(np.atleast_1d(axes), logs):
-        s = log.summary()
-        plot_top_view(ax, log, f'{log.formulation}: max |dF| = '
-                      f'{1000 * s["max_foot_displacement"]:.1f} mm'
-                      + ('  (DIVERGED)' if s['diverged'] else ''))
-        if s['diverged']:
-            com = np.array([x['com'] for x in log.samples])
-            ax.set_ylim(-0.15, 0.25)
-            ax.set_xlim(com[0, 0] - 0.05, max(f['ref'][0] for f in log.footsteps) + 0.1)
-    fig.tight_layout()
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-
-
-# ---------------------------------------------------------------------- CLI
-def add_walk_arguments(p) -> None:
-    """Add the walk options of ``simulate`` and ``physics``: configuration, formulation, plan."""
-    p.add_argument('--config', help='YAML parameter file (default: installed walking_mpc.yaml)')
-    p.add_argument('--formulation', choices=['bounded', 'jerk', 'l2', 'l1', 'linf'])
-    p.add_argument('--steps', type=int, default=10, help='number of steps of the default plan')
-    p.add_argument('--step-length', type=float, default=0.04, help='[m] default plan')
-    p.add_argument('--yaw-rate', type=float, default=0.0, help='[rad/step] default plan')
-    p.add_argument('--plan', help='footstep plan file (YAML or JSON)')
-    p.add_argument('--vx', type=float, help='velocity goal [m/s] (velocity mode)')
-    p.add_argument('--vy', type=float, default=0.0)
-    p.add_argument('--wz', type=float, default=0.0)
-
-
-def walk_from_args(args, **mpc_changes):
-    """
-    Build the configuration, plan and velocity goal from :func:`add_walk_arguments` options.
-
-    :param mpc_changes: Further ``mpc`` fields to set (None values are ignored).
-    :return: (config, plan or None, goal (vx, vy, wz) or None).
-    :raises WalkingMpcError: For a bad configuration or plan file.
-    """
-    config = load_config(args.config)
-    changes = {k: v for k, v in {'formulation': args.formulation, **mpc_changes}.items()
-               if v}
-    if changes:
-        config = config.replace(mpc=changes)
-    plan = None
-    if args.plan:
-        plan = load_plan(args.plan, config.gait)
-    elif args.vx is None:
-        plan = straight_plan(args.steps, args.step_length, config.gait, args.yaw_rate)
-    goal = None if args.vx is None else (args.vx, args.vy, args.wz)
-    return config, plan, goal
-
-
-def add_arguments(p) -> None:
-    """Arguments of ``walking-mpc simulate``."""
-    add_walk_arguments(p)
-    p.add_argument('--solver', choices=['daqp', 'proxsuite', 'quadprog'])
-    p.add_argument('--duration', type=float, help='[s] simulated time')
-    p.add_argument('--push', nargs=4, type=float, metavar=('FX', 'FY', 'START', 'DURATION'),
-                   help='force [N] on the CoM from START for DURATION [s]')
-    p.add_argument('--json', help='write the log as JSON')
-    p.add_argument('--plot', help='write the paper-style figure (PNG)')
-    p.add_argument('--compare', help='write a comparison PNG of all formulations on the push')
-
-
-def run_cli(args) -> int:
-    """Run ``walking-mpc simulate``; prints a summary, returns 0 (1 on a config error)."""
-    try:
-        config, plan, goal = walk_from_args(args, solver=args.solver)
-        push = Push(*args.push) if args.push else None
-        log = simulate(config, plan, goal, args.duration, push)
-    except WalkingMpcError as exc:
-        print(f'walking-mpc simulate: {exc}')
-        return 1
-    s = log.summary()
-    print(f'formulation {s["formulation"]}: {s["steps_taken"]} steps, '
-          f'{len(log.samples)} samples of {config.mpc.sampling_period} s')
-    back = s['feet_back_on_reference_at']
-    print(f'  largest foot displacement {1000 * s["max_foot_displacement"]:.2f} mm; '
-          + ('feet never moved' if s['max_foot_displacement'] <= 1e-6 else
-             'feet not back on the references' if back is None else
-             f'every step from t = {back:.1f} s on lands on its reference'))
-    print(f'  diverged: {s["diverged"]}'
-          + (f' (from t = {s["first_divergence_at"]:.1f} s: the fixed feet cannot absorb the '
-             'push)' if s['diverged'] else ''))
-    if s['fallen']:
-        print(f'  fallen at t = {s["fall_time"]:.1f} s: {s["fall_reason"]}')
-    print(f'  fallbacks {s["fallbacks"]}; solve median {s["solve_ms_median"]:.3f} ms, max '
-          f'{s["solve_ms_max"]:.3f} ms; tick median {s["tick_ms_median"]:.3f} ms')
-    if s['max_xi_bound_l1'] is None:
-        print('  exact-penalty bound on xi (Section V-E): not computed (l1 and linf only)')
-    else:
-        print(f'  exact-penalty bound on xi (Section V-E), median / max over ticks: l1 '
-              f'{s["median_xi_bound_l1"]:.0f} / {s["max_xi_bound_l1"]:.3g}, linf '
-              f'{s["median_xi_bound_linf"]:.0f} / {s["max_xi_bound_linf"]:.3g} (feet move only '
-              'where the bound exceeds xi)')
-    if args.json:
-        with open(args.json, 'w', encoding='utf-8') as fh:
-            json.dump(log.to_json(), fh, indent=1)
-        print(f'  wrote {args.json}')
-    if args.plot:
-        save_plot(log, args.plot)
-        print(f'  wrote {args.plot}')
-    if args.compare:
-        logs = []
-        for f in ('bounded', 'l2', 'l1', 'linf'):
-            logs.append(simulate(config.replace(mpc={'formulation': f}), plan, goal,
-                                 args.duration, push))
-        save_comparison(logs, args.compare)
-        print(f'  wrote {args.compare}')
-    return 0

@@ -28,7 +28,8 @@ import sys
 import numpy as np
 
 from ..exceptions import WalkingMpcError
-from ..simulation import add_walk_arguments, Push, walk_from_args
+from ..cli import add_walk_arguments, walk_from_args
+from ..simulation import Push
 from .model import PlantParams
 from .walk import FEEDBACKS, PhysicsLog, PhysicsParams, run_physics
 

@@ -57,6 +57,7 @@ import time
 
 import numpy as np
 
+from walking_mpc.params import FORMULATIONS
 from walking_mpc.tools import plot
 
 RECORDED = {
@@ -95,8 +96,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the ``demo`` options to ``parser``."""
     parser.add_argument('-o', '--output', default='walking_mpc_demo',
                         help='output folder (bag in OUTDIR/bag, PNG files in OUTDIR)')
-    parser.add_argument('--formulation', default='l1',
-                        choices=('bounded', 'jerk', 'l2', 'l1', 'linf'))
+    parser.add_argument('--formulation', default='l1', choices=FORMULATIONS)
     parser.add_argument('--duration', type=float, default=15.0,
                         help='walk duration [s] of wall time; the scenario is scaled to it')
     parser.add_argument('--push-force', type=float, default=1.2, help='lateral push [N]')

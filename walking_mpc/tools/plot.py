@@ -27,13 +27,11 @@ import os
 from pathlib import Path
 from typing import Any
 
-import matplotlib
-matplotlib.use('Agg')
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import numpy as np
 
-from walking_mpc.params import GaitParams, MpcParams  # noqa: E402
-from walking_mpc.qp.problem import rectangle_corners  # noqa: E402
+from walking_mpc.geometry import Rectangle
+from walking_mpc.params import GaitParams, MpcParams
+from walking_mpc.tools.figures import draw_top_view, new_figure, save_figure
 
 LEG_WORDS = ('Hip', 'Knee', 'Ankle')
 
@@ -143,7 +141,8 @@ def support_bounds(steps: list[dict], times: np.ndarray, bounds, ds: float) -> n
     if not steps:
         return out
     tds = np.array([s['t'] for s in steps])
-    corners = [rectangle_corners(np.array([s['x'], s['y']]), s['yaw'], bounds) for s in steps]
+    rect = Rectangle.from_bounds(bounds)
+    corners = [rect.corners((s['x'], s['y']), s['yaw']) for s in steps]
     for k, t in enumerate(times):
         i = int(np.searchsorted(tds, t + 1e-9, side='right')) - 1
         if i < 0:
@@ -158,39 +157,19 @@ def support_bounds(steps: list[dict], times: np.ndarray, bounds, ds: float) -> n
     return out
 
 
-def _rectangles(ax, steps, bounds, colour, label, width=1.2):
-    for n, s in enumerate(steps):
-        c = rectangle_corners(np.array([s['x'], s['y']]), s['yaw'], bounds)
-        c = np.vstack([c, c[:1]])
-        ax.plot(c[:, 0], c[:, 1], '-', color=colour, lw=width, label=label if n == 0 else None)
-
-
 def plot_top_view(data, out: Path, bounds) -> Path | None:
-    """Draw the paper's top view: ZMP squares, CoM line, reference (black), actual (red) feet."""
-    zmp_t, zmp = extract_points(_topic(data, 'zmp', 'zmp_measured'), False)
-    com_t, com = extract_points(_topic(data, 'com', 'com_state'), True)
+    """Draw the paper's top view (:func:`walking_mpc.tools.figures.draw_top_view`)."""
+    _, zmp = extract_points(_topic(data, 'zmp', 'zmp_measured'), False)
+    _, com = extract_points(_topic(data, 'com', 'com_state'), True)
     ref = extract_steps(_topic(data, 'footsteps/ref'))
     act = extract_steps(_topic(data, 'footsteps/actual'))
     if not (len(zmp) or len(com) or ref or act):
         return None
-    fig, ax = plt.subplots(figsize=(10, 4.5))
-    _rectangles(ax, ref, bounds, 'k', 'reference footsteps', 1.6)
-    _rectangles(ax, act, bounds, 'r', 'actual footsteps', 1.0)
-    if len(zmp):
-        ax.plot(zmp[:, 0], zmp[:, 1], 's', color='b', ms=3, mfc='none', label='ZMP')
-    if len(com):
-        ax.plot(com[:, 0], com[:, 1], '-', color='b', lw=1.2, label='CoM')
-    ax.set_aspect('equal', adjustable='datalim')
-    ax.set_xlabel('x [m]')
-    ax.set_ylabel('y [m]')
-    ax.set_title('Top view (world frame)')
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc='best', fontsize=8)
-    path = out / 'top_view.png'
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    fig, ax = new_figure()
+    draw_top_view(ax, [(s['x'], s['y'], s['yaw']) for s in ref],
+                  [(s['x'], s['y'], s['yaw']) for s in act], bounds, zmp, com,
+                  'Top view (world frame)')
+    return save_figure(fig, out / 'top_view.png')
 
 
 def plot_time(data, out: Path, bounds, ds: float, t0: float) -> Path | None:
@@ -200,7 +179,7 @@ def plot_time(data, out: Path, bounds, ds: float, t0: float) -> Path | None:
     if not (len(zmp) or len(com)):
         return None
     steps = extract_steps(_topic(data, 'footsteps/actual'))
-    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    fig, axes = new_figure(2, None, (10, 6), sharex=True)
     grid = zmp_t if len(zmp_t) else com_t
     sb = support_bounds(steps, grid, bounds, ds)
     for a, ax in enumerate(axes):
@@ -219,11 +198,7 @@ def plot_time(data, out: Path, bounds, ds: float, t0: float) -> Path | None:
         ax.legend(loc='best', fontsize=8)
     axes[-1].set_xlabel('time [s]')
     axes[0].set_title('ZMP and CoM against time')
-    path = out / 'zmp_com_time.png'
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / 'zmp_com_time.png')
 
 
 def plot_joints(data, out: Path, t0: float) -> Path | None:
@@ -246,7 +221,7 @@ def plot_joints(data, out: Path, t0: float) -> Path | None:
     if not times:
         return None
     tt = np.asarray(times) - t0
-    fig, axes = plt.subplots(2, 1, figsize=(10, 6), sharex=True)
+    fig, axes = new_figure(2, None, (10, 6), sharex=True)
     for ax, prefix, title in ((axes[0], 'L', 'left leg'), (axes[1], 'R', 'right leg')):
         chosen = [n for n in legs if n.startswith(prefix)] or legs
         for n in chosen:
@@ -256,11 +231,7 @@ def plot_joints(data, out: Path, t0: float) -> Path | None:
         ax.grid(True, alpha=0.3)
         ax.legend(loc='upper right', fontsize=7, ncol=3)
     axes[-1].set_xlabel('time [s]')
-    path = out / 'joint_angles.png'
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / 'joint_angles.png')
 
 
 def diagnostics_series(data) -> dict[str, tuple[np.ndarray, np.ndarray]]:
@@ -288,7 +259,7 @@ def plot_solve_time(data, out: Path, t0: float) -> Path | None:
     series = diagnostics_series(data)
     if not series:
         return None
-    fig, ax = plt.subplots(figsize=(10, 4))
+    fig, ax = new_figure(1, None, (10, 4))
     for label, (t, v) in sorted(series.items()):
         ax.plot(t - t0, 1e3 * v, '.-', ms=3, lw=0.7, label=label)
     ax.set_xlabel('time [s]')
@@ -297,11 +268,7 @@ def plot_solve_time(data, out: Path, t0: float) -> Path | None:
     ax.set_title('Computation time per tick (from /diagnostics)')
     ax.grid(True, which='both', alpha=0.3)
     ax.legend(loc='best', fontsize=8)
-    path = out / 'solve_time.png'
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, out / 'solve_time.png')
 
 
 def start_time(data) -> float:
