@@ -126,6 +126,9 @@ def test_cli_simulate_json(tmp_path):
     assert {'index', 'side', 'ref', 'actual', 'first_contact_sample',
             'last_contact_sample'} <= set(step)
     assert {'status', 'iterations', 'solve_time'} <= set(data['ticks'][0])
+    # the initial feet are down before the start: no synthetic touch-down time
+    assert [f['touchdown_time'] for f in data['footsteps'][:2]] == [None, None]
+    assert data['footsteps'][2]['touchdown_time'] > 0.0
     assert png.stat().st_size > 10000
     assert 'largest foot displacement' in proc.stdout
 
@@ -164,3 +167,41 @@ def test_exact_penalties_never_move_a_foot_without_a_push(ff_mode, initial_ds):
         # to overshoot to theta 2/3 and come back, which lifted the l-inf bound to 3552)
         assert s['max_xi_bound_linf'] < 0.85 * cfg.penalty.linf_xi, s['max_xi_bound_linf']
         assert s['max_xi_bound_l1'] < 0.85 * cfg.penalty.l1_xi, s['max_xi_bound_l1']
+
+
+def test_steps_taken_stop_at_the_fall():
+    """A walk that falls (3 N on fixed feet) counts the steps landed before the fall only."""
+    log = run('bounded', Push(0.0, 3.0, 1.0, 0.4))
+    s = log.summary()
+    assert s['fallen'] and s['fall_time'] is not None
+    T = log.config.mpc.sampling_period
+    # a step touched down at the very tick the robot was taken as fallen: it is not taken
+    assert any(f['landed'] and f['index'] >= 2 and f['touchdown_time'] >= s['fall_time'] - 1e-9
+               for f in log.footsteps)
+    # independently: steps (after the two initial feet) in the support of a plant sample
+    # strictly before the fall
+    before = {i for x in log.samples if x['t'] < s['fall_time'] - 1e-9 for i in x['support']}
+    assert s['steps_taken'] == len({i for i in before if i >= 2})
+    assert s['steps_taken'] == sum(1 for f in log.footsteps if f['first_contact_sample'] is not
+                                   None and f['index'] >= 2 and
+                                   f['first_contact_sample'] * T < s['fall_time'] - 1e-9)
+
+
+def test_feet_back_on_reference_only_before_the_fall():
+    """The feet are "back" only if the step that lands on its reference does so before a fall."""
+    from walking_mpc.simulation import SimulationLog
+    log = SimulationLog(WalkingConfig(), 'l1')
+
+    def step(i, td, dy):
+        return {'index': i, 'side': 'left' if i % 2 else 'right', 'ref': [0.04 * i, 0.05, 0.0],
+                'actual': [0.04 * i, 0.05 + dy, 0.0], 'landed': True,
+                'touchdown_time': None if i < 2 else td}
+    log.footsteps = [step(0, None, 0.0), step(1, None, 0.0), step(2, 0.8, 0.01),
+                     step(3, 1.5, 0.0)]
+    s = log.summary()
+    assert s['feet_back_on_reference_at'] == 1.5 and s['steps_taken'] == 2
+    log.fall_time = 1.5            # fell as step 3 touched down
+    s = log.summary()
+    assert s['feet_back_on_reference_at'] is None and s['steps_taken'] == 1
+    log.fall_time = 1.6
+    assert log.summary()['feet_back_on_reference_at'] == 1.5

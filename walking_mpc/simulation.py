@@ -23,6 +23,24 @@ from .mpc import WalkingMpc
 from .params import WalkingConfig
 
 
+INITIAL_FEET = 2      # timeline steps 0 and 1: the stance feet at the start, down before t = 0
+
+
+def landed_before_fall(index: int, landed: bool, touchdown_time: float | None,
+                       fall_time: float | None) -> bool:
+    """
+    Tell whether a step counts as taken: after the initial feet, landed, before any fall.
+
+    :param index: Timeline index of the step.
+    :param touchdown_time: Its touch-down [s] (None for the initial feet).
+    :param fall_time: When the robot was taken as fallen [s], or None: a step touching down
+        at or after it is not taken.
+    """
+    if index < INITIAL_FEET or not landed or touchdown_time is None:
+        return False
+    return fall_time is None or touchdown_time < fall_time - 1e-9
+
+
 @dataclass(frozen=True)
 class Push:
     """A constant force [N] on the CoM from ``start`` for ``duration`` [s]."""
@@ -59,17 +77,20 @@ class SimulationLog:
         solve = np.array([t['solve_time'] for t in self.ticks]) * 1e3
         tick_ms = np.array([t['tick_time'] for t in self.ticks]) * 1e3
         # the feet are back on the references from the first step after which every step
-        # lands exactly on its reference (|dF| < 1e-6 m), given that an earlier one moved
+        # lands exactly on its reference (|dF| < 1e-6 m), given that an earlier one moved;
+        # steps count only when they touched down before the fall
         back = None
         moved = [f['index'] for f, dd in zip(self.footsteps, disp) if dd > 1e-6]
         if moved and moved[-1] + 1 < len(self.footsteps):
             nxt = self.footsteps[moved[-1] + 1]
-            if nxt['landed'] and nxt['touchdown_time'] is not None:
+            if landed_before_fall(nxt['index'], nxt['landed'], nxt['touchdown_time'],
+                                  self.fall_time):
                 back = nxt['touchdown_time']
         xi1 = [t['xi_bound_l1'] for t in self.ticks if t['xi_bound_l1'] is not None]
         xinf = [t['xi_bound_linf'] for t in self.ticks if t['xi_bound_linf'] is not None]
         diverged = [t['tick'] for t in self.ticks if t['diverging']]
-        landed = sum(1 for f in self.footsteps if f['index'] >= 2 and f['landed'])
+        landed = sum(landed_before_fall(f['index'], f['landed'], f['touchdown_time'],
+                                        self.fall_time) for f in self.footsteps)
         return {
             'formulation': self.formulation,
             'fallen': self.fall_time is not None,
@@ -196,7 +217,9 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
         log.footsteps.append({
             'index': rep.index, 'side': rep.side, 'ref': rep.ref.tolist(),
             'actual': rep.actual.tolist(), 'landed': rep.landed,
-            'touchdown_time': rep.touchdown_time if math.isfinite(rep.touchdown_time) else None,
+            # the initial feet are down before the start: no touch-down time (null)
+            'touchdown_time': None if rep.index < INITIAL_FEET or not math.isfinite(
+                rep.touchdown_time) else rep.touchdown_time,
             'first_contact_sample': ks[0] if ks else None,
             'last_contact_sample': ks[-1] if ks else None})
     return log

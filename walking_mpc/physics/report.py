@@ -4,7 +4,7 @@ Figures of a physics walk (ground truth) and the ``walking-mpc physics`` command
 Summary keys (all from MuJoCo's ground truth, never from the controller's estimate):
 
 - ``fallen``, ``fall_time`` [s after the start of the walk];
-- ``steps_taken``: footsteps after the two initial feet that the MPC saw land;
+- ``steps_taken``: footsteps after the two initial feet that the MPC saw land before any fall;
 - ``distance``: displacement of the midpoint of the two soles, start to end [m];
   ``planned_distance``: the same for the MPC's footsteps (as adapted), from the initial feet
   to the last two steps the MPC saw land [m];
@@ -29,7 +29,7 @@ import numpy as np
 
 from ..exceptions import WalkingMpcError
 from ..cli import add_walk_arguments, walk_from_args
-from ..simulation import Push
+from ..simulation import landed_before_fall, Push
 from .model import PlantParams
 from .walk import FEEDBACKS, PhysicsLog, PhysicsParams, run_physics
 
@@ -53,7 +53,8 @@ def slip(log: PhysicsLog) -> float:
 def summary(log: PhysicsLog) -> dict:
     """Summarise a walk (see the module docstring)."""
     steps = log.footsteps
-    landed = sum(1 for f in steps if f.index >= 2 and f.landed)
+    landed = sum(landed_before_fall(f.index, f.landed, f.touchdown_time, log.fall_time)
+                 for f in steps)
     first, last = log.soles_true[0], log.soles_true[-1]
     mid0 = 0.5 * (first['left'][0][:2] + first['right'][0][:2])
     mid1 = 0.5 * (last['left'][0][:2] + last['right'][0][:2])

@@ -298,6 +298,9 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
     """
     Summarise a recorded demo: steps, foot displacement, solve times, deadline misses.
 
+    Steps count (and the feet are "back on the references") only before the plant's first
+    ERROR (``plant_fall_time``, either simulator), as in ``simulate``.
+
     :param data: ``read_bag`` output.
     :param timing: ``{node: (tick durations [s], period [s])}``.
     :param pushed: ROS time at which the push began [s], or None.
@@ -305,12 +308,15 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
     t0 = plot.start_time(data)
     diverging, cp_error = [], 0.0
     plant_fallen, fall_message, lockstep_timeouts = None, None, 0
+    fall_time = None        # [s from t0] first ERROR of either plant: the steps stop there
     for _, msg in plot._topic(data, 'diagnostics'):
         for status in msg.status:
             values = {kv.key: kv.value for kv in status.values}
+            if status.name.endswith(': plant') and _level(status.level) >= 2 and \
+                    fall_time is None:
+                fall_time = plot._stamp(msg.header) - t0
             if status.name.startswith('mujoco_simulator'):    # the MuJoCo plant
-                level = status.level
-                fell = (ord(level) if isinstance(level, (bytes, str)) else int(level)) >= 2
+                fell = _level(status.level) >= 2
                 if fell and not plant_fallen:
                     fall_message = status.message
                 plant_fallen = bool(plant_fallen) or fell
@@ -320,8 +326,9 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
                 if values['diverging'] == 'True':
                     diverging.append(plot._stamp(msg.header) - t0)
                 cp_error = max(cp_error, float(values.get('capture_point_error', 0.0)))
-    pairs = plot.paired_steps(plot._topic(data, 'footsteps/ref'),
-                              plot._topic(data, 'footsteps/actual'))
+    pairs = [p for p in plot.paired_steps(plot._topic(data, 'footsteps/ref'),
+                                          plot._topic(data, 'footsteps/actual'))
+             if fall_time is None or p['t'] - t0 < fall_time]
     com_t, _ = plot.extract_points(plot._topic(data, 'com', 'com_state'), True)
     t_end = float(com_t.max()) if len(com_t) else t0
     disp = [(p['t'] - t0, math.hypot(p['actual'][0] - p['ref'][0],
@@ -344,7 +351,8 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
            'solve_time_ms': {'median': 1e3 * float(np.median(solve)) if solve else float('nan'),
                              'max': 1e3 * float(np.max(solve)) if solve else float('nan')},
            'ticks': len(solve), 'deadline_misses': {}, 'plant_fallen': plant_fallen,
-           'plant_fall': fall_message, 'lockstep_timeouts': lockstep_timeouts}
+           'plant_fall': fall_message, 'plant_fall_time': fall_time,
+           'lockstep_timeouts': lockstep_timeouts}
     for name, (times, period, gaps) in timing.items():
         arr, gaps = np.asarray(times), np.asarray(gaps)
         out['deadline_misses'][name] = {
@@ -358,6 +366,11 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
             'interval_max_ms': 1e3 * float(np.max(gaps)) if gaps.size else float('nan'),
             'intervals_over_2_periods': int(np.sum(gaps > 2 * period))}
     return out
+
+
+def _level(level) -> int:
+    """DiagnosticStatus level as an int (rclpy gives a one-byte ``bytes``)."""
+    return ord(level) if isinstance(level, (bytes, str)) else int(level)
 
 
 def format_summary(s: dict) -> str:
