@@ -369,7 +369,7 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
 
 
 def _level(level) -> int:
-    """DiagnosticStatus level as an int (rclpy gives a one-byte ``bytes``)."""
+    """Return a DiagnosticStatus level as an int (rclpy gives a one-byte ``bytes``)."""
     return ord(level) if isinstance(level, (bytes, str)) else int(level)
 
 
