@@ -20,6 +20,7 @@ from walking_mpc.ik.solver import (compute_task_jacobians, IkParams, IkTargets,
 from walking_mpc.ik.swing import SoleScheduler, StepTarget, SwingTrajectory, xyzyaw_to_pose
 from walking_mpc.ik.zmp import (foot_corners, lipm_zmp, multibody_zmp, polygon_margin,
                                 support_polygon)
+from walking_mpc.params import LipmParams
 
 
 @pytest.fixture(scope='module')
@@ -412,6 +413,10 @@ def test_zmp_of_translating_robot_is_lipm(nao):
     np.testing.assert_allclose(zmp, expected, atol=1e-9)
     zc, _, _ = multibody_zmp(nao, qs, dt, gravity=9.81, method='centroidal')
     np.testing.assert_allclose(zc, zmp, atol=1e-9)
+    # by default the multibody ZMP uses the LIPM's g (lipm.gravity), not a second constant
+    zd, _, _ = multibody_zmp(nao, qs, dt)
+    np.testing.assert_allclose(zd, lipm_zmp(com, acc, com[0, 2], LipmParams().gravity),
+                               atol=1e-9)
 
 
 def test_zmp_static_is_com_projection(nao):

@@ -14,7 +14,7 @@ import pytest
 from walking_mpc.cli import main as cli_main
 from walking_mpc.footsteps import straight_plan
 from walking_mpc.ik.model import load_robot
-from walking_mpc.ik.zmp import NAO_FOOT_RECTANGLE
+from walking_mpc.ik.zmp import NAO_SOLE
 from walking_mpc.params import WalkingConfig
 from walking_mpc.physics.estimator import EstimatorParams, KinematicEstimator
 from walking_mpc.physics.model import armature, build_model, PlantParams
@@ -69,18 +69,17 @@ def test_armature_is_rotor_inertia_times_ratio_squared():
 
 def test_foot_collision_boxes_are_the_sole_rectangle():
     model = build_model()
-    for side, body, sign in (('left', 'l_ankle', 1.0), ('right', 'r_ankle', -1.0)):
+    for side, body in (('left', 'l_ankle'), ('right', 'r_ankle')):
         bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, body)
         geoms = [g for g in range(model.ngeom) if model.geom_bodyid[g] == bid
                  and model.geom_contype[g]]
         assert len(geoms) == 1
         pos, half = model.geom_pos[geoms[0]], model.geom_size[geoms[0]]
-        front, back, outer, inner = NAO_FOOT_RECTANGLE
-        assert pos[0] + half[0] == pytest.approx(front) and pos[0] - half[0] == \
-            pytest.approx(back)
-        y = sorted((sign * outer, sign * inner))
-        assert pos[1] - half[1] == pytest.approx(y[0]) and pos[1] + half[1] == \
-            pytest.approx(y[1])
+        sole = NAO_SOLE if side == 'left' else NAO_SOLE.mirrored()
+        assert pos[0] + half[0] == pytest.approx(sole.front) and pos[0] - half[0] == \
+            pytest.approx(-sole.back)
+        assert pos[1] - half[1] == pytest.approx(-sole.right) and pos[1] + half[1] == \
+            pytest.approx(sole.left)
         assert pos[2] - half[2] == pytest.approx(-0.04519)       # on the sole plane
 
 

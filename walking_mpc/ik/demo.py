@@ -6,7 +6,8 @@ least squares over the whole walk with the LIPM preview matrices of :mod:`walkin
 
     min_U || P_zs x_0 + P_zu U - Z_ref ||^2 + r || U ||^2   (per axis),
 
-with Z_ref the footstep centres in single support and a linear blend in double support. At
+with Z_ref the footstep centres in single support and a linear blend in double support, at the
+configuration's period T, c_z and g (the same LIPM as the MPC's). At
 ``push_time`` the CoM velocity jumps by ``push_velocity`` (an impulse), the landing of the
 swinging foot moves by ``landing_shift`` (what the MPC's foot adaptation does online), and
 the CoM plan is solved again from the pushed state. The swing re-plans mid-air.
@@ -14,7 +15,9 @@ the CoM plan is solved again from the pushed state. The swing re-plans mid-air.
 The joint trajectory then gives the multibody ZMP (RNEA), compared with the LIPM ZMP of the CoM
 plan and checked against the support polygon of the NAO foot rectangle.
 
-Run ``python3 -m walking_mpc.ik.demo`` to print the figures.
+Both walks share one loop (:func:`_walk`) over a CoM source: the least-squares plan above
+(:func:`run_walk`) or the MPC on a LIPM plant (:func:`run_mpc_walk`). Run
+``python3 -m walking_mpc.ik.demo`` to print the figures.
 """
 from __future__ import annotations
 
@@ -25,13 +28,13 @@ import numpy as np
 
 from ..exceptions import StateError
 from ..footsteps import straight_plan
+from ..geometry import mean_angle
 from ..lipm import build_preview, integrate
-from ..params import GaitParams
+from ..params import LipmParams, WalkingConfig
 from .model import load_robot
 from .solver import IkParams, WholeBodyIk
 from .swing import SoleScheduler, StepTarget, xyzyaw_to_pose
-from .zmp import (compare_zmp, lipm_zmp, multibody_zmp, NAO_FOOT_RECTANGLE, polygon_margin,
-                  support_polygon)
+from .zmp import compare_zmp, lipm_zmp, multibody_zmp, polygon_margin, support_polygon
 
 
 @dataclass
@@ -39,6 +42,8 @@ class WalkLog:
     """Everything logged at the control rate during :func:`run_walk`."""
 
     dt: float
+    com_height: float = LipmParams().com_height   # [m] c_z of the CoM plan
+    gravity: float = LipmParams().gravity         # [m/s^2] g of the CoM plan
     t: list = field(default_factory=list)
     q: list = field(default_factory=list)
     com_target: list = field(default_factory=list)
@@ -92,72 +97,144 @@ def plan_com(x0: np.ndarray, zref: np.ndarray, T: float, com_height: float,
     return np.linalg.solve(A, rhs)
 
 
-def run_walk(n_steps: int = 10, step_length: float = 0.04, dt: float = 0.01,
-             push_time: float | None = 3.55, push_velocity=(0.0, 0.08),
-             landing_shift=(0.01, 0.015), robot_name: str = 'nao',
-             ik_params: IkParams | None = None, settle: float = 1.0) -> WalkLog:
+class _PlannedCom:
     """
-    Walk ``n_steps`` steps through the IK at the control period ``dt``.
+    CoM source of :func:`run_walk`: the least-squares plan, re-solved after the push.
 
-    :return: The log (configurations, targets, contacts, IK results).
+    The push is an impulse on the CoM velocity at ``push_time``; the landing of the swinging
+    foot then moves by ``landing_shift`` and the CoM plan is solved again from that state.
     """
-    gait = GaitParams()
-    com_height, gravity = 0.26, 9.81
-    plan = straight_plan(n_steps, step_length, gait)
-    steps = list(plan.steps)
-    times = plan.touchdown_times()
-    ds = gait.double_support_duration
-    T = 0.02                                       # CoM plan sampling [s]
-    t_end = times[-1] + ds + settle
-    robot = load_robot(robot_name)
-    ik = WholeBodyIk(robot, ik_params)
-    sched = SoleScheduler(ds, gait.step_height)
-    poses = [xyzyaw_to_pose(np.array([s.x, s.y, 0.0, s.yaw])) for s in steps]
-    td = times.copy()
-    td[0] = times[1] - 1.0        # step 0 is down before the start
 
-    def schedule():
-        sched.set_steps([StepTarget(st.side, poses[i], td[i], st.ds_duration)
-                         for i, st in enumerate(steps)])
+    def __init__(self, config: WalkingConfig, n_steps: int, step_length: float,
+                 push_time: float | None, push_velocity, landing_shift, settle: float,
+                 plan_period: float, sched: SoleScheduler):
+        gait, lp = config.gait, config.lipm
+        self.com_height, self.gravity, self.T = lp.com_height, lp.gravity, plan_period
+        plan = straight_plan(n_steps, step_length, gait)
+        self.steps = list(plan.steps)
+        self.times = plan.touchdown_times()
+        self.ds = gait.double_support_duration
+        self.t_end = self.times[-1] + self.ds + settle
+        self.sched = sched
+        steps = self.steps
+        self.poses = [xyzyaw_to_pose(np.array([s.x, s.y, 0.0, s.yaw])) for s in steps]
+        self.td = self.times.copy()
+        self.td[0] = self.times[1] - 1.0        # step 0 is down before the start
+        self._schedule()
+        self.state = np.zeros((3, 2))
+        self.state[0] = 0.5 * (np.array([steps[0].x, steps[0].y])
+                               + np.array([steps[1].x, steps[1].y]))
+        self.jerks = self._replan(0.0)
+        self.plan_t0 = 0.0
+        self.initial = {'left': self.poses[0] if steps[0].side == 'left' else self.poses[1],
+                        'right': self.poses[1] if steps[0].side == 'left' else self.poses[0]}
+        self.push_time, self.push_velocity = push_time, push_velocity
+        self.landing_shift = landing_shift
+        self.pushed = push_time is None
 
-    schedule()
+    def _schedule(self) -> None:
+        self.sched.set_steps([StepTarget(st.side, self.poses[i], self.td[i], st.ds_duration)
+                              for i, st in enumerate(self.steps)])
 
-    state = np.zeros((3, 2))
-    state[0] = 0.5 * (np.array([steps[0].x, steps[0].y]) + np.array([steps[1].x, steps[1].y]))
+    def _replan(self, t0: float) -> np.ndarray:
+        ts = t0 + self.T * np.arange(1, int(round((self.t_end - t0) / self.T)) + 1)
+        return plan_com(self.state, zmp_reference(self.steps, self.times, ts, self.ds), self.T,
+                        self.com_height, self.gravity)
 
-    def replan(t0, x0):
-        ts = t0 + T * np.arange(1, int(round((t_end - t0) / T)) + 1)
-        return plan_com(x0, zmp_reference(steps, times, ts, ds), T, com_height, gravity)
-
-    jerks = replan(0.0, state)
-    plan_t0 = 0.0
-    log = WalkLog(dt)
-    initial = {'left': poses[0] if steps[0].side == 'left' else poses[1],
-               'right': poses[1] if steps[0].side == 'left' else poses[0]}
-    pushed = push_time is None
-    n = int(round(t_end / dt))
-    for k in range(n + 1):
-        t = k * dt
-        if not pushed and t >= push_time - 1e-9:
-            pushed = True
-            state[1] += np.asarray(push_velocity, dtype=float)
-            i_swing = int(np.searchsorted(times, t, side='right'))
-            if i_swing < len(steps) - 1:
-                s = steps[i_swing]
-                steps[i_swing] = type(s)(s.side, s.x + landing_shift[0], s.y + landing_shift[1],
-                                         s.yaw, s.ds_duration, s.ss_duration)
-                poses[i_swing] = xyzyaw_to_pose(np.array([steps[i_swing].x, steps[i_swing].y,
-                                                          0.0, s.yaw]))
-                schedule()
-            jerks = replan(t, state)
-            plan_t0 = t
+    def begin(self, k: int, t: float, log: WalkLog) -> bool:
+        """Apply the push when its time comes (shift the landing, re-plan); always go on."""
+        if not self.pushed and t >= self.push_time - 1e-9:
+            self.pushed = True
+            self.state[1] += np.asarray(self.push_velocity, dtype=float)
+            i_swing = int(np.searchsorted(self.times, t, side='right'))
+            if i_swing < len(self.steps) - 1:
+                s = self.steps[i_swing]
+                dx, dy = self.landing_shift
+                self.steps[i_swing] = type(s)(s.side, s.x + dx, s.y + dy, s.yaw, s.ds_duration,
+                                              s.ss_duration)
+                self.poses[i_swing] = xyzyaw_to_pose(np.array([s.x + dx, s.y + dy, 0.0,
+                                                               s.yaw]))
+                self._schedule()
+            self.jerks = self._replan(t)
+            self.plan_t0 = t
             log.push_index = k
-        targets = sched.sample(t, initial)
-        com = np.array([state[0, 0], state[0, 1], com_height])
+        return True
+
+    def end(self, k: int, t: float, dt: float, log: WalkLog) -> None:
+        """Integrate the planned jerk over the control period."""
+        j = int((t - self.plan_t0 + 1e-9) // self.T)
+        self.state = integrate(self.state, self.jerks[min(j, len(self.jerks) - 1)], dt)
+
+
+class _MpcCom:
+    """
+    CoM source of :func:`run_mpc_walk`: the MPC every T on a LIPM plant, pushed by F / m.
+
+    Its first jerk drives the plant (integrated exactly at the control period), its adapted
+    footsteps feed the sole scheduler.
+    """
+
+    def __init__(self, config: WalkingConfig, n_steps: int, step_length: float,
+                 push_time: float | None, push_acceleration, push_duration: float,
+                 settle: float, dt: float, sched: SoleScheduler):
+        from ..mpc import WalkingMpc
+        plan = straight_plan(n_steps, step_length, config.gait)
+        self.mpc = WalkingMpc(config, plan)
+        self.ratio = int(round(config.mpc.sampling_period / dt))
+        self.t_end = plan.touchdown_times()[-1] + config.gait.double_support_duration + settle
+        self.sched = sched
+        self.state, self.initial, self.jerk = None, None, np.zeros(2)
+        self.push_time, self.push_duration = push_time, push_duration
+        self.push = np.asarray(push_acceleration, dtype=float)
+
+    def begin(self, k: int, t: float, log: WalkLog) -> bool:
+        """Solve the MPC at its ticks; False when the robot fell (the walk ends)."""
+        if k % self.ratio:
+            return True
+        try:
+            res = self.mpc.step(self.state, tick=k // self.ratio)
+        except StateError as exc:      # the plant left the plausible range: it fell
+            log.fallen, log.fall_time, log.fall_reason = True, t, str(exc)
+            return False
+        if res.fallen:
+            log.fallen, log.fall_time, log.fall_reason = True, t, res.message
+            return False
+        if self.state is None:
+            self.state = res.com[0].copy()
+        self.jerk = res.jerk[0]
+        steps = [StepTarget(f.side, xyzyaw_to_pose(np.array([f.actual[0], f.actual[1], 0.0,
+                                                             f.actual[2]])),
+                            f.touchdown_time, f.ds_duration) for f in res.footsteps]
+        self.sched.set_steps(steps)
+        if self.initial is None:
+            self.initial = {st.side: st.pose for st in steps[1::-1]}
+        return True
+
+    def end(self, k: int, t: float, dt: float, log: WalkLog) -> None:
+        """Integrate the MPC's jerk, with the push acceleration while it acts."""
+        pushing = self.push_time is not None and \
+            self.push_time <= t + 1e-9 < self.push_time + self.push_duration
+        if pushing:
+            log.push_samples.append(k)
+        self.state = integrate(self.state, self.jerk, dt, self.push if pushing else None)
+
+
+def _walk(source, ik: WholeBodyIk, dt: float, log: WalkLog) -> WalkLog:
+    """
+    Track the CoM of ``source`` and its sole schedule through the IK at the control period.
+
+    Each sample: ``source.begin`` (False ends the walk), the sole targets, the IK with the
+    mean sole yaw as the torso yaw, the log, then ``source.end`` advances the CoM state.
+    """
+    for k in range(int(round(source.t_end / dt)) + 1):
+        t = k * dt
+        if not source.begin(k, t, log):
+            break
+        targets = source.sched.sample(t, source.initial)
+        state = source.state
+        com = np.array([state[0, 0], state[0, 1], log.com_height])
         left, right = targets['left'][0], targets['right'][0]
-        yaw = 0.5 * (np.arctan2(left.rotation[1, 0], left.rotation[0, 0])
-                     + np.arctan2(right.rotation[1, 0], right.rotation[0, 0]))
-        res = ik.solve(com, left, right, yaw, dt)
+        res = ik.solve(com, left, right, _mean_yaw(left, right), dt)
         log.t.append(t)
         log.q.append(res.q)
         log.com_target.append(com)
@@ -165,17 +242,36 @@ def run_walk(n_steps: int = 10, step_length: float = 0.04, dt: float = 0.01,
         log.contacts.append([(side, pose) for side, (pose, c) in targets.items() if c])
         log.results.append(res)
         log.sole_targets.append((left, right))
-        j = int((t - plan_t0 + 1e-9) // T)
-        jerk = jerks[min(j, len(jerks) - 1)]
-        state = integrate(state, jerk, dt)
-    log.replans = sched.replans
+        source.end(k, t, dt, log)
+    log.replans = source.sched.replans
     return log
+
+
+def run_walk(n_steps: int = 10, step_length: float = 0.04, dt: float = 0.01,
+             push_time: float | None = 3.55, push_velocity=(0.0, 0.08),
+             landing_shift=(0.01, 0.015), robot_name: str = 'nao',
+             ik_params: IkParams | None = None, settle: float = 1.0,
+             config: WalkingConfig | None = None,
+             plan_period: float | None = None) -> WalkLog:
+    """
+    Walk ``n_steps`` steps through the IK at the control period ``dt``.
+
+    :param config: Gait, LIPM (c_z, g) and T of the walk (default: the defaults).
+    :param plan_period: Sampling period of the least-squares CoM plan [s] (default: T).
+    :return: The log (configurations, targets, contacts, IK results).
+    """
+    cfg = config or WalkingConfig()
+    sched = SoleScheduler(cfg.gait.double_support_duration, cfg.gait.step_height)
+    source = _PlannedCom(cfg, n_steps, step_length, push_time, push_velocity, landing_shift,
+                         settle, plan_period or cfg.mpc.sampling_period, sched)
+    ik = WholeBodyIk(load_robot(robot_name), ik_params)
+    return _walk(source, ik, dt, WalkLog(dt, cfg.lipm.com_height, cfg.lipm.gravity))
 
 
 def run_mpc_walk(n_steps: int = 10, step_length: float = 0.04, dt: float = 0.01,
                  formulation: str = 'l1', push_time: float | None = 3.5,
                  push_acceleration=(0.0, 1.0), push_duration: float = 0.1,
-                 settle: float = 1.0) -> WalkLog:
+                 settle: float = 1.0, config: WalkingConfig | None = None) -> WalkLog:
     """
     Walk with :class:`walking_mpc.mpc.WalkingMpc` in the loop on a LIPM plant, through the IK.
 
@@ -184,70 +280,25 @@ def run_mpc_walk(n_steps: int = 10, step_length: float = 0.04, dt: float = 0.01,
     scheduler. The push is an external acceleration F / m on the plant for ``push_duration``
     (not a ground force: those samples are left out of the multibody ZMP comparison).
 
+    :param config: Configuration (default: the defaults), with ``formulation`` set.
     :return: The log.
     """
-    from ..mpc import WalkingMpc
-    from ..params import WalkingConfig
-
-    cfg = WalkingConfig().replace(mpc={'formulation': formulation})
-    plan = straight_plan(n_steps, step_length, cfg.gait)
-    mpc = WalkingMpc(cfg, plan)
-    T = cfg.mpc.sampling_period
-    ratio = int(round(T / dt))
-    com_height = cfg.lipm.com_height
-    robot = load_robot('nao')
-    ik = WholeBodyIk(robot)
+    cfg = (config or WalkingConfig()).replace(mpc={'formulation': formulation})
     sched = SoleScheduler(cfg.gait.double_support_duration, cfg.gait.step_height)
-    state = None
-    jerk = np.zeros(2)
-    log = WalkLog(dt)
-    t_end = plan.touchdown_times()[-1] + cfg.gait.double_support_duration + settle
-    push = np.asarray(push_acceleration, dtype=float)
-    initial = None
-    for k in range(int(round(t_end / dt)) + 1):
-        t = k * dt
-        if k % ratio == 0:
-            try:
-                res = mpc.step(state, tick=k // ratio)
-            except StateError as exc:      # the plant left the plausible range: it fell
-                log.fallen, log.fall_time, log.fall_reason = True, t, str(exc)
-                break
-            if res.fallen:
-                log.fallen, log.fall_time, log.fall_reason = True, t, res.message
-                break
-            if state is None:
-                state = res.com[0].copy()
-            jerk = res.jerk[0]
-            steps = [StepTarget(f.side, xyzyaw_to_pose(np.array([f.actual[0], f.actual[1],
-                                                                 0.0, f.actual[2]])),
-                                f.touchdown_time, f.ds_duration) for f in res.footsteps]
-            sched.set_steps(steps)
-            if initial is None:
-                initial = {st.side: st.pose for st in steps[1::-1]}
-        targets = sched.sample(t, initial)
-        com = np.array([state[0, 0], state[0, 1], com_height])
-        left, right = targets['left'][0], targets['right'][0]
-        out = ik.solve(com, left, right, _mean_yaw(left, right), dt)
-        pushing = push_time is not None and push_time <= t + 1e-9 < push_time + push_duration
-        if pushing:
-            log.push_samples.append(k)
-        log.t.append(t)
-        log.q.append(out.q)
-        log.com_target.append(com)
-        log.com_acc.append(np.array([state[2, 0], state[2, 1], 0.0]))
-        log.contacts.append([(side, pose) for side, (pose, c) in targets.items() if c])
-        log.results.append(out)
-        log.sole_targets.append((left, right))
-        state = integrate(state, jerk, dt, push if pushing else None)
-    log.replans = sched.replans
-    log.mpc_fallbacks = mpc.fallbacks
+    source = _MpcCom(cfg, n_steps, step_length, push_time, push_acceleration, push_duration,
+                     settle, dt, sched)
+    log = _walk(source, WholeBodyIk(load_robot('nao')), dt,
+                WalkLog(dt, cfg.lipm.com_height, cfg.lipm.gravity))
+    log.mpc_fallbacks = source.mpc.fallbacks
     return log
 
 
+def _yaw(pose) -> float:
+    return float(np.arctan2(pose.rotation[1, 0], pose.rotation[0, 0]))
+
+
 def _mean_yaw(left, right) -> float:
-    a = np.arctan2(left.rotation[1, 0], left.rotation[0, 0])
-    b = np.arctan2(right.rotation[1, 0], right.rotation[0, 0])
-    return float(np.arctan2(np.sin(a) + np.sin(b), np.cos(a) + np.cos(b)))
+    return mean_angle(_yaw(left), _yaw(right))
 
 
 def walk_figures(log: WalkLog, robot_name: str = 'nao') -> dict:
@@ -269,10 +320,10 @@ def walk_figures(log: WalkLog, robot_name: str = 'nao') -> dict:
     pos_violation = float(max(np.max(lo - qs[:, 7:]), np.max(qs[:, 7:] - hi)))
     steps = np.abs(np.diff(qs[:, 7:], axis=0))
     vel_ratio = float(np.max(steps / (vmax * log.dt)))
-    zmp_mb, _, _ = multibody_zmp(robot, qs, log.dt, gravity=9.81)
+    zmp_mb, _, _ = multibody_zmp(robot, qs, log.dt, gravity=log.gravity)
     com = np.array(log.com_target)[1:-1]
     acc = np.array(log.com_acc)[1:-1]
-    zmp_lp = lipm_zmp(com, acc, 0.26, 9.81)
+    zmp_lp = lipm_zmp(com, acc, log.com_height, log.gravity)
     # zmp_mb[k] is sample k + 1; the impulse makes the finite-difference acceleration at the
     # push (and the sample before) a Dirac: those two samples are reported apart.
     keep = np.ones(len(zmp_mb), dtype=bool)
@@ -281,9 +332,9 @@ def walk_figures(log: WalkLog, robot_name: str = 'nao') -> dict:
     for k in log.push_samples:          # a push force is not a ground reaction
         keep[max(k - 2, 0):min(k + 1, len(keep))] = False
     cmp_all = compare_zmp(zmp_mb[keep], zmp_lp[keep])
-    margins = np.array([polygon_margin(z, support_polygon(c, NAO_FOOT_RECTANGLE))
+    margins = np.array([polygon_margin(z, support_polygon(c))
                         for z, c in zip(zmp_mb, log.contacts[1:-1])])
-    lipm_margins = np.array([polygon_margin(z, support_polygon(c, NAO_FOOT_RECTANGLE))
+    lipm_margins = np.array([polygon_margin(z, support_polygon(c))
                              for z, c in zip(zmp_lp, log.contacts[1:-1])])
     times = np.array([r.solve_time for r in res])
     return {

@@ -24,6 +24,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import StateError
+from ..geometry import wrap_angle
 
 
 def quintic_coefficients(p0: np.ndarray, v0: np.ndarray, a0: np.ndarray, p1: np.ndarray,
@@ -106,7 +107,7 @@ class SwingTrajectory:
         self.step_height = float(step_height)
         self.start = pose_to_xyzyaw(start)
         self.target = pose_to_xyzyaw(target)
-        self.target[3] = self.start[3] + _wrap(self.target[3] - self.start[3])
+        self.target[3] = self.start[3] + wrap_angle(self.target[3] - self.start[3])
         self._t_plan = self.t0
         zero = np.zeros(4)
         self._c = quintic_coefficients(self.start, zero, zero, self.target, self.t1 - self.t0)
@@ -157,7 +158,7 @@ class SwingTrajectory:
         :return: Whether the trajectory was re-planned.
         """
         new = pose_to_xyzyaw(target)
-        new[3] = self.start[3] + _wrap(new[3] - self.start[3])
+        new[3] = self.start[3] + wrap_angle(new[3] - self.start[3])
         if np.allclose(new, self.target, atol=1e-9, rtol=0.0):
             return False
         if t <= self.t0:
@@ -175,10 +176,6 @@ class SwingTrajectory:
         self.target = new
         self.replans += 1
         return True
-
-
-def _wrap(a: float) -> float:
-    return (a + math.pi) % (2 * math.pi) - math.pi
 
 
 class StepTarget:

@@ -17,8 +17,10 @@ The ZMP on the ground plane z = h is the point p with zero horizontal moment:
 The LIPM ZMP of the same CoM motion is z = c_xy - c_z / g c''_xy, eq. (1). Their difference
 is the effect of the vertical CoM motion and of the angular momentum that the LIPM neglects.
 
-Support polygon: the convex hull of the contact rectangles (front, back, outer, inner) of the
-soles in contact; for the right foot "outer" is -y in the sole frame.
+Support polygon: the convex hull (:func:`walking_mpc.geometry.convex_hull`) of the contact
+rectangles of the soles in contact: :data:`NAO_SOLE` for the left sole (a
+:class:`~walking_mpc.geometry.Rectangle` built from its front, back, outer and inner extents),
+its mirror image for the right one (whose outer edge is -y in the sole frame).
 """
 from __future__ import annotations
 
@@ -26,9 +28,14 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import StateError
+from ..geometry import convex_hull, Rectangle, signed_distance
+from ..params import LipmParams
 from .model import RobotModel
 
-NAO_FOOT_RECTANGLE = (0.100, -0.050, 0.0517, -0.0388)   # front, back, outer, inner [m]
+#: NAO's left sole contact rectangle (the URDF's foot box) around the sole frame [m]
+NAO_SOLE = Rectangle.from_sole(front=0.100, back=0.050, outer=0.0517, inner=0.0388, side='left')
+#: Former signed (front, back, outer, inner) tuple of the left sole; use :data:`NAO_SOLE`.
+NAO_FOOT_RECTANGLE = (NAO_SOLE.front, -NAO_SOLE.back, NAO_SOLE.left, -NAO_SOLE.right)
 
 
 def finite_differences(robot: RobotModel, qs: np.ndarray, dt: float):
@@ -56,15 +63,16 @@ def zmp_from_wrench(f: np.ndarray, n: np.ndarray, ground_height: float = 0.0) ->
     return np.array([(h * f[0] - n[1]) / f[2], (n[0] + h * f[1]) / f[2]])
 
 
-def multibody_zmp(robot: RobotModel, qs: np.ndarray, dt: float, gravity: float = 9.81,
-                  method: str = 'rnea', ground_height: float = 0.0):
+def multibody_zmp(robot: RobotModel, qs: np.ndarray, dt: float,
+                  gravity: float = LipmParams().gravity, method: str = 'rnea',
+                  ground_height: float = 0.0):
     """
     Multibody ZMP along a joint trajectory.
 
     :param robot: The model (its gravity is set to ``gravity`` for the call, then restored).
     :param qs: (K, nq) configurations at the control period ``dt`` [s].
     :param dt: Sampling period [s].
-    :param gravity: g [m/s^2].
+    :param gravity: g [m/s^2] (default: the LIPM's ``lipm.gravity``, so both ZMPs agree).
     :param method: ``'rnea'`` (floating-base inverse dynamics) or ``'centroidal'``.
     :param ground_height: Height h of the ground plane [m].
     :return: (zmp (K - 2, 2), com (K - 2, 3), com acceleration (K - 2, 3)) at samples
@@ -114,48 +122,27 @@ def compare_zmp(zmp_a: np.ndarray, zmp_b: np.ndarray) -> dict[str, float]:
     return {'max': float(np.max(d)), 'rms': float(np.sqrt(np.mean(d * d)))}
 
 
-def foot_corners(pose, side: str, rectangle=NAO_FOOT_RECTANGLE) -> np.ndarray:
+def foot_corners(pose, side: str, rectangle: Rectangle = NAO_SOLE) -> np.ndarray:
     """
     World x, y of the four corners of a sole's contact rectangle.
 
     :param pose: Sole pose (pin.SE3 or 4x4).
-    :param side: ``'left'`` or ``'right'`` (the right foot's outer edge is -y).
-    :param rectangle: (front, back, outer, inner) in the left sole frame [m].
-    :return: (4, 2) array.
+    :param side: ``'left'`` or ``'right'`` (the right sole uses the mirror image).
+    :param rectangle: The left sole's contact rectangle in its sole frame [m].
+    :return: (4, 2) counter-clockwise corners.
     """
     M = pose.homogeneous if isinstance(pose, pin.SE3) else np.asarray(pose, dtype=float)
-    front, back, outer, inner = rectangle
-    if side == 'right':
-        outer, inner = -outer, -inner
-    local = np.array([[front, outer, 0.0], [front, inner, 0.0], [back, inner, 0.0],
-                      [back, outer, 0.0]])
+    rect = rectangle if side == 'left' else rectangle.mirrored()
+    local = np.hstack([rect.local_corners(), np.zeros((4, 1))])
     return (local @ M[:3, :3].T + M[:3, 3])[:, :2]
 
 
-def convex_hull(points: np.ndarray) -> np.ndarray:
-    """Counter-clockwise convex hull (M, 2) of planar points (monotone chain)."""
-    pts = sorted(map(tuple, np.asarray(points, dtype=float)))
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower, upper = [], []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
-
-
-def support_polygon(contacts, rectangle=NAO_FOOT_RECTANGLE) -> np.ndarray:
+def support_polygon(contacts, rectangle: Rectangle = NAO_SOLE) -> np.ndarray:
     """
     Support polygon of the soles in contact.
 
     :param contacts: Iterable of (side, sole pose).
+    :param rectangle: The left sole's contact rectangle (see :func:`foot_corners`).
     :return: (M, 2) counter-clockwise vertices.
     """
     corners = [foot_corners(pose, side, rectangle) for side, pose in contacts]
@@ -164,16 +151,5 @@ def support_polygon(contacts, rectangle=NAO_FOOT_RECTANGLE) -> np.ndarray:
     return convex_hull(np.vstack(corners))
 
 
-def polygon_margin(point: np.ndarray, polygon: np.ndarray) -> float:
-    """
-    Compute the signed distance [m] from ``point`` to the edges of a CCW convex polygon.
-
-    :return: min over edges of the distance to the edge line, positive inside.
-    """
-    p = np.asarray(point, dtype=float)
-    P = np.asarray(polygon, dtype=float)
-    nxt = np.roll(P, -1, axis=0)
-    e = nxt - P
-    normal = np.stack([e[:, 1], -e[:, 0]], axis=1)      # outward for CCW
-    normal /= np.linalg.norm(normal, axis=1, keepdims=True)
-    return float(np.min(np.sum((P - p) * normal, axis=1)))
+#: Signed distance [m] from a point to the edges of a ccw convex polygon, > 0 inside.
+polygon_margin = signed_distance

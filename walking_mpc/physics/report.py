@@ -110,7 +110,7 @@ def save_plot(log: PhysicsLog, path: str) -> None:
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     from matplotlib.patches import Polygon
-    from ..ik.zmp import foot_corners, NAO_FOOT_RECTANGLE
+    from ..ik.zmp import foot_corners
     from ..ik.swing import xyzyaw_to_pose
     t = np.array(log.t)
     com = np.array(log.com_true)[:, :2]
@@ -122,7 +122,7 @@ def save_plot(log: PhysicsLog, path: str) -> None:
     for f in log.footsteps:
         for pose, colour in ((f.ref, 'k'), (f.actual, 'r')):
             corners = foot_corners(xyzyaw_to_pose(np.array([pose[0], pose[1], 0.0, pose[2]])),
-                                   f.side, NAO_FOOT_RECTANGLE)
+                                   f.side)
             ax.add_patch(Polygon(corners[:, :2], fill=False, ec=colour, lw=0.8))
     ax.plot(cop[:, 0], cop[:, 1], '.', ms=1.5, c='tab:orange', label='contact CoP')
     ax.plot(zmp[:, 0], zmp[:, 1], c='tab:blue', lw=0.8, label='plan ZMP')
