@@ -59,21 +59,8 @@ import numpy as np
 
 from walking_mpc.params import FORMULATIONS
 from walking_mpc.tools import plot
+from walking_mpc.tools.topics import DEMO_TOPICS
 
-RECORDED = {
-    'cmd_vel': 'geometry_msgs/msg/Twist',
-    'push': 'geometry_msgs/msg/WrenchStamped',
-    'com_state': 'nav_msgs/msg/Odometry',
-    'zmp_measured': 'geometry_msgs/msg/PointStamped',
-    'zmp': 'geometry_msgs/msg/PointStamped',
-    'zmp_preview': 'nav_msgs/msg/Path',
-    'com': 'nav_msgs/msg/Odometry',
-    'com_trajectory': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
-    'footsteps/ref': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
-    'footsteps/actual': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
-    'joint_targets': 'sensor_msgs/msg/JointState',
-    '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
-}
 # (time of the 15 s scenario [s], vx [m/s], wz [rad/s])
 SCENARIO = ((0.5, 0.08, 0.0), (8.0, 0.05, 0.3), (11.5, 0.0, 0.0))
 PUSH_AT = 4.0           # [s] of the 15 s scenario; the push waits for a single support
@@ -205,7 +192,7 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
                 [Parameter(k, value=v) for k, v in MUJOCO_ESTIMATOR.items()] if mujoco else []),
             cli_args=MUJOCO_GENERATOR_ARGS if mujoco else None)
         ik = None if mujoco else _timed(WholeBodyIkNode)(context=ctx)
-        rec = BagRecorder(bag, RECORDED, context=ctx)
+        rec = BagRecorder(bag, DEMO_TOPICS, context=ctx)
         driver = rclpy.create_node('demo_driver', context=ctx, parameter_overrides=sim_time)
         nodes = [n for n in (sim, gen, ik, rec, driver) if n is not None]
         for n in nodes[:-1]:    # a callback exception is logged and survived, as in spin_node

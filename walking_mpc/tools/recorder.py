@@ -22,7 +22,7 @@ it, for plots and tests.
 CLI::
 
     bag_recorder -o OUTDIR TOPIC[:TYPE] ...   # TYPE like geometry_msgs/msg/PointStamped
-    bag_recorder -o OUTDIR --all              # the walking_mpc topics below
+    bag_recorder -o OUTDIR --all              # every topic of walking_mpc.tools.topics
     bag_recorder --reindex BAG                # rebuild a bag left by a crash
 """
 from __future__ import annotations
@@ -41,6 +41,7 @@ from rosbags.typesys import get_typestore, Stores
 
 from walking_mpc.nodes import ros_params, spin_node, startup_error
 from walking_mpc.tools.bagfile import BagWriteError, DurableWriter, reindex_bag
+from walking_mpc.tools.topics import WALKING_MPC_TOPICS  # noqa: F401 (the table, re-exported)
 
 NODE_NAME = 'bag_recorder'
 
@@ -54,25 +55,6 @@ RECORDER_SPECS: list[ros_params.Spec] = [
         'description': 'Period of the checkpoints that make the bag complete on disk (a crash '
                        'loses at most this much)'}),
 ]
-
-#: Topics of the walking_mpc stack and their types (relative names, resolved in the namespace).
-WALKING_MPC_TOPICS: dict[str, str] = {
-    'cmd_vel': 'geometry_msgs/msg/Twist',
-    'footsteps': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
-    'com_state': 'nav_msgs/msg/Odometry',
-    'zmp_measured': 'geometry_msgs/msg/PointStamped',
-    'push': 'geometry_msgs/msg/WrenchStamped',
-    'zmp': 'geometry_msgs/msg/PointStamped',
-    'zmp_preview': 'nav_msgs/msg/Path',
-    'com': 'nav_msgs/msg/Odometry',
-    'com_trajectory': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
-    'footsteps/ref': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
-    'footsteps/actual': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
-    'markers': 'visualization_msgs/msg/MarkerArray',
-    'motion/sole_poses': 'geometry_msgs/msg/PoseArray',
-    'effectors/joint_positions': 'sensor_msgs/msg/JointState',
-    '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
-}
 
 
 def message_class(msgtype: str):
