@@ -13,10 +13,10 @@ CORE_REQUIRES = [
     'proxsuite>=0.6',
     'pin>=3',
     'example-robot-data>=4',
-    'matplotlib>=3.6',
-    'rosbags>=0.10',
+    'matplotlib>=3.6',  # walking-mpc simulate --plot / --compare (tools.figures)
     'mujoco==4.1.0',    # walking_mpc.physics; pinned: its URDF import changed between versions
 ]
+# Lower bounds here; constraints.txt pins the exact versions CI and the README install with.
 
 ROS_REQUIRES = [
     'ros-jazzy-rclpy[fastrtps]',
@@ -28,6 +28,7 @@ ROS_REQUIRES = [
     'ros-jazzy-visualization-msgs',
     'ros-jazzy-diagnostic-msgs',
     'ros-jazzy-ament-index-python',
+    'rosbags>=0.10',    # bag_recorder and walking-mpc plot (both rclpy tools)
 ]
 
 TEST_REQUIRES = [
@@ -53,6 +54,8 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
         ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        # footstep plans: `plan_file: plans/forward.yaml` resolves in an install (colcon, wheel)
+        ('share/' + PACKAGE + '/config/plans', sorted(glob('config/plans/*'))),
         ('share/' + PACKAGE + '/robots', glob('walking_mpc/robots/*.urdf')),
     ],
     python_requires='>=3.10',

@@ -69,6 +69,20 @@ def test_install_layout(workspace):
     configs = sorted(p.name for p in (prefix / 'share' / PACKAGE / 'config').glob('*.yaml'))
     assert configs == sorted(p.name for p in (REPO / 'config').glob('*.yaml'))
     assert 'lipm_simulator.yaml' in configs and 'walking_mpc.yaml' in configs
+    plans = sorted(p.name for p in (prefix / 'share' / PACKAGE / 'config' / 'plans').iterdir())
+    assert plans == sorted(p.name for p in (REPO / 'config' / 'plans').iterdir())
+
+
+def test_installed_plan_files_resolve_from_the_install(workspace):
+    """`plan_file: plans/forward.yaml` is found in the install's share, not the source tree."""
+    ws, _ = workspace
+    out = subprocess.run(
+        ['python3', '-c', 'from walking_mpc.params import find_config; '
+         'print(find_config("plans/forward.yaml"))'],
+        env=install_environment(ws), cwd=ws, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    assert Path(out.stdout.strip()) == (ws / 'install' / PACKAGE / 'share' / PACKAGE / 'config'
+                                        / 'plans' / 'forward.yaml')
 
 
 def test_ament_index_finds_package(workspace):
