@@ -42,6 +42,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -319,14 +320,9 @@ class WholeBodyIk:
         nr = robot.nr
         self.nr = nr
         self.qp = IkQp(np.zeros((nr, nr)), np.zeros(nr), np.zeros(nr), np.zeros(nr))
-        # Joint limits and velocity limits in reduced coordinates (joints only).
-        v_idx = robot.reduced_v[6:]
-        q_idx = v_idx + 1                   # 1-DoF joints after the 7-coordinate free flyer
-        self._q_idx = q_idx
-        self._q_min = np.array(model.lowerPositionLimit)[q_idx]
-        self._q_max = np.array(model.upperPositionLimit)[q_idx]
-        self._v_max = np.array(model.velocityLimit)[v_idx]
-        self._joint_names = [_joint_name_of_v(model, int(i)) for i in v_idx]
+        self._limits = JointLimits.of(robot)
+        self._q_idx = self._limits.q_idx
+        self._joint_names = [_joint_name_of_v(model, int(i)) for i in robot.reduced_v[6:]]
         self._solver = proxsuite.proxqp.dense.QP(nr, 0, 0, True)
         s = self._solver.settings
         s.eps_abs = self.params.qp_eps_abs
@@ -376,13 +372,13 @@ class WholeBodyIk:
         :return: :attr:`qp`, updated in place.
         """
         return build_ik_qp(self.qp, self.robot, self.params, q, q_start, targets, dt,
-                           self._q_idx, self._q_min, self._q_max, self._v_max, self._work)
+                           self._limits, self._work)
 
     def _build_fixed_base_qp(self, q: np.ndarray, q_start: np.ndarray, targets: IkTargets,
                              dt: float | None) -> IkQp:
         """Build the QP of :meth:`build_qp` without CoM and torso tasks, base step decoupled."""
         qp = build_ik_qp(self.qp, self.robot, self._fixed_base_params, q, q_start, targets,
-                         dt, self._q_idx, self._q_min, self._q_max, self._v_max, self._work)
+                         dt, self._limits, self._work)
         # H block-diagonal and g_base = 0: the base step is exactly 0 and the joint step is
         # the solution of the joint-only QP.
         qp.H[:6, 6:] = 0.0
@@ -648,13 +644,7 @@ class WholeBodyIk:
         return self.robot.enforce_coupling(q)
 
     def _joint_box(self, q_start: np.ndarray, dt: float | None):
-        m = self.params.limit_margin
-        lo, hi = self._q_min + m, self._q_max - m
-        if dt is not None:
-            step = self._v_max * self.params.velocity_scale * dt
-            qs = q_start[self._q_idx]
-            lo = np.maximum(lo, qs - step)
-            hi = np.minimum(hi, qs + step)
+        lo, hi = self._limits.box(self.params, q_start, dt)
         return lo, np.maximum(hi, lo)
 
     def _active_limits(self, q: np.ndarray, q_start: np.ndarray, dt: float | None) -> tuple:
@@ -735,10 +725,47 @@ def polish_box_qp(H: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray,
     return None
 
 
+class JointLimits(NamedTuple):
+    """The joint coordinates of the reduced model and their position and velocity limits."""
+
+    q_idx: np.ndarray      # (nj,) indices in q of the reduced joints (1-DoF each)
+    q_min: np.ndarray      # (nj,) [rad] lower position limits
+    q_max: np.ndarray      # (nj,) [rad] upper position limits
+    v_max: np.ndarray      # (nj,) [rad/s] velocity limits
+
+    @classmethod
+    def of(cls, robot: RobotModel) -> 'JointLimits':
+        """Read the limits of the reduced joints from the model."""
+        model = robot.model
+        v_idx = robot.reduced_v[6:]
+        q_idx = v_idx + 1                   # 1-DoF joints after the 7-coordinate free flyer
+        return cls(q_idx, np.array(model.lowerPositionLimit)[q_idx],
+                   np.array(model.upperPositionLimit)[q_idx],
+                   np.array(model.velocityLimit)[v_idx])
+
+    def box(self, params: IkParams, q_start: np.ndarray, dt: float | None):
+        """
+        Compute the joint box of a tick (written once for the QP bounds and the clamp).
+
+        The position limits less ``limit_margin``, intersected with ``velocity_scale`` v_max
+        dt around ``q_start`` (unless ``dt`` is None).
+
+        :return: (lo, hi), each (nj,) [rad]; hi < lo where ``q_start`` is beyond a limit by
+            more than a step (callers decide: clamp, or keep the step at 0).
+        """
+        m = params.limit_margin
+        lo, hi = self.q_min + m, self.q_max - m
+        if dt is not None:
+            step = self.v_max * params.velocity_scale * dt
+            qs = q_start[self.q_idx]
+            lo = np.maximum(lo, qs - step)
+            hi = np.minimum(hi, qs + step)
+        return lo, hi
+
+
 def build_ik_qp(qp: IkQp, robot: RobotModel, params: IkParams, q: np.ndarray,
                 q_start: np.ndarray, targets: IkTargets, dt: float | None,
-                q_idx: np.ndarray, q_min: np.ndarray, q_max: np.ndarray,
-                v_max: np.ndarray, work: IkWorkspace | None = None) -> IkQp:
+                limits: JointLimits, work: IkWorkspace | None = None) -> IkQp:
     """
     Fill ``qp`` (in place) with the Gauss-Newton QP at ``q``; see the module docstring.
 
@@ -767,19 +794,13 @@ def build_ik_qp(qp: IkQp, robot: RobotModel, params: IkParams, q: np.ndarray,
     diag = H.reshape(-1)[::H.shape[0] + 1]          # a view of the diagonal
     if wp > 0.0:
         diag[6:] += wp
-        g[6:] -= wp * (robot.q_nominal[q_idx] - q[q_idx])
+        g[6:] -= wp * (robot.q_nominal[limits.q_idx] - q[limits.q_idx])
     diag += params.damping
     H *= 2.0
     g *= 2.0
     # Bounds: position limits and the tick's velocity limits.
-    m = params.limit_margin
-    lo_q, hi_q = q_min + m, q_max - m
-    if dt is not None:
-        step = v_max * params.velocity_scale * dt
-        qs = q_start[q_idx]
-        lo_q = np.maximum(lo_q, qs - step)
-        hi_q = np.minimum(hi_q, qs + step)
-    qj = q[q_idx]
+    lo_q, hi_q = limits.box(params, q_start, dt)
+    qj = q[limits.q_idx]
     qp.lo[:6] = -FREE_FLYER_BOUND
     qp.hi[:6] = FREE_FLYER_BOUND
     np.minimum(lo_q - qj, 0.0, out=qp.lo[6:])
