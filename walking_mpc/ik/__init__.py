@@ -5,7 +5,8 @@ Whole-body inverse kinematics for walking: robot models, swing feet, the IK QP, 
   checked frame lookup, the coupled NAO hip yaw-pitch (one DoF).
 - :mod:`.swing`: quintic swing-foot trajectories, re-plannable mid-swing; the sole scheduler.
 - :mod:`.com_plan`: exact constant-jerk interpolation of CoM knots.
-- :mod:`.solver`: :class:`WholeBodyIk`, a Gauss-Newton IK whose steps are ProxQP box QPs.
+- :mod:`.solver`: :class:`WholeBodyIk`, a Gauss-Newton IK whose steps are ProxQP box QPs;
+  :mod:`.tasks` linearises its tasks, :mod:`.box_qp` builds and polishes its box QP.
 - :mod:`.zmp`: multibody ZMP (RNEA or centroidal), LIPM comparison, support polygons.
 - :mod:`.demo`: a 10-step walk with a push and its figures (``python3 -m walking_mpc.ik.demo``).
 """

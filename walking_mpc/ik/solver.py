@@ -36,13 +36,16 @@ last two) moves every task by less than ``task_step_tolerance``; a tick whose bo
 no longer contract stops too (the limits, not the iterations, hold the error).
 Unreachable targets are never an error: the QP clamps them at the limits and the result
 reports the remaining errors, the active limits and a status.
+
+Layout: :mod:`.tasks` linearises the tasks (J, e), :mod:`.box_qp` builds the box QP and polishes
+its solution, this module holds the parameters, the result and :class:`WholeBodyIk` (and
+re-exports the names of the other two).
 """
 from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
-from typing import NamedTuple
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
@@ -52,10 +55,12 @@ from scipy.linalg.lapack import dposv
 from ..exceptions import StateError
 from ..lipm import MAX_POSITION
 from ..params import ParamGroup, param
+from .box_qp import build_ik_qp, FREE_FLYER_BOUND, IkQp, JointLimits, polish_box_qp
 from .model import RobotModel
+from .tasks import (as_se3, compute_task_errors, compute_task_jacobians, IkTargets, IkWorkspace,
+                    linearize_tasks, LWA, N_TASK_ROWS, ROWS_COM, ROWS_LEFT, ROWS_RIGHT,
+                    ROWS_TORSO, yaw_rotation)
 
-LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
-FREE_FLYER_BOUND = 1e3   # [m or rad] per Gauss-Newton step: no bound in practice
 OPTIMALITY_TOLERANCE = 1e-6   # projected-gradient residual accepted from ProxQP, relative to g
 
 STATUS_CONVERGED = 'converged'
@@ -105,36 +110,6 @@ class IkParams(ParamGroup):
 
 
 @dataclass
-class IkTargets:
-    """Targets of one tick, world frame: CoM (3,) [m], sole poses, torso yaw [rad]."""
-
-    com: np.ndarray
-    left_sole: pin.SE3
-    right_sole: pin.SE3
-    torso_yaw: float
-    # Cached once per tick for the Gauss-Newton steps: (position (3,), rotation (3, 3)).
-    left_arrays: tuple = field(init=False, repr=False, compare=False)
-    right_arrays: tuple = field(init=False, repr=False, compare=False)
-    torso_rotation: np.ndarray = field(init=False, repr=False, compare=False)
-
-    def __post_init__(self):
-        """Cache the target arrays (pin.SE3 accessors copy on every access)."""
-        self.left_arrays = (self.left_sole.translation, self.left_sole.rotation)
-        self.right_arrays = (self.right_sole.translation, self.right_sole.rotation)
-        self.torso_rotation = yaw_rotation(self.torso_yaw)
-
-
-@dataclass
-class IkQp:
-    """The QP of one Gauss-Newton step: min 1/2 u^T H u + g^T u, lo <= u <= hi (nr,)."""
-
-    H: np.ndarray
-    g: np.ndarray
-    lo: np.ndarray
-    hi: np.ndarray
-
-
-@dataclass
 class IkResult:
     """Result of one control tick of :meth:`WholeBodyIk.solve`."""
 
@@ -161,137 +136,6 @@ class IkResult:
         """Largest sole orientation error norm [rad]."""
         return float(max(np.linalg.norm(self.left_sole_error[3:]),
                          np.linalg.norm(self.right_sole_error[3:])))
-
-
-def as_se3(pose, name: str = 'pose') -> pin.SE3:
-    """
-    Convert a 4x4 homogeneous matrix or ``pin.SE3`` into ``pin.SE3``.
-
-    :raises StateError: If it is not a finite rigid transform.
-    """
-    if isinstance(pose, pin.SE3):
-        R, p = pose.rotation, pose.translation      # copies
-    else:
-        try:
-            M = np.asarray(pose, dtype=float)
-        except (TypeError, ValueError):
-            raise StateError(f'{name} is not numeric') from None
-        if M.shape != (4, 4):
-            raise StateError(f'{name} must be a finite 4x4 transform')
-        R, p = M[:3, :3].copy(), M[:3, 3].copy()
-    # A sum of finite entries is finite unless it overflows (no rigid transform does).
-    if not (math.isfinite(R.sum()) and math.isfinite(p.sum())):
-        raise StateError(f'{name} must be a finite 4x4 transform')
-    if np.abs(p).max() > MAX_POSITION:
-        raise StateError(f'{name} position {p.tolist()} exceeds {MAX_POSITION:g} m: not a '
-                         'plausible target')
-    RtR = R.T @ R
-    RtR.flat[::4] -= 1.0
-    if np.abs(RtR).max() > 1e-6 or np.linalg.det(R) < 0:
-        raise StateError(f'{name} rotation is not orthonormal')
-    return pin.SE3(R, p)
-
-
-def yaw_rotation(yaw: float) -> np.ndarray:
-    """(3, 3) rotation about z by ``yaw`` [rad]."""
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-
-
-def compute_task_errors(robot: RobotModel, q: np.ndarray, targets: IkTargets):
-    """
-    Task errors at ``q`` (forward kinematics done here).
-
-    :return: (com (3,), left sole (6,), right sole (6,), torso (3,)), world axes.
-    """
-    model, data = robot.model, robot.data
-    com = pin.centerOfMass(model, data, q, False)     # forward kinematics of the joints
-    pin.updateFramePlacements(model, data)
-    e_com = targets.com - com
-    e_l, e_r = np.empty(6), np.empty(6)
-    _fill_pose_error(e_l, data.oMf[robot.left_sole_id], *targets.left_arrays)
-    _fill_pose_error(e_r, data.oMf[robot.right_sole_id], *targets.right_arrays)
-    return (e_com, e_l, e_r,
-            _rotation_error(data.oMf[robot.torso_id].rotation, targets.torso_rotation))
-
-
-def _fill_pose_error(e: np.ndarray, oMf: pin.SE3, p_target: np.ndarray,
-                     R_target: np.ndarray) -> None:
-    """Fill the pose error e (6,) = (p* - p, R log3(R^T R*)) in place."""
-    e[:3] = p_target
-    e[:3] -= oMf.translation
-    R = oMf.rotation
-    e[3:] = R @ pin.log3(R.T @ R_target)
-
-
-def _rotation_error(R: np.ndarray, R_target: np.ndarray) -> np.ndarray:
-    return R @ pin.log3(R.T @ R_target)
-
-
-def compute_task_jacobians(robot: RobotModel, q: np.ndarray) -> dict[str, np.ndarray]:
-    """
-    Task Jacobians at ``q`` in the reduced coordinates u (v = S u).
-
-    :return: ``{'com': (3, nr), 'left_sole': (6, nr), 'right_sole': (6, nr),
-        'torso': (3, nr)}``; sole and torso rows are (linear, angular) in world axes, the
-        derivative of (position, orientation) under q <- integrate(q, S u).
-    """
-    work = IkWorkspace(robot)
-    targets = IkTargets(np.zeros(3), pin.SE3.Identity(), pin.SE3.Identity(), 0.0)
-    linearize_tasks(robot, q, targets, work.J, work.e)
-    Jr = work.J @ robot.S
-    return {'com': Jr[ROWS_COM], 'left_sole': Jr[ROWS_LEFT], 'right_sole': Jr[ROWS_RIGHT],
-            'torso': Jr[ROWS_TORSO]}
-
-
-# Rows of the stacked task vector: CoM (3), left sole (6), right sole (6), torso angular (3).
-ROWS_COM, ROWS_LEFT, ROWS_RIGHT, ROWS_TORSO = (slice(0, 3), slice(3, 9), slice(9, 15),
-                                               slice(15, 18))
-N_TASK_ROWS = 18
-
-
-class IkWorkspace:
-    """
-    Preallocated arrays of one Gauss-Newton step (no allocation of these per tick).
-
-    ``J`` (18, nv) stacked task Jacobians (rows :data:`ROWS_COM` ... :data:`ROWS_TORSO`),
-    ``e`` (18,) stacked errors, ``w`` (18,) row weights, ``Jr`` = J S and ``WJ`` = diag(w) Jr
-    (18, nr).
-    """
-
-    def __init__(self, robot: RobotModel):
-        """Allocate for ``robot`` (nv, nr)."""
-        nv, nr = robot.model.nv, robot.nr
-        self.J = np.zeros((N_TASK_ROWS, nv))
-        self.e = np.zeros(N_TASK_ROWS)
-        self.w = np.zeros(N_TASK_ROWS)
-        self.Jr = np.zeros((N_TASK_ROWS, nr))
-        self.WJ = np.zeros((N_TASK_ROWS, nr))
-        self.grad = np.zeros(nr)
-
-
-def linearize_tasks(robot: RobotModel, q: np.ndarray, targets: IkTargets, J: np.ndarray,
-                    e: np.ndarray) -> None:
-    """
-    Stacked task Jacobians J (18, nv) and errors e (18,) at ``q``, filled in place.
-
-    One kinematics pass: ``computeJointJacobians`` (forward kinematics and joint Jacobians),
-    ``updateFramePlacements``, then ``jacobianCenterOfMass`` from that data (it also sets
-    ``data.com[0]``). Jacobians are LOCAL_WORLD_ALIGNED; errors as in
-    :func:`compute_task_errors`.
-    """
-    model, data = robot.model, robot.data
-    pin.computeJointJacobians(model, data, q)
-    pin.updateFramePlacements(model, data)
-    J[ROWS_COM] = pin.jacobianCenterOfMass(model, data, False)
-    J[ROWS_LEFT] = pin.getFrameJacobian(model, data, robot.left_sole_id, LWA)
-    J[ROWS_RIGHT] = pin.getFrameJacobian(model, data, robot.right_sole_id, LWA)
-    J[ROWS_TORSO] = pin.getFrameJacobian(model, data, robot.torso_id, LWA)[3:]
-    e[ROWS_COM] = targets.com
-    e[ROWS_COM] -= data.com[0]
-    _fill_pose_error(e[ROWS_LEFT], data.oMf[robot.left_sole_id], *targets.left_arrays)
-    _fill_pose_error(e[ROWS_RIGHT], data.oMf[robot.right_sole_id], *targets.right_arrays)
-    e[ROWS_TORSO] = _rotation_error(data.oMf[robot.torso_id].rotation, targets.torso_rotation)
 
 
 class WholeBodyIk:
@@ -666,143 +510,8 @@ def _joint_name_of_v(model: pin.Model, v_index: int) -> str:
     raise StateError(f'no joint at velocity index {v_index}')
 
 
-def polish_box_qp(H: np.ndarray, g: np.ndarray, lo: np.ndarray, hi: np.ndarray,
-                  u0: np.ndarray, max_iterations: int = 20) -> np.ndarray | None:
-    """
-    Exact solution of a strictly convex box QP from a nearby point (primal active set).
-
-    min 1/2 u^T H u + g^T u s.t. lo <= u <= hi. The active set is guessed from ``u0`` (a
-    coordinate within 1e-7 of a bound, the gradient H u0 + g pushing outwards, sits on it);
-    then, repeatedly, the free coordinates solve H_FF u_F = -(g_F + H_FA u_A) (Cholesky), a
-    free coordinate outside the box joins the active set at its bound and an active one whose
-    multiplier has the wrong sign is released, until the KKT conditions hold.
-
-    The result is a function of (H, g, lo, hi) and the final active set only, not of the
-    last bits of ``u0``: ProxQP's points differ in their last bits from process to process
-    (its vectorised kernels depend on the memory alignment of its workspace, i.e. on the heap
-    layout, which even ``PYTHONHASHSEED`` changes), the polished point does not.
-
-    :param H: (n, n) symmetric positive definite.
-    :param g: (n,) linear term.
-    :param lo: (n,) lower bounds, ``lo <= hi``.
-    :param hi: (n,) upper bounds.
-    :param u0: (n,) approximate solution (e.g. ProxQP's).
-    :param max_iterations: Active-set changes allowed.
-    :return: The solution (n,), or ``None`` if the active set did not settle or a reduced
-        Hessian was not positive definite.
-    """
-    u = np.clip(u0, lo, hi)
-    grad = H @ u + g
-    scale = 1.0 + float(np.max(np.abs(g)))
-    near = 1e-7 * (1.0 + np.abs(lo) + np.abs(hi))
-    at_lo = (u - lo <= near) & (grad > 0.0)
-    at_hi = (hi - u <= near) & (grad < 0.0) & ~at_lo
-    dual_tol = 1e-10 * scale
-    for _ in range(max_iterations + 1):
-        free = ~(at_lo | at_hi)
-        u = np.where(at_lo, lo, hi)
-        u[free] = 0.0
-        if free.any():
-            Hff = H[np.ix_(free, free)]
-            rhs = g[free] + H[np.ix_(free, ~free)] @ u[~free]
-            _, x, info = dposv(Hff, rhs)
-            if info != 0 or not np.all(np.isfinite(x)):
-                return None
-            u[free] = -x
-        out_lo = free & (u < lo)
-        out_hi = free & (u > hi)
-        if out_lo.any() or out_hi.any():
-            at_lo |= out_lo
-            at_hi |= out_hi
-            continue
-        grad = H @ u + g
-        wrong_lo = at_lo & (grad < -dual_tol)
-        wrong_hi = at_hi & (grad > dual_tol)
-        if not (wrong_lo.any() or wrong_hi.any()):
-            return u
-        at_lo &= ~wrong_lo
-        at_hi &= ~wrong_hi
-    return None
-
-
-class JointLimits(NamedTuple):
-    """The joint coordinates of the reduced model and their position and velocity limits."""
-
-    q_idx: np.ndarray      # (nj,) indices in q of the reduced joints (1-DoF each)
-    q_min: np.ndarray      # (nj,) [rad] lower position limits
-    q_max: np.ndarray      # (nj,) [rad] upper position limits
-    v_max: np.ndarray      # (nj,) [rad/s] velocity limits
-
-    @classmethod
-    def of(cls, robot: RobotModel) -> 'JointLimits':
-        """Read the limits of the reduced joints from the model."""
-        model = robot.model
-        v_idx = robot.reduced_v[6:]
-        q_idx = v_idx + 1                   # 1-DoF joints after the 7-coordinate free flyer
-        return cls(q_idx, np.array(model.lowerPositionLimit)[q_idx],
-                   np.array(model.upperPositionLimit)[q_idx],
-                   np.array(model.velocityLimit)[v_idx])
-
-    def box(self, params: IkParams, q_start: np.ndarray, dt: float | None):
-        """
-        Compute the joint box of a tick (written once for the QP bounds and the clamp).
-
-        The position limits less ``limit_margin``, intersected with ``velocity_scale`` v_max
-        dt around ``q_start`` (unless ``dt`` is None).
-
-        :return: (lo, hi), each (nj,) [rad]; hi < lo where ``q_start`` is beyond a limit by
-            more than a step (callers decide: clamp, or keep the step at 0).
-        """
-        m = params.limit_margin
-        lo, hi = self.q_min + m, self.q_max - m
-        if dt is not None:
-            step = self.v_max * params.velocity_scale * dt
-            qs = q_start[self.q_idx]
-            lo = np.maximum(lo, qs - step)
-            hi = np.minimum(hi, qs + step)
-        return lo, hi
-
-
-def build_ik_qp(qp: IkQp, robot: RobotModel, params: IkParams, q: np.ndarray,
-                q_start: np.ndarray, targets: IkTargets, dt: float | None,
-                limits: JointLimits, work: IkWorkspace | None = None) -> IkQp:
-    """
-    Fill ``qp`` (in place) with the Gauss-Newton QP at ``q``; see the module docstring.
-
-    With the stacked tasks (J, e, row weights w) of :func:`linearize_tasks`,
-    H = 2 ((J S)^T diag(w) (J S) + w_p P + lambda I) and g = -2 ((J S)^T diag(w) e + w_p P dq).
-
-    :param work: Preallocated arrays (default: allocated here).
-    :return: ``qp``.
-    """
-    if work is None:
-        work = IkWorkspace(robot)
-    linearize_tasks(robot, q, targets, work.J, work.e)
-    w = work.w
-    w[ROWS_COM] = params.com_weight
-    w[3:6] = w[9:12] = params.sole_position_weight
-    w[6:9] = w[12:15] = params.sole_orientation_weight
-    w[ROWS_TORSO] = params.torso_weight
-    Jr, WJ, H, g = work.Jr, work.WJ, qp.H, qp.g
-    np.matmul(work.J, robot.S, out=Jr)
-    np.multiply(w[:, None], Jr, out=WJ)
-    np.matmul(Jr.T, WJ, out=H)
-    np.matmul(work.e, WJ, out=g)
-    np.negative(g, out=g)
-    # Posture regularisation on the joint coordinates (reduced index 6: ...).
-    wp = params.posture_weight
-    diag = H.reshape(-1)[::H.shape[0] + 1]          # a view of the diagonal
-    if wp > 0.0:
-        diag[6:] += wp
-        g[6:] -= wp * (robot.q_nominal[limits.q_idx] - q[limits.q_idx])
-    diag += params.damping
-    H *= 2.0
-    g *= 2.0
-    # Bounds: position limits and the tick's velocity limits.
-    lo_q, hi_q = limits.box(params, q_start, dt)
-    qj = q[limits.q_idx]
-    qp.lo[:6] = -FREE_FLYER_BOUND
-    qp.hi[:6] = FREE_FLYER_BOUND
-    np.minimum(lo_q - qj, 0.0, out=qp.lo[6:])
-    np.maximum(hi_q - qj, 0.0, out=qp.hi[6:])
-    return qp
+__all__ = ['as_se3', 'build_ik_qp', 'compute_task_errors', 'compute_task_jacobians',
+           'FREE_FLYER_BOUND', 'IkParams', 'IkQp', 'IkResult', 'IkTargets', 'IkWorkspace',
+           'JointLimits', 'linearize_tasks', 'LWA', 'N_TASK_ROWS', 'polish_box_qp', 'ROWS_COM',
+           'ROWS_LEFT', 'ROWS_RIGHT', 'ROWS_TORSO', 'STATUS_CONVERGED', 'STATUS_LIMITED',
+           'STATUS_NOT_CONVERGED', 'STATUS_SOLVER_FAILED', 'WholeBodyIk', 'yaw_rotation']

@@ -1,0 +1,171 @@
+"""
+The IK tasks linearised at q: CoM, both soles, torso yaw (errors e and Jacobians J).
+
+Errors are in the world frame and Jacobians LOCAL_WORLD_ALIGNED; the tasks are stacked in the
+18 rows :data:`ROWS_COM` (3), :data:`ROWS_LEFT` (6), :data:`ROWS_RIGHT` (6) and
+:data:`ROWS_TORSO` (3, angular only). See :mod:`walking_mpc.ik.solver` for the QP they feed.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pinocchio as pin
+
+from ..exceptions import StateError
+from ..lipm import MAX_POSITION
+from .model import RobotModel
+
+LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass
+class IkTargets:
+    """Targets of one tick, world frame: CoM (3,) [m], sole poses, torso yaw [rad]."""
+
+    com: np.ndarray
+    left_sole: pin.SE3
+    right_sole: pin.SE3
+    torso_yaw: float
+    # Cached once per tick for the Gauss-Newton steps: (position (3,), rotation (3, 3)).
+    left_arrays: tuple = field(init=False, repr=False, compare=False)
+    right_arrays: tuple = field(init=False, repr=False, compare=False)
+    torso_rotation: np.ndarray = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        """Cache the target arrays (pin.SE3 accessors copy on every access)."""
+        self.left_arrays = (self.left_sole.translation, self.left_sole.rotation)
+        self.right_arrays = (self.right_sole.translation, self.right_sole.rotation)
+        self.torso_rotation = yaw_rotation(self.torso_yaw)
+
+
+def as_se3(pose, name: str = 'pose') -> pin.SE3:
+    """
+    Convert a 4x4 homogeneous matrix or ``pin.SE3`` into ``pin.SE3``.
+
+    :raises StateError: If it is not a finite rigid transform.
+    """
+    if isinstance(pose, pin.SE3):
+        R, p = pose.rotation, pose.translation      # copies
+    else:
+        try:
+            M = np.asarray(pose, dtype=float)
+        except (TypeError, ValueError):
+            raise StateError(f'{name} is not numeric') from None
+        if M.shape != (4, 4):
+            raise StateError(f'{name} must be a finite 4x4 transform')
+        R, p = M[:3, :3].copy(), M[:3, 3].copy()
+    # A sum of finite entries is finite unless it overflows (no rigid transform does).
+    if not (math.isfinite(R.sum()) and math.isfinite(p.sum())):
+        raise StateError(f'{name} must be a finite 4x4 transform')
+    if np.abs(p).max() > MAX_POSITION:
+        raise StateError(f'{name} position {p.tolist()} exceeds {MAX_POSITION:g} m: not a '
+                         'plausible target')
+    RtR = R.T @ R
+    RtR.flat[::4] -= 1.0
+    if np.abs(RtR).max() > 1e-6 or np.linalg.det(R) < 0:
+        raise StateError(f'{name} rotation is not orthonormal')
+    return pin.SE3(R, p)
+
+
+def yaw_rotation(yaw: float) -> np.ndarray:
+    """(3, 3) rotation about z by ``yaw`` [rad]."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def compute_task_errors(robot: RobotModel, q: np.ndarray, targets: IkTargets):
+    """
+    Task errors at ``q`` (forward kinematics done here).
+
+    :return: (com (3,), left sole (6,), right sole (6,), torso (3,)), world axes.
+    """
+    model, data = robot.model, robot.data
+    com = pin.centerOfMass(model, data, q, False)     # forward kinematics of the joints
+    pin.updateFramePlacements(model, data)
+    e_com = targets.com - com
+    e_l, e_r = np.empty(6), np.empty(6)
+    _fill_pose_error(e_l, data.oMf[robot.left_sole_id], *targets.left_arrays)
+    _fill_pose_error(e_r, data.oMf[robot.right_sole_id], *targets.right_arrays)
+    return (e_com, e_l, e_r,
+            _rotation_error(data.oMf[robot.torso_id].rotation, targets.torso_rotation))
+
+
+def _fill_pose_error(e: np.ndarray, oMf: pin.SE3, p_target: np.ndarray,
+                     R_target: np.ndarray) -> None:
+    """Fill the pose error e (6,) = (p* - p, R log3(R^T R*)) in place."""
+    e[:3] = p_target
+    e[:3] -= oMf.translation
+    R = oMf.rotation
+    e[3:] = R @ pin.log3(R.T @ R_target)
+
+
+def _rotation_error(R: np.ndarray, R_target: np.ndarray) -> np.ndarray:
+    return R @ pin.log3(R.T @ R_target)
+
+
+def compute_task_jacobians(robot: RobotModel, q: np.ndarray) -> dict[str, np.ndarray]:
+    """
+    Task Jacobians at ``q`` in the reduced coordinates u (v = S u).
+
+    :return: ``{'com': (3, nr), 'left_sole': (6, nr), 'right_sole': (6, nr),
+        'torso': (3, nr)}``; sole and torso rows are (linear, angular) in world axes, the
+        derivative of (position, orientation) under q <- integrate(q, S u).
+    """
+    work = IkWorkspace(robot)
+    targets = IkTargets(np.zeros(3), pin.SE3.Identity(), pin.SE3.Identity(), 0.0)
+    linearize_tasks(robot, q, targets, work.J, work.e)
+    Jr = work.J @ robot.S
+    return {'com': Jr[ROWS_COM], 'left_sole': Jr[ROWS_LEFT], 'right_sole': Jr[ROWS_RIGHT],
+            'torso': Jr[ROWS_TORSO]}
+
+
+# Rows of the stacked task vector: CoM (3), left sole (6), right sole (6), torso angular (3).
+ROWS_COM, ROWS_LEFT, ROWS_RIGHT, ROWS_TORSO = (slice(0, 3), slice(3, 9), slice(9, 15),
+                                               slice(15, 18))
+N_TASK_ROWS = 18
+
+
+class IkWorkspace:
+    """
+    Preallocated arrays of one Gauss-Newton step (no allocation of these per tick).
+
+    ``J`` (18, nv) stacked task Jacobians (rows :data:`ROWS_COM` ... :data:`ROWS_TORSO`),
+    ``e`` (18,) stacked errors, ``w`` (18,) row weights, ``Jr`` = J S and ``WJ`` = diag(w) Jr
+    (18, nr).
+    """
+
+    def __init__(self, robot: RobotModel):
+        """Allocate for ``robot`` (nv, nr)."""
+        nv, nr = robot.model.nv, robot.nr
+        self.J = np.zeros((N_TASK_ROWS, nv))
+        self.e = np.zeros(N_TASK_ROWS)
+        self.w = np.zeros(N_TASK_ROWS)
+        self.Jr = np.zeros((N_TASK_ROWS, nr))
+        self.WJ = np.zeros((N_TASK_ROWS, nr))
+        self.grad = np.zeros(nr)
+
+
+def linearize_tasks(robot: RobotModel, q: np.ndarray, targets: IkTargets, J: np.ndarray,
+                    e: np.ndarray) -> None:
+    """
+    Stacked task Jacobians J (18, nv) and errors e (18,) at ``q``, filled in place.
+
+    One kinematics pass: ``computeJointJacobians`` (forward kinematics and joint Jacobians),
+    ``updateFramePlacements``, then ``jacobianCenterOfMass`` from that data (it also sets
+    ``data.com[0]``). Jacobians are LOCAL_WORLD_ALIGNED; errors as in
+    :func:`compute_task_errors`.
+    """
+    model, data = robot.model, robot.data
+    pin.computeJointJacobians(model, data, q)
+    pin.updateFramePlacements(model, data)
+    J[ROWS_COM] = pin.jacobianCenterOfMass(model, data, False)
+    J[ROWS_LEFT] = pin.getFrameJacobian(model, data, robot.left_sole_id, LWA)
+    J[ROWS_RIGHT] = pin.getFrameJacobian(model, data, robot.right_sole_id, LWA)
+    J[ROWS_TORSO] = pin.getFrameJacobian(model, data, robot.torso_id, LWA)[3:]
+    e[ROWS_COM] = targets.com
+    e[ROWS_COM] -= data.com[0]
+    _fill_pose_error(e[ROWS_LEFT], data.oMf[robot.left_sole_id], *targets.left_arrays)
+    _fill_pose_error(e[ROWS_RIGHT], data.oMf[robot.right_sole_id], *targets.right_arrays)
+    e[ROWS_TORSO] = _rotation_error(data.oMf[robot.torso_id].rotation, targets.torso_rotation)
