@@ -13,7 +13,8 @@ import numpy as np
 from scipy.linalg.lapack import dposv
 
 from .model import RobotModel
-from .tasks import IkTargets, IkWorkspace, linearize_tasks, ROWS_COM, ROWS_TORSO
+from .tasks import (IkTargets, IkWorkspace, linearize_tasks, ROWS_COM, ROWS_LEFT, ROWS_RIGHT,
+                    ROWS_TORSO)
 
 if TYPE_CHECKING:
     from .solver import IkParams
@@ -145,8 +146,9 @@ def build_ik_qp(qp: IkQp, robot: RobotModel, params: IkParams, q: np.ndarray,
     linearize_tasks(robot, q, targets, work.J, work.e)
     w = work.w
     w[ROWS_COM] = params.com_weight
-    w[3:6] = w[9:12] = params.sole_position_weight
-    w[6:9] = w[12:15] = params.sole_orientation_weight
+    for rows in (ROWS_LEFT, ROWS_RIGHT):        # (position, orientation) of each sole
+        w[rows][:3] = params.sole_position_weight
+        w[rows][3:] = params.sole_orientation_weight
     w[ROWS_TORSO] = params.torso_weight
     Jr, WJ, H, g = work.Jr, work.WJ, qp.H, qp.g
     np.matmul(work.J, robot.S, out=Jr)
