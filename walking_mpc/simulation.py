@@ -24,6 +24,8 @@ from .params import WalkingConfig
 
 
 INITIAL_FEET = 2      # timeline steps 0 and 1: the stance feet at the start, down before t = 0
+SETTLE_DURATION = 1.5     # [s] simulated after the plan's last step (footstep mode)
+VELOCITY_DURATION = 10.0  # [s] simulated in velocity mode without a duration
 
 
 def landed_before_fall(index: int, landed: bool, touchdown_time: float | None,
@@ -152,7 +154,8 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
     :param config: configuration (its ``mpc.formulation`` is used).
     :param plan: footstep plan (footstep mode); default 10 steps of 4 cm forward.
     :param velocity_goal: (vx, vy, wz) for velocity mode instead of a plan.
-    :param duration: simulated time [s]; default until the plan's walk ends + 1.5 s.
+    :param duration: simulated time [s]; default until the plan's walk ends + 1.5 s
+        (``SETTLE_DURATION``), 10 s in velocity mode (``VELOCITY_DURATION``).
     :param push: optional external force.
     :param velocity_schedule: optional [(t, (vx, vy, wz))] goal changes in velocity mode.
     :return: the log.
@@ -164,7 +167,8 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
     if velocity_goal is not None:
         mpc.set_velocity_goal(*velocity_goal)
     if duration is None:
-        duration = mpc.timeline.end_tick() * T + 1.5 if velocity_goal is None else 10.0
+        duration = mpc.timeline.end_tick() * T + SETTLE_DURATION if velocity_goal is None \
+            else VELOCITY_DURATION
     n_ticks = int(round(duration / T))
     state = np.zeros((3, 2))
     st = mpc.timeline.steps
