@@ -37,7 +37,7 @@ def new_figure(rows: int = 1, height_ratios: Sequence[float] | None = None,
 def save_figure(fig: Figure, path: str | os.PathLike, dpi: int = 120) -> Path:
     """Lay out and write ``fig`` (PNG from the suffix) and return the path."""
     fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
+    fig.savefig(path, dpi=dpi, bbox_inches='tight')
     return Path(path)
 
 
@@ -82,7 +82,7 @@ def draw_top_view(ax, ref: Sequence, actual: Sequence, bounds, zmp: np.ndarray |
     ax.set_ylabel('y [m]')
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend(loc='upper left', fontsize=8)
+    ax.legend(loc='upper left', bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0, fontsize=8)
 
 
 # ---------------------------------------------------------------------- simulation logs
