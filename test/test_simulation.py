@@ -126,8 +126,9 @@ def test_cli_simulate_json(tmp_path):
     assert {'index', 'side', 'ref', 'actual', 'first_contact_sample',
             'last_contact_sample'} <= set(step)
     assert {'status', 'iterations', 'solve_time'} <= set(data['ticks'][0])
-    # the initial feet are down before the start: no synthetic touch-down time
-    assert [f['touchdown_time'] for f in data['footsteps'][:2]] == [None, None]
+    # step 0 was down before the start: no synthetic touch-down time; step 1 "lands" as the
+    # initial double support begins, at t = 0
+    assert [f['touchdown_time'] for f in data['footsteps'][:2]] == [None, 0.0]
     assert data['footsteps'][2]['touchdown_time'] > 0.0
     assert png.stat().st_size > 10000
     assert 'largest foot displacement' in proc.stdout

@@ -221,9 +221,10 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
         log.footsteps.append({
             'index': rep.index, 'side': rep.side, 'ref': rep.ref.tolist(),
             'actual': rep.actual.tolist(), 'landed': rep.landed,
-            # the initial feet are down before the start: no touch-down time (null)
-            'touchdown_time': None if rep.index < INITIAL_FEET or not math.isfinite(
-                rep.touchdown_time) else rep.touchdown_time,
+            # step 0 was down before the start: no touch-down time (null); step 1's is the
+            # start of the initial double support
+            'touchdown_time': (None if rep.index == 0 or not math.isfinite(rep.touchdown_time)
+                               else rep.touchdown_time),
             'first_contact_sample': ks[0] if ks else None,
             'last_contact_sample': ks[-1] if ks else None})
     return log

@@ -7,7 +7,7 @@ the bounds are written in :mod:`walking_mpc.ik.solver`'s docstring.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple, TYPE_CHECKING
+from typing import NamedTuple
 
 import numpy as np
 from scipy.linalg.lapack import dposv
@@ -15,9 +15,6 @@ from scipy.linalg.lapack import dposv
 from .model import RobotModel
 from .tasks import (IkTargets, IkWorkspace, linearize_tasks, ROWS_COM, ROWS_LEFT, ROWS_RIGHT,
                     ROWS_TORSO)
-
-if TYPE_CHECKING:
-    from .solver import IkParams
 
 FREE_FLYER_BOUND = 1e3   # [m or rad] per Gauss-Newton step: no bound in practice
 
@@ -109,13 +106,15 @@ class JointLimits(NamedTuple):
                    np.array(model.upperPositionLimit)[q_idx],
                    np.array(model.velocityLimit)[v_idx])
 
-    def box(self, params: IkParams, q_start: np.ndarray, dt: float | None):
+    def box(self, params, q_start: np.ndarray, dt: float | None):
         """
         Compute the joint box of a tick (written once for the QP bounds and the clamp).
 
         The position limits less ``limit_margin``, intersected with ``velocity_scale`` v_max
         dt around ``q_start`` (unless ``dt`` is None).
 
+        :param params: The :class:`~walking_mpc.ik.solver.IkParams` (``limit_margin``,
+            ``velocity_scale``).
         :return: (lo, hi), each (nj,) [rad]; hi < lo where ``q_start`` is beyond a limit by
             more than a step (callers decide: clamp, or keep the step at 0).
         """
@@ -129,7 +128,7 @@ class JointLimits(NamedTuple):
         return lo, hi
 
 
-def build_ik_qp(qp: IkQp, robot: RobotModel, params: IkParams, q: np.ndarray,
+def build_ik_qp(qp: IkQp, robot: RobotModel, params, q: np.ndarray,
                 q_start: np.ndarray, targets: IkTargets, dt: float | None,
                 limits: JointLimits, work: IkWorkspace | None = None) -> IkQp:
     """
@@ -138,6 +137,8 @@ def build_ik_qp(qp: IkQp, robot: RobotModel, params: IkParams, q: np.ndarray,
     With the stacked tasks (J, e, row weights w) of :func:`linearize_tasks`,
     H = 2 ((J S)^T diag(w) (J S) + w_p P + lambda I) and g = -2 ((J S)^T diag(w) e + w_p P dq).
 
+    :param params: The :class:`~walking_mpc.ik.solver.IkParams` (weights, damping, limits);
+        not imported here, which would close an import cycle with the solver.
     :param work: Preallocated arrays (default: allocated here).
     :return: ``qp``.
     """

@@ -28,8 +28,8 @@ import sys
 import numpy as np
 
 from ..exceptions import WalkingMpcError
-from ..cli import add_walk_arguments, walk_from_args
 from ..simulation import landed_before_fall, Push
+from ..walk_options import add_walk_arguments, walk_from_args
 from .model import PlantParams
 from .walk import FEEDBACKS, PhysicsLog, PhysicsParams, run_physics
 
