@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Packaging: the pinned versions, the CI command, and the data files of a wheel.
 

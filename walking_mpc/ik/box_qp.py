@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 The box QP of one Gauss-Newton step of the IK: its data, its bounds, its exact polishing.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 The IK tasks linearised at q: CoM, both soles, torso yaw (errors e and Jacobians J).
 

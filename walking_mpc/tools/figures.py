@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Figures of a walk: the paper's top view (Fig. 3-5), for a simulation log and for a bag.
 
