@@ -4,7 +4,7 @@ Figures of a physics walk (ground truth) and the ``walking-mpc physics`` command
 Summary keys (all from MuJoCo's ground truth, never from the controller's estimate):
 
 - ``fallen``, ``fall_time`` [s after the start of the walk];
-- ``steps_taken``: footsteps after the two initial feet that the MPC saw land;
+- ``steps_taken``: footsteps after the two initial feet that the MPC saw land before any fall;
 - ``distance``: displacement of the midpoint of the two soles, start to end [m];
   ``planned_distance``: the same for the MPC's footsteps (as adapted), from the initial feet
   to the last two steps the MPC saw land [m];
@@ -28,7 +28,8 @@ import sys
 import numpy as np
 
 from ..exceptions import WalkingMpcError
-from ..simulation import add_walk_arguments, Push, walk_from_args
+from ..simulation import landed_before_fall, Push
+from ..walk_options import add_walk_arguments, walk_from_args
 from .model import PlantParams
 from .walk import FEEDBACKS, PhysicsLog, PhysicsParams, run_physics
 
@@ -52,7 +53,8 @@ def slip(log: PhysicsLog) -> float:
 def summary(log: PhysicsLog) -> dict:
     """Summarise a walk (see the module docstring)."""
     steps = log.footsteps
-    landed = sum(1 for f in steps if f.index >= 2 and f.landed)
+    landed = sum(landed_before_fall(f.index, f.landed, f.touchdown_time, log.fall_time)
+                 for f in steps)
     first, last = log.soles_true[0], log.soles_true[-1]
     mid0 = 0.5 * (first['left'][0][:2] + first['right'][0][:2])
     mid1 = 0.5 * (last['left'][0][:2] + last['right'][0][:2])
@@ -108,7 +110,7 @@ def save_plot(log: PhysicsLog, path: str) -> None:
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
     from matplotlib.patches import Polygon
-    from ..ik.zmp import foot_corners, NAO_FOOT_RECTANGLE
+    from ..ik.zmp import foot_corners
     from ..ik.swing import xyzyaw_to_pose
     t = np.array(log.t)
     com = np.array(log.com_true)[:, :2]
@@ -120,7 +122,7 @@ def save_plot(log: PhysicsLog, path: str) -> None:
     for f in log.footsteps:
         for pose, colour in ((f.ref, 'k'), (f.actual, 'r')):
             corners = foot_corners(xyzyaw_to_pose(np.array([pose[0], pose[1], 0.0, pose[2]])),
-                                   f.side, NAO_FOOT_RECTANGLE)
+                                   f.side)
             ax.add_patch(Polygon(corners[:, :2], fill=False, ec=colour, lw=0.8))
     ax.plot(cop[:, 0], cop[:, 1], '.', ms=1.5, c='tab:orange', label='contact CoP')
     ax.plot(zmp[:, 0], zmp[:, 1], c='tab:blue', lw=0.8, label='plan ZMP')

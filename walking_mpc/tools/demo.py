@@ -57,22 +57,10 @@ import time
 
 import numpy as np
 
+from walking_mpc.params import FORMULATIONS
 from walking_mpc.tools import plot
+from walking_mpc.tools.topics import DEMO_TOPICS
 
-RECORDED = {
-    'cmd_vel': 'geometry_msgs/msg/Twist',
-    'push': 'geometry_msgs/msg/WrenchStamped',
-    'com_state': 'nav_msgs/msg/Odometry',
-    'zmp_measured': 'geometry_msgs/msg/PointStamped',
-    'zmp': 'geometry_msgs/msg/PointStamped',
-    'zmp_preview': 'nav_msgs/msg/Path',
-    'com': 'nav_msgs/msg/Odometry',
-    'com_trajectory': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
-    'footsteps/ref': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
-    'footsteps/actual': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
-    'joint_targets': 'sensor_msgs/msg/JointState',
-    '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
-}
 # (time of the 15 s scenario [s], vx [m/s], wz [rad/s])
 SCENARIO = ((0.5, 0.08, 0.0), (8.0, 0.05, 0.3), (11.5, 0.0, 0.0))
 PUSH_AT = 4.0           # [s] of the 15 s scenario; the push waits for a single support
@@ -95,8 +83,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the ``demo`` options to ``parser``."""
     parser.add_argument('-o', '--output', default='walking_mpc_demo',
                         help='output folder (bag in OUTDIR/bag, PNG files in OUTDIR)')
-    parser.add_argument('--formulation', default='l1',
-                        choices=('bounded', 'jerk', 'l2', 'l1', 'linf'))
+    parser.add_argument('--formulation', default='l1', choices=FORMULATIONS)
     parser.add_argument('--duration', type=float, default=15.0,
                         help='walk duration [s] of wall time; the scenario is scaled to it')
     parser.add_argument('--push-force', type=float, default=1.2, help='lateral push [N]')
@@ -205,7 +192,7 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
                 [Parameter(k, value=v) for k, v in MUJOCO_ESTIMATOR.items()] if mujoco else []),
             cli_args=MUJOCO_GENERATOR_ARGS if mujoco else None)
         ik = None if mujoco else _timed(WholeBodyIkNode)(context=ctx)
-        rec = BagRecorder(bag, RECORDED, context=ctx)
+        rec = BagRecorder(bag, DEMO_TOPICS, context=ctx)
         driver = rclpy.create_node('demo_driver', context=ctx, parameter_overrides=sim_time)
         nodes = [n for n in (sim, gen, ik, rec, driver) if n is not None]
         for n in nodes[:-1]:    # a callback exception is logged and survived, as in spin_node
@@ -298,6 +285,9 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
     """
     Summarise a recorded demo: steps, foot displacement, solve times, deadline misses.
 
+    Steps count (and the feet are "back on the references") only before the plant's first
+    ERROR (``plant_fall_time``, either simulator), as in ``simulate``.
+
     :param data: ``read_bag`` output.
     :param timing: ``{node: (tick durations [s], period [s])}``.
     :param pushed: ROS time at which the push began [s], or None.
@@ -305,12 +295,15 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
     t0 = plot.start_time(data)
     diverging, cp_error = [], 0.0
     plant_fallen, fall_message, lockstep_timeouts = None, None, 0
+    fall_time = None        # [s from t0] first ERROR of either plant: the steps stop there
     for _, msg in plot._topic(data, 'diagnostics'):
         for status in msg.status:
             values = {kv.key: kv.value for kv in status.values}
+            if status.name.endswith(': plant') and _level(status.level) >= 2 and \
+                    fall_time is None:
+                fall_time = plot._stamp(msg.header) - t0
             if status.name.startswith('mujoco_simulator'):    # the MuJoCo plant
-                level = status.level
-                fell = (ord(level) if isinstance(level, (bytes, str)) else int(level)) >= 2
+                fell = _level(status.level) >= 2
                 if fell and not plant_fallen:
                     fall_message = status.message
                 plant_fallen = bool(plant_fallen) or fell
@@ -320,8 +313,9 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
                 if values['diverging'] == 'True':
                     diverging.append(plot._stamp(msg.header) - t0)
                 cp_error = max(cp_error, float(values.get('capture_point_error', 0.0)))
-    pairs = plot.paired_steps(plot._topic(data, 'footsteps/ref'),
-                              plot._topic(data, 'footsteps/actual'))
+    pairs = [p for p in plot.paired_steps(plot._topic(data, 'footsteps/ref'),
+                                          plot._topic(data, 'footsteps/actual'))
+             if fall_time is None or p['t'] - t0 < fall_time]
     com_t, _ = plot.extract_points(plot._topic(data, 'com', 'com_state'), True)
     t_end = float(com_t.max()) if len(com_t) else t0
     disp = [(p['t'] - t0, math.hypot(p['actual'][0] - p['ref'][0],
@@ -344,7 +338,8 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
            'solve_time_ms': {'median': 1e3 * float(np.median(solve)) if solve else float('nan'),
                              'max': 1e3 * float(np.max(solve)) if solve else float('nan')},
            'ticks': len(solve), 'deadline_misses': {}, 'plant_fallen': plant_fallen,
-           'plant_fall': fall_message, 'lockstep_timeouts': lockstep_timeouts}
+           'plant_fall': fall_message, 'plant_fall_time': fall_time,
+           'lockstep_timeouts': lockstep_timeouts}
     for name, (times, period, gaps) in timing.items():
         arr, gaps = np.asarray(times), np.asarray(gaps)
         out['deadline_misses'][name] = {
@@ -358,6 +353,11 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
             'interval_max_ms': 1e3 * float(np.max(gaps)) if gaps.size else float('nan'),
             'intervals_over_2_periods': int(np.sum(gaps > 2 * period))}
     return out
+
+
+def _level(level) -> int:
+    """Return a DiagnosticStatus level as an int (rclpy gives a one-byte ``bytes``)."""
+    return ord(level) if isinstance(level, (bytes, str)) else int(level)
 
 
 def format_summary(s: dict) -> str:
