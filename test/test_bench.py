@@ -49,7 +49,6 @@ def test_bounded_equals_jerk_on_recorded_instances():
     for inst in instances[::3]:
         tl = inst['timeline'].copy()
         tl.land_steps(inst['tick'])
-        prob.bind_timeline(tl)
         win = build_window(tl, inst['tick'], 15, cfg.mpc, adapt_feet=False)
         g = prob.gradient(inst['state'], win.zmp_ref)
         qb = prob.build_bounded(win, g)

@@ -275,7 +275,6 @@ def test_proxsuite_in_the_jerk_variable_matches_daqp(formulation):
             solved += 1
             np.testing.assert_allclose(rb.zmp, ra.zmp, atol=1e-7)
         b.timeline = a.timeline.copy()          # same adapted feet for the next tick
-        b.problem.bind_timeline(b.timeline)
         pushed = 4 <= k < 8 and formulation != 'bounded'    # fixed feet would diverge
         state = integrate(state, ra.jerk[0], 0.1,
                           np.array([0.0, 1.0 / cfg.lipm.mass]) if pushed else None)

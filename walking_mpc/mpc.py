@@ -168,7 +168,6 @@ class WalkingMpc:
             new = self.timeline.copy()
             new.apply_plan(plan, self.tick, lock)
             self.timeline = new
-        self.problem.bind_timeline(self.timeline)
         self.velocity_goal = None
         self.stopping = False
 
@@ -321,7 +320,6 @@ class WalkingMpc:
         velocity_ref = None
         if self.velocity_goal is not None and not self.fallen:    # no steps while down
             self._planner.update(self.timeline, k, tuple(self.velocity_goal), self.N)
-            self.problem.bind_timeline(self.timeline)
             from .velocity import reference_velocity
             velocity_ref = reference_velocity(self.timeline, k, self.N, tuple(self.velocity_goal),
                                               self._planner)
@@ -383,7 +381,6 @@ class WalkingMpc:
         """Drop every step not yet landed: the robot stands on the last two landed steps."""
         landed = self.timeline.last_landed(self.tick)
         del self.timeline.steps[landed + 1:]
-        self.problem.bind_timeline(self.timeline)
         self.velocity_goal = None
         self.stopping = True
 
@@ -414,7 +411,6 @@ class WalkingMpc:
         steps = [Footstep('right', *right), Footstep('left', *left)]
         plan = FootstepPlan(steps, k * self.T, self.config.gait.frame_id)
         self.timeline = Timeline.from_plan(plan, self.T, self.config.gait)
-        self.problem.bind_timeline(self.timeline)
         self.tick = k
         self._plans.clear()
         self._bounded_lam = None
@@ -434,7 +430,6 @@ class WalkingMpc:
         """
         self.set_velocity_goal(0.0, 0.0, 0.0)
         self._planner.update(self.timeline, self.tick + 1, (0.0, 0.0, 0.0), self.N)
-        self.problem.bind_timeline(self.timeline)
         self.stopping = True
 
     def _solve(self, win, state, g, velocity_ref, formulation, t_start) -> MpcResult:

@@ -25,24 +25,35 @@ SINGLE = 0
 DOUBLE = 1
 
 
-@dataclass
+@dataclass(kw_only=True)
 class Window:
-    """Per-sample description of one preview window (arrays of length N)."""
+    """
+    Per-sample description of one preview window (arrays of length N).
 
-    tick: int
-    kind: np.ndarray        # (N,) SINGLE | DOUBLE
-    step_a: np.ndarray      # (N,) support step (SS) or first step of the DS
-    step_b: np.ndarray      # (N,) = step_a in SS, second step in DS
-    theta: np.ndarray       # (N,) predefined theta (DS), 0 in SS; 0.5 in a standing DS
-    ff: np.ndarray          # (N,) bool: sample of the F-F double support at window start
-    yaw: np.ndarray         # (N,) orientation of the constraint rectangle (foot a) [rad]
-    variable: list          # step indices that are variable, in order (dV blocks)
-    nominal: dict           # step index -> (2,) nominal position F_hat [m]
-    zmp_ref: np.ndarray     # (N, 2) reference ZMP Z^ref [m]
-    standing: bool          # the window starts in the open-ended standing DS
-    weight_a: np.ndarray = None   # (N,) weight of step a in the centre, (10): 1 - theta or 1
-    weight_b: np.ndarray = None   # (N,) weight of step b: theta (DS) or 0 (SS)
-    centres: np.ndarray = None    # (N, 2) nominal rectangle centres [m]
+    Built by :func:`build_window`; it carries everything the QP rows need (nominal positions,
+    yaw and side of the steps it covers), so no builder reads the timeline.
+    """
+
+    tick: int                # current sample k
+    kind: np.ndarray         # (N,) SINGLE | DOUBLE
+    step_a: np.ndarray       # (N,) support step (SS) or first step of the DS
+    step_b: np.ndarray       # (N,) = step_a in SS, second step in DS
+    theta: np.ndarray        # (N,) predefined theta (DS), 0 in SS; 0.5 in a standing DS
+    ff: np.ndarray           # (N,) bool: sample of the F-F double support at window start
+    yaw: np.ndarray          # (N,) orientation of the constraint rectangle (foot a) [rad]
+    weight_a: np.ndarray     # (N,) weight of step a in the centre, (10): 1 - theta or 1
+    weight_b: np.ndarray     # (N,) weight of step b: theta (DS) or 0 (SS)
+    centres: np.ndarray      # (N, 2) nominal rectangle centres = reference ZMP Z^ref [m]
+    variable: list           # step indices that are variable, in order (dV blocks)
+    nominal: dict            # step index -> (2,) nominal position F_hat [m]
+    step_yaw: dict           # step index -> yaw of the step [rad] (steps of the window)
+    step_side: dict          # step index -> 'left' | 'right'
+    standing: bool           # the window starts in the open-ended standing DS
+
+    @property
+    def zmp_ref(self) -> np.ndarray:
+        """(N, 2) reference ZMP Z^ref: the nominal centres (no copy)."""
+        return self.centres
 
     @property
     def N(self) -> int:
@@ -117,6 +128,7 @@ def build_window(timeline: Timeline, tick: int, N: int, params: MpcParams,
     nominal = {}
     F = []                                   # nominal positions, indexed by step - first
     yaws = []
+    step_yaw, step_side = {}, {}
     for s in range(first, last + 1):
         st = steps[s]
         is_var = (adapt_feet and not st.landed and st.touchdown > tick
@@ -129,6 +141,8 @@ def build_window(timeline: Timeline, tick: int, N: int, params: MpcParams,
         F.append(pos)
         yaws.append(st.ref[2])
         nominal[s] = pos
+        step_yaw[s] = st.yaw
+        step_side[s] = st.side
     F = np.array(F)
     a_arr = np.array(a_list)
     b_arr = np.array(b_list)
@@ -139,5 +153,7 @@ def build_window(timeline: Timeline, tick: int, N: int, params: MpcParams,
     wa = 1.0 - wb
     centres = wa[:, None] * F[ia] + wb[:, None] * F[ib]
     # Z^ref: references of variable steps, actual positions of fixed ones (= the nominal)
-    return Window(tick, kind, a_arr, b_arr, theta, np.array(ff), np.array(yaws)[ia], variable,
-                  nominal, centres.copy(), standing, wa, wb, centres)
+    return Window(tick=tick, kind=kind, step_a=a_arr, step_b=b_arr, theta=theta,
+                  ff=np.array(ff), yaw=np.array(yaws)[ia], weight_a=wa, weight_b=wb,
+                  centres=centres, variable=variable, nominal=nominal, step_yaw=step_yaw,
+                  step_side=step_side, standing=standing)

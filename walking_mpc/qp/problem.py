@@ -177,7 +177,7 @@ class LmpcProblem:
         """Return :meth:`_ff_polygon`, cached (the F-F feet are fixed: same polygons each tick)."""
         a, b = int(win.step_a[j]), int(win.step_b[j])
         key = (a, b, win.nominal[a].tobytes(), win.nominal[b].tobytes(),
-               self._timeline_yaw[a], self._timeline_yaw[b])
+               win.step_yaw[a], win.step_yaw[b])
         cache = self._ff_cache
         if key not in cache:
             if len(cache) > 64:
@@ -201,7 +201,7 @@ class LmpcProblem:
         d, ds = self._margins()
         a, b = int(win.step_a[j]), int(win.step_b[j])
         Fa, Fb = win.nominal[a], win.nominal[b]
-        ya, yb = float(self._timeline_yaw[a]), float(self._timeline_yaw[b])
+        ya, yb = float(win.step_yaw[a]), float(win.step_yaw[b])
         delta = Fb - Fa
         mode = self.config.mpc.ff_mode
         if mode == 'theta':
@@ -292,8 +292,8 @@ class LmpcProblem:
                 prev = st - 1
                 if prev not in win.nominal:
                     continue
-                flo, fhi = safety_zone_box(gait, self._timeline_side[prev])
-                c, sn = _rot(float(self._timeline_yaw[prev]))
+                flo, fhi = safety_zone_box(gait, win.step_side[prev])
+                c, sn = _rot(float(win.step_yaw[prev]))
                 axes = (np.array([c, sn]), np.array([-sn, c]))
                 rel = win.nominal[st] - win.nominal[prev]
                 for k_, ax in enumerate(axes):
@@ -308,11 +308,6 @@ class LmpcProblem:
             'Az': np.vstack(rows_z), 'Ae': np.vstack(rows_e), 'lo': np.concatenate(lo),
             'hi': np.concatenate(hi), 'dv_steps': dv_steps, 's': s,
             'ff_rows': np.concatenate(ff_rows)}
-
-    def bind_timeline(self, timeline) -> None:
-        """Give the builders access to per-step yaw and side (for hulls and safety zones)."""
-        self._timeline_yaw = [s.yaw for s in timeline.steps]
-        self._timeline_side = [s.side for s in timeline.steps]
 
     # ------------------------------------------------------------------ general formulations
     def build_general(self, win: Window, g: np.ndarray, formulation: str,

@@ -138,7 +138,6 @@ def replay(instances: list[dict], formulation: str, backend: str, cold: bool,
             if time.perf_counter() > t_end:
                 break
             mpc.timeline = inst['timeline'].copy()
-            mpc.problem.bind_timeline(mpc.timeline)
             mpc.tick = inst['tick']
             if cold:
                 mpc._backend = make_backend(backend, cfg.mpc.solver_tolerance,
