@@ -4,7 +4,8 @@ import json
 
 import numpy as np
 
-from walking_mpc.qp.problem import LmpcProblem
+from walking_mpc.qp.formulations import Bounded, Jerk
+from walking_mpc.qp.objective import LmpcObjective
 from walking_mpc.qp.solvers import make_backend
 from walking_mpc.tools import bench
 from walking_mpc.window import build_window
@@ -43,19 +44,20 @@ def test_bounded_equals_jerk_on_recorded_instances():
     """
     instances = bench.record_instances(15, ticks=40)
     cfg = bench.make_config(15, 'bounded')
-    prob = LmpcProblem(cfg)
+    objective = LmpcObjective.from_config(cfg)
+    bounded, jerk = Bounded(objective, cfg), Jerk(objective, cfg)
     qp_solver = make_backend('quadprog')
     worst = 0.0
     for inst in instances[::3]:
         tl = inst['timeline'].copy()
         tl.land_steps(inst['tick'])
         win = build_window(tl, inst['tick'], 15, cfg.mpc, adapt_feet=False)
-        g = prob.gradient(inst['state'], win.zmp_ref)
-        qb = prob.build_bounded(win, g)
-        sb = qp_solver.solve(qb.P, qb.q, qb.lb, qb.ub, qb.A, qb.lo, qb.hi)
-        qj = prob.build_jerk(win, inst['state'], win.zmp_ref)
-        sj = qp_solver.solve(qj.P, qj.q, qj.lb, qj.ub, qj.A, qj.lo, qj.hi)
-        assert sb.ok and sj.ok
-        worst = max(worst, float(np.max(np.abs(prob.decode_zmp(qb, sb.x)
-                                               - prob.decode_zmp(qj, sj.x)))))
+        g = objective.gradient(inst['state'], win.zmp_ref)
+        qb = bounded.build(win, inst['state'], g)
+        sb = qp_solver.solve(qb)
+        qj = jerk.build(win, inst['state'], g)
+        sj = qp_solver.solve(qj)
+        assert sb.found and sj.found
+        worst = max(worst, float(np.max(np.abs(bounded.decode(qb, sb.x)[0]
+                                               - jerk.decode(qj, sj.x)[0]))))
     assert worst < 1e-6

@@ -79,7 +79,7 @@ def test_push_too_strong_reports_divergence_keeps_zmp_in_support_and_resumes(for
     resumed = []
     for k in range(30, 40):
         res = mpc.step(state)
-        resumed.append(res.ok and not res.fallback and not res.diverging)
+        resumed.append(res.found and not res.fallback and not res.diverging)
         state = plant_step(state, res.jerk[0], k * T, T, None, mass)
     assert any(resumed), 'the generator must resume once the state is feasible again'
 
@@ -101,8 +101,10 @@ def test_fallback_zmp_preview_stays_in_the_reported_support():
 class _Failing:
     """A backend whose every solve fails (status ``max_iter``)."""
 
-    def solve(self, P, q, lb, ub, A, lo, hi, warm=None, **options):
-        return QpSolution(np.full(len(q), np.nan), False, 'max_iter', 1, 1e-5, None, np.inf)
+    wants_jerk_variable = False
+
+    def solve(self, qp, warm=None, change=None):
+        return QpSolution(False, np.full(qp.n, np.nan), 'max_iter', 1, 1e-5, np.inf)
 
 
 def test_core_solver_failure_falls_back_counts_and_recovers():
@@ -113,13 +115,13 @@ def test_core_solver_failure_falls_back_counts_and_recovers():
     real = mpc._backend, mpc._bound_backend
     mpc._backend = mpc._bound_backend = _Failing()
     results = [mpc.step(None) for _ in range(3)]
-    assert all(r.fallback and not r.ok for r in results)
+    assert all(r.fallback and not r.found for r in results)
     assert 'max_iter' in results[0].status
     np.testing.assert_allclose(results[0].jerk[:-1], last.jerk[1:], atol=1e-12)
     assert mpc.fallbacks == 3 and mpc.failures == 3
     mpc._backend, mpc._bound_backend = real
     res = mpc.step(None)
-    assert res.ok and mpc.failures == 0 and mpc.fallbacks == 3
+    assert res.found and mpc.failures == 0 and mpc.fallbacks == 3
 
 
 # ============================================================================ nodes
@@ -209,15 +211,15 @@ def test_node_solver_failure_is_a_counted_reported_fallback(ros_context):
             tick(node)
         res = node.last_result
         status, values = diagnostics(node)
-        assert res.fallback and not res.ok
+        assert res.fallback and not res.found
         assert status.level == DiagnosticStatus.ERROR and 'fallback' in status.message
         assert int(values['fallbacks']) >= 3 and int(values['consecutive_failures']) >= 3
         assert np.all(np.isfinite(res.zmp))
-        assert previous.ok
+        assert previous.found
         node.mpc._backend, node.mpc._bound_backend = real
         tick(node)
         status, values = diagnostics(node)
-        assert node.last_result.ok and status.level != DiagnosticStatus.ERROR
+        assert node.last_result.found and status.level != DiagnosticStatus.ERROR
         assert values['consecutive_failures'] == '0'
     finally:
         node.destroy_node()
@@ -237,7 +239,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
         # the estimator stops: open loop on the prediction, counted, still solved
         for _ in range(5):
             tick(node)
-        assert node.open_loop_ticks == 5 and node.last_result.ok
+        assert node.open_loop_ticks == 5 and node.last_result.found
         status, values = diagnostics(node)
         assert values['open_loop_ticks'] == '5'
         # one estimate 10 cm off: beyond the innovation gate, rejected, the tick runs open
@@ -255,7 +257,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
         for _ in range(3):
             node._on_com_state(estimate(node))
             tick(node)
-            assert node.last_result.ok and not node.last_result.diverging
+            assert node.last_result.found and not node.last_result.diverging
         assert node.open_loop_ticks == 6
         # the same 10 cm jump, but it stays (the plant was reset): after innovation_timeout
         # it is believed; beyond reinit_distance the generator restarts standing there
@@ -272,7 +274,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
         assert node.reinitialisations == 1
         feet = [s.actual for s in node.mpc.timeline.steps]
         np.testing.assert_allclose(0.5 * (feet[-1] + feet[-2]), jumped, atol=1e-6)
-        assert node.last_result.ok and not node.last_result.diverging
+        assert node.last_result.found and not node.last_result.diverging
     finally:
         node.destroy_node()
 
@@ -294,7 +296,7 @@ def test_runaway_estimate_and_prediction_publish_a_standstill_plan_and_an_error(
         assert node.dropped['com_state'] == 1
         assert node.skipped_ticks == 1
         res = node.last_result
-        assert res is not before and res.ok and res.tick == before.tick + 1
+        assert res is not before and res.found and res.tick == before.tick + 1
         # the plan stands over the supports the robot is on: at rest, the ZMP stays in place
         np.testing.assert_allclose(res.com[0, 1], 0.0, atol=1e-12)
         status, values = diagnostics(node)
@@ -334,7 +336,7 @@ def test_generator_restarted_mid_walk_starts_under_the_robot(ros_context, execut
         assert far and gen.reinitialisations == 1
         assert gen.open_loop_ticks <= 3, gen.open_loop_ticks
         res = gen.last_result
-        assert res.ok and not res.diverging and not res.fallen
+        assert res.found and not res.diverging and not res.fallen
         feet = [s.actual for s in gen.mpc.timeline.steps]
         assert np.linalg.norm(0.5 * (feet[-1] + feet[-2]) - sim.state[0]) < 0.05
     finally:

@@ -63,7 +63,7 @@ def assert_same_next_step(core: WalkingMpc, twin: WalkingMpc, state=GOOD_STATE):
     """The next good tick of ``core`` equals the twin's to 1e-12 (open loop, then closed)."""
     for s in (None, state):
         a, b = core.step(s), twin.step(s)
-        assert a.ok and b.ok
+        assert a.found and b.found
         np.testing.assert_allclose(a.zmp, b.zmp, atol=TOL, rtol=0)
         np.testing.assert_allclose(a.jerk, b.jerk, atol=TOL, rtol=0)
 
@@ -242,7 +242,7 @@ def test_huge_velocity_goal_is_clamped_to_reachable_steps(goal):
     core.set_velocity_goal(*goal)
     for _ in range(25):
         res = core.step(None)
-        assert res.ok and np.all(np.isfinite(res.zmp))
+        assert res.found and np.all(np.isfinite(res.zmp))
     steps = core.timeline.steps
     plan = FootstepPlan(tuple(s.footstep() for s in steps), 0.0)
     validate_plan(plan, CONFIG.gait, 0.1, max_relative_yaw=math.radians(30.0))

@@ -185,7 +185,7 @@ def test_generator_refuses_bad_estimates(ros_context, topic):
             tick(node)   # may also drop the kept zmp_measured once it is stale
             assert any(r in reason for r in ESTIMATE_REASONS[case[0]]), (case, reason)
             assert node.mpc.tick == ticks + 1
-            assert node.last_result.ok and not node.last_result.fallback
+            assert node.last_result.found and not node.last_result.fallback
             assert np.all(np.isfinite(node.last_result.com))
             assert plan_snapshot(node) == before
 
@@ -222,7 +222,7 @@ def test_generator_refuses_bad_cmd_vel(ros_context):
             tick(node)
             assert node.dropped['cmd_vel'] == count + 1
             assert 'not finite' in node.drop_reasons['cmd_vel']
-            assert node.last_result.ok
+            assert node.last_result.found
             assert plan_snapshot(node) == before
 
         goals = st.lists(st.one_of(st.floats(-1.0, 1.0), NON_FINITE), min_size=3,
@@ -234,7 +234,7 @@ def test_generator_refuses_bad_cmd_vel(ros_context):
         node._on_cmd_vel(msg)
         tick(node)
         assert node.mpc.velocity_goal is not None and node.mpc.velocity_goal[0] == 0.05
-        assert node.dropped['cmd_vel'] == n and node.last_result.ok
+        assert node.dropped['cmd_vel'] == n and node.last_result.found
     finally:
         node.destroy_node()
 
@@ -304,7 +304,7 @@ def test_generator_refuses_bad_footsteps(ros_context):
             node._on_footsteps(_bad_footsteps(node, good, kind, i, value))
             tick(node)
             assert node.dropped['footsteps'] == count + 1, (case, node.drop_reasons)
-            assert node.last_result.ok and not node.last_result.fallback
+            assert node.last_result.found and not node.last_result.fallback
             assert plan_snapshot(node) == before, case
 
         cases = st.tuples(st.sampled_from(FOOTSTEP_KINDS), st.integers(0, 20),
@@ -323,7 +323,7 @@ def test_generator_refuses_bad_footsteps(ros_context):
         assert node.dropped['footsteps'] == n, node.drop_reasons
         assert len(node.mpc.timeline.steps) == steps - cut
         assert node._last_stamp['footsteps'] == stamp_ns(msg)
-        assert node.last_result.ok
+        assert node.last_result.found
     finally:
         node.destroy_node()
 
@@ -633,6 +633,6 @@ def test_parameters_out_of_range_or_wrong_type_are_refused(ros_context, which):
         assert len(set(refused)) >= 5
         if which == 'generator':
             tick(node)
-            assert node.last_result.ok
+            assert node.last_result.found
     finally:
         node.destroy_node()

@@ -8,8 +8,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 CORE = ['walking_mpc', 'walking_mpc.lipm', 'walking_mpc.params', 'walking_mpc.footsteps',
-        'walking_mpc.window', 'walking_mpc.velocity', 'walking_mpc.mpc', 'walking_mpc.qp.problem',
-        'walking_mpc.qp.solvers', 'walking_mpc.simulation', 'walking_mpc.cli',
+        'walking_mpc.window', 'walking_mpc.velocity', 'walking_mpc.mpc',
+        'walking_mpc.qp.formulations', 'walking_mpc.qp.solvers', 'walking_mpc.supports',
+        'walking_mpc.result', 'walking_mpc.simulation', 'walking_mpc.cli',
         'walking_mpc.ik.model', 'walking_mpc.ik.solver', 'walking_mpc.ik.swing',
         'walking_mpc.ik.zmp', 'walking_mpc.physics.walk', 'walking_mpc.physics.report']
 

@@ -244,7 +244,7 @@ def test_time_jump_back_resets_the_input_stamps(ros_context):
         node._on_com_state(odometry(node, (0.001, 0.0), (0.0, 0.0)))
         assert node.dropped['com_state'] == 0, node.drop_reasons
         node._on_tick()
-        assert node.open_loop_ticks == 1 and node.last_result.ok
+        assert node.open_loop_ticks == 1 and node.last_result.found
     finally:
         node.destroy_node()
 
@@ -271,7 +271,7 @@ def test_footsteps_topic_sets_the_plan(ros_context):
         assert node.dropped['footsteps'] == 0
         assert len(node.mpc.timeline.steps) == n_steps - 2
         tick(node)
-        assert node.last_result.ok
+        assert node.last_result.found
         # an unstamped plan counts as stamped now, so it is not refused as out of order
         msg = copy.deepcopy(caps['footsteps/actual'].last)
         msg.header.stamp = conv.ns_to_stamp(0)
@@ -435,7 +435,7 @@ def test_bad_input_is_refused_and_the_node_keeps_ticking(ros_context, topic, cor
         assert sum(node.dropped.values()) == node.dropped[topic]
         # the node kept ticking, on its own prediction, with the previous plan
         assert node.mpc.tick >= next_tick + 2
-        assert node.last_result.ok and not node.last_result.fallback
+        assert node.last_result.found and not node.last_result.fallback
         assert node.open_loop_ticks >= open_loop + 1
         assert snapshot(node) == before
         status, values = diag_values(caps['/diagnostics'].last)
@@ -448,7 +448,7 @@ def test_bad_input_is_refused_and_the_node_keeps_ticking(ros_context, topic, cor
 
 def test_solver_failure_publishes_the_fallback_and_says_so(ros_context, monkeypatch):
     from diagnostic_msgs.msg import DiagnosticStatus
-    from walking_mpc.exceptions import InfeasibleError
+    from walking_mpc.exceptions import WalkingMpcError
 
     node = make_node(ros_context, [plan_override()])
     try:
@@ -458,15 +458,17 @@ def test_solver_failure_publishes_the_fallback_and_says_so(ros_context, monkeypa
         previous = node.last_result
 
         class Failing:
+            wants_jerk_variable = False
+
             def solve(self, *args, **kwargs):
-                raise InfeasibleError('injected failure', 'infeasible')
+                raise WalkingMpcError('injected failure')
 
         with monkeypatch.context() as patch:
             patch.setattr(node.mpc, '_backend', Failing())
             patch.setattr(node.mpc, '_bound_backend', Failing())
             tick(node)
         res = node.last_result
-        assert res.fallback and not res.ok
+        assert res.fallback and not res.found
         # the previous plan shifted by one sample is what is published
         np.testing.assert_allclose(res.jerk[:-1], previous.jerk[1:], atol=1e-12)
         path = caps['zmp_preview'].last
@@ -477,7 +479,7 @@ def test_solver_failure_publishes_the_fallback_and_says_so(ros_context, monkeypa
         assert 'fallback' in status.message and 'injected failure' in status.message
         assert values['fallbacks'] == '1' and values['fallback'] == 'True'
         tick(node)
-        assert node.last_result.ok
+        assert node.last_result.found
         status, values = diag_values(caps['/diagnostics'].last)
         assert status.level != DiagnosticStatus.ERROR and values['fallbacks'] == '1'
     finally:
@@ -495,7 +497,7 @@ def test_parameter_changes_accepted_and_refused(ros_context):
         ok = node.set_parameters([Parameter('mpc.formulation', value='l1')])[0]
         assert ok.successful, ok.reason
         tick(node)
-        assert node.last_result.formulation == 'l1' and node.last_result.ok
+        assert node.last_result.formulation == 'l1' and node.last_result.found
         assert node.set_parameters([Parameter('penalty.l1_xi', value=10.0)])[0].successful
         assert node.mpc.config.penalty.l1_xi == 10.0
         refused = {
@@ -517,7 +519,7 @@ def test_parameter_changes_accepted_and_refused(ros_context):
         assert node.set_parameters([Parameter('state_timeout', value=0.5)])[0].successful
         assert node.params.state_timeout == 0.5
         tick(node)
-        assert node.last_result.ok
+        assert node.last_result.found
     finally:
         node.destroy_node()
 
@@ -841,7 +843,7 @@ def test_cmd_vel_timeout_stops_the_walk(ros_context, timeout):
         left, right = ([s for s in tl.steps if s.side == side][-1] for side in ('left', 'right'))
         assert np.hypot(*(left.actual - right.actual)) == pytest.approx(
             node.config.gait.step_width, abs=1e-6)
-        assert node.last_result.ok and not node.last_result.diverging
+        assert node.last_result.found and not node.last_result.diverging
         # a new goal walks again
         node._on_cmd_vel(twist(0.08))
         for _ in range(10):
@@ -913,6 +915,6 @@ def test_plans_beyond_max_plan_steps_are_refused_before_parsing(ros_context):
         assert 'rule size' in node.drop_reasons['footsteps']
         assert snapshot(node) == before
         tick(node)
-        assert node.last_result.ok
+        assert node.last_result.found
     finally:
         node.destroy_node()

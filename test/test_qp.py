@@ -45,7 +45,7 @@ def test_bounded_equals_jerk_reference(ff_mode, yaw_rate):
     state = np.zeros((3, 2))
     for k in range(60):
         ra, rb = a.step(state), b.step(state)
-        assert ra.ok and rb.ok, (ra.status, rb.status)
+        assert ra.found and rb.found, (ra.status, rb.status)
         np.testing.assert_allclose(ra.zmp, rb.zmp, atol=1e-6)
         np.testing.assert_allclose(ra.com[:, 0], rb.com[:, 0], atol=1e-6)
         state = integrate(state, ra.jerk[0], 0.1)
@@ -90,7 +90,7 @@ def test_solutions_satisfy_constraints(formulation, ff_mode):
     cfg = WalkingConfig().replace(mpc={'formulation': formulation, 'ff_mode': ff_mode})
     plan = straight_plan(8, 0.04, cfg.gait, yaw_rate=0.2)
     for mpc, state, res in walk_windows(cfg, plan, 50, push=(1.0, 4, 8)):
-        assert res.ok, res.status
+        assert res.found, res.status
         check_window_solution(cfg, mpc, res)
 
 
@@ -172,7 +172,7 @@ def test_exact_norm_minimisation_against_lp(formulation, norm):
     plan = straight_plan(8, 0.04, cfg.gait)
     checked = 0
     for mpc, state, res in walk_windows(cfg, plan, 30, push=(1.0, 4, 8)):
-        assert res.ok, res.status
+        assert res.found, res.status
         if not res.window.variable:
             continue
         assert not res.diverging, res.tick
@@ -215,7 +215,7 @@ def test_l1_accepts_any_positively_spanning_set(directions):
     plan = straight_plan(6, 0.04, cfg.gait)
     moved = 0.0
     for mpc, state, res in walk_windows(cfg, plan, 20, push=(1.0, 4, 8)):
-        assert res.ok, res.status
+        assert res.found, res.status
         check_window_solution(cfg, mpc, res)
         moved = max([moved] + [np.linalg.norm(v) for v in res.foot_displacement.values()])
     assert moved > 1e-3          # the push is absorbed by moving a foot along these directions
@@ -270,8 +270,8 @@ def test_proxsuite_in_the_jerk_variable_matches_daqp(formulation):
     solved = 0
     for k in range(30):
         ra, rb = a.step(state), b.step(state)
-        assert ra.ok
-        if rb.ok:
+        assert ra.found
+        if rb.found:
             solved += 1
             np.testing.assert_allclose(rb.zmp, ra.zmp, atol=1e-7)
         b.timeline = a.timeline.copy()          # same adapted feet for the next tick
@@ -294,12 +294,15 @@ def test_l1_decision_variables_are_non_negative_and_map_to_the_feet():
     state = np.zeros((3, 2))
     for k in range(12):
         win = build_window(mpc.timeline, mpc.tick, mpc.N, cfg.mpc)
-        g = mpc.problem.gradient(state, win.zmp_ref)
-        qp = mpc.problem.build_general(win, g, 'l1', S)
-        sol = backend.solve(qp.P, qp.q, qp.lb, qp.ub, qp.A, qp.lo, qp.hi)
+        g = mpc.objective.gradient(state, win.zmp_ref)
+        qp = mpc.formulation.build(win, state, g)
+        sol = backend.solve(qp)
         res = mpc.step(state)
-        assert sol.ok and res.ok
-        for st, dv in mpc.problem.decode_dv(qp, sol.x).items():
+        assert sol.found and res.found
+        dv_steps, s = qp.data
+        base = 2 * mpc.N
+        for i, st in enumerate(dv_steps):
+            dv = sol.x[base + s * i:base + s * (i + 1)]
             assert np.all(dv >= -1e-9), dv
             np.testing.assert_allclose(S @ dv, res.foot_displacement[st], atol=1e-7)
             moved += np.linalg.norm(S @ dv) > 1e-4

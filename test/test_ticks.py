@@ -147,7 +147,7 @@ def test_reinitialise_stands_with_the_feet_under_the_measured_com():
     np.testing.assert_allclose(mid, state[0], atol=1e-12)
     assert np.hypot(*(steps[0].actual - steps[1].actual)) == pytest.approx(cfg.gait.step_width)
     res = mpc.step(state, tick=20)
-    assert res.ok and not res.diverging and res.tick == 20
+    assert res.found and not res.diverging and res.tick == 20
     np.testing.assert_allclose(res.zmp_now, state[0], atol=1e-12)
 
 

@@ -33,7 +33,7 @@ def run(goal, ticks, formulation='bounded', mpc=None, state=None):
     states, headings = [state], [mpc.timeline.heading(mpc.tick)]
     for _ in range(ticks):
         res = mpc.step(state)
-        assert res.ok, res.status
+        assert res.found, res.status
         state = integrate(state, res.jerk[0], T)
         states.append(state)
         headings.append(mpc.timeline.heading(mpc.tick))

@@ -2,7 +2,8 @@
 Exception hierarchy of walking_mpc.
 
 Every error the core raises derives from :class:`WalkingMpcError`, so a control loop can catch
-that one type, report it and keep running; anything else is a bug and propagates.
+that one type, report it and keep running; anything else is a bug and propagates. A failed QP
+solve is not an exception: ``WalkingMpc.step`` returns a fallback plan and says why.
 """
 
 
@@ -30,15 +31,6 @@ class PlanError(WalkingMpcError, ValueError):
     def __init__(self, message: str, step: int | None = None, rule: str = ''):
         self.step = step
         self.rule = rule
-        super().__init__(message)
-
-
-class InfeasibleError(WalkingMpcError):
-    """The QP was infeasible or the solver failed; carries the solver status."""
-
-    def __init__(self, message: str, status: str = 'failed', qp=None):
-        self.status = status
-        self.qp = qp
         super().__init__(message)
 
 

@@ -17,8 +17,13 @@ previous plan at the right sample. Ticks only go forward (:class:`TickError`).
 
 A failed solve never raises out of ``step``: the result is the previous plan shifted by one
 sample (``fallback = True``) and says why. With fixed feet (``bounded``/``jerk``) the QP is
-always feasible (boxes); a push the feet cannot absorb shows up as divergence, detected by
-the capture point at the end of the window leaving the last support (``diverging``).
+always feasible (boxes); a push the feet cannot absorb shows up as divergence: the current
+capture point outside the hull of every support of the window (``diverging``), from where no
+ZMP plan of this window brings the CoM back.
+
+The tick reads as window -> ``formulation.build`` -> ``backend.solve`` ->
+``formulation.decode`` (:mod:`walking_mpc.qp.formulations`, :mod:`walking_mpc.qp.solvers`);
+the result is a :class:`~walking_mpc.result.Plan` and a :class:`~walking_mpc.result.TickReport`.
 
 Exact penalty (Section V-E): with the fixed-feet optimum Z*, the gradient of the optimal
 value with respect to the centre of sample j's rectangle is (H Z* + g)_j (envelope theorem).
@@ -31,88 +36,48 @@ from __future__ import annotations
 from collections import deque
 import math
 import time
-from dataclasses import dataclass, field
 
 import numpy as np
 
-from .exceptions import ConfigError, PlanError, StateError, TickError, WalkingMpcError
+from .exceptions import ConfigError, StateError, TickError, WalkingMpcError
 from .footsteps import Footstep, FootstepPlan, Timeline, straight_plan, validate_plan
 from .lipm import capture_point, check_state, integrate, state_matrices
 from .params import WalkingConfig
-from .qp.problem import LmpcProblem, QpData, convex_hull, hull_halfplanes
+from .qp.formulations import Bounded, make_formulation
+from .qp.objective import LmpcObjective
+from .qp.qp import ActiveSet
+from .qp.rows import t_matrix
 from .qp.solvers import make_backend
-from .window import SINGLE, Window, build_window
+from .result import MpcResult, Plan, StepReport, TickReport
+from .supports import capture_point_margin, clip_into_samples
+from .velocity import VelocityPlanner, reference_velocity
+from .window import Window, build_window
 
-ADAPTIVE = ('l2', 'l1', 'linf')
 REPORT_AHEAD = 8    # steps reported beyond the window
 PLANS_KEPT = 8      # plans kept for the state and the jerk in force at a past time
 
 
-@dataclass
-class StepReport:
-    """A footstep as reported in a result (reference and actual pose, timing)."""
-
-    index: int
-    side: str
-    ref: np.ndarray        # (3,) x, y, yaw
-    actual: np.ndarray     # (3,) x, y, yaw (yaw is not adapted)
-    touchdown_time: float  # [s]
-    ds_duration: float     # [s]
-    ss_duration: float     # [s]
-    landed: bool
-    variable: bool
-
-
-@dataclass
-class MpcResult:
-    """Outcome of one tick."""
-
-    tick: int
-    time: float                      # [s] time of the state c_k
-    ok: bool                         # QP solved and checked
-    status: str                      # solver status or 'fallback: <reason>'
-    formulation: str
-    zmp: np.ndarray                  # (N, 2) z_{k+1..k+N}
-    zmp_now: np.ndarray              # (2,) C_z c_k
-    jerk: np.ndarray                 # (N, 2)
-    com: np.ndarray                  # (N + 1, 3, 2) states c_k .. c_{k+N}
-    footsteps: list                  # StepReport of every step of the timeline
-    window: Window | None
-    solve_time: float = 0.0          # [s] backend call(s)
-    update_time: float = 0.0         # [s] building the QP
-    iterations: int = 0
-    fallback: bool = False
-    diverging: bool = False
-    fallen: bool = False             # diverging for mpc.fall_timeout: stand-still plan held
-    skipped: int = 0                 # samples skipped since the previous solve
-    capture_point_error: float = 0.0  # [m] terminal capture point outside the last support
-    xi_bound_l1: float = float('nan')
-    xi_bound_linf: float = float('nan')
-    foot_displacement: dict = field(default_factory=dict)   # step -> (2,) dF
-    residual: float = 0.0
-    message: str = ''
-
-
 class WalkingMpc:
     """
-    Walking pattern generator around :class:`~walking_mpc.qp.problem.LmpcProblem`.
+    Walking pattern generator: window -> formulation -> backend -> plan, once per tick.
 
     :param config: validated configuration.
     :param plan: footstep plan (footstep mode); without plan and goal the robot stands on feet
         placed symmetrically about the origin.
+    :param backend_factory: ``factory(name, tolerance, max_iterations) -> Backend`` (default
+        :func:`walking_mpc.qp.solvers.make_backend`), the seam to inject a solver.
     """
 
-    def __init__(self, config: WalkingConfig | None = None, plan: FootstepPlan | None = None):
+    def __init__(self, config: WalkingConfig | None = None, plan: FootstepPlan | None = None,
+                 backend_factory=make_backend):
         self.config = config or WalkingConfig()
         self.config.validate()
         self.T = self.config.mpc.sampling_period
         self.N = self.config.mpc.horizon_steps
-        self.problem = LmpcProblem(self.config)
-        self._backend = make_backend(self.config.mpc.solver, self.config.mpc.solver_tolerance,
-                                     self.config.mpc.max_iterations)
-        self._bound_backend = make_backend(self.config.mpc.solver,
-                                           self.config.mpc.solver_tolerance,
-                                           self.config.mpc.max_iterations)
+        self.objective = LmpcObjective.from_config(self.config)
+        self._backend_factory = backend_factory
+        self._make_formulations()
+        self._make_backends()
         self.tick = 0               # the next sample to solve
         self.fallen = False
         self._diverging_since: int | None = None
@@ -122,8 +87,7 @@ class WalkingMpc:
         self.failures = 0
         self.fallbacks = 0
         self.stopping = False
-        self._bounded_version = None
-        self._bounded_lam = None
+        self._bounded_active: ActiveSet | None = None
         A, B, _, _, _ = state_matrices(self.T, self.config.lipm.com_height,
                                        self.config.lipm.gravity)
         self._A, self._B = A, B
@@ -132,6 +96,32 @@ class WalkingMpc:
             plan = FootstepPlan(plan.steps[:2], 0.0, plan.frame_id)
         self.set_plan(plan, restart=True)
 
+    def _make_formulations(self) -> None:
+        """Create the selected formulation and the fixed-feet (16) of the Section V-E bound."""
+        self.formulation = make_formulation(self.config.mpc.formulation, self.objective,
+                                            self.config)
+        self._fixed_feet = self.formulation if isinstance(self.formulation, Bounded) else \
+            Bounded(self.objective, self.config)
+
+    def _make_backends(self) -> None:
+        """Create one backend per QP kept warm: the formulation's and the fixed-feet (16)."""
+        m = self.config.mpc
+        self._backend = self._backend_factory(m.solver, m.solver_tolerance, m.max_iterations)
+        self._bound_backend = self._backend_factory(m.solver, m.solver_tolerance,
+                                                    m.max_iterations)
+
+    def restore(self, timeline: Timeline, tick: int, cold: bool = False) -> None:
+        """
+        Continue from a recorded timeline at sample ``tick`` (a replay, a benchmark instance).
+
+        The timeline is copied. The plans kept stay, so a replay in walking order warm-starts
+        as the live loop does; ``cold`` replaces the backends by fresh ones (a cold start).
+        """
+        self.timeline = timeline.copy()
+        self.tick = int(tick)
+        if cold:
+            self._make_backends()
+
     # ------------------------------------------------------------------ inputs
     @property
     def time(self) -> float:
@@ -139,8 +129,8 @@ class WalkingMpc:
         return self.tick * self.T
 
     @property
-    def _last(self) -> MpcResult | None:
-        """The last plan (result) kept, None before the first good solve."""
+    def _last(self) -> Plan | None:
+        """The last plan kept, None before the first good solve."""
         return self._plans[-1] if self._plans else None
 
     def tick_at(self, t: float) -> int:
@@ -181,7 +171,6 @@ class WalkingMpc:
         if goal.shape != (3,) or not np.all(np.isfinite(goal)):
             raise StateError(f'velocity goal {goal} is not finite')
         if self._planner is None:
-            from .velocity import VelocityPlanner
             self._planner = VelocityPlanner(self.config.gait, self.T)
         self.velocity_goal = goal
         self.stopping = False
@@ -200,16 +189,15 @@ class WalkingMpc:
                                   'read-only: it changes the QP dimensions or model')
         old = self.config
         self.config = config
-        self.problem.config = config
         m, o = config.mpc, old.mpc
         if (m.alpha, m.beta, m.gamma) != (o.alpha, o.beta, o.gamma):
-            self.problem.set_gains(m.alpha, m.beta, m.gamma)
+            self.objective.set_gains(m.alpha, m.beta, m.gamma)
+        if config != old:
+            self._make_formulations()
         solver_new = (m.solver, m.solver_tolerance, m.max_iterations)
         if solver_new != (o.solver, o.solver_tolerance, o.max_iterations):
-            self._backend = make_backend(m.solver, m.solver_tolerance, m.max_iterations)
-            self._bound_backend = make_backend(m.solver, m.solver_tolerance, m.max_iterations)
+            self._make_backends()
         if config.gait != old.gait and self._planner is not None:
-            from .velocity import VelocityPlanner
             self._planner = VelocityPlanner(config.gait, self.T)
 
     # ------------------------------------------------------------------ the tick
@@ -250,7 +238,7 @@ class WalkingMpc:
         jerk = last.jerk[j] if j < self.N else np.zeros(2)
         return integrate(last.com[j], jerk, (u - j) * self.T)
 
-    def _plan_at(self, t: float) -> MpcResult | None:
+    def _plan_at(self, t: float) -> Plan | None:
         """Return the plan in force at time ``t`` [s]: the newest one starting at or before t."""
         plans = self._plans
         if not plans:
@@ -316,28 +304,26 @@ class WalkingMpc:
         skipped = k - self.tick
         self.tick = k
         cfg = self.config
-        formulation = cfg.mpc.formulation
         velocity_ref = None
         if self.velocity_goal is not None and not self.fallen:    # no steps while down
             self._planner.update(self.timeline, k, tuple(self.velocity_goal), self.N)
-            from .velocity import reference_velocity
             velocity_ref = reference_velocity(self.timeline, k, self.N, tuple(self.velocity_goal),
                                               self._planner)
         self.timeline.land_steps(k)
         win = build_window(self.timeline, k, self.N, cfg.mpc,
-                           adapt_feet=formulation in ADAPTIVE)
-        g = self.problem.gradient(state, win.zmp_ref, velocity_ref)
+                           adapt_feet=self.formulation.adapts_feet)
+        g = self.objective.gradient(state, win.zmp_ref, velocity_ref)
         try:
-            result = self._solve(win, state, g, velocity_ref, formulation, t_start)
+            result = self._solve(win, state, g, velocity_ref, t_start)
         except WalkingMpcError as exc:
-            result = self._fallback(win, state, f'{type(exc).__name__}: {exc}', formulation)
-        result.skipped = skipped
+            result = self._fallback(win, state, 'error', f'{type(exc).__name__}: {exc}')
+        result.report.skipped = skipped
         self._finish(result, win, state)
         if result.fallback and self.failures >= cfg.mpc.stop_after_failures and \
                 not self.stopping:
             self._stop_walking()
-            result.message += (f'; {self.failures} consecutive failures: stopping (one final '
-                               'step beside the stance foot)')
+            result.report.message += (f'; {self.failures} consecutive failures: stopping '
+                                      '(one final step beside the stance foot)')
         self._check_fall(result, state)
         self.tick += 1
         return result
@@ -367,15 +353,16 @@ class WalkingMpc:
             return
         if self._diverging_since is None:
             self._diverging_since = res.tick
-        res.fallen = self.fallen
+        res.report.fallen = self.fallen
         if self.fallen or timeout <= 0.0 or \
                 (res.tick - self._diverging_since) * self.T + 1e-9 < timeout:
             return
         self.fallen = True
         self._hold_feet()
-        res.fallen = True
-        res.message = (f'fallen: diverging since t={self._diverging_since * self.T:.2f} s '
-                       f'(>= fall_timeout {timeout} s); steps stopped, standing plan held')
+        res.report.fallen = True
+        res.report.message = (f'fallen: diverging since t={self._diverging_since * self.T:.2f} '
+                              f's (>= fall_timeout {timeout} s); steps stopped, standing plan '
+                              'held')
 
     def _hold_feet(self) -> None:
         """Drop every step not yet landed: the robot stands on the last two landed steps."""
@@ -413,7 +400,7 @@ class WalkingMpc:
         self.timeline = Timeline.from_plan(plan, self.T, self.config.gait)
         self.tick = k
         self._plans.clear()
-        self._bounded_lam = None
+        self._bounded_active = None
         self.failures = 0
         self.fallen = False
         self._diverging_since = None
@@ -432,134 +419,88 @@ class WalkingMpc:
         self._planner.update(self.timeline, self.tick + 1, (0.0, 0.0, 0.0), self.N)
         self.stopping = True
 
-    def _solve(self, win, state, g, velocity_ref, formulation, t_start) -> MpcResult:
-        prob = self.problem
-        pen = self.config.penalty
-        iterations = 0
-        solve_time = 0.0
-        Zfixed = None
-        S = pen.directions(formulation) if formulation in ADAPTIVE else None
+    def _solve(self, win, state, g, velocity_ref, t_start) -> MpcResult:
+        """Window -> formulation.build -> backend.solve -> formulation.decode."""
+        form, fixed = self.formulation, self._fixed_feet
+        found_fixed = None
+        solve_time, iterations = 0.0, 0
         # the fixed-feet QP (16): the bounded formulation itself, and for l1/linf the problem
         # whose optimum gives the Section V-E bounds on xi
-        if formulation in ('bounded', 'l1', 'linf'):
-            qpb = prob.build_bounded(win, g)
-            # (16) is solved unscaled; the Hessian is handed over only when it changed
-            solb = self._bound_backend.solve(qpb.P, qpb.q, qpb.lb, qpb.ub, qpb.A, qpb.lo,
-                                             qpb.hi, warm=self._shifted_active_set(qpb),
-                                             scale=False,
-                                             P_changed=qpb.version != self._bounded_version,
-                                             change=self._jerk_change(
-                                                 self._bound_backend, qpb, state))
-            self._bounded_version = qpb.version
-            self._bounded_lam = solb.lam if solb.ok and qpb.A is None else None
-            solve_time += solb.solve_time
-            iterations += solb.iterations
-            if formulation == 'bounded':
-                qp, sol = qpb, solb
-            elif solb.ok:
-                Zfixed = prob.decode_zmp(qpb, solb.x)
-        if formulation == 'jerk':
-            qp = prob.build_jerk(win, state, win.zmp_ref, velocity_ref)
-            sol = self._backend.solve(qp.P, qp.q, qp.lb, qp.ub, qp.A, qp.lo, qp.hi)
-            solve_time += sol.solve_time
-            iterations += sol.iterations
-        elif formulation in ADAPTIVE:
-            qp = prob.build_general(win, g, formulation, S)
-            sol = self._backend.solve(qp.P, qp.q, qp.lb, qp.ub, qp.A, qp.lo, qp.hi,
-                                      change=self._jerk_change(self._backend, qp, state))
+        if form is fixed or form.exact_penalty:
+            qp_fixed = fixed.build(win, state, g)
+            sol_fixed = self._bound_backend.solve(
+                qp_fixed, warm=self._shifted_active_set(qp_fixed),
+                change=self._jerk_variable(self._bound_backend, fixed, qp_fixed, state))
+            self._bounded_active = ActiveSet.from_multipliers(sol_fixed.z_box) \
+                if sol_fixed.found and not qp_fixed.has_rows and sol_fixed.z_box is not None \
+                else None
+            solve_time, iterations = sol_fixed.solve_time, sol_fixed.iterations
+            if sol_fixed.found:
+                found_fixed = fixed.decode(qp_fixed, sol_fixed.x)[0]
+        if form is fixed:
+            qp, sol = qp_fixed, sol_fixed
+        else:
+            qp = form.build(win, state, g, velocity_ref)
+            sol = self._backend.solve(qp, change=self._jerk_variable(self._backend, form, qp,
+                                                                     state))
             solve_time += sol.solve_time
             iterations += sol.iterations
         update_time = time.perf_counter() - t_start - solve_time
-        if not sol.ok:
-            res = self._fallback(win, state, f'solver {sol.status} (residual '
-                                 f'{sol.residual:.2e})', formulation)
-            res.solve_time, res.iterations, res.update_time = solve_time, iterations, update_time
-            return res
-        Z = prob.decode_zmp(qp, sol.x)
-        dF = {}
-        if formulation in ADAPTIVE:
-            dF = {st: S @ dv for st, dv in prob.decode_dv(qp, sol.x).items()}
-        jerk = prob.pv.P_zu_inv @ (Z - prob.pv.P_zs @ state)     # U = P_zu^-1 (Z - P_zs c)
-        res = self._result(win, state, Z, jerk, formulation, True, sol.status)
-        res.solve_time, res.update_time, res.iterations = solve_time, update_time, iterations
-        res.residual = sol.residual
-        res.foot_displacement = dF
-        # the Section V-E bounds concern l1/linf only: NaN ("not computed") otherwise
-        if Zfixed is not None and win.variable:
-            self._exact_penalty_bounds(res, win, Zfixed, g)
-        elif Zfixed is not None:
-            res.xi_bound_l1 = res.xi_bound_linf = 0.0
+        if not sol.found:
+            res = self._fallback(win, state, sol.status, f'solver {sol.status} (residual '
+                                 f'{sol.residual:.2e})')
+        else:
+            Z, dF = form.decode(qp, sol.x)
+            res = self._result(win, state, Z, self.objective.jerk(Z, state),
+                               TickReport(True, sol.status, residual=sol.residual))
+            res.plan.foot_displacement = dF
+            # the Section V-E bounds concern l1/linf only: NaN ("not computed") otherwise
+            if form.exact_penalty and found_fixed is not None:
+                self._exact_penalty_bounds(res.report, win, found_fixed, g)
+        rep = res.report
+        rep.solve_time, rep.update_time, rep.iterations = solve_time, update_time, iterations
         return res
 
-    def _jerk_change(self, backend, qp: QpData, state):
-        """
-        Offer the jerk as a better-conditioned variable to the backends that want it.
+    @staticmethod
+    def _jerk_variable(backend, form, qp, state):
+        """Offer the jerk as a better-conditioned variable to the backends that want it."""
+        return form.jerk_variable(qp, state) if backend.wants_jerk_variable else None
 
-        Z = P_zs c + P_zu U (4) per axis; for (16) Q = R^T Z, so x = M [U; e] + m with
-        M = blkdiag(R^T blkdiag(P_zu, P_zu), I) and m = [R^T P_zs c; 0].
-        """
-        if not getattr(backend, 'prefers_change', False):
-            return None
-        pv = self.problem.pv
-        N = self.N
-        n = len(qp.q)
-        z0 = pv.P_zs @ state                       # (N, 2)
-        M = np.zeros((n, n))
-        m = np.zeros(n)
-        if qp.formulation == 'bounded':
-            c, sn = qp.offset[:N], qp.offset[N:]
-            M[:N, :N] = c[:, None] * pv.P_zu
-            M[:N, N:2 * N] = sn[:, None] * pv.P_zu
-            M[N:2 * N, :N] = -sn[:, None] * pv.P_zu
-            M[N:2 * N, N:2 * N] = c[:, None] * pv.P_zu
-            m[:N] = c * z0[:, 0] + sn * z0[:, 1]
-            m[N:2 * N] = -sn * z0[:, 0] + c * z0[:, 1]
-        else:
-            M[:N, :N] = pv.P_zu
-            M[N:2 * N, N:2 * N] = pv.P_zu
-            m[:N], m[N:2 * N] = z0[:, 0], z0[:, 1]
-        M[2 * N:, 2 * N:] = np.eye(n - 2 * N)
-        return M, m
-
-    def _shifted_active_set(self, qp: QpData):
+    def _shifted_active_set(self, qp) -> ActiveSet | None:
         """
         Warm start of (16): the previous tick's active bounds shifted by the samples since.
 
-        DAQP sense flags per bound: 1 = active upper, 3 = active lower, 0 = inactive; sample
-        j now is sample j + 1 of the previous window, the last sample repeats. Only for the
-        pure box QP of unchanged size (F-F rows change the structure).
+        Sample j now is sample j + 1 of the previous window, the last sample repeats. Only for
+        the pure box QP of unchanged size (F-F rows change the structure).
         """
-        lam = self._bounded_lam
-        if lam is None or qp.A is not None or len(lam) != len(qp.q) or \
+        active = self._bounded_active
+        if active is None or qp.has_rows or len(active.lower) != qp.n or \
                 not self.config.mpc.warm_start or self._last is None:
             return None
         N = self.N
         shift = np.minimum(np.arange(N) + self.tick - self._last.tick, N - 1)
-        sense = np.where(lam > 0, 1, np.where(lam < 0, 3, 0)).astype(np.int32)
-        return np.concatenate([sense[shift], sense[N + shift]])
+        return active.take(np.concatenate([shift, N + shift]))
 
-    def _exact_penalty_bounds(self, res: MpcResult, win: Window, Zfixed, g) -> None:
+    def _exact_penalty_bounds(self, report: TickReport, win: Window, Zfixed, g) -> None:
         """Section V-E bounds on xi from the fixed-feet optimum (see module docstring)."""
-        prob = self.problem
-        N = self.N
-        Zs = np.concatenate([Zfixed[:, 0], Zfixed[:, 1]])
-        grad = np.concatenate([prob.Hh @ Zs[:N], prob.Hh @ Zs[N:]]) + g
-        G = {st: np.zeros(2) for st in win.variable}
-        for j in range(N):
-            if win.ff[j]:
-                continue
-            for st, w in win.coefficients(j):
-                if st in G:
-                    G[st] += w * np.array([grad[j], grad[N + j]])
+        if not win.variable:          # no variable foot: nothing can move, the bounds are 0
+            report.xi_bound_l1 = report.xi_bound_linf = 0.0
+            return
+        Hh = self.objective.Hh
+        grad = np.stack([Hh @ Zfixed[:, 0], Hh @ Zfixed[:, 1]], axis=1) + \
+            np.stack([g[:self.N], g[self.N:]], axis=1)          # (H Z* + g)_j, (N, 2)
+        T = t_matrix(win, win.variable)                       # (17)
+        T[win.ff] = 0.0
+        G = T.T @ grad                                        # gradient per variable foot
         pen = self.config.penalty
         S1 = pen.directions('l1')
         Sinf = pen.directions('linf')
-        res.xi_bound_l1 = float(max(0.0, max(np.max(-(S1.T @ v)) for v in G.values())))
-        res.xi_bound_linf = float(sum(np.sum(np.abs(Sinf.T @ v)) for v in G.values()))
+        report.xi_bound_l1 = float(max(0.0, np.max(-(G @ S1))))
+        report.xi_bound_linf = float(np.sum(np.abs(G @ Sinf)))
 
     def _rollout(self, state, jerk) -> np.ndarray:
         """States c_k .. c_{k+N} (N + 1, 3, 2) from the preview matrices (5), (6)."""
-        pv = self.problem.pv
+        pv = self.objective.pv
         com = np.empty((self.N + 1, 3, 2))
         com[0] = state
         com[1:, 0] = pv.P_ps @ state + pv.P_pu @ jerk      # (5), both axes at once
@@ -583,14 +524,14 @@ class WalkingMpc:
                                   i in var))
         return out
 
-    def _result(self, win, state, Z, jerk, formulation, ok, status) -> MpcResult:
+    def _result(self, win, state, Z, jerk, report: TickReport) -> MpcResult:
         lp = self.config.lipm
-        return MpcResult(
-            tick=self.tick, time=self.time, ok=ok, status=status, formulation=formulation,
-            zmp=Z, zmp_now=state[0] - lp.com_height / lp.gravity * state[2], jerk=jerk,
-            com=self._rollout(state, jerk), footsteps=[], window=win)
+        plan = Plan(tick=self.tick, time=self.time, formulation=self.formulation.name, zmp=Z,
+                    zmp_now=state[0] - lp.com_height / lp.gravity * state[2], jerk=jerk,
+                    com=self._rollout(state, jerk), window=win)
+        return MpcResult(plan, report)
 
-    def _fallback(self, win, state, reason, formulation) -> MpcResult:
+    def _fallback(self, win, state, status: str, reason: str) -> MpcResult:
         """
         Shift the previous ZMP plan by one sample, kept inside this window's supports.
 
@@ -605,70 +546,41 @@ class WalkingMpc:
         N = self.N
         if self._last is not None:        # sample k + 1 + j was sample j + gap of that plan
             gap = self.tick - self._last.tick
-            Z = self._last.zmp[np.minimum(np.arange(N) + gap, N - 1)].copy()
+            Z = self._last.zmp[np.minimum(np.arange(N) + gap, N - 1)]
         else:
-            Z = win.zmp_ref.copy()
-        d = np.array(self.config.mpc.zmp_bounds)
-        ds = np.maximum(d - self.config.mpc.ds_margin, 0.0)
-        for j in range(N):
-            bnd = d if win.kind[j] == SINGLE else ds
-            c, s = np.cos(win.yaw[j]), np.sin(win.yaw[j])
-            R = np.array([[c, -s], [s, c]])
-            centre = win.centre(j)
-            q = np.clip(R.T @ (Z[j] - centre), [-bnd[2], -bnd[3]], [bnd[0], bnd[1]])
-            Z[j] = centre + R @ q
-        jerk = np.stack([self.problem.pv.jerk_from_zmp(Z[:, ax], state[:, ax])
+            Z = win.zmp_ref
+        Z = clip_into_samples(Z, win, self.config)
+        jerk = np.stack([self.objective.pv.jerk_from_zmp(Z[:, ax], state[:, ax])
                          for ax in range(2)], axis=1)
-        res = self._result(win, state, Z, jerk, formulation, False, f'fallback: {reason}')
-        res.fallback = True
-        res.message = reason
-        return res
+        return self._result(win, state, Z, jerk, TickReport(False, status, message=reason))
 
     def _finish(self, res: MpcResult, win: Window, state) -> None:
         """Adapt feet, report footsteps and divergence, remember the plan."""
         steps = self.timeline.steps
         for st, dF in res.foot_displacement.items():
             steps[st].actual = steps[st].ref[:2] + dF
-        var = win.variable if res.formulation in ADAPTIVE else ()
+        var = win.variable if self.formulation.adapts_feet else ()
         first = int(win.step_a[0])
         # the steps around the window: the feet on the ground and REPORT_AHEAD beyond it
-        res.footsteps = self.report_steps(first - 1, int(win.step_b[-1]) + REPORT_AHEAD, var)
+        res.plan.footsteps = self.report_steps(first - 1, int(win.step_b[-1]) + REPORT_AHEAD,
+                                               var)
         lp = self.config.lipm
         # Divergence: the ZMP can only be in the window's supports and the capture point
         # runs away from it (xi' = omega (xi - z)); once xi is outside the hull of every
         # support of the window, no ZMP plan of this window brings the CoM back.
         cp = capture_point(state, lp.com_height, lp.gravity)
         feet = range(first, int(win.step_b[-1]) + 1)
-        pos = np.array([steps[s].actual for s in feet])
-        yaw = np.array([steps[s].ref[2] for s in feet])
-        corners = _rectangle_corners_many(pos, yaw, self.config.mpc.zmp_bounds)
-        # inside the hull of the corners iff the angular gaps around cp are all < pi
-        rel = corners - cp
-        ang = np.sort(np.arctan2(rel[:, 1], rel[:, 0]))
-        gap = max(float(np.max(np.diff(ang), initial=0.0)), float(ang[0] + 2 * np.pi - ang[-1]))
-        if gap < np.pi:
-            outside = -1.0
-        else:                      # outside: the distance needs the hull (rare)
-            normals, offs = hull_halfplanes(convex_hull(corners))
-            outside = float(np.max(normals @ cp - offs))
-        res.capture_point_error = max(0.0, outside)
-        res.diverging = outside > self.config.mpc.divergence_margin
-        if res.ok:
+        outside = capture_point_margin(cp, np.array([steps[s].actual for s in feet]),
+                                       np.array([steps[s].ref[2] for s in feet]),
+                                       self.config.mpc.zmp_rectangle)
+        res.report.capture_point_error = outside
+        res.report.diverging = outside > self.config.mpc.divergence_margin
+        if res.found:
             self.failures = 0
-        if res.ok or self._last is not None:
+        if res.found or self._last is not None:
             if self._plans and self._plans[-1].tick >= res.tick:   # solved again
                 self._plans.pop()
-            self._plans.append(res)
+            self._plans.append(res.plan)
 
 
-def _rectangle_corners_many(pos: np.ndarray, yaw: np.ndarray, bounds) -> np.ndarray:
-    """Corners (4 m, 2) of the ZMP rectangles (front, left, back, right) of m feet."""
-    front, left, back, right = bounds
-    local = np.array([[front, left], [-back, left], [-back, -right], [front, -right]])
-    c, s = np.cos(yaw), np.sin(yaw)
-    x = pos[:, None, 0] + c[:, None] * local[:, 0] - s[:, None] * local[:, 1]
-    y = pos[:, None, 1] + s[:, None] * local[:, 0] + c[:, None] * local[:, 1]
-    return np.stack([x.ravel(), y.ravel()], axis=1)
-
-
-__all__ = ['WalkingMpc', 'MpcResult', 'StepReport', 'PlanError', 'SINGLE', 'QpData']
+__all__ = ['WalkingMpc', 'MpcResult', 'Plan', 'TickReport', 'StepReport']

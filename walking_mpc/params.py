@@ -27,6 +27,7 @@ import numpy as np
 import yaml
 
 from .exceptions import ConfigError
+from .geometry import Rectangle, inside_by_angles
 
 FORMULATIONS = ('bounded', 'jerk', 'l2', 'l1', 'linf')
 SOLVERS = ('daqp', 'proxsuite', 'quadprog')
@@ -203,6 +204,11 @@ class MpcParams(_Validated):
                                 'means fallen: no more steps, a stand-still plan over the '
                                 'current supports is held, ERROR; 0 = never', 's', 0.0, 60.0)
 
+    @property
+    def zmp_rectangle(self) -> Rectangle:
+        """The ZMP rectangle d_z of ``zmp_bounds`` (the one place its tuple order is decoded)."""
+        return Rectangle.from_bounds(self.zmp_bounds)
+
     def _validate_cross(self) -> None:
         if len(self.zmp_bounds) != 4:
             raise ConfigError('zmp_bounds', self.zmp_bounds,
@@ -272,9 +278,7 @@ def check_directions(S: np.ndarray, positive_span: bool, name: str = 'directions
         if S.shape[1] < 3:
             raise ConfigError(name, flat, 'at least 3 directions are needed to positively '
                               'span the plane (Caratheodory), s >= 3')
-        angles = np.sort(np.arctan2(S[1], S[0]))
-        gaps = np.diff(np.concatenate([angles, angles[:1] + 2 * np.pi]))
-        if np.max(gaps) >= np.pi - 1e-9:
+        if not inside_by_angles(S.T):
             raise ConfigError(name, flat, 'directions do not positively span the plane '
                               '(some half-plane contains none of them)')
 

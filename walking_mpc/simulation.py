@@ -172,7 +172,7 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
             'com_acc': state[2].tolist(), 'zmp': zmp.tolist(), 'jerk': res.jerk[0].tolist(),
             'phase': kind, 'support': sorted({int(a), int(b)})})
         log.ticks.append({
-            'tick': k, 't': t, 'status': res.status, 'ok': res.ok, 'fallback': res.fallback,
+            'tick': k, 't': t, 'status': res.status, 'ok': res.found, 'fallback': res.fallback,
             'iterations': res.iterations, 'solve_time': res.solve_time,
             'update_time': res.update_time, 'tick_time': tick_time,
             'diverging': res.diverging, 'capture_point_error': res.capture_point_error,
@@ -209,15 +209,16 @@ def _finite(v: float):
 def plot_top_view(ax, log: SimulationLog, title: str = '') -> None:
     """Paper-style top view: ZMP squares, CoM line, reference (black) / actual (red) feet."""
     from matplotlib.patches import Polygon
-    from .qp.problem import rectangle_corners
+    from .geometry import Rectangle
     d = log.config.mpc.zmp_bounds
     for f in log.footsteps:
         ref = np.array(f['ref'])
         act = np.array(f['actual'])
-        ax.add_patch(Polygon(rectangle_corners(ref[:2], ref[2], d), closed=True, fill=False,
+        ax.add_patch(Polygon(Rectangle.from_bounds(d).corners(ref[:2], ref[2]), closed=True,
+                             fill=False,
                              ec='k', lw=1.0))
         if np.linalg.norm(act[:2] - ref[:2]) > 1e-6:
-            ax.add_patch(Polygon(rectangle_corners(act[:2], act[2], d), closed=True,
+            ax.add_patch(Polygon(Rectangle.from_bounds(d).corners(act[:2], act[2]), closed=True,
                                  fill=False, ec='r', lw=1.2))
             ax.plot(*act[:2], 's', color='r', ms=4)
     zmp = np.array([s['zmp'] for s in log.samples])

@@ -43,7 +43,7 @@ from visualization_msgs.msg import Marker, MarkerArray
 from walking_mpc.exceptions import PlanError, StateError
 from walking_mpc.footsteps import Footstep, FootstepPlan, rotation, safety_zone_box
 from walking_mpc.params import GaitParams, WalkingConfig
-from walking_mpc.qp.problem import convex_hull, rectangle_corners
+from walking_mpc.geometry import Rectangle, convex_hull
 from walking_mpc.window import DOUBLE
 
 #: Joint name of each side in footstep trajectories, and back.
@@ -731,10 +731,12 @@ def markers_msg(result, config: WalkingConfig, stamp_ns: int) -> MarkerArray:
         if r.index < first:
             continue
         out.markers.append(_strip('footsteps/ref', r.index, stamp_ns, frame,
-                                  rectangle_corners(r.ref[:2], r.ref[2], bounds), 0.0, True))
+                                  Rectangle.from_bounds(bounds).corners(r.ref[:2], r.ref[2]),
+                                  0.0, True))
         out.markers.append(_strip(f'footsteps/actual/{r.side}', r.index, stamp_ns, frame,
-                                  rectangle_corners(r.actual[:2], r.actual[2], bounds), 0.001,
-                                  True, 0.005 if r.variable else 0.003))
+                                  Rectangle.from_bounds(bounds).corners(r.actual[:2],
+                                                                        r.actual[2]),
+                                  0.001, True, 0.005 if r.variable else 0.003))
         if r.index - 1 in by and not r.landed:
             prev = by[r.index - 1]
             lo, hi = safety_zone_box(config.gait, prev.side)
@@ -755,13 +757,13 @@ def markers_msg(result, config: WalkingConfig, stamp_ns: int) -> MarkerArray:
                 if a is None or b is None:
                     continue
                 hull = convex_hull(np.vstack([
-                    rectangle_corners(a.actual[:2], a.actual[2], bounds),
-                    rectangle_corners(b.actual[:2], b.actual[2], bounds)]))
+                    Rectangle.from_bounds(bounds).corners(a.actual[:2], a.actual[2]),
+                    Rectangle.from_bounds(bounds).corners(b.actual[:2], b.actual[2])]))
                 out.markers.append(_strip('ff_polygon', j, stamp_ns, frame, hull, 0.002, True))
             else:
                 out.markers.append(_strip('double_support', j, stamp_ns, frame,
-                                          rectangle_corners(win.centre(j), float(win.yaw[j]),
-                                                            shrunk), 0.002, True))
+                                          Rectangle.from_bounds(shrunk).corners(
+                                              win.centres[j], float(win.yaw[j])), 0.002, True))
     zmp = np.vstack([result.zmp_now[None, :], result.zmp])
     out.markers.append(_strip('zmp_preview', 0, stamp_ns, frame, zmp, 0.003, False))
     out.markers.append(_strip('com_preview', 0, stamp_ns, frame, result.com[:, 0],

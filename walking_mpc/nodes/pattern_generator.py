@@ -635,7 +635,7 @@ class PatternGenerator(Node):
         est = self._estimator.last
         values = {
             'tick': res.tick, 'time': f'{res.time:.3f}', 'formulation': res.formulation,
-            'qp_status': res.status, 'ok': res.ok, 'fallback': res.fallback,
+            'qp_status': res.status, 'ok': res.found, 'fallback': res.fallback,
             'solve_time': f'{res.solve_time:.6f}', 'update_time': f'{res.update_time:.6f}',
             'iterations': res.iterations, 'residual': f'{res.residual:.3e}',
             'xi_bound_l1': f'{res.xi_bound_l1:.6g}', 'l1_xi': pen.l1_xi,

@@ -39,11 +39,9 @@ from walking_mpc.exceptions import StateError
 from walking_mpc.footsteps import straight_plan
 from walking_mpc.lipm import integrate
 from walking_mpc.mpc import WalkingMpc
-from walking_mpc.params import WalkingConfig
-from walking_mpc.qp.solvers import make_backend
+from walking_mpc.params import FORMULATIONS, SOLVERS, WalkingConfig
 
-FORMULATIONS = ('bounded', 'jerk', 'l2', 'l1', 'linf')
-BACKENDS = ('daqp', 'proxsuite', 'quadprog')
+BACKENDS = SOLVERS
 PUSH_TICKS = (30, 34)         # push on [3.0, 3.4) s: the single support of step 5
 TARGETS = {'bounded_tick_ms': 0.1, 'bounded_tick_over_solve': 3.0, 'adaptive_tick_ms': 0.3,
            'node_latency_ms': 1.0, 'ik_tick_ms': 1.0}
@@ -137,13 +135,7 @@ def replay(instances: list[dict], formulation: str, backend: str, cold: bool,
         for inst in instances:
             if time.perf_counter() > t_end:
                 break
-            mpc.timeline = inst['timeline'].copy()
-            mpc.tick = inst['tick']
-            if cold:
-                mpc._backend = make_backend(backend, cfg.mpc.solver_tolerance,
-                                            cfg.mpc.max_iterations)
-                mpc._bound_backend = make_backend(backend, cfg.mpc.solver_tolerance,
-                                                  cfg.mpc.max_iterations)
+            mpc.restore(inst['timeline'], inst['tick'], cold=cold)
             t0 = time.perf_counter()
             res = mpc.step(inst['state'])
             elapsed = time.perf_counter() - t0
@@ -151,8 +143,8 @@ def replay(instances: list[dict], formulation: str, backend: str, cold: bool,
             out['update'].append(res.update_time)
             out['solve'].append(res.solve_time)
             out['iterations'].append(res.iterations)
-            out['ok'].append(bool(res.ok))
-            if res.ok:
+            out['ok'].append(bool(res.found))
+            if res.found:
                 out['zmp'][inst['tick']] = res.zmp.copy()
         out['instances'] = max(out['instances'], len(out['zmp']))
     return out

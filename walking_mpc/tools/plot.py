@@ -33,7 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from walking_mpc.params import GaitParams, MpcParams  # noqa: E402
-from walking_mpc.qp.problem import rectangle_corners  # noqa: E402
+from walking_mpc.geometry import Rectangle  # noqa: E402
 
 LEG_WORDS = ('Hip', 'Knee', 'Ankle')
 
@@ -143,7 +143,8 @@ def support_bounds(steps: list[dict], times: np.ndarray, bounds, ds: float) -> n
     if not steps:
         return out
     tds = np.array([s['t'] for s in steps])
-    corners = [rectangle_corners(np.array([s['x'], s['y']]), s['yaw'], bounds) for s in steps]
+    corners = [Rectangle.from_bounds(bounds).corners(np.array([s['x'], s['y']]), s['yaw'])
+               for s in steps]
     for k, t in enumerate(times):
         i = int(np.searchsorted(tds, t + 1e-9, side='right')) - 1
         if i < 0:
@@ -160,7 +161,7 @@ def support_bounds(steps: list[dict], times: np.ndarray, bounds, ds: float) -> n
 
 def _rectangles(ax, steps, bounds, colour, label, width=1.2):
     for n, s in enumerate(steps):
-        c = rectangle_corners(np.array([s['x'], s['y']]), s['yaw'], bounds)
+        c = Rectangle.from_bounds(bounds).corners(np.array([s['x'], s['y']]), s['yaw'])
         c = np.vstack([c, c[:1]])
         ax.plot(c[:, 0], c[:, 1], '-', color=colour, lw=width, label=label if n == 0 else None)
 

@@ -1,0 +1,302 @@
+"""
+The LMPC formulations: each one builds its QP from a window and decodes the solution.
+
+* :class:`Bounded` (16): Q = R^T Z, bounds d_lo <= Q <= d_hi. R is block diagonal of the
+  rectangle rotations; the Hessian R^T H R = [[Hh o cos(a_i - a_j), Hh o sin(a_i - a_j)],
+  [-Hh o sin(a_i - a_j), Hh o cos(a_i - a_j)]] is updated only in the rows and columns whose
+  rotation changed since the previous tick. The F-F double support at the start of the window
+  (Section III-B.1) adds a few general rows on those samples (``supports.ff_polygons``).
+* :class:`Jerk`: U as variable and the same constraints as general rows D (P_zs c + P_zu U)
+  + d >= 0 (Herdt et al. 2010), the independent reference of ``bounded``.
+* :class:`FootAdaptation` with ``norm`` ``l2`` (18), ``l1`` (20), ``linf`` (21): Z, dV (s per
+  variable step) and, for linf, w; constraints D [I -T] [Z; dV] + d >= 0 (rows (9), (12)),
+  safety zones (13), and dV >= 0 (20) or -w 1 <= dV <= w 1 (21).
+
+A new formulation is one class with ``build``, ``decode`` and ``jerk_variable`` registered in
+:data:`FORMULATIONS`. Symbols are listed in :mod:`walking_mpc.qp.objective`.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..params import WalkingConfig
+from ..supports import sample_bounds
+from ..window import Window
+from .objective import LmpcObjective
+from .qp import INF, Affine, Qp, new_version
+from .rows import support_rows
+
+
+class Formulation:
+    """
+    Interface of a formulation (one instance per MPC: it may keep structure across ticks).
+
+    ``build(win, state, g, velocity_ref) -> Qp``; ``decode(qp, x) -> (Z (N, 2), {step: dF})``;
+    ``jerk_variable(qp, state) -> Affine | None`` (x as an affine map of the jerk U, offered
+    to the backends that converge better there).
+    """
+
+    name = 'base'
+    adapts_feet = False          # the window's unlanded steps may be variable
+    exact_penalty = False        # the Section V-E bounds on xi are computed (l1, linf)
+
+    def __init__(self, objective: LmpcObjective, config: WalkingConfig):
+        self.objective = objective
+        self.config = config
+        self.N = objective.N
+
+    def build(self, win: Window, state: np.ndarray, g: np.ndarray,
+              velocity_ref: np.ndarray | None = None) -> Qp:
+        raise NotImplementedError
+
+    def decode(self, qp: Qp, x: np.ndarray) -> tuple[np.ndarray, dict]:
+        raise NotImplementedError
+
+    def jerk_variable(self, qp: Qp, state: np.ndarray) -> Affine | None:
+        return None
+
+    def _z_of_jerk(self, n: int, state: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """M, m of x = M [U; e] + m with Z = P_zs c + P_zu U (4) and e the other variables."""
+        pv = self.objective.pv
+        N = self.N
+        z0 = pv.P_zs @ state                       # (N, 2)
+        M = np.zeros((n, n))
+        m = np.zeros(n)
+        M[2 * N:, 2 * N:] = np.eye(n - 2 * N)
+        return M, m, z0
+
+
+class Bounded(Formulation):
+    """The simply bounded formulation (16), fixed feet (see the module docstring)."""
+
+    name = 'bounded'
+
+    def __init__(self, objective: LmpcObjective, config: WalkingConfig):
+        super().__init__(objective, config)
+        N = self.N
+        self._yaw = None                       # rotations of the current PQQ
+        self._PQQ = np.zeros((2 * N, 2 * N))   # R^T H R, updated in place
+        self._version = new_version()
+
+    def _hessian(self, yaw: np.ndarray) -> np.ndarray:
+        """R^T H R for rotations ``yaw`` (N,), updated only where ``yaw`` changed."""
+        N = self.N
+        P = self._PQQ
+        Hh = self.objective.Hh
+        changed = np.arange(N) if self._yaw is None else np.flatnonzero(yaw != self._yaw)
+        if len(changed):
+            self._version = new_version()
+        if len(changed) == N:
+            diff = yaw[:, None] - yaw[None, :]
+            C, Sd = Hh * np.cos(diff), Hh * np.sin(diff)
+            P[:N, :N] = C
+            P[N:, N:] = C
+            P[:N, N:] = Sd
+            P[N:, :N] = -Sd
+        elif len(changed):
+            diff = yaw[changed, None] - yaw[None, :]          # rows J, all columns
+            C, Sd = Hh[changed] * np.cos(diff), Hh[changed] * np.sin(diff)
+            P[changed, :N] = C
+            P[N + changed, N:] = C
+            P[changed, N:] = Sd
+            P[N + changed, :N] = -Sd
+            P[:N, changed] = C.T          # symmetric columns
+            P[N:, N + changed] = C.T
+            P[N:, changed] = Sd.T
+            P[:N, N + changed] = -Sd.T
+        self._yaw = yaw.copy()
+        return P
+
+    def build(self, win, state, g, velocity_ref=None) -> Qp:
+        """
+        Build (16): Q = R^T Z, d_lo <= Q <= d_hi.
+
+        Samples of the F-F double support at the start of the window keep R_j = I (Q_j = z_j)
+        and get the few general rows of the F-F polygons; every other sample is a box. P is
+        the internal buffer (valid until the next build); ``P_version`` tells a persistent
+        solver whether it changed.
+        """
+        N = self.N
+        yaw = np.where(win.ff, 0.0, win.yaw.astype(float))
+        PQQ = self._hessian(yaw)
+        cos, sin = np.cos(yaw), np.sin(yaw)
+        gx, gy = g[:N], g[N:]
+        qQ = np.concatenate([cos * gx + sin * gy, -sin * gx + cos * gy])     # R^T g
+        # box of each sample: R_j^T centre_j + [-back, -right] .. [front, left], eq. (16);
+        # d_z in single support, d_z^s in double support; F-F samples are free (rows below)
+        bounds = sample_bounds(win, self.config)                          # (N, 4)
+        cx, cy = win.centres[:, 0], win.centres[:, 1]
+        qc0 = cos * cx + sin * cy
+        qc1 = -sin * cx + cos * cy
+        lb = np.concatenate([qc0 - bounds[:, 2], qc1 - bounds[:, 3]])
+        ub = np.concatenate([qc0 + bounds[:, 0], qc1 + bounds[:, 1]])
+        A = lo = hi = None
+        if win.ff.any():
+            ffi = np.flatnonzero(win.ff)
+            lb[ffi] = lb[N + ffi] = -INF
+            ub[ffi] = ub[N + ffi] = INF
+            rows = support_rows(win, self.config, None, ff_only=True)
+            A, lo, hi = rows.A_z, rows.lo, rows.hi
+        return Qp(PQQ, qQ, lb, ub, A, lo, hi, P_version=self._version, scale=False,
+                  data=(cos, sin))
+
+    def decode(self, qp, x):
+        """Z = R Q; no foot moves."""
+        N = self.N
+        cos, sin = qp.data
+        Qx, Qy = x[:N], x[N:2 * N]
+        return np.stack([cos * Qx - sin * Qy, sin * Qx + cos * Qy], axis=1), {}
+
+    def jerk_variable(self, qp, state):
+        """Q = R^T (P_zs c + P_zu U): M = R^T blkdiag(P_zu, P_zu), m = R^T P_zs c."""
+        P_zu = self.objective.pv.P_zu
+        N = self.N
+        cos, sin = qp.data
+        M, m, z0 = self._z_of_jerk(qp.n, state)
+        M[:N, :N] = cos[:, None] * P_zu
+        M[:N, N:2 * N] = sin[:, None] * P_zu
+        M[N:2 * N, :N] = -sin[:, None] * P_zu
+        M[N:2 * N, N:2 * N] = cos[:, None] * P_zu
+        m[:N] = cos * z0[:, 0] + sin * z0[:, 1]
+        m[N:2 * N] = -sin * z0[:, 0] + cos * z0[:, 1]
+        return Affine(M, m)
+
+
+class Jerk(Formulation):
+    """The classical jerk-variable formulation (Herdt et al. 2010), fixed feet."""
+
+    name = 'jerk'
+
+    def build(self, win, state, g, velocity_ref=None) -> Qp:
+        """
+        Build: U as variable, rows D (P_zs c + P_zu U) + d >= 0.
+
+        Objective gamma/2 ||U||^2 + alpha/2 ||C' - C'_ref||^2 + beta/2 ||Z - Z^ref||^2.
+        """
+        ob = self.objective
+        pv = ob.pv
+        N = self.N
+        rows = support_rows(win, self.config, None)
+        n = 2 * N
+        P = np.zeros((n, n))
+        P[:N, :N] = ob.Hu
+        P[N:, N:] = ob.Hu
+        q = np.zeros(n)
+        vref = np.zeros((N, 2)) if velocity_ref is None else velocity_ref
+        zmp_ref = win.zmp_ref
+        offset = np.empty(2 * N)
+        for ax in range(2):
+            x = state[:, ax]
+            z0 = pv.P_zs @ x
+            offset[ax * N:(ax + 1) * N] = z0
+            q[ax * N:(ax + 1) * N] = ob.alpha * pv.P_vu.T @ (pv.P_vs @ x - vref[:, ax]) + \
+                ob.beta * pv.P_zu.T @ (z0 - zmp_ref[:, ax])
+        Az = rows.A_z
+        A = np.empty((Az.shape[0], n))
+        A[:, :N] = Az[:, :N] @ pv.P_zu                  # D P_zu: dense rows
+        A[:, N:] = Az[:, N:] @ pv.P_zu
+        shift = Az @ offset
+        return Qp(P, q, np.full(n, -INF), np.full(n, INF), A, rows.lo - shift,
+                  rows.hi - shift, data=offset)
+
+    def decode(self, qp, x):
+        """Z = P_zs c + P_zu U (4)."""
+        N = self.N
+        P_zu = self.objective.pv.P_zu
+        Z = qp.data + np.concatenate([P_zu @ x[:N], P_zu @ x[N:2 * N]])
+        return np.stack([Z[:N], Z[N:]], axis=1), {}
+
+
+class FootAdaptation(Formulation):
+    """Foot repositioning (18), (20) or (21) by ``norm`` (see the module docstring)."""
+
+    adapts_feet = True
+    NORMS = ('l2', 'l1', 'linf')
+
+    def __init__(self, objective: LmpcObjective, config: WalkingConfig, norm: str):
+        super().__init__(objective, config)
+        if norm not in self.NORMS:
+            raise ValueError(f'norm {norm!r} is not one of {self.NORMS}')
+        self.name = self.norm = norm
+        self.exact_penalty = norm in ('l1', 'linf')
+        self.S = config.penalty.directions(norm)        # (2, s) of (8)
+
+    def build(self, win, state, g, velocity_ref=None) -> Qp:
+        """Variables [Z (2N), dV (s m_v), w (linf only)]."""
+        pen = self.config.penalty
+        rows = support_rows(win, self.config, self.S)
+        N = self.N
+        Hh = self.objective.Hh
+        n_dv = rows.s * len(rows.dv_steps)
+        n_w = 1 if self.norm == 'linf' and n_dv else 0
+        n = 2 * N + n_dv + n_w
+        P = np.zeros((n, n))
+        P[:N, :N] = Hh
+        P[N:2 * N, N:2 * N] = Hh
+        q = np.zeros(n)
+        q[:2 * N] = g
+        lb = np.full(n, -INF)
+        ub = np.full(n, INF)
+        iv = np.arange(2 * N, 2 * N + n_dv)
+        if self.norm == 'l2':
+            P[iv, iv] = pen.l2_mu                          # (18): mu/2 ||dF||^2
+        elif self.norm == 'l1':
+            P[iv, iv] = pen.l1_mu                          # (20): mu/2 ||dV||^2 + xi 1^T dV
+            q[iv] = pen.l1_xi
+            lb[iv] = 0.0                                   # (20): dV >= 0
+        else:
+            P[iv, iv] = pen.linf_mu                        # (21): + nu/2 w^2 + xi w
+            if n_w:
+                P[-1, -1] = pen.linf_nu
+                q[-1] = pen.linf_xi
+                lb[-1] = 0.0
+        A = np.zeros((len(rows.lo), n))
+        A[:, :2 * N] = rows.A_z
+        A[:, 2 * N:2 * N + n_dv] = rows.A_dv
+        lo, hi = rows.lo, rows.hi
+        if n_w:   # (21): -w 1 <= dV <= w 1 as dV - w <= 0 and dV + w >= 0
+            extra = np.zeros((2 * n_dv, n))
+            extra[np.arange(n_dv), iv] = 1.0
+            extra[np.arange(n_dv), -1] = -1.0
+            extra[n_dv + np.arange(n_dv), iv] = 1.0
+            extra[n_dv + np.arange(n_dv), -1] = 1.0
+            A = np.vstack([A, extra])
+            lo = np.concatenate([lo, np.full(n_dv, -INF), np.zeros(n_dv)])
+            hi = np.concatenate([hi, np.zeros(n_dv), np.full(n_dv, INF)])
+        return Qp(P, q, lb, ub, A, lo, hi, data=(rows.dv_steps, rows.s))
+
+    def decode(self, qp, x):
+        """Z = x[:2N]; dF_i = S dV_i (8)."""
+        N = self.N
+        dv_steps, s = qp.data
+        base = 2 * N
+        dF = {st: self.S @ x[base + s * i: base + s * (i + 1)] for i, st in enumerate(dv_steps)}
+        return np.stack([x[:N], x[N:2 * N]], axis=1), dF
+
+    def jerk_variable(self, qp, state):
+        """Z = P_zs c + P_zu U (4): M = blkdiag(P_zu, P_zu, I), m = [P_zs c; 0]."""
+        P_zu = self.objective.pv.P_zu
+        N = self.N
+        M, m, z0 = self._z_of_jerk(qp.n, state)
+        M[:N, :N] = P_zu
+        M[N:2 * N, N:2 * N] = P_zu
+        m[:N], m[N:2 * N] = z0[:, 0], z0[:, 1]
+        return Affine(M, m)
+
+
+FORMULATIONS = {
+    'bounded': Bounded,
+    'jerk': Jerk,
+    'l2': lambda objective, config: FootAdaptation(objective, config, 'l2'),
+    'l1': lambda objective, config: FootAdaptation(objective, config, 'l1'),
+    'linf': lambda objective, config: FootAdaptation(objective, config, 'linf'),
+}
+
+
+def make_formulation(name: str, objective: LmpcObjective, config: WalkingConfig) -> Formulation:
+    """Create the formulation ``name`` (one of :data:`FORMULATIONS`)."""
+    return FORMULATIONS[name](objective, config)
+
+
+__all__ = ['Formulation', 'Bounded', 'Jerk', 'FootAdaptation', 'FORMULATIONS',
+           'make_formulation']

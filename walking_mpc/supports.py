@@ -1,0 +1,146 @@
+"""
+The support regions of a preview window: one definition for the QP, the fallback and the checks.
+
+For each sample j of a :class:`~walking_mpc.window.Window` the ZMP z_j must lie in
+
+* single support on step a: the rectangle d_z (Fig. 1) of foot a, (9);
+* double support from a to b: the rectangle (11) of foot a's orientation at p(theta) of (10)
+  with the margin d_z^s = d_z - ``ds_margin``, theta predefined (12);
+* the F-F double support at the start of the window (Section III-B.1), per ``mpc.ff_mode``:
+
+  - ``theta`` (first alternative): the rectangle (11) of foot a with the margin d_z^s at
+    p(theta), 0 <= theta <= theta_max. Its union over theta is the Minkowski sum of the
+    rectangle and the segment [0, theta_max] (F_b - F_a), i.e. the hull of the rectangles at
+    theta = 0 and theta = theta_max: theta is eliminated exactly, so the QP keeps one strictly
+    convex variable set (the Hessian of (14));
+  - ``two_theta`` (second alternative): rectangle a moved by theta_1 in [0, 1] towards F_b
+    intersected with rectangle b moved by theta_2 in [0, 1] towards F_a, full d_z;
+  - ``hull``: the exact convex hull of both feet's rectangles.
+
+Rectangles are placed at the nominal positions of the window (before the QP's foot
+adaptation). :func:`support_polygons` needs only a window and a configuration, so markers and
+plots draw exactly the constraint in force.
+"""
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from .geometry import Rectangle, convex_hull, halfplanes, inside_by_angles
+from .params import WalkingConfig
+from .window import SINGLE, Window
+
+
+def rectangles(config: WalkingConfig) -> tuple[Rectangle, Rectangle]:
+    """(d_z, d_z^s): the single-support rectangle and the double-support one of (11)."""
+    d = config.mpc.zmp_rectangle
+    return d, d.shrunk(config.mpc.ds_margin)
+
+
+def sample_bounds(win: Window, config: WalkingConfig) -> np.ndarray:
+    """(N, 4) (front, left, back, right) of each sample's rectangle: d_z in SS, d_z^s in DS."""
+    d, ds = (np.array(r.as_tuple()) for r in rectangles(config))
+    return np.where((win.kind == SINGLE)[:, None], d, ds)
+
+
+def ff_polygons(win: Window, j: int, config: WalkingConfig) -> list[np.ndarray]:
+    """Polygons (ccw) whose intersection bounds z_j in the F-F double support (``ff_mode``)."""
+    return [vertices for vertices, _, _ in _ff_cached(win, j, config)]
+
+
+def ff_halfplanes(win: Window, j: int, config: WalkingConfig) -> list[tuple]:
+    """Facets (normals (k, 2), offsets (k,)) of :func:`ff_polygons`, cached (fixed feet)."""
+    return [(normals, offsets) for _, normals, offsets in _ff_cached(win, j, config)]
+
+
+def _ff_cached(win: Window, j: int, config: WalkingConfig):
+    a, b = int(win.step_a[j]), int(win.step_b[j])
+    m = config.mpc
+    return _ff_polygons(m.ff_mode, m.zmp_rectangle, m.ds_margin, m.theta_max,
+                        tuple(win.nominal[a]), tuple(win.nominal[b]),
+                        float(win.step_yaw[a]), float(win.step_yaw[b]))
+
+
+@lru_cache(maxsize=64)
+def _ff_polygons(mode, d: Rectangle, margin, theta_max, Fa, Fb, ya, yb):
+    """F-F polygons and their facets (read-only arrays; the F-F feet are fixed: cached)."""
+    Fa, Fb = np.array(Fa), np.array(Fb)
+    delta = Fb - Fa
+    if mode == 'theta':
+        ds = d.shrunk(margin)
+        polys = [convex_hull(np.vstack([ds.corners(Fa, ya), ds.corners(Fa + theta_max * delta,
+                                                                       ya)]))]
+    elif mode == 'two_theta':
+        polys = [convex_hull(np.vstack([d.corners(Fa, ya), d.corners(Fb, ya)])),
+                 convex_hull(np.vstack([d.corners(Fb, yb), d.corners(Fa, yb)]))]
+    else:
+        polys = [convex_hull(np.vstack([d.corners(Fa, ya), d.corners(Fb, yb)]))]
+    out = []
+    for p in polys:
+        normals, offsets = halfplanes(p)
+        for arr in (p, normals, offsets):
+            arr.flags.writeable = False
+        out.append((p, normals, offsets))
+    return tuple(out)
+
+
+def support_polygons(win: Window, config: WalkingConfig) -> list[list[np.ndarray]]:
+    """
+    Support region of every sample of ``win``: a list of ccw polygons whose intersection it is.
+
+    One polygon per sample (its rectangle, see the module docstring) except in the F-F
+    double support with ``ff_mode = two_theta`` (two).
+
+    :param win: The preview window (:func:`walking_mpc.window.build_window`).
+    :param config: The configuration (margins, ``ff_mode``, ``theta_max``).
+    :return: N lists of (k, 2) polygons.
+    """
+    d, ds = rectangles(config)
+    out = []
+    for j in range(win.N):
+        if win.ff[j]:
+            out.append(ff_polygons(win, j, config))
+        else:
+            rect = d if win.kind[j] == SINGLE else ds
+            out.append([rect.corners(win.centres[j], float(win.yaw[j]))])
+    return out
+
+
+def clip_into_samples(Z: np.ndarray, win: Window, config: WalkingConfig) -> np.ndarray:
+    """
+    Clip each z_j (N, 2) into its sample's rectangle (SS d_z, DS (11) at the predefined theta).
+
+    F-F samples are clipped into the (11) rectangle at the predefined theta too, which lies
+    inside every F-F region.
+    """
+    bounds = sample_bounds(win, config)
+    Z = np.array(Z, dtype=float)
+    for j in range(win.N):
+        bnd = bounds[j]
+        c, s = np.cos(win.yaw[j]), np.sin(win.yaw[j])
+        R = np.array([[c, -s], [s, c]])
+        centre = win.centres[j]
+        q = np.clip(R.T @ (Z[j] - centre), [-bnd[2], -bnd[3]], [bnd[0], bnd[1]])
+        Z[j] = centre + R @ q
+    return Z
+
+
+def capture_point_margin(cp, positions: np.ndarray, yaws: np.ndarray,
+                         rectangle: Rectangle) -> float:
+    """
+    Distance [m] of the capture point outside the hull of the feet's rectangles (0 inside).
+
+    :param cp: (2,) capture point.
+    :param positions: (m, 2) sole positions, ``yaws`` (m,) their yaws.
+    """
+    corners = rectangle.corners_many(np.asarray(positions, dtype=float), np.asarray(yaws))
+    # inside the hull of the corners iff the angular gaps around cp are all < pi
+    if inside_by_angles(corners - cp):
+        return 0.0
+    normals, offsets = halfplanes(convex_hull(corners))     # outside (rare): the distance
+    return max(0.0, float(np.max(normals @ cp - offsets)))
+
+
+__all__ = ['support_polygons', 'ff_polygons', 'ff_halfplanes', 'sample_bounds', 'rectangles',
+           'clip_into_samples', 'capture_point_margin']
