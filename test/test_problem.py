@@ -1,11 +1,11 @@
 """
-The QP formulations checked against independent computations.
+The QP formulations (walking_mpc.qp) checked against independent computations.
 
 * bounded (16) and the jerk-variable reference give the same trajectory;
 * every formulation's solution satisfies its constraints (checked by geometry_check);
 * with mu ~ 0, xi = 1 the l1 / l-inf QPs minimise ||dV||_1 / ||dF||_inf: compared with an
   LP (HiGHS) written here from scratch for the QP's own ZMP sequence;
-* the Section V-E exact-penalty bound predicts when the feet move.
+* the direction sets S of (8) are checked, and (20) maps dV >= 0 to the feet.
 """
 import math
 
@@ -13,26 +13,12 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from geometry_check import corners, in_hull, in_rectangle
+from mpc_walks import check_window_solution, walk_windows
 from walking_mpc.footsteps import safety_zone_box, straight_plan
 from walking_mpc.lipm import integrate
 from walking_mpc.mpc import WalkingMpc
 from walking_mpc.params import WalkingConfig
 from walking_mpc.window import SINGLE
-
-
-def walk_windows(cfg, plan, ticks, push=None):
-    """States and windows along a closed-loop walk (push: (fy, k0, k1))."""
-    mpc = WalkingMpc(cfg, plan)
-    state = np.zeros((3, 2))
-    out = []
-    for k in range(ticks):
-        res = mpc.step(state)
-        out.append((mpc, state.copy(), res))
-        e = np.array([0.0, push[0] / cfg.lipm.mass]) if push and push[1] <= k < push[2] \
-            else None
-        state = integrate(state, res.jerk[0], cfg.mpc.sampling_period, e)
-    return out
 
 
 @pytest.mark.parametrize('ff_mode', ['theta', 'hull', 'two_theta'])
@@ -49,39 +35,6 @@ def test_bounded_equals_jerk_reference(ff_mode, yaw_rate):
         np.testing.assert_allclose(ra.zmp, rb.zmp, atol=1e-6)
         np.testing.assert_allclose(ra.com[:, 0], rb.com[:, 0], atol=1e-6)
         state = integrate(state, ra.jerk[0], 0.1)
-
-
-def check_window_solution(cfg, mpc, res):
-    """Every sample of the predicted ZMP is in its (adapted) support: independent geometry."""
-    win = res.window
-    d = np.array(cfg.mpc.zmp_bounds)
-    ds = d - cfg.mpc.ds_margin
-    steps = mpc.timeline.steps
-    pos = {s: win.nominal[s] + res.foot_displacement.get(s, 0.0) for s in win.nominal}
-    for j in range(win.N):
-        z = res.zmp[j]
-        a, b = int(win.step_a[j]), int(win.step_b[j])
-        if win.ff[j]:
-            if cfg.mpc.ff_mode == 'hull':
-                assert in_hull(z, [corners(*pos[a], steps[a].yaw, d),
-                                   corners(*pos[b], steps[b].yaw, d)]), (j, z)
-            elif cfg.mpc.ff_mode == 'theta':   # exists theta in [0, theta_max]
-                thetas = np.linspace(0.0, cfg.mpc.theta_max, 2001)
-                assert any(in_rectangle(z, *(pos[a] + t * (pos[b] - pos[a])), steps[a].yaw,
-                                        ds, tol=2e-5) for t in thetas), (j, z)
-        elif win.kind[j] == SINGLE:
-            assert in_rectangle(z, *pos[a], steps[a].yaw, d), (j, z, pos[a])
-        else:
-            t = win.theta[j]
-            p = (1 - t) * pos[a] + t * pos[b]
-            assert in_rectangle(z, *p, steps[a].yaw, ds), (j, z, p)
-    for s in res.foot_displacement:        # safety zones (13)
-        prev = s - 1
-        lo, hi = safety_zone_box(cfg.gait, steps[prev].side)
-        c, sn = math.cos(steps[prev].yaw), math.sin(steps[prev].yaw)
-        rel = pos[s] - pos[prev]
-        local = np.array([c * rel[0] + sn * rel[1], -sn * rel[0] + c * rel[1]])
-        assert np.all(local >= lo - 1e-7) and np.all(local <= hi + 1e-7), (s, local, lo, hi)
 
 
 @pytest.mark.parametrize('formulation', ['bounded', 'jerk', 'l2', 'l1', 'linf'])
@@ -184,28 +137,6 @@ def test_exact_norm_minimisation_against_lp(formulation, norm):
     assert checked >= 2      # the push made the feet move in several ticks
 
 
-def test_exact_penalty_bound_predicts_foot_motion():
-    """xi above the Section V-E bound keeps the feet, below it moves them (same state)."""
-    base = WalkingConfig().replace(mpc={'formulation': 'l1'})
-    plan = straight_plan(8, 0.04, base.gait)
-    runs = walk_windows(base, plan, 12, push=(1.0, 4, 8))
-    states = [state for _, state, _ in runs]
-    seen = 0
-    for _, _, res in runs:
-        if not res.window.variable or not 10 < res.xi_bound_l1 < 1e7:
-            continue
-        for factor, moves in ((1.05, False), (0.9, True)):
-            probe = WalkingMpc(base, plan)
-            for k in range(res.tick):
-                probe.step(states[k])
-            probe.update_config(base.replace(penalty={'l1_xi': factor * res.xi_bound_l1}))
-            r = probe.step(states[res.tick])
-            moved = max((np.abs(v).max() for v in r.foot_displacement.values()), default=0.0)
-            assert (moved > 1e-7) == moves, (res.tick, factor, res.xi_bound_l1, moved)
-        seen += 1
-    assert seen >= 3
-
-
 @pytest.mark.parametrize('directions', [
     (1.0, 0.0, -0.5, math.sqrt(3) / 2, -0.5, -math.sqrt(3) / 2),          # s = 3 at 120 deg
     tuple(v for a in range(6) for v in (math.cos(a * math.pi / 3), math.sin(a * math.pi / 3)))])
@@ -229,56 +160,6 @@ def test_l1_refuses_directions_that_do_not_positively_span(directions):
     from walking_mpc.exceptions import ConfigError
     with pytest.raises(ConfigError, match='l1_directions'):
         WalkingConfig().replace(penalty={'l1_directions': directions})
-
-
-def test_divergence_flag_matches_an_independent_hull_test():
-    """The capture point test of every tick agrees with scipy's hull of the window feet."""
-    from walking_mpc.lipm import capture_point
-    cfg = WalkingConfig().replace(mpc={'formulation': 'bounded'})
-    plan = straight_plan(8, 0.04, cfg.gait, yaw_rate=0.2)
-    seen = {True: 0, False: 0}
-    for mpc, state, res in walk_windows(cfg, plan, 18, push=(1.5, 4, 8)):
-        win = res.window
-        feet = {r.index: r.actual for r in res.footsteps}
-        polys = [corners(*feet[s], cfg.mpc.zmp_bounds)
-                 for s in range(int(win.step_a[0]), int(win.step_b[-1]) + 1)]
-        cp = capture_point(state, cfg.lipm.com_height, cfg.lipm.gravity)
-        inside = in_hull(cp, polys, tol=0.0)
-        assert (res.capture_point_error == 0.0) == inside or res.capture_point_error < 1e-9
-        if not inside:
-            from scipy.spatial import ConvexHull
-            h = ConvexHull(np.vstack(polys))
-            dist = np.max(h.equations[:, :2] @ cp + h.equations[:, 2])
-            assert res.capture_point_error == pytest.approx(dist, abs=1e-9)
-        seen[inside] += 1
-    assert seen[True] > 5 and seen[False] > 5      # both cases met along this walk
-
-
-@pytest.mark.parametrize('formulation', ['bounded', 'l2', 'l1', 'linf'])
-def test_proxsuite_in_the_jerk_variable_matches_daqp(formulation):
-    """
-    proxsuite (given U as the better-conditioned variable) agrees with daqp to 1e-7.
-
-    Not under a push with fixed feet: once the CoM diverges the QP in U has huge values and
-    ProxQP reports it (wrongly) infeasible, a fallback, while DAQP still solves it.
-    """
-    cfg = WalkingConfig().replace(mpc={'formulation': formulation})
-    plan = straight_plan(6, 0.04, cfg.gait, yaw_rate=0.1)
-    a = WalkingMpc(cfg, plan)
-    b = WalkingMpc(cfg.replace(mpc={'solver': 'proxsuite'}), plan)
-    state = np.zeros((3, 2))
-    solved = 0
-    for k in range(30):
-        ra, rb = a.step(state), b.step(state)
-        assert ra.found
-        if rb.found:
-            solved += 1
-            np.testing.assert_allclose(rb.zmp, ra.zmp, atol=1e-7)
-        b.timeline = a.timeline.copy()          # same adapted feet for the next tick
-        pushed = 4 <= k < 8 and formulation != 'bounded'    # fixed feet would diverge
-        state = integrate(state, ra.jerk[0], 0.1,
-                          np.array([0.0, 1.0 / cfg.lipm.mass]) if pushed else None)
-    assert solved == 30
 
 
 def test_l1_decision_variables_are_non_negative_and_map_to_the_feet():

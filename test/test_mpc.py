@@ -1,0 +1,59 @@
+"""
+WalkingMpc checked against independent computations.
+
+* the Section V-E exact-penalty bound predicts when the feet move;
+* the divergence flag agrees with scipy's hull of the window's feet.
+"""
+import numpy as np
+import pytest
+
+from geometry_check import corners, in_hull
+from mpc_walks import walk_windows
+from walking_mpc.footsteps import straight_plan
+from walking_mpc.mpc import WalkingMpc
+from walking_mpc.params import WalkingConfig
+
+
+def test_exact_penalty_bound_predicts_foot_motion():
+    """xi above the Section V-E bound keeps the feet, below it moves them (same state)."""
+    base = WalkingConfig().replace(mpc={'formulation': 'l1'})
+    plan = straight_plan(8, 0.04, base.gait)
+    runs = walk_windows(base, plan, 12, push=(1.0, 4, 8))
+    states = [state for _, state, _ in runs]
+    seen = 0
+    for _, _, res in runs:
+        if not res.window.variable or not 10 < res.xi_bound_l1 < 1e7:
+            continue
+        for factor, moves in ((1.05, False), (0.9, True)):
+            probe = WalkingMpc(base, plan)
+            for k in range(res.tick):
+                probe.step(states[k])
+            probe.update_config(base.replace(penalty={'l1_xi': factor * res.xi_bound_l1}))
+            r = probe.step(states[res.tick])
+            moved = max((np.abs(v).max() for v in r.foot_displacement.values()), default=0.0)
+            assert (moved > 1e-7) == moves, (res.tick, factor, res.xi_bound_l1, moved)
+        seen += 1
+    assert seen >= 3
+
+
+def test_divergence_flag_matches_an_independent_hull_test():
+    """The capture point test of every tick agrees with scipy's hull of the window feet."""
+    from walking_mpc.lipm import capture_point
+    cfg = WalkingConfig().replace(mpc={'formulation': 'bounded'})
+    plan = straight_plan(8, 0.04, cfg.gait, yaw_rate=0.2)
+    seen = {True: 0, False: 0}
+    for mpc, state, res in walk_windows(cfg, plan, 18, push=(1.5, 4, 8)):
+        win = res.window
+        feet = {r.index: r.actual for r in res.footsteps}
+        polys = [corners(*feet[s], cfg.mpc.zmp_bounds)
+                 for s in range(int(win.step_a[0]), int(win.step_b[-1]) + 1)]
+        cp = capture_point(state, cfg.lipm.com_height, cfg.lipm.gravity)
+        inside = in_hull(cp, polys, tol=0.0)
+        assert (res.capture_point_error == 0.0) == inside or res.capture_point_error < 1e-9
+        if not inside:
+            from scipy.spatial import ConvexHull
+            h = ConvexHull(np.vstack(polys))
+            dist = np.max(h.equations[:, :2] @ cp + h.equations[:, 2])
+            assert res.capture_point_error == pytest.approx(dist, abs=1e-9)
+        seen[inside] += 1
+    assert seen[True] > 5 and seen[False] > 5      # both cases met along this walk
