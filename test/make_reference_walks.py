@@ -6,7 +6,9 @@ Each walk is the closed loop of :class:`walking_mpc.mpc.WalkingMpc` on the exact
 planned ZMP Z (N, 2), the CoM positions c_k .. c_{k+N} (N + 1, 2) and the positions of every
 timeline step after the tick (NaN-padded), i.e. the adapted footsteps.
 
-Regenerate (only when a change of results is intended, and say so in the commit)::
+The file was recorded from the code before the redesign (main at 96c3117, with this script and
+``PYTHONPATH`` pointing there). Regenerate only when a change of results is intended, and say
+so in the commit::
 
     PYTHONPATH=$PWD python3 test/make_reference_walks.py test/data/reference_walks.npz
 """
@@ -24,7 +26,7 @@ from walking_mpc.params import WalkingConfig
 TICKS = 80
 PUSH_TICKS = (30, 34)        # [3.0, 3.4) s: the single support of step 5
 MAX_STEPS = 24               # footstep columns stored (NaN-padded)
-# name -> (formulation, solver, push [N], velocity goal or None)
+# name -> (formulation, solver, push [N], velocity goal or None[, yaw rate [rad/step][, ff_mode]])
 WALKS = {
     'bounded': ('bounded', 'daqp', 1.2, None),
     'jerk': ('jerk', 'daqp', 1.2, None),
@@ -33,14 +35,21 @@ WALKS = {
     'linf': ('linf', 'daqp', 1.5, None),
     'l1_proxsuite': ('l1', 'proxsuite', 1.5, None),
     'l1_velocity': ('l1', 'daqp', 1.5, (0.1, 0.0, 0.1)),
+    'bounded_turn': ('bounded', 'daqp', 1.2, None, 0.2),
+    'linf_turn_hull': ('linf', 'daqp', 1.5, None, 0.2, 'hull'),
+    'l2_turn_two_theta': ('l2', 'quadprog', 1.5, None, 0.2, 'two_theta'),
 }
 
 
 def run_walk(name: str) -> dict:
     """Run the walk ``name`` of :data:`WALKS`; return its per-tick arrays."""
-    formulation, solver, push, goal = WALKS[name]
-    cfg = WalkingConfig().replace(mpc={'formulation': formulation, 'solver': solver})
-    plan = None if goal is not None else straight_plan(10, 0.04, cfg.gait)
+    spec = WALKS[name]
+    formulation, solver, push, goal = spec[:4]
+    yaw_rate = spec[4] if len(spec) > 4 else 0.0
+    ff_mode = spec[5] if len(spec) > 5 else 'theta'
+    cfg = WalkingConfig().replace(mpc={'formulation': formulation, 'solver': solver,
+                                       'ff_mode': ff_mode})
+    plan = None if goal is not None else straight_plan(10, 0.04, cfg.gait, yaw_rate=yaw_rate)
     mpc = WalkingMpc(cfg, plan)
     if goal is not None:
         mpc.set_velocity_goal(*goal)

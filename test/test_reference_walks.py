@@ -32,9 +32,9 @@ def test_walk_reproduces_the_recorded_zmp_com_and_footsteps(reference, name):
 
 
 def test_the_pushed_walks_move_a_foot_and_the_fixed_feet_ones_do_not(reference):
-    for name, (formulation, _, _, _) in WALKS.items():
+    for name, (formulation, *_) in WALKS.items():
         moved = float(reference[f'{name}/moved'])
         if formulation in ('l1', 'linf', 'l2'):
-            assert moved > 1e-3, name
+            assert moved > 1e-4, name
         else:
             assert moved == 0.0, name

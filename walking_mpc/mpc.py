@@ -51,7 +51,7 @@ from .qp.solvers import make_backend
 from .result import MpcResult, Plan, StepReport, TickReport
 from .supports import capture_point_margin, clip_into_samples
 from .velocity import VelocityPlanner, reference_velocity
-from .window import Window, build_window
+from .window import Window, WindowBuilder
 
 REPORT_AHEAD = 8    # steps reported beyond the window
 PLANS_KEPT = 8      # plans kept for the state and the jerk in force at a past time
@@ -97,9 +97,11 @@ class WalkingMpc:
         self.set_plan(plan, restart=True)
 
     def _make_formulations(self) -> None:
-        """Create the selected formulation and the fixed-feet (16) of the Section V-E bound."""
+        """Create the window builder, the formulation and the fixed-feet (16) of Section V-E."""
         self.formulation = make_formulation(self.config.mpc.formulation, self.objective,
                                             self.config)
+        self._windows = WindowBuilder(self.N, self.config.mpc)
+        self._rectangle = self.config.mpc.zmp_rectangle
         self._fixed_feet = self.formulation if isinstance(self.formulation, Bounded) else \
             Bounded(self.objective, self.config)
 
@@ -310,8 +312,7 @@ class WalkingMpc:
             velocity_ref = reference_velocity(self.timeline, k, self.N, tuple(self.velocity_goal),
                                               self._planner)
         self.timeline.land_steps(k)
-        win = build_window(self.timeline, k, self.N, cfg.mpc,
-                           adapt_feet=self.formulation.adapts_feet)
+        win = self._windows.build(self.timeline, k, adapt_feet=self.formulation.adapts_feet)
         g = self.objective.gradient(state, win.zmp_ref, velocity_ref)
         try:
             result = self._solve(win, state, g, velocity_ref, t_start)
@@ -511,24 +512,22 @@ class WalkingMpc:
     def report_steps(self, first: int = 0, last: int | None = None,
                      variable=()) -> list:
         """Report the timeline steps first..last (default: all) as StepReport objects."""
-        T = self.T
+        return _step_reports(self._snapshot(first, last), self.T, set(variable))
+
+    def _snapshot(self, first: int = 0, last: int | None = None) -> tuple:
+        """Snapshot the steps first..last: (first, rows, actual (m, 2)) for later reports."""
         steps = self.timeline.steps
+        first = max(first, 0)
         last = len(steps) - 1 if last is None else min(last, len(steps) - 1)
-        var = set(variable)
-        out = []
-        for i in range(max(first, 0), last + 1):
-            s = steps[i]
-            out.append(StepReport(i, s.side, s.ref.copy(),
-                                  np.array([s.actual[0], s.actual[1], s.ref[2]]),
-                                  s.touchdown * T, s.ds_ticks * T, s.ss_ticks * T, s.landed,
-                                  i in var))
-        return out
+        sel = steps[first:last + 1]
+        rows = [(s.side, s.ref, s.touchdown, s.ds_ticks, s.ss_ticks, s.landed) for s in sel]
+        return first, rows, np.array([s.actual for s in sel], dtype=float).reshape(-1, 2)
 
     def _result(self, win, state, Z, jerk, report: TickReport) -> MpcResult:
         lp = self.config.lipm
-        plan = Plan(tick=self.tick, time=self.time, formulation=self.formulation.name, zmp=Z,
-                    zmp_now=state[0] - lp.com_height / lp.gravity * state[2], jerk=jerk,
-                    com=self._rollout(state, jerk), window=win)
+        plan = Plan(self.tick, self.time, self.formulation.name, Z,
+                    state[0] - lp.com_height / lp.gravity * state[2], jerk, win,
+                    lambda: self._rollout(state, jerk))
         return MpcResult(plan, report)
 
     def _fallback(self, win, state, status: str, reason: str) -> MpcResult:
@@ -559,20 +558,22 @@ class WalkingMpc:
         steps = self.timeline.steps
         for st, dF in res.foot_displacement.items():
             steps[st].actual = steps[st].ref[:2] + dF
-        var = win.variable if self.formulation.adapts_feet else ()
-        first = int(win.step_a[0])
-        # the steps around the window: the feet on the ground and REPORT_AHEAD beyond it
-        res.plan.footsteps = self.report_steps(first - 1, int(win.step_b[-1]) + REPORT_AHEAD,
-                                               var)
+        var = set(win.variable) if self.formulation.adapts_feet else set()
+        first, last = int(win.step_a[0]), int(win.step_b[-1])
+        # the steps around the window: the feet on the ground and REPORT_AHEAD beyond it,
+        # reported from this snapshot when first read
+        snap = self._snapshot(first - 1, last + REPORT_AHEAD)
+        T = self.T
+        res.plan.set_footsteps(lambda: _step_reports(snap, T, var))
         lp = self.config.lipm
         # Divergence: the ZMP can only be in the window's supports and the capture point
         # runs away from it (xi' = omega (xi - z)); once xi is outside the hull of every
         # support of the window, no ZMP plan of this window brings the CoM back.
         cp = capture_point(state, lp.com_height, lp.gravity)
-        feet = range(first, int(win.step_b[-1]) + 1)
-        outside = capture_point_margin(cp, np.array([steps[s].actual for s in feet]),
-                                       np.array([steps[s].ref[2] for s in feet]),
-                                       self.config.mpc.zmp_rectangle)
+        lo = first - snap[0]
+        feet = slice(lo, lo + last - first + 1)
+        yaws = np.array([row[1][2] for row in snap[1][feet]])
+        outside = capture_point_margin(cp, snap[2][feet], yaws, self._rectangle)
         res.report.capture_point_error = outside
         res.report.diverging = outside > self.config.mpc.divergence_margin
         if res.found:
@@ -581,6 +582,15 @@ class WalkingMpc:
             if self._plans and self._plans[-1].tick >= res.tick:   # solved again
                 self._plans.pop()
             self._plans.append(res.plan)
+
+
+def _step_reports(snapshot: tuple, T: float, variable: set) -> list:
+    """Build the StepReport objects of a :meth:`WalkingMpc._snapshot`."""
+    first, rows, actual = snapshot
+    return [StepReport(i, side, ref.copy(), np.array([actual[n, 0], actual[n, 1], ref[2]]),
+                       touchdown * T, ds * T, ss * T, landed, i in variable)
+            for n, (i, (side, ref, touchdown, ds, ss, landed)) in
+            enumerate(zip(range(first, first + len(rows)), rows))]
 
 
 __all__ = ['WalkingMpc', 'MpcResult', 'Plan', 'TickReport', 'StepReport']

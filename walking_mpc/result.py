@@ -7,7 +7,8 @@ What one tick of :class:`~walking_mpc.mpc.WalkingMpc` returns: the plan and the 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, fields
+from typing import Callable
 
 import numpy as np
 
@@ -29,20 +30,54 @@ class StepReport:
     variable: bool
 
 
-@dataclass
 class Plan:
-    """The plan of one tick: ZMP, jerks, CoM and footsteps from sample k on."""
+    """
+    The plan of one tick: ZMP, jerks, CoM and footsteps from sample k on.
 
-    tick: int                        # sample k
-    time: float                      # [s] time of the state c_k
-    formulation: str
-    zmp: np.ndarray                  # (N, 2) z_{k+1..k+N}
-    zmp_now: np.ndarray              # (2,) C_z c_k
-    jerk: np.ndarray                 # (N, 2); jerk[0] is the command for [k, k+1]
-    com: np.ndarray                  # (N + 1, 3, 2) states c_k .. c_{k+N}
-    window: Window | None
-    footsteps: list = field(default_factory=list)            # StepReport around the window
-    foot_displacement: dict = field(default_factory=dict)    # step -> (2,) dF = S dV (8)
+    ``com`` (the rollout (5), (6)) and ``footsteps`` (reports of the steps around the window,
+    from a snapshot taken at the tick) are computed when first read.
+    """
+
+    __slots__ = ('tick', 'time', 'formulation', 'zmp', 'zmp_now', 'jerk', 'window',
+                 'foot_displacement', '_com', '_rollout', '_footsteps', '_reports')
+
+    def __init__(self, tick: int, time: float, formulation: str, zmp: np.ndarray,
+                 zmp_now: np.ndarray, jerk: np.ndarray, window: Window | None,
+                 rollout: Callable[[], np.ndarray], foot_displacement: dict | None = None):
+        self.tick = tick                  # sample k
+        self.time = time                  # [s] time of the state c_k
+        self.formulation = formulation
+        self.zmp = zmp                    # (N, 2) z_{k+1..k+N}
+        self.zmp_now = zmp_now            # (2,) C_z c_k
+        self.jerk = jerk                  # (N, 2); jerk[0] is the command for [k, k+1]
+        self.window = window
+        self.foot_displacement = {} if foot_displacement is None else foot_displacement
+        self._rollout = rollout           # () -> (N + 1, 3, 2) states c_k .. c_{k+N}
+        self._com = None
+        self._reports = None              # () -> list of StepReport
+        self._footsteps = None
+
+    @property
+    def com(self) -> np.ndarray:
+        """(N + 1, 3, 2) states c_k .. c_{k+N} [m, m/s, m/s^2]."""
+        if self._com is None:
+            self._com = self._rollout()
+        return self._com
+
+    @property
+    def footsteps(self) -> list:
+        """Return the reports (StepReport) of the steps around the window, as at the tick."""
+        if self._footsteps is None:
+            self._footsteps = [] if self._reports is None else self._reports()
+        return self._footsteps
+
+    def set_footsteps(self, reports: Callable[[], list]) -> None:
+        """Give the footstep reports as a function called when first read."""
+        self._reports = reports
+        self._footsteps = None
+
+    def __repr__(self) -> str:
+        return f'Plan(tick={self.tick}, formulation={self.formulation!r})'
 
 
 @dataclass
@@ -77,14 +112,19 @@ class MpcResult:
     report: TickReport
 
 
+PLAN_FIELDS = ('tick', 'time', 'formulation', 'zmp', 'zmp_now', 'jerk', 'com', 'window',
+               'footsteps', 'foot_displacement')
+
+
 def _read_through(part: str, name: str) -> property:
     return property(lambda self: getattr(getattr(self, part), name),
                     doc=f'``{part}.{name}``')
 
 
-for _part, _cls in (('plan', Plan), ('report', TickReport)):
-    for _f in fields(_cls):
-        setattr(MpcResult, _f.name, _read_through(_part, _f.name))
+for _name in PLAN_FIELDS:
+    setattr(MpcResult, _name, _read_through('plan', _name))
+for _f in fields(TickReport):
+    setattr(MpcResult, _f.name, _read_through('report', _f.name))
 MpcResult.fallback = _read_through('report', 'fallback')
 
 __all__ = ['MpcResult', 'Plan', 'TickReport', 'StepReport']

@@ -15,6 +15,7 @@ F_hat are the actual (adapted) positions of fixed steps and the references of va
 from __future__ import annotations
 
 from dataclasses import dataclass
+from operator import attrgetter
 
 import numpy as np
 
@@ -92,7 +93,7 @@ def theta_reference(j: int, n: int, profile: tuple, final: bool = False) -> floa
 def build_window(timeline: Timeline, tick: int, N: int, params: MpcParams,
                  adapt_feet: bool = True) -> Window:
     """
-    Describe the window of samples tick+1 .. tick+N.
+    Describe the window of samples tick+1 .. tick+N (one-shot; see :class:`WindowBuilder`).
 
     :param timeline: the walking timeline (steps with touch-down ticks).
     :param tick: current sample k.
@@ -101,59 +102,127 @@ def build_window(timeline: Timeline, tick: int, N: int, params: MpcParams,
     :param adapt_feet: whether unlanded steps may be variable.
     :return: the Window.
     """
-    T = timeline.sampling_period
-    phases = timeline.phases(tick, N + 1)
-    now = phases[0]
-    now_double = now[0] == 'double'
-    standing = now_double and now[4] == 0
-    profile = params.theta_profile
-    last_step = len(timeline.steps) - 1
-    # plain Python lists, one array each at the end: at N ~ 15 this beats NumPy scalar writes
-    kind, a_list, b_list, theta, ff = [], [], [], [], []
-    for k_, a, b, jj, n in phases[1:]:
-        a_list.append(a)
-        b_list.append(b)
-        if k_ == 'single':
-            kind.append(SINGLE)
-            theta.append(0.0)
-            ff.append(False)
+    return WindowBuilder(N, params).build(timeline, tick, adapt_feet)
+
+
+_timing = attrgetter('touchdown', 'ds_ticks', 'ds_start')
+
+
+@dataclass(frozen=True)
+class PhaseTable:
+    """
+    The phases of every tick t0 .. t0 + len - 1 of a timeline, as read-only arrays.
+
+    They depend only on the timeline's timing (touch-downs, double-support lengths and
+    restarts, number of steps), not on positions, so they are built once per timing change
+    and every window is a slice of them.
+    """
+
+    key: tuple
+    t0: int
+    kind: np.ndarray          # SINGLE | DOUBLE
+    step_a: np.ndarray
+    step_b: np.ndarray
+    theta: np.ndarray         # predefined theta (12) of DS samples, 0 in SS
+    weight_a: np.ndarray      # weight of step a in the centre (10): 1 - theta (DS) or 1
+    weight_b: np.ndarray      # weight of step b: theta (DS) or 0 (SS)
+    standing: np.ndarray      # bool: the open-ended standing DS (n = 0)
+
+    @classmethod
+    def build(cls, timeline: Timeline, key: tuple, t0: int, length: int,
+              profile: tuple) -> 'PhaseTable':
+        """Tabulate ``timeline.phases(t0, length)``."""
+        last_step = len(timeline.steps) - 1
+        kind, a_list, b_list, theta, standing = [], [], [], [], []
+        for support, a, b, j, n in timeline.phases(t0, length):
+            a_list.append(a)
+            b_list.append(b)
+            if support in ('single', SINGLE):
+                kind.append(SINGLE)
+                theta.append(0.0)
+                standing.append(False)
+            else:
+                kind.append(DOUBLE)
+                theta.append(theta_reference(j, n, profile, final=b == last_step))
+                standing.append(n == 0)
+        kind = np.array(kind, dtype=np.int8)
+        theta = np.array(theta)
+        wb = np.where(kind == SINGLE, 0.0, theta)
+        arrays = (kind, np.array(a_list), np.array(b_list), theta, 1.0 - wb, wb,
+                  np.array(standing))
+        for arr in arrays:
+            arr.flags.writeable = False
+        return cls(key, t0, *arrays)
+
+
+class WindowBuilder:
+    """
+    Build the windows of one MPC (horizon N, its parameters), tick after tick.
+
+    The phases come from a :class:`PhaseTable` rebuilt only when the timeline's timing
+    changes (checked each tick on the steps' touch-down, double-support length and restart);
+    per tick only the few steps the window covers are read (positions, yaw, side, variable).
+    """
+
+    def __init__(self, N: int, params: MpcParams):
+        self.N = N
+        self.params = params
+        self._table: PhaseTable | None = None
+
+    def table(self, timeline: Timeline, tick: int) -> PhaseTable:
+        """Return the phase table covering ticks ``tick`` .. ``tick + N`` of ``timeline``."""
+        steps = timeline.steps
+        key = (len(steps), tuple(map(_timing, steps)))
+        tab = self._table
+        N = self.N
+        if tab is None or tab.key != key or tick < tab.t0 or \
+                tick + N + 1 > tab.t0 + len(tab.kind):
+            # up to the end of the walk (then the standing DS) and at least 4 windows ahead
+            end = max(steps[-1].touchdown + steps[-1].ds_ticks, tick) + N + 1
+            length = max(end - tick, 4 * (N + 1))
+            tab = self._table = PhaseTable.build(timeline, key, tick, length,
+                                                 self.params.theta_profile)
+        return tab
+
+    def build(self, timeline: Timeline, tick: int, adapt_feet: bool = True) -> Window:
+        """Describe the window of samples tick+1 .. tick+N (see :func:`build_window`)."""
+        N = self.N
+        tab = self.table(timeline, tick)
+        i = tick - tab.t0
+        window = slice(i + 1, i + N + 1)
+        kind, a_arr, b_arr = tab.kind[window], tab.step_a[window], tab.step_b[window]
+        wa, wb = tab.weight_a[window], tab.weight_b[window]
+        if tab.kind[i] == DOUBLE:       # the F-F double support of Section III-B.1
+            ff = (kind == DOUBLE) & (a_arr == tab.step_a[i]) & (b_arr == tab.step_b[i])
         else:
-            kind.append(DOUBLE)
-            theta.append(theta_reference(jj, n, profile, final=b == last_step))
-            ff.append(now_double and a == now[1] and b == now[2])
-    steps = timeline.steps
-    lock_ticks = params.lock_time / T
-    first, last = min(a_list), max(b_list)
-    variable = []
-    nominal = {}
-    F = []                                   # nominal positions, indexed by step - first
-    yaws = []
-    step_yaw, step_side = {}, {}
-    for s in range(first, last + 1):
-        st = steps[s]
-        is_var = (adapt_feet and not st.landed and st.touchdown > tick
-                  and (st.touchdown - tick) > lock_ticks + 1e-9)
-        if is_var:
-            variable.append(s)
-            pos = st.ref[:2].copy()
-        else:
-            pos = st.actual.copy()
-        F.append(pos)
-        yaws.append(st.ref[2])
-        nominal[s] = pos
-        step_yaw[s] = st.yaw
-        step_side[s] = st.side
-    F = np.array(F)
-    a_arr = np.array(a_list)
-    b_arr = np.array(b_list)
-    kind = np.array(kind, dtype=np.int8)
-    theta = np.array(theta)
-    ia, ib = a_arr - first, b_arr - first
-    wb = np.where(kind == SINGLE, 0.0, theta)
-    wa = 1.0 - wb
-    centres = wa[:, None] * F[ia] + wb[:, None] * F[ib]
-    # Z^ref: references of variable steps, actual positions of fixed ones (= the nominal)
-    return Window(tick=tick, kind=kind, step_a=a_arr, step_b=b_arr, theta=theta,
-                  ff=np.array(ff), yaw=np.array(yaws)[ia], weight_a=wa, weight_b=wb,
-                  centres=centres, variable=variable, nominal=nominal, step_yaw=step_yaw,
-                  step_side=step_side, standing=standing)
+            ff = np.zeros(N, dtype=bool)
+        steps = timeline.steps
+        lock_ticks = self.params.lock_time / timeline.sampling_period
+        first, last = int(a_arr[0]), int(b_arr[-1])     # the phases move forward only
+        variable = []
+        nominal = {}
+        F = []                                   # nominal positions, indexed by step - first
+        yaws = []
+        step_yaw, step_side = {}, {}
+        for s in range(first, last + 1):
+            st = steps[s]
+            is_var = (adapt_feet and not st.landed and st.touchdown > tick
+                      and (st.touchdown - tick) > lock_ticks + 1e-9)
+            if is_var:
+                variable.append(s)
+                pos = st.ref[:2].copy()
+            else:
+                pos = st.actual.copy()
+            F.append(pos)
+            yaws.append(st.ref[2])
+            nominal[s] = pos
+            step_yaw[s] = st.yaw
+            step_side[s] = st.side
+        F = np.array(F)
+        ia, ib = a_arr - first, b_arr - first
+        centres = wa[:, None] * F[ia] + wb[:, None] * F[ib]
+        # Z^ref: references of variable steps, actual positions of fixed ones (= the nominal)
+        return Window(tick=tick, kind=kind, step_a=a_arr, step_b=b_arr,
+                      theta=tab.theta[window], ff=ff, yaw=np.array(yaws)[ia], weight_a=wa,
+                      weight_b=wb, centres=centres, variable=variable, nominal=nominal,
+                      step_yaw=step_yaw, step_side=step_side, standing=bool(tab.standing[i]))

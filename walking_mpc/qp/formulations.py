@@ -20,11 +20,11 @@ from __future__ import annotations
 import numpy as np
 
 from ..params import WalkingConfig
-from ..supports import sample_bounds
-from ..window import Window
+from ..supports import rectangles
+from ..window import SINGLE, Window
 from .objective import LmpcObjective
 from .qp import INF, Affine, Qp, new_version
-from .rows import support_rows
+from .rows import ff_rows, support_rows
 
 
 class Formulation:
@@ -77,6 +77,8 @@ class Bounded(Formulation):
         self._yaw = None                       # rotations of the current PQQ
         self._PQQ = np.zeros((2 * N, 2 * N))   # R^T H R, updated in place
         self._version = new_version()
+        d, ds = rectangles(config)             # d_z, d_z^s as (front, left, back, right)
+        self._d, self._ds = np.array(d.as_tuple()), np.array(ds.as_tuple())
 
     def _hessian(self, yaw: np.ndarray) -> np.ndarray:
         """R^T H R for rotations ``yaw`` (N,), updated only where ``yaw`` changed."""
@@ -117,26 +119,25 @@ class Bounded(Formulation):
         solver whether it changed.
         """
         N = self.N
-        yaw = np.where(win.ff, 0.0, win.yaw.astype(float))
+        has_ff = win.ff.any()
+        yaw = np.where(win.ff, 0.0, win.yaw) if has_ff else win.yaw
         PQQ = self._hessian(yaw)
         cos, sin = np.cos(yaw), np.sin(yaw)
-        gx, gy = g[:N], g[N:]
-        qQ = np.concatenate([cos * gx + sin * gy, -sin * gx + cos * gy])     # R^T g
+        # R^T g and the box centres R_j^T centre_j of (16), x rows then y rows
+        rot = np.concatenate([cos, sin, -sin, cos]).reshape(2, 2, N)    # rows of R_j^T
+        qQ = (rot[:, 0] * g[:N] + rot[:, 1] * g[N:]).ravel()
+        qc = (rot[:, 0] * win.centres[:, 0] + rot[:, 1] * win.centres[:, 1]).ravel()
         # box of each sample: R_j^T centre_j + [-back, -right] .. [front, left], eq. (16);
         # d_z in single support, d_z^s in double support; F-F samples are free (rows below)
-        bounds = sample_bounds(win, self.config)                          # (N, 4)
-        cx, cy = win.centres[:, 0], win.centres[:, 1]
-        qc0 = cos * cx + sin * cy
-        qc1 = -sin * cx + cos * cy
-        lb = np.concatenate([qc0 - bounds[:, 2], qc1 - bounds[:, 3]])
-        ub = np.concatenate([qc0 + bounds[:, 0], qc1 + bounds[:, 1]])
+        bounds = np.where((win.kind == SINGLE)[:, None], self._d, self._ds)      # (N, 4)
+        lb = qc - bounds[:, 2:].T.ravel()
+        ub = qc + bounds[:, :2].T.ravel()
         A = lo = hi = None
-        if win.ff.any():
+        if has_ff:
             ffi = np.flatnonzero(win.ff)
             lb[ffi] = lb[N + ffi] = -INF
             ub[ffi] = ub[N + ffi] = INF
-            rows = support_rows(win, self.config, None, ff_only=True)
-            A, lo, hi = rows.A_z, rows.lo, rows.hi
+            A, lo, hi = ff_rows(win, self.config, ffi)
         return Qp(PQQ, qQ, lb, ub, A, lo, hi, P_version=self._version, scale=False,
                   data=(cos, sin))
 

@@ -67,12 +67,10 @@ class LmpcObjective:
     def gradient(self, state: np.ndarray, zmp_ref: np.ndarray,
                  velocity_ref: np.ndarray | None = None) -> np.ndarray:
         """Compute g of (14) (2N,) for the state (3, 2), Z^ref (N, 2) and C'_ref (N, 2) or None."""
-        gx = self.Pc @ state[:, 0] - self.beta * zmp_ref[:, 0]
-        gy = self.Pc @ state[:, 1] - self.beta * zmp_ref[:, 1]
+        G = self.Pc @ state - self.beta * zmp_ref          # (N, 2): both axes at once
         if velocity_ref is not None:
-            gx = gx + self.Pvref @ velocity_ref[:, 0]
-            gy = gy + self.Pvref @ velocity_ref[:, 1]
-        return np.concatenate([gx, gy])
+            G += self.Pvref @ velocity_ref
+        return G.T.ravel()                                  # all x, then all y
 
     def jerk(self, Z: np.ndarray, state: np.ndarray) -> np.ndarray:
         """U = P_zu^-1 (Z - P_zs c_k) (N, 2) of a ZMP sequence Z (N, 2), from (4)."""

@@ -46,6 +46,22 @@ def t_matrix(win: Window, dv_steps) -> np.ndarray:
     return T
 
 
+def ff_rows(win: Window, config: WalkingConfig, ffi) -> tuple:
+    """Rows n_f^T z_j <= b_f of the F-F polygons of samples ``ffi``: A (m, 2N), lo, hi."""
+    N = win.N
+    blocks = [(j, normals, offsets) for j in ffi
+              for normals, offsets in ff_halfplanes(win, j, config)]
+    m = sum(len(offsets) for _, _, offsets in blocks)
+    A = np.zeros((m, 2 * N))
+    r = 0
+    for j, normals, offsets in blocks:
+        k = len(offsets)
+        A[r:r + k, j] = normals[:, 0]
+        A[r:r + k, N + j] = normals[:, 1]
+        r += k
+    return A, np.full(m, -INF), np.concatenate([offsets for _, _, offsets in blocks])
+
+
 def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None,
                  ff_only: bool = False) -> SupportRows:
     """
