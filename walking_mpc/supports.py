@@ -27,7 +27,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .geometry import Rectangle, convex_hull, halfplanes, inside_by_angles
+from .geometry import Rectangle, convex_hull, halfplanes
 from .params import WalkingConfig
 from .window import SINGLE, Window
 
@@ -57,14 +57,15 @@ def ff_halfplanes(win: Window, j: int, config: WalkingConfig) -> list[tuple]:
 def _ff_cached(win: Window, j: int, config: WalkingConfig):
     a, b = int(win.step_a[j]), int(win.step_b[j])
     m = config.mpc
-    return _ff_polygons(m.ff_mode, m.zmp_rectangle, m.ds_margin, m.theta_max,
+    return _ff_polygons(m.ff_mode, m.zmp_bounds, m.ds_margin, m.theta_max,
                         tuple(win.nominal[a]), tuple(win.nominal[b]),
                         float(win.step_yaw[a]), float(win.step_yaw[b]))
 
 
 @lru_cache(maxsize=64)
-def _ff_polygons(mode, d: Rectangle, margin, theta_max, Fa, Fb, ya, yb):
+def _ff_polygons(mode, zmp_bounds, margin, theta_max, Fa, Fb, ya, yb):
     """F-F polygons and their facets (read-only arrays; the F-F feet are fixed: cached)."""
+    d = Rectangle.from_bounds(zmp_bounds)
     Fa, Fb = np.array(Fa), np.array(Fb)
     delta = Fb - Fa
     if mode == 'theta':
@@ -134,12 +135,18 @@ def capture_point_margin(cp, positions: np.ndarray, yaws: np.ndarray,
     :param cp: (2,) capture point.
     :param positions: (m, 2) sole positions, ``yaws`` (m,) their yaws.
     """
-    corners = rectangle.corners_many(np.asarray(positions, dtype=float), np.asarray(yaws))
-    # inside the hull of the corners iff the angular gaps around cp are all < pi
-    if inside_by_angles(corners - cp):
-        return 0.0
-    normals, offsets = halfplanes(convex_hull(corners))     # outside (rare): the distance
-    return max(0.0, float(np.max(normals @ cp - offsets)))
+    positions = np.ascontiguousarray(positions, dtype=float)
+    yaws = np.ascontiguousarray(yaws, dtype=float)
+    normals, offsets = _hull_facets(positions.tobytes(), yaws.tobytes(), rectangle)
+    return max(0.0, float((normals @ cp - offsets).max()))
+
+
+@lru_cache(maxsize=16)
+def _hull_facets(positions: bytes, yaws: bytes, rectangle: Rectangle):
+    """Facets of the hull of the feet's rectangles (cached: the feet change once a step)."""
+    corners = rectangle.corners_many(np.frombuffer(positions).reshape(-1, 2),
+                                     np.frombuffer(yaws))
+    return halfplanes(convex_hull(corners))
 
 
 __all__ = ['support_polygons', 'ff_polygons', 'ff_halfplanes', 'sample_bounds', 'rectangles',

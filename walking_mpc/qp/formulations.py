@@ -146,7 +146,10 @@ class Bounded(Formulation):
         N = self.N
         cos, sin = qp.data
         Qx, Qy = x[:N], x[N:2 * N]
-        return np.stack([cos * Qx - sin * Qy, sin * Qx + cos * Qy], axis=1), {}
+        Z = np.empty((N, 2))
+        Z[:, 0] = cos * Qx - sin * Qy
+        Z[:, 1] = sin * Qx + cos * Qy
+        return Z, {}
 
     def jerk_variable(self, qp, state):
         """Q = R^T (P_zs c + P_zu U): M = R^T blkdiag(P_zu, P_zu), m = R^T P_zs c."""

@@ -47,19 +47,22 @@ def t_matrix(win: Window, dv_steps) -> np.ndarray:
 
 
 def ff_rows(win: Window, config: WalkingConfig, ffi) -> tuple:
-    """Rows n_f^T z_j <= b_f of the F-F polygons of samples ``ffi``: A (m, 2N), lo, hi."""
+    """
+    Rows n_f^T z_j <= b_f of the F-F polygons of samples ``ffi``: A (m, 2N), lo, hi.
+
+    Every F-F sample is in the same double support (the one at the window's start), so they
+    share one set of polygons.
+    """
     N = win.N
-    blocks = [(j, normals, offsets) for j in ffi
-              for normals, offsets in ff_halfplanes(win, j, config)]
-    m = sum(len(offsets) for _, _, offsets in blocks)
-    A = np.zeros((m, 2 * N))
-    r = 0
-    for j, normals, offsets in blocks:
-        k = len(offsets)
-        A[r:r + k, j] = normals[:, 0]
-        A[r:r + k, N + j] = normals[:, 1]
-        r += k
-    return A, np.full(m, -INF), np.concatenate([offsets for _, _, offsets in blocks])
+    normals, offsets = (np.concatenate(parts) for parts in
+                        zip(*ff_halfplanes(win, int(ffi[0]), config)))
+    k, f = len(offsets), len(ffi)
+    A = np.zeros((f * k, 2 * N))
+    rows = np.arange(f * k)
+    cols = np.repeat(ffi, k)
+    A[rows, cols] = np.tile(normals[:, 0], f)
+    A[rows, N + cols] = np.tile(normals[:, 1], f)
+    return A, np.full(f * k, -INF), np.tile(offsets, f)
 
 
 def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None,

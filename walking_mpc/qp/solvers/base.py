@@ -39,14 +39,13 @@ def check_solution(x, qp: Qp) -> float:
 
     Written independently of the backends so that no solver's word is trusted alone.
     """
-    if x is None or not np.all(np.isfinite(x)):
+    if x is None or not np.isfinite(x).all():
         return float('inf')
-    viol = max(0.0, float(np.max(qp.lb - x, initial=0.0)), float(np.max(x - qp.ub, initial=0.0)))
+    viol = max(0.0, (qp.lb - x).max(initial=0.0), (x - qp.ub).max(initial=0.0))
     if qp.has_rows:
         Ax = qp.A @ x
-        viol = max(viol, float(np.max(qp.lo - Ax, initial=0.0)),
-                   float(np.max(Ax - qp.hi, initial=0.0)))
-    return viol
+        viol = max(viol, (qp.lo - Ax).max(initial=0.0), (Ax - qp.hi).max(initial=0.0))
+    return float(viol)
 
 
 class Backend:
@@ -98,12 +97,12 @@ class Backend:
 
     def _accept(self, sol: QpSolution, qp: Qp) -> QpSolution:
         """Judge the solution on the unscaled problem: residual, found, status."""
-        if sol.x is None or not np.all(np.isfinite(sol.x)):
+        sol.residual = check_solution(sol.x, qp)
+        if sol.residual == float('inf'):         # no x or not finite
             sol.x = np.full(qp.n, np.nan) if sol.x is None else np.asarray(sol.x, dtype=float)
             if sol.status == 'solved':
                 sol.status = 'non_finite'
             sol.found = False
-        sol.residual = check_solution(sol.x, qp)
         if sol.found and sol.residual > self.feasibility_tol:
             sol.found, sol.status = False, 'inaccurate'
         return sol
