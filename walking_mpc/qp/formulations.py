@@ -224,23 +224,23 @@ class FootAdaptation(Formulation):
         self.name = self.norm = norm
         self.exact_penalty = norm in ('l1', 'linf')
         self.S = config.penalty.directions(norm)        # (2, s) of (8)
+        self._cache = {}                                # n_dv -> P, q, lb, ub, n_w, version
 
-    def build(self, win, state, g, velocity_ref=None) -> Qp:
-        """Variables [Z (2N), dV (s m_v), w (linf only)]."""
+    def _objective(self, n_dv: int) -> tuple:
+        """P, the constant part of q, lb of [Z, dV, w] for n_dv dV entries (cached per size)."""
+        cached = self._cache.get(n_dv)
+        if cached is not None:
+            return cached
         pen = self.config.penalty
-        rows = support_rows(win, self.config, self.S)
         N = self.N
         Hh = self.objective.Hh
-        n_dv = rows.s * len(rows.dv_steps)
         n_w = 1 if self.norm == 'linf' and n_dv else 0
         n = 2 * N + n_dv + n_w
         P = np.zeros((n, n))
         P[:N, :N] = Hh
         P[N:2 * N, N:2 * N] = Hh
         q = np.zeros(n)
-        q[:2 * N] = g
         lb = np.full(n, -INF)
-        ub = np.full(n, INF)
         iv = np.arange(2 * N, 2 * N + n_dv)
         if self.norm == 'l2':
             P[iv, iv] = pen.l2_mu                          # (18): mu/2 ||dF||^2
@@ -254,20 +254,34 @@ class FootAdaptation(Formulation):
                 P[-1, -1] = pen.linf_nu
                 q[-1] = pen.linf_xi
                 lb[-1] = 0.0
-        A = np.zeros((len(rows.lo), n))
-        A[:, :2 * N] = rows.A_z
-        A[:, 2 * N:2 * N + n_dv] = rows.A_dv
+        for arr in (P, q, lb):
+            arr.flags.writeable = False
+        cached = self._cache[n_dv] = (P, q, lb, np.full(n, INF), n_w, new_version())
+        return cached
+
+    def build(self, win, state, g, velocity_ref=None) -> Qp:
+        """Variables [Z (2N), dV (s m_v), w (linf only)]; P is shared between ticks."""
+        rows = support_rows(win, self.config, self.S)
+        N = self.N
+        n_dv = rows.s * len(rows.dv_steps)
+        P, q0, lb, ub, n_w, version = self._objective(n_dv)
+        n = len(q0)
+        q = q0.copy()
+        q[:2 * N] = g
+        A = np.zeros((len(rows.lo) + 2 * n_dv * n_w, n))
+        m = len(rows.lo)
+        A[:m, :2 * N] = rows.A_z
+        A[:m, 2 * N:2 * N + n_dv] = rows.A_dv
         lo, hi = rows.lo, rows.hi
         if n_w:   # (21): -w 1 <= dV <= w 1 as dV - w <= 0 and dV + w >= 0
-            extra = np.zeros((2 * n_dv, n))
-            extra[np.arange(n_dv), iv] = 1.0
-            extra[np.arange(n_dv), -1] = -1.0
-            extra[n_dv + np.arange(n_dv), iv] = 1.0
-            extra[n_dv + np.arange(n_dv), -1] = 1.0
-            A = np.vstack([A, extra])
+            iv = np.arange(2 * N, 2 * N + n_dv)
+            A[m + np.arange(n_dv), iv] = 1.0
+            A[m + np.arange(n_dv), -1] = -1.0
+            A[m + n_dv + np.arange(n_dv), iv] = 1.0
+            A[m + n_dv + np.arange(n_dv), -1] = 1.0
             lo = np.concatenate([lo, np.full(n_dv, -INF), np.zeros(n_dv)])
             hi = np.concatenate([hi, np.zeros(n_dv), np.full(n_dv, INF)])
-        return Qp(P, q, lb, ub, A, lo, hi, data=(rows.dv_steps, rows.s))
+        return Qp(P, q, lb, ub, A, lo, hi, P_version=version, data=(rows.dv_steps, rows.s))
 
     def decode(self, qp, x):
         """Z = x[:2N]; dF_i = S dV_i (8)."""

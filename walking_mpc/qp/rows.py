@@ -38,12 +38,10 @@ class SupportRows:
 
 def t_matrix(win: Window, dv_steps) -> np.ndarray:
     """T of (17): (N, m_v) weight of each variable step in each sample's centre."""
-    sa, sb = win.step_a, win.step_b
-    T = np.zeros((win.N, len(dv_steps)))
-    for i, v in enumerate(dv_steps):
-        T[:, i] = np.where(sa == v, win.weight_a, 0.0) + \
-            np.where((sb == v) & (sa != sb), win.weight_b, 0.0)
-    return T
+    dv = np.asarray(dv_steps, dtype=np.int64)[None, :]
+    sa, sb = win.step_a[:, None], win.step_b[:, None]
+    return np.where(sa == dv, win.weight_a[:, None], 0.0) + \
+        np.where((sb == dv) & (sa != sb), win.weight_b[:, None], 0.0)
 
 
 def ff_rows(win: Window, config: WalkingConfig, ffi) -> tuple:
@@ -65,8 +63,7 @@ def ff_rows(win: Window, config: WalkingConfig, ffi) -> tuple:
     return A, np.full(f * k, -INF), np.tile(offsets, f)
 
 
-def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None,
-                 ff_only: bool = False) -> SupportRows:
+def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> SupportRows:
     """
     Build the rows on Z and dV from the window.
 
@@ -74,75 +71,65 @@ def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None,
     F-F polygons (``supports.ff_polygons``), and the safety zones (13).
 
     :param S: direction matrix (2, s) of the variable feet, None for fixed feet.
-    :param ff_only: only the F-F rows (what the bounded formulation needs).
     """
     N = win.N
     dv_steps = list(win.variable) if S is not None else []
     s = S.shape[1] if S is not None else 0
-    dv_col = {st: i for i, st in enumerate(dv_steps)}
+    dv_col = {st: s * i for i, st in enumerate(dv_steps)}
     n_extra = s * len(dv_steps)
+    rect = np.flatnonzero(~win.ff)
+    ffi = np.flatnonzero(win.ff)
+    nr = len(rect)
+    ff = ff_rows(win, config, ffi) if len(ffi) else None
+    n_ff = 0 if ff is None else len(ff[1])
+    zones = [(st, st - 1) for st in dv_steps if st - 1 in win.nominal]
+    m = 2 * nr + n_ff + 2 * len(zones)
+    A_z = np.zeros((m, 2 * N))
+    A_dv = np.zeros((m, n_extra))
+    lo = np.empty(m)
+    hi = np.empty(m)
+    is_ff = np.zeros(m, dtype=bool)
     # rectangle rows (9), (12) of the samples that are not F-F, two per sample:
     # r^T (z_j - centre_j - sum_i T_ji S dV_i) in [-back, front] (r = R_j e_x) and
     # [-right, left] (r = R_j e_y)
-    rect = np.zeros(0, dtype=np.int64) if ff_only else np.flatnonzero(~win.ff)
-    nr = len(rect)
     ar = np.arange(nr)
     cos, sin = np.cos(win.yaw[rect]), np.sin(win.yaw[rect])
     bounds = sample_bounds(win, config)[rect]
-    Az_r = np.zeros((2 * nr, 2 * N))
-    Az_r[ar, rect] = cos
-    Az_r[ar, N + rect] = sin
-    Az_r[nr + ar, rect] = -sin
-    Az_r[nr + ar, N + rect] = cos
+    A_z[ar, rect] = cos
+    A_z[ar, N + rect] = sin
+    A_z[nr + ar, rect] = -sin
+    A_z[nr + ar, N + rect] = cos
     cen = win.centres[rect]
     offx = cos * cen[:, 0] + sin * cen[:, 1]
     offy = -sin * cen[:, 0] + cos * cen[:, 1]
-    lo_r = np.concatenate([offx - bounds[:, 2], offy - bounds[:, 3]])
-    hi_r = np.concatenate([offx + bounds[:, 0], offy + bounds[:, 1]])
-    Ae_r = np.zeros((2 * nr, n_extra))
+    lo[:nr], lo[nr:2 * nr] = offx - bounds[:, 2], offy - bounds[:, 3]
+    hi[:nr], hi[nr:2 * nr] = offx + bounds[:, 0], offy + bounds[:, 1]
     if dv_steps:
         rxS = cos[:, None] * S[0] + sin[:, None] * S[1]       # r_x^T S per sample
         ryS = -sin[:, None] * S[0] + cos[:, None] * S[1]
         T = t_matrix(win, dv_steps)[rect]                     # (17)
-        for i in range(len(dv_steps)):
-            Ae_r[:nr, s * i:s * (i + 1)] = -T[:, i, None] * rxS
-            Ae_r[nr:, s * i:s * (i + 1)] = -T[:, i, None] * ryS
-    rows_z, rows_e, lo, hi = [Az_r], [Ae_r], [lo_r], [hi_r]
-    is_ff = [np.zeros(2 * nr, dtype=bool)]
-    for j in np.flatnonzero(win.ff):       # F-F polygons (Section III-B.1)
-        for normals, offsets in ff_halfplanes(win, j, config):
-            k = len(offsets)               # n_f^T z_j <= b_f, one row per facet
-            rz = np.zeros((k, 2 * N))
-            rz[:, j] = normals[:, 0]
-            rz[:, N + j] = normals[:, 1]
-            rows_z.append(rz)
-            rows_e.append(np.zeros((k, n_extra)))
-            lo.append(np.full(k, -INF))
-            hi.append(offsets)
-            is_ff.append(np.ones(k, dtype=bool))
+        A_dv[:nr] = -(T[:, :, None] * rxS[:, None, :]).reshape(nr, n_extra)
+        A_dv[nr:2 * nr] = -(T[:, :, None] * ryS[:, None, :]).reshape(nr, n_extra)
+    r = 2 * nr
+    if ff is not None:                      # F-F polygons (Section III-B.1)
+        A_z[r:r + n_ff], lo[r:r + n_ff], hi[r:r + n_ff] = ff
+        is_ff[r:r + n_ff] = True
+        r += n_ff
     # safety zones (13) for each variable step relative to its predecessor
-    for st in dv_steps:
-        prev = st - 1
-        if prev not in win.nominal:
-            continue
+    for st, prev in zones:
         flo, fhi = safety_zone_box(config.gait, win.step_side[prev])
         yaw = float(win.step_yaw[prev])
         c, sn = np.cos(yaw), np.sin(yaw)
-        rel = win.nominal[st] - win.nominal[prev]
-        for axis, r in enumerate((np.array([c, sn]), np.array([-sn, c]))):
-            ce = np.zeros(n_extra)
-            col = s * dv_col[st]
-            ce[col:col + s] = r @ S
-            if prev in dv_col:
-                colp = s * dv_col[prev]
-                ce[colp:colp + s] = -(r @ S)
-            rows_z.append(np.zeros((1, 2 * N)))
-            rows_e.append(ce.reshape(1, -1))
-            lo.append(np.array([flo[axis] - r @ rel]))
-            hi.append(np.array([fhi[axis] - r @ rel]))
-            is_ff.append(np.array([False]))
-    return SupportRows(np.vstack(rows_z), np.vstack(rows_e), np.concatenate(lo),
-                       np.concatenate(hi), np.concatenate(is_ff), dv_steps, s)
+        Rt = np.array([[c, sn], [-sn, c]])                    # R_prev^T
+        RS = Rt @ S
+        rel = Rt @ (win.nominal[st] - win.nominal[prev])
+        A_dv[r:r + 2, dv_col[st]:dv_col[st] + s] = RS
+        if prev in dv_col:
+            A_dv[r:r + 2, dv_col[prev]:dv_col[prev] + s] = -RS
+        lo[r:r + 2] = flo - rel
+        hi[r:r + 2] = fhi - rel
+        r += 2
+    return SupportRows(A_z, A_dv, lo, hi, is_ff, dv_steps, s)
 
 
 __all__ = ['SupportRows', 't_matrix', 'support_rows']

@@ -65,6 +65,7 @@ class Backend:
         self.max_iterations = max_iterations
         self.feasibility_tol = max(1e-6, 10 * tolerance)
         self._P_version = None
+        self._scaled = None          # (D, D P D) of the last P handed over, Jacobi scaling
 
     def solve(self, qp: Qp, warm: ActiveSet | None = None,
               change: Affine | None = None) -> QpSolution:
@@ -85,11 +86,15 @@ class Backend:
         self._P_version = qp.P_version
         if not qp.scale:
             return self._accept(self._solve_raw(qp, warm, P_changed), qp)
-        Dg = 1.0 / np.sqrt(np.maximum(np.diag(qp.P), 1e-12))
-        scaled = Qp(qp.P * np.outer(Dg, Dg), qp.q * Dg, qp.lb / Dg, qp.ub / Dg,
+        if P_changed or self._scaled is None:
+            Dg = 1.0 / np.sqrt(np.maximum(np.diag(qp.P), 1e-12))
+            self._scaled = (Dg, qp.P * np.outer(Dg, Dg))
+        Dg, P_scaled = self._scaled
+        if qp.P_version < 0:
+            self._scaled = None
+        scaled = Qp(P_scaled, qp.q * Dg, qp.lb / Dg, qp.ub / Dg,
                     None if qp.A is None else qp.A * Dg, qp.lo, qp.hi)
-        self._P_version = None               # the scaled P is a new matrix every call
-        sol = self._solve_raw(scaled, warm, True)
+        sol = self._solve_raw(scaled, warm, P_changed)
         sol.x = sol.x * Dg
         if sol.z_box is not None:
             sol.z_box = sol.z_box / Dg
