@@ -320,7 +320,7 @@ class WalkingMpc:
             result = self._fallback(win, state, 'error', f'{type(exc).__name__}: {exc}')
         result.report.skipped = skipped
         self._finish(result, win, state)
-        if result.fallback and self.failures >= cfg.mpc.stop_after_failures and \
+        if not result.report.found and self.failures >= cfg.mpc.stop_after_failures and \
                 not self.stopping:
             self._stop_walking()
             result.report.message += (f'; {self.failures} consecutive failures: stopping '
@@ -348,15 +348,15 @@ class WalkingMpc:
         called.
         """
         timeout = self.config.mpc.fall_timeout
-        if not res.diverging:
+        if not res.report.diverging:
             self._diverging_since = None
             self.fallen = False
             return
         if self._diverging_since is None:
-            self._diverging_since = res.tick
+            self._diverging_since = res.plan.tick
         res.report.fallen = self.fallen
         if self.fallen or timeout <= 0.0 or \
-                (res.tick - self._diverging_since) * self.T + 1e-9 < timeout:
+                (res.plan.tick - self._diverging_since) * self.T + 1e-9 < timeout:
             return
         self.fallen = True
         self._hold_feet()
@@ -436,7 +436,7 @@ class WalkingMpc:
                 if sol_fixed.found and not qp_fixed.has_rows and sol_fixed.z_box is not None \
                 else None
             solve_time, iterations = sol_fixed.solve_time, sol_fixed.iterations
-            if sol_fixed.found:
+            if sol_fixed.found and form is not fixed:
                 found_fixed = fixed.decode(qp_fixed, sol_fixed.x)[0]
         if form is fixed:
             qp, sol = qp_fixed, sol_fixed
@@ -556,7 +556,7 @@ class WalkingMpc:
     def _finish(self, res: MpcResult, win: Window, state) -> None:
         """Adapt feet, report footsteps and divergence, remember the plan."""
         steps = self.timeline.steps
-        for st, dF in res.foot_displacement.items():
+        for st, dF in res.plan.foot_displacement.items():
             steps[st].actual = steps[st].ref[:2] + dF
         var = set(win.variable) if self.formulation.adapts_feet else set()
         first, last = int(win.step_a[0]), int(win.step_b[-1])
@@ -576,10 +576,10 @@ class WalkingMpc:
         outside = capture_point_margin(cp, snap[2][feet], yaws, self._rectangle)
         res.report.capture_point_error = outside
         res.report.diverging = outside > self.config.mpc.divergence_margin
-        if res.found:
+        if res.report.found:
             self.failures = 0
-        if res.found or self._last is not None:
-            if self._plans and self._plans[-1].tick >= res.tick:   # solved again
+        if res.report.found or self._last is not None:
+            if self._plans and self._plans[-1].tick >= res.plan.tick:   # solved again
                 self._plans.pop()
             self._plans.append(res.plan)
 
