@@ -29,11 +29,16 @@ def test_bench_json_structure(tmp_path):
     assert (15, 'bounded', 'daqp', 'cold') in combos
     assert (15, 'l1', 'quadprog', 'cold') in combos
     for r in data['results']:
-        for key in ('tick_ms', 'update_ms', 'solve_ms'):
+        keys = ('tick_ms', 'update_ms', 'solve_ms')
+        if (r['formulation'], r['backend']) == ('bounded', 'daqp'):
+            keys += ('bare_ms',)         # the bare daqp.solve of the same QP
+        for key in keys:
             assert set(r[key]) == {'median', 'p90', 'max'}
         assert r['samples'] >= r['instances'] > 0
         assert 0.0 <= r['success'] <= 1.0
     assert '| N | formulation |' in md.read_text()
+    assert '| N | tick | bare solve | tick / bare |' in md.read_text()
+    assert any('bare daqp.solve' in t['target'] for t in data['targets'])
 
 
 def test_bounded_equals_jerk_on_recorded_instances():

@@ -11,6 +11,9 @@ reference, l2 (18), l1 (20), linf (21)) and every backend (daqp, proxsuite, quad
 * ``tick``: wall time of ``step`` (window, QP update, solve, decoding, divergence check);
 * ``update``: building the QP from window and state (``MpcResult.update_time``);
 * ``solve``: the backend call(s) (``MpcResult.solve_time``), the bare solver cost;
+* ``bare`` (bounded on daqp): a bare ``daqp.solve`` of the same QP (16) right after each tick,
+  in the same run; the targets compare the tick with it (ratio) and the growth of the tick
+  from the smallest to the largest N (exponent of N);
 * ``warm``: one backend kept across ticks (daqp updates its workspace and keeps its active
   set); ``cold``: a fresh backend for every tick (daqp sets up from scratch). proxsuite and
   quadprog are re-initialised on every call by design, so they are measured cold only;
@@ -40,11 +43,43 @@ from walking_mpc.footsteps import straight_plan
 from walking_mpc.lipm import integrate
 from walking_mpc.mpc import WalkingMpc
 from walking_mpc.params import FORMULATIONS, SOLVERS, WalkingConfig
+from walking_mpc.qp.solvers import make_backend
 
 BACKENDS = SOLVERS
 PUSH_TICKS = (30, 34)         # push on [3.0, 3.4) s: the single support of step 5
-TARGETS = {'bounded_tick_ms': 0.1, 'bounded_tick_over_solve': 3.0, 'adaptive_tick_ms': 0.3,
-           'node_latency_ms': 1.0, 'ik_tick_ms': 1.0}
+TARGETS = {'bounded_tick_ms': 0.1, 'bounded_tick_over_bare': 12.0, 'adaptive_tick_ms': 0.3,
+           'node_latency_ms': 1.0, 'ik_tick_ms': 1.0, 'bounded_growth_exponent': 1.0}
+
+
+class RecordingBackend:
+    """A backend wrapper (``WalkingMpc(backend_factory=...)``) that keeps the QPs it solved."""
+
+    def __init__(self, backend):
+        self.backend = backend
+        self.wants_jerk_variable = backend.wants_jerk_variable
+        self.solved = []
+
+    def solve(self, qp, warm=None, change=None):
+        """Solve with the wrapped backend and remember ``qp``."""
+        self.solved.append(qp)
+        return self.backend.solve(qp, warm=warm, change=change)
+
+
+def bare_daqp_time(qp) -> float:
+    """Wall time [s] of one ``daqp.solve`` call (cold, no checks) on the QP as given."""
+    import daqp
+    n = qp.n
+    if qp.has_rows:
+        A = np.ascontiguousarray(qp.A)
+        bu = np.minimum(np.concatenate([qp.ub, qp.hi]), 1e20)
+        bl = np.maximum(np.concatenate([qp.lb, qp.lo]), -1e20)
+    else:
+        A = np.zeros((0, n))
+        bu, bl = np.minimum(qp.ub, 1e20), np.maximum(qp.lb, -1e20)
+    H = np.ascontiguousarray(qp.P)
+    t0 = time.perf_counter()
+    daqp.solve(H, qp.q, A, bu, bl)
+    return time.perf_counter() - t0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -123,22 +158,36 @@ def replay(instances: list[dict], formulation: str, backend: str, cold: bool,
     """
     Replay instances through ``WalkingMpc.step``; collect times, iterations and ZMPs.
 
-    :return: ``{'tick', 'update', 'solve': [s], 'iterations': [int], 'ok': [bool],
+    For ``bounded`` on daqp, ``bare`` is the time of a bare ``daqp.solve`` of the same QP (16)
+    right after each tick (:func:`bare_daqp_time`), the floor the tick is compared with.
+
+    :return: ``{'tick', 'update', 'solve', 'bare': [s], 'iterations': [int], 'ok': [bool],
         'zmp': {tick: (N, 2)}, 'instances': int}``.
     """
     cfg = make_config(len_of(instances), formulation, backend)
-    mpc = WalkingMpc(cfg)
-    out = {'tick': [], 'update': [], 'solve': [], 'iterations': [], 'ok': [], 'zmp': {},
-           'instances': 0}
+    backends = []
+
+    def factory(*args):
+        backends.append(RecordingBackend(make_backend(*args)))
+        return backends[-1]
+    mpc = WalkingMpc(cfg, backend_factory=factory)
+    bare = formulation == 'bounded' and backend == 'daqp'
+    out = {'tick': [], 'update': [], 'solve': [], 'bare': [], 'iterations': [], 'ok': [],
+           'zmp': {}, 'instances': 0}
     t_end = time.perf_counter() + budget
     for _ in range(max(1, repeats)):
         for inst in instances:
             if time.perf_counter() > t_end:
                 break
             mpc.restore(inst['timeline'], inst['tick'], cold=cold)
+            for b in backends:
+                b.solved.clear()
             t0 = time.perf_counter()
             res = mpc.step(inst['state'])
             elapsed = time.perf_counter() - t0
+            if bare:
+                out['bare'].append(sum(bare_daqp_time(qp) for b in backends
+                                       for qp in b.solved))
             out['tick'].append(elapsed)
             out['update'].append(res.update_time)
             out['solve'].append(res.solve_time)
@@ -230,8 +279,9 @@ def run_bench(ns=(15, 30, 60), repeats: int = 3, ticks: int = 80, budget: float 
                     row = {'N': N, 'formulation': f, 'backend': b, 'mode': mode,
                            'instances': r['instances'], 'samples': len(r['tick']),
                            'success': float(np.mean(r['ok'])) if r['ok'] else 0.0}
-                    for key in ('tick', 'update', 'solve'):
-                        row[key + '_ms'] = {k: v * 1e3 for k, v in _stats(r[key]).items()}
+                    for key in ('tick', 'update', 'solve', 'bare'):
+                        if r[key]:
+                            row[key + '_ms'] = {k: v * 1e3 for k, v in _stats(r[key]).items()}
                     row['iterations'] = {k: v for k, v in _stats(r['iterations']).items()}
                     row['zmp_error_vs_quadprog'] = zmp_error(r['zmp'], reference[f])
                     row['_zmp'] = r['zmp']
@@ -257,10 +307,11 @@ def run_bench(ns=(15, 30, 60), repeats: int = 3, ticks: int = 80, budget: float 
 
 def format_row(r: dict) -> str:
     """One terminal line of a result row."""
+    bare = f" bare {r['bare_ms']['median']:7.3f}" if 'bare_ms' in r else ''
     return (f"N={r['N']:<3d} {r['formulation']:<8s} {r['backend']:<9s} {r['mode']:<4s} "
             f"tick {r['tick_ms']['median']:8.3f} ms (p90 {r['tick_ms']['p90']:8.3f}) "
-            f"update {r['update_ms']['median']:7.3f} solve {r['solve_ms']['median']:8.3f} "
-            f"it {r['iterations']['median']:5.0f} ok {100 * r['success']:5.1f}% "
+            f"update {r['update_ms']['median']:7.3f} solve {r['solve_ms']['median']:8.3f}"
+            f"{bare} it {r['iterations']['median']:5.0f} ok {100 * r['success']:5.1f}% "
             f"err {r['zmp_error_vs_quadprog']:.1e} m  n={r['instances']}")
 
 
@@ -386,10 +437,12 @@ def check_targets(data: dict) -> list[dict]:
         out.append({'target': f'bounded tick <= 0.1 ms median (N={n0}, daqp warm)',
                     'value': tick, 'met': tick <= TARGETS['bounded_tick_ms'],
                     'combination': (n0, 'bounded', 'daqp', 'warm')})
-        ratio = tick / max(b0['solve_ms']['median'], 1e-12)
-        out.append({'target': 'bounded tick within 3x of the bare solver call',
-                    'value': ratio, 'met': ratio <= TARGETS['bounded_tick_over_solve'],
-                    'combination': (n0, 'bounded', 'daqp', 'warm')})
+        if 'bare_ms' in b0:
+            ratio = tick / max(b0['bare_ms']['median'], 1e-12)
+            out.append({'target': f'bounded tick <= 12x a bare daqp.solve of the same QP '
+                        f'(N={n0}, same run)', 'value': ratio,
+                        'met': ratio <= TARGETS['bounded_tick_over_bare'],
+                        'combination': (n0, 'bounded', 'daqp', 'warm')})
     for b in {r['backend'] for r in rows}:
         for N in ns:
             rb = _row(rows, N, 'bounded', b, 'cold')
@@ -414,8 +467,9 @@ def check_targets(data: dict) -> list[dict]:
             if lo and hi and lo['success'] > 0 and hi['success'] > 0:
                 exponent = float(np.log(hi['tick_ms']['median'] / lo['tick_ms']['median'])
                                  / np.log(ns[-1] / ns[0]))
-                out.append({'target': f'bounded growth <= O(N^2) ({b} {mode}, N {ns[0]}..'
-                            f'{ns[-1]}): exponent', 'value': exponent, 'met': exponent <= 2.0,
+                out.append({'target': f'bounded growth <= O(N) ({b} {mode}, N {ns[0]}..'
+                            f'{ns[-1]}): exponent of the median tick', 'value': exponent,
+                            'met': exponent <= TARGETS['bounded_growth_exponent'],
                             'combination': (ns[-1], 'bounded', b, mode)})
     node = data.get('node') or {}
     if node.get('available'):
@@ -464,6 +518,14 @@ def markdown_report(data: dict) -> str:
             f"{r['update_ms']['median']:.3f} | {r['solve_ms']['median']:.3f} | "
             f"{r['iterations']['median']:.0f} | {100 * r['success']:.0f} % | "
             f"{r['zmp_error_vs_quadprog']:.1e} |")
+    growth = [r for r in data['results'] if (r['formulation'], r['backend'], r['mode']) ==
+              ('bounded', 'daqp', 'warm') and 'bare_ms' in r]
+    if growth:
+        lines += ['', 'Bounded (16), daqp warm, against a bare `daqp.solve` of the same QP in the '
+                  'same run:', '', '| N | tick | bare solve | tick / bare |', '|---|---|---|---|']
+        lines += [f"| {r['N']} | {r['tick_ms']['median']:.3f} | {r['bare_ms']['median']:.3f} | "
+                  f"{r['tick_ms']['median'] / max(r['bare_ms']['median'], 1e-12):.1f} |"
+                  for r in growth]
     if data.get('cross'):
         lines += ['', '| N | backend | max dZ bounded vs jerk [m] |', '|---|---|---|']
         lines += [f"| {c['N']} | {c['backend']} | {c['bounded_vs_jerk_zmp']:.1e} |"
