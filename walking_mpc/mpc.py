@@ -102,6 +102,8 @@ class WalkingMpc:
                                             self.config)
         self._windows = WindowBuilder(self.N, self.config.mpc)
         self._rectangle = self.config.mpc.zmp_rectangle
+        self._directions = (self.config.penalty.directions('l1'),
+                            self.config.penalty.directions('linf'))
         self._fixed_feet = self.formulation if isinstance(self.formulation, Bounded) else \
             Bounded(self.objective, self.config)
 
@@ -487,15 +489,10 @@ class WalkingMpc:
         if not win.variable:          # no variable foot: nothing can move, the bounds are 0
             report.xi_bound_l1 = report.xi_bound_linf = 0.0
             return
-        Hh = self.objective.Hh
-        grad = np.stack([Hh @ Zfixed[:, 0], Hh @ Zfixed[:, 1]], axis=1) + \
-            np.stack([g[:self.N], g[self.N:]], axis=1)          # (H Z* + g)_j, (N, 2)
-        T = t_matrix(win, win.variable)                       # (17)
-        T[win.ff] = 0.0
-        G = T.T @ grad                                        # gradient per variable foot
-        pen = self.config.penalty
-        S1 = pen.directions('l1')
-        Sinf = pen.directions('linf')
+        grad = self.objective.Hh @ Zfixed + g.reshape(2, self.N).T    # (H Z* + g)_j, (N, 2)
+        T = t_matrix(win, win.variable)                               # (17)
+        G = T[~win.ff].T @ grad[~win.ff]                              # per variable foot
+        S1, Sinf = self._directions
         report.xi_bound_l1 = float(max(0.0, np.max(-(G @ S1))))
         report.xi_bound_linf = float(np.sum(np.abs(G @ Sinf)))
 

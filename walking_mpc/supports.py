@@ -40,8 +40,18 @@ def rectangles(config: WalkingConfig) -> tuple[Rectangle, Rectangle]:
 
 def sample_bounds(win: Window, config: WalkingConfig) -> np.ndarray:
     """(N, 4) (front, left, back, right) of each sample's rectangle: d_z in SS, d_z^s in DS."""
-    d, ds = (np.array(r.as_tuple()) for r in rectangles(config))
+    d, ds = _bound_arrays(config.mpc.zmp_bounds, config.mpc.ds_margin)
     return np.where((win.kind == SINGLE)[:, None], d, ds)
+
+
+@lru_cache(maxsize=8)
+def _bound_arrays(zmp_bounds: tuple, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """d_z and d_z^s as read-only (4,) arrays (front, left, back, right)."""
+    d = Rectangle.from_bounds(zmp_bounds)
+    out = np.array(d.as_tuple()), np.array(d.shrunk(margin).as_tuple())
+    for arr in out:
+        arr.flags.writeable = False
+    return out
 
 
 def ff_polygons(win: Window, j: int, config: WalkingConfig) -> list[np.ndarray]:

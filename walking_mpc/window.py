@@ -14,7 +14,7 @@ F_hat are the actual (adapted) positions of fixed steps and the references of va
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from operator import attrgetter
 
 import numpy as np
@@ -50,6 +50,7 @@ class Window:
     step_yaw: dict           # step index -> yaw of the step [rad] (steps of the window)
     step_side: dict          # step index -> 'left' | 'right'
     standing: bool           # the window starts in the open-ended standing DS
+    memo: dict = field(default_factory=dict, repr=False, compare=False)   # derived tables
 
     @property
     def zmp_ref(self) -> np.ndarray:

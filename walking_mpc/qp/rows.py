@@ -13,6 +13,7 @@ T_ji being the weight of variable step i in sample j's centre (1 in its single s
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -36,12 +37,23 @@ class SupportRows:
     s: int                  # directions per step (columns of S)
 
 
+@lru_cache(maxsize=8)
+def _safety_box(gait, side_prev: str) -> tuple:
+    """``footsteps.safety_zone_box`` (13), cached per gait and side."""
+    return safety_zone_box(gait, side_prev)
+
+
 def t_matrix(win: Window, dv_steps) -> np.ndarray:
-    """T of (17): (N, m_v) weight of each variable step in each sample's centre."""
-    dv = np.asarray(dv_steps, dtype=np.int64)[None, :]
-    sa, sb = win.step_a[:, None], win.step_b[:, None]
-    return np.where(sa == dv, win.weight_a[:, None], 0.0) + \
-        np.where((sb == dv) & (sa != sb), win.weight_b[:, None], 0.0)
+    """T of (17): (N, m_v) weight of each variable step in each sample's centre (read-only)."""
+    key = ('T', tuple(dv_steps))
+    T = win.memo.get(key)
+    if T is None:
+        dv = np.asarray(dv_steps, dtype=np.int64)[None, :]
+        sa, sb = win.step_a[:, None], win.step_b[:, None]
+        T = win.memo[key] = np.where(sa == dv, win.weight_a[:, None], 0.0) + \
+            np.where((sb == dv) & (sa != sb), win.weight_b[:, None], 0.0)
+        T.flags.writeable = False
+    return T
 
 
 def ff_rows(win: Window, config: WalkingConfig, ffi) -> tuple:
@@ -105,11 +117,10 @@ def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> Su
     lo[:nr], lo[nr:2 * nr] = offx - bounds[:, 2], offy - bounds[:, 3]
     hi[:nr], hi[nr:2 * nr] = offx + bounds[:, 0], offy + bounds[:, 1]
     if dv_steps:
-        rxS = cos[:, None] * S[0] + sin[:, None] * S[1]       # r_x^T S per sample
-        ryS = -sin[:, None] * S[0] + cos[:, None] * S[1]
-        T = t_matrix(win, dv_steps)[rect]                     # (17)
-        A_dv[:nr] = -(T[:, :, None] * rxS[:, None, :]).reshape(nr, n_extra)
-        A_dv[nr:2 * nr] = -(T[:, :, None] * ryS[:, None, :]).reshape(nr, n_extra)
+        rS = np.stack([cos[:, None] * S[0] + sin[:, None] * S[1],     # r_x^T S per sample
+                       -sin[:, None] * S[0] + cos[:, None] * S[1]])   # r_y^T S
+        T = t_matrix(win, dv_steps)[rect]                             # (17)
+        A_dv[:2 * nr] = -(T[None, :, :, None] * rS[:, :, None, :]).reshape(2 * nr, n_extra)
     r = 2 * nr
     if ff is not None:                      # F-F polygons (Section III-B.1)
         A_z[r:r + n_ff], lo[r:r + n_ff], hi[r:r + n_ff] = ff
@@ -117,7 +128,7 @@ def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> Su
         r += n_ff
     # safety zones (13) for each variable step relative to its predecessor
     for st, prev in zones:
-        flo, fhi = safety_zone_box(config.gait, win.step_side[prev])
+        flo, fhi = _safety_box(config.gait, win.step_side[prev])
         yaw = float(win.step_yaw[prev])
         c, sn = np.cos(yaw), np.sin(yaw)
         Rt = np.array([[c, sn], [-sn, c]])                    # R_prev^T
