@@ -477,7 +477,7 @@ class WalkingMpc:
         the pure box QP of unchanged size (F-F rows change the structure).
         """
         active = self._bounded_active
-        if active is None or qp.has_rows or len(active.lower) != qp.n or \
+        if active is None or qp.has_rows or len(active.state) != qp.n or \
                 not self.config.mpc.warm_start or self._last is None:
             return None
         N = self.N

@@ -63,19 +63,28 @@ class Affine:
 
 @dataclass
 class ActiveSet:
-    """Active bounds of a QP (bool arrays over the n variables), for a warm start."""
+    """Active bounds of a QP, for a warm start: ``state`` (n,) int8, -1 lower, +1 upper, 0 free."""
 
-    lower: np.ndarray
-    upper: np.ndarray
+    state: np.ndarray
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Bool (n,): the lower bound is active."""
+        return self.state < 0
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Bool (n,): the upper bound is active."""
+        return self.state > 0
 
     @classmethod
     def from_multipliers(cls, z_box: np.ndarray) -> 'ActiveSet':
         """Active set of bound multipliers in qpsolvers' signs (z_box < 0: lower bound)."""
-        return cls(z_box < 0, z_box > 0)
+        return cls(np.sign(z_box).astype(np.int8))
 
     def take(self, index: np.ndarray) -> 'ActiveSet':
         """Active set of the variables ``index`` (a shift in time, a reordering)."""
-        return ActiveSet(self.lower[index], self.upper[index])
+        return ActiveSet(self.state[index])
 
 
 __all__ = ['Qp', 'Affine', 'ActiveSet', 'INF', 'new_version']

@@ -39,12 +39,14 @@ def check_solution(x, qp: Qp) -> float:
 
     Written independently of the backends so that no solver's word is trusted alone.
     """
-    if x is None or not np.isfinite(x).all():
+    if x is None:
         return float('inf')
-    viol = max(0.0, (qp.lb - x).max(initial=0.0), (x - qp.ub).max(initial=0.0))
+    viol = np.maximum(qp.lb - x, x - qp.ub).max(initial=0.0)    # NaN in x propagates
     if qp.has_rows:
         Ax = qp.A @ x
-        viol = max(viol, (qp.lo - Ax).max(initial=0.0), (Ax - qp.hi).max(initial=0.0))
+        viol = max(viol, np.maximum(qp.lo - Ax, Ax - qp.hi).max(initial=0.0))
+    if not viol < float('inf'):             # NaN or inf in x: not a solution
+        return float('inf')
     return float(viol)
 
 

@@ -10,12 +10,12 @@ from .base import FINITE_INF, Backend, QpSolution
 
 # DAQP's constraint sense flags (bounds then rows)
 INACTIVE, ACTIVE_UPPER, ACTIVE_LOWER = 0, 1, 3
+_SENSE = np.array([ACTIVE_LOWER, INACTIVE, ACTIVE_UPPER], dtype=np.int32)   # by state + 1
 
 
 def sense_flags(warm: ActiveSet) -> np.ndarray:
     """DAQP sense array of an active set: 1 = active upper, 3 = active lower, 0 = inactive."""
-    return np.where(warm.upper, ACTIVE_UPPER,
-                    np.where(warm.lower, ACTIVE_LOWER, INACTIVE)).astype(np.int32)
+    return _SENSE[warm.state + 1]
 
 
 class DaqpBackend(Backend):
