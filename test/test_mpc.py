@@ -57,3 +57,46 @@ def test_divergence_flag_matches_an_independent_hull_test():
             assert res.capture_point_error == pytest.approx(dist, abs=1e-9)
         seen[inside] += 1
     assert seen[True] > 5 and seen[False] > 5      # both cases met along this walk
+
+
+def test_backend_factory_injects_the_solver_of_every_qp():
+    """``backend_factory`` builds the backends; the plan equals the default one's."""
+    from walking_mpc.qp.solvers import make_backend
+    made, solved = [], []
+
+    class Counting:
+        def __init__(self, backend):
+            self.backend, self.wants_jerk_variable = backend, backend.wants_jerk_variable
+
+        def solve(self, qp, warm=None, change=None):
+            solved.append(qp.n)
+            return self.backend.solve(qp, warm=warm, change=change)
+
+    def factory(*args):
+        made.append(args)
+        return Counting(make_backend(*args))
+    cfg = WalkingConfig().replace(mpc={'formulation': 'l1'})
+    plan = straight_plan(4, 0.04, cfg.gait)
+    a, b = WalkingMpc(cfg, plan, backend_factory=factory), WalkingMpc(cfg, plan)
+    for _ in range(12):
+        ra, rb = a.step(), b.step()
+        np.testing.assert_array_equal(ra.zmp, rb.zmp)
+    assert len(made) == 2 and made[0][0] == 'daqp'
+    assert len(solved) == 24              # l1: the fixed-feet (16) for V-E, then (20)
+
+
+def test_restore_continues_from_a_recorded_timeline():
+    """``restore(timeline, tick)`` then ``step`` gives the plan the live walk gave."""
+    cfg = WalkingConfig()
+    plan = straight_plan(6, 0.04, cfg.gait)
+    live = WalkingMpc(cfg, plan)
+    replay = WalkingMpc(cfg, plan)
+    state = None
+    for k in range(25):
+        recorded = live.timeline.copy()
+        res = live.step(state)
+        replay.restore(recorded, k, cold=k % 2 == 1)
+        again = replay.step(res.com[0])
+        np.testing.assert_allclose(again.zmp, res.zmp, atol=1e-9)
+        state = res.com[1]
+    assert replay.tick == live.tick
