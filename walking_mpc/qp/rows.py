@@ -12,6 +12,7 @@ T_ji being the weight of variable step i in sample j's centre (1 in its single s
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
@@ -105,20 +106,21 @@ def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> Su
     # r^T (z_j - centre_j - sum_i T_ji S dV_i) in [-back, front] (r = R_j e_x) and
     # [-right, left] (r = R_j e_y)
     ar = np.arange(nr)
-    cos, sin = np.cos(win.yaw[rect]), np.sin(win.yaw[rect])
+    yaw = win.yaw[rect]
+    cos, sin = np.cos(yaw), np.sin(yaw)
     bounds = sample_bounds(win, config)[rect]
     A_z[ar, rect] = cos
     A_z[ar, N + rect] = sin
     A_z[nr + ar, rect] = -sin
     A_z[nr + ar, N + rect] = cos
     cen = win.centres[rect]
-    offx = cos * cen[:, 0] + sin * cen[:, 1]
-    offy = -sin * cen[:, 0] + cos * cen[:, 1]
-    lo[:nr], lo[nr:2 * nr] = offx - bounds[:, 2], offy - bounds[:, 3]
-    hi[:nr], hi[nr:2 * nr] = offx + bounds[:, 0], offy + bounds[:, 1]
+    # rows of R_j^T for x then y: [cos, sin] and [-sin, cos]
+    rot = np.concatenate([cos, sin, -sin, cos]).reshape(2, 2, nr)
+    off = (rot[:, 0] * cen[:, 0] + rot[:, 1] * cen[:, 1]).ravel()     # R_j^T centre_j
+    lo[:2 * nr] = off - bounds[:, 2:].T.ravel()
+    hi[:2 * nr] = off + bounds[:, :2].T.ravel()
     if dv_steps:
-        rS = np.stack([cos[:, None] * S[0] + sin[:, None] * S[1],     # r_x^T S per sample
-                       -sin[:, None] * S[0] + cos[:, None] * S[1]])   # r_y^T S
+        rS = rot[:, 0, :, None] * S[0] + rot[:, 1, :, None] * S[1]    # r^T S per sample
         T = t_matrix(win, dv_steps)[rect]                             # (17)
         A_dv[:2 * nr] = -(T[None, :, :, None] * rS[:, :, None, :]).reshape(2 * nr, n_extra)
     r = 2 * nr
@@ -129,8 +131,8 @@ def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> Su
     # safety zones (13) for each variable step relative to its predecessor
     for st, prev in zones:
         flo, fhi = _safety_box(config.gait, win.step_side[prev])
-        yaw = float(win.step_yaw[prev])
-        c, sn = np.cos(yaw), np.sin(yaw)
+        yaw = win.step_yaw[prev]
+        c, sn = math.cos(yaw), math.sin(yaw)
         Rt = np.array([[c, sn], [-sn, c]])                    # R_prev^T
         RS = Rt @ S
         rel = Rt @ (win.nominal[st] - win.nominal[prev])
