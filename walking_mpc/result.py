@@ -80,7 +80,7 @@ class Plan:
         return f'Plan(tick={self.tick}, formulation={self.formulation!r})'
 
 
-@dataclass
+@dataclass(slots=True)
 class TickReport:
     """How the tick's plan was obtained: solver outcome, timings, divergence, bounds."""
 
@@ -104,7 +104,7 @@ class TickReport:
         return not self.found
 
 
-@dataclass
+@dataclass(slots=True)
 class MpcResult:
     """Outcome of one tick: :class:`Plan` and :class:`TickReport` (fields read through)."""
 

@@ -26,7 +26,7 @@ SINGLE = 0
 DOUBLE = 1
 
 
-@dataclass(kw_only=True)
+@dataclass(kw_only=True, slots=True)
 class Window:
     """
     Per-sample description of one preview window (arrays of length N).
@@ -215,9 +215,10 @@ class WindowBuilder:
             else:
                 pos = st.actual.copy()
             F.append(pos)
-            yaws.append(st.ref[2])
+            yaw = float(st.ref[2])
+            yaws.append(yaw)
             nominal[s] = pos
-            step_yaw[s] = st.yaw
+            step_yaw[s] = yaw
             step_side[s] = st.side
         F = np.array(F)
         ia, ib = a_arr - first, b_arr - first
