@@ -425,44 +425,43 @@ class WalkingMpc:
     def _solve(self, win, state, g, velocity_ref, t_start) -> MpcResult:
         """Window -> formulation.build -> backend.solve -> formulation.decode."""
         form, fixed = self.formulation, self._fixed_feet
-        found_fixed = None
-        solve_time, iterations = 0.0, 0
-        # the fixed-feet QP (16): the bounded formulation itself, and for l1/linf the problem
-        # whose optimum gives the Section V-E bounds on xi
-        if form is fixed or form.exact_penalty:
-            qp_fixed = fixed.build(win, state, g)
-            sol_fixed = self._bound_backend.solve(
-                qp_fixed, warm=self._shifted_active_set(qp_fixed),
-                change=self._jerk_variable(self._bound_backend, fixed, qp_fixed, state))
-            self._bounded_active = ActiveSet.from_multipliers(sol_fixed.z_box) \
-                if sol_fixed.found and not qp_fixed.has_rows and sol_fixed.z_box is not None \
-                else None
-            solve_time, iterations = sol_fixed.solve_time, sol_fixed.iterations
-            if sol_fixed.found and form is not fixed:
-                found_fixed = fixed.decode(qp_fixed, sol_fixed.x)[0]
-        if form is fixed:
-            qp, sol = qp_fixed, sol_fixed
-        else:
+        sols, Z_fixed = [], None
+        if form is fixed or form.exact_penalty:   # (16): itself, or the V-E bound's problem
+            qp, sol = self._solve_fixed_feet(win, state, g)
+            sols.append(sol)
+            if sol.found and form is not fixed:
+                Z_fixed = fixed.decode(qp, sol.x)[0]
+        if form is not fixed:
             qp = form.build(win, state, g, velocity_ref)
             sol = self._backend.solve(qp, change=self._jerk_variable(self._backend, form, qp,
                                                                      state))
-            solve_time += sol.solve_time
-            iterations += sol.iterations
+            sols.append(sol)
+        solve_time = sum(s.solve_time for s in sols)
         update_time = time.perf_counter() - t_start - solve_time
-        if not sol.found:
-            res = self._fallback(win, state, sol.status, f'solver {sol.status} (residual '
-                                 f'{sol.residual:.2e})')
-        else:
+        if sol.found:
             Z, dF = form.decode(qp, sol.x)
             res = self._result(win, state, Z, self.objective.jerk(Z, state),
                                TickReport(True, sol.status, residual=sol.residual))
             res.plan.foot_displacement = dF
-            # the Section V-E bounds concern l1/linf only: NaN ("not computed") otherwise
-            if form.exact_penalty and found_fixed is not None:
-                self._exact_penalty_bounds(res.report, win, found_fixed, g)
+            if form.exact_penalty and Z_fixed is not None:     # NaN (not computed) otherwise
+                self._exact_penalty_bounds(res.report, win, Z_fixed, g)
+        else:
+            res = self._fallback(win, state, sol.status, f'solver {sol.status} (residual '
+                                 f'{sol.residual:.2e})')
         rep = res.report
-        rep.solve_time, rep.update_time, rep.iterations = solve_time, update_time, iterations
+        rep.solve_time, rep.update_time = solve_time, update_time
+        rep.iterations = sum(s.iterations for s in sols)
         return res
+
+    def _solve_fixed_feet(self, win, state, g):
+        """Solve (16) warm from the shifted active set; keep its active set for the next tick."""
+        fixed, backend = self._fixed_feet, self._bound_backend
+        qp = fixed.build(win, state, g)
+        sol = backend.solve(qp, warm=self._shifted_active_set(qp),
+                            change=self._jerk_variable(backend, fixed, qp, state))
+        box_only = sol.found and not qp.has_rows and sol.z_box is not None
+        self._bounded_active = ActiveSet.from_multipliers(sol.z_box) if box_only else None
+        return qp, sol
 
     @staticmethod
     def _jerk_variable(backend, form, qp, state):
