@@ -516,7 +516,8 @@ class WalkingMpc:
         first = max(first, 0)
         last = len(steps) - 1 if last is None else min(last, len(steps) - 1)
         sel = steps[first:last + 1]
-        rows = [(s.side, s.ref, s.touchdown, s.ds_ticks, s.ss_ticks, s.landed) for s in sel]
+        rows = [(s.side, s.ref, s.touchdown, s.ds_ticks, s.ss_ticks, s.landed,
+                 getattr(s, 'initial', False)) for s in sel]
         return first, rows, np.array([s.actual for s in sel], dtype=float).reshape(-1, 2)
 
     def _result(self, win, state, Z, jerk, report: TickReport) -> MpcResult:
@@ -584,8 +585,8 @@ def _step_reports(snapshot: tuple, T: float, variable: set) -> list:
     """Build the StepReport objects of a :meth:`WalkingMpc._snapshot`."""
     first, rows, actual = snapshot
     return [StepReport(i, side, ref.copy(), np.array([actual[n, 0], actual[n, 1], ref[2]]),
-                       touchdown * T, ds * T, ss * T, landed, i in variable)
-            for n, (i, (side, ref, touchdown, ds, ss, landed)) in
+                       touchdown * T, ds * T, ss * T, landed, i in variable, initial)
+            for n, (i, (side, ref, touchdown, ds, ss, landed, initial)) in
             enumerate(zip(range(first, first + len(rows)), rows))]
 
 

@@ -28,6 +28,7 @@ class StepReport:
     ss_duration: float     # [s]
     landed: bool
     variable: bool
+    initial: bool = False  # on the ground before the timeline: touchdown_time is a placeholder
 
 
 class Plan:
