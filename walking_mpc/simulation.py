@@ -198,7 +198,7 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
             'com_acc': state[2].tolist(), 'zmp': zmp.tolist(), 'jerk': res.jerk[0].tolist(),
             'phase': support.name.lower(), 'support': sorted({int(a), int(b)})})
         log.ticks.append({
-            'tick': k, 't': t, 'status': res.status, 'ok': res.ok, 'fallback': res.fallback,
+            'tick': k, 't': t, 'status': res.status, 'ok': res.found, 'fallback': res.fallback,
             'iterations': res.iterations, 'solve_time': res.solve_time,
             'update_time': res.update_time, 'tick_time': tick_time,
             'diverging': res.diverging, 'capture_point_error': res.capture_point_error,

@@ -1,0 +1,148 @@
+"""
+The constraint rows of the ZMP and the foot variables, from a preview window.
+
+Rows are written two-sided: r^T (z_j - centre_j) in [-d_back, d_front] for the foot-frame x
+axis r = R_j e_x and [-d_right, d_left] for r = R_j e_y, i.e. D_z with d_z of Fig. 1 (the
+paper's D_z R^T z + d >= 0). With variable feet the centre moves with them through T of (17):
+
+    centre_j = centre_hat_j + sum_i T_ji S dV_i,
+
+T_ji being the weight of variable step i in sample j's centre (1 in its single support,
+1 - theta / theta in a double support from / to it, (10)).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+
+from ..footsteps import safety_zone_box
+from ..params import WalkingConfig
+from ..supports import ff_halfplanes, sample_bounds
+from ..window import Window
+from .qp import INF
+
+
+@dataclass
+class SupportRows:
+    """Rows lo <= A_z Z + A_dv dV <= hi of (9), (12), the F-F polygons and (13)."""
+
+    A_z: np.ndarray         # (m, 2N)
+    A_dv: np.ndarray        # (m, s m_v)
+    lo: np.ndarray          # (m,)
+    hi: np.ndarray          # (m,)
+    is_ff: np.ndarray       # (m,) bool: row of an F-F polygon
+    dv_steps: list          # variable steps, in the order of the dV blocks
+    s: int                  # directions per step (columns of S)
+
+
+@lru_cache(maxsize=8)
+def _safety_box(gait, side_prev: str) -> tuple:
+    """``footsteps.safety_zone_box`` (13), cached per gait and side."""
+    return safety_zone_box(gait, side_prev)
+
+
+def t_matrix(win: Window, dv_steps) -> np.ndarray:
+    """T of (17): (N, m_v) weight of each variable step in each sample's centre (read-only)."""
+    key = ('T', tuple(dv_steps))
+    T = win.memo.get(key)
+    if T is None:
+        dv = np.asarray(dv_steps, dtype=np.int64)[None, :]
+        sa, sb = win.step_a[:, None], win.step_b[:, None]
+        T = win.memo[key] = np.where(sa == dv, win.weight_a[:, None], 0.0) + \
+            np.where((sb == dv) & (sa != sb), win.weight_b[:, None], 0.0)
+        T.flags.writeable = False
+    return T
+
+
+def ff_rows(win: Window, config: WalkingConfig, ffi) -> tuple:
+    """
+    Rows n_f^T z_j <= b_f of the F-F polygons of samples ``ffi``: A (m, 2N), lo, hi.
+
+    Every F-F sample is in the same double support (the one at the window's start), so they
+    share one set of polygons.
+    """
+    N = win.N
+    normals, offsets = (np.concatenate(parts) for parts in
+                        zip(*ff_halfplanes(win, int(ffi[0]), config)))
+    k, f = len(offsets), len(ffi)
+    A = np.zeros((f * k, 2 * N))
+    rows = np.arange(f * k)
+    cols = np.repeat(ffi, k)
+    A[rows, cols] = np.tile(normals[:, 0], f)
+    A[rows, N + cols] = np.tile(normals[:, 1], f)
+    return A, np.full(f * k, -INF), np.tile(offsets, f)
+
+
+def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> SupportRows:
+    """
+    Build the rows on Z and dV from the window.
+
+    (9) in single support, (12) in double support (F-F, F-V and V-V through T of (17)), the
+    F-F polygons (``supports.ff_polygons``), and the safety zones (13).
+
+    :param S: direction matrix (2, s) of the variable feet, None for fixed feet.
+    """
+    N = win.N
+    dv_steps = list(win.variable) if S is not None else []
+    s = S.shape[1] if S is not None else 0
+    dv_col = {st: s * i for i, st in enumerate(dv_steps)}
+    n_extra = s * len(dv_steps)
+    rect = np.flatnonzero(~win.ff)
+    ffi = np.flatnonzero(win.ff)
+    nr = len(rect)
+    ff = ff_rows(win, config, ffi) if len(ffi) else None
+    n_ff = 0 if ff is None else len(ff[1])
+    zones = [(st, st - 1) for st in dv_steps if st - 1 in win.nominal]
+    m = 2 * nr + n_ff + 2 * len(zones)
+    A_z = np.zeros((m, 2 * N))
+    A_dv = np.zeros((m, n_extra))
+    lo = np.empty(m)
+    hi = np.empty(m)
+    is_ff = np.zeros(m, dtype=bool)
+    # rectangle rows (9), (12) of the samples that are not F-F, two per sample:
+    # r^T (z_j - centre_j - sum_i T_ji S dV_i) in [-back, front] (r = R_j e_x) and
+    # [-right, left] (r = R_j e_y)
+    ar = np.arange(nr)
+    yaw = win.yaw[rect]
+    cos, sin = np.cos(yaw), np.sin(yaw)
+    bounds = sample_bounds(win, config)[rect]
+    A_z[ar, rect] = cos
+    A_z[ar, N + rect] = sin
+    A_z[nr + ar, rect] = -sin
+    A_z[nr + ar, N + rect] = cos
+    cen = win.centres[rect]
+    # rows of R_j^T for x then y: [cos, sin] and [-sin, cos]
+    rot = np.concatenate([cos, sin, -sin, cos]).reshape(2, 2, nr)
+    off = (rot[:, 0] * cen[:, 0] + rot[:, 1] * cen[:, 1]).ravel()     # R_j^T centre_j
+    lo[:2 * nr] = off - bounds[:, 2:].T.ravel()
+    hi[:2 * nr] = off + bounds[:, :2].T.ravel()
+    if dv_steps:
+        rS = rot[:, 0, :, None] * S[0] + rot[:, 1, :, None] * S[1]    # r^T S per sample
+        T = t_matrix(win, dv_steps)[rect]                             # (17)
+        A_dv[:2 * nr] = -(T[None, :, :, None] * rS[:, :, None, :]).reshape(2 * nr, n_extra)
+    r = 2 * nr
+    if ff is not None:                      # F-F polygons (Section III-B.1)
+        A_z[r:r + n_ff], lo[r:r + n_ff], hi[r:r + n_ff] = ff
+        is_ff[r:r + n_ff] = True
+        r += n_ff
+    # safety zones (13) for each variable step relative to its predecessor
+    for st, prev in zones:
+        flo, fhi = _safety_box(config.gait, win.step_side[prev])
+        yaw = win.step_yaw[prev]
+        c, sn = math.cos(yaw), math.sin(yaw)
+        Rt = np.array([[c, sn], [-sn, c]])                    # R_prev^T
+        RS = Rt @ S
+        rel = Rt @ (win.nominal[st] - win.nominal[prev])
+        A_dv[r:r + 2, dv_col[st]:dv_col[st] + s] = RS
+        if prev in dv_col:
+            A_dv[r:r + 2, dv_col[prev]:dv_col[prev] + s] = -RS
+        lo[r:r + 2] = flo - rel
+        hi[r:r + 2] = fhi - rel
+        r += 2
+    return SupportRows(A_z, A_dv, lo, hi, is_ff, dv_steps, s)
+
+
+__all__ = ['SupportRows', 't_matrix', 'support_rows']

@@ -1,0 +1,131 @@
+"""
+What one tick of :class:`~walking_mpc.mpc.WalkingMpc` returns: the plan and the tick's report.
+
+``MpcResult.plan`` (:class:`Plan`) is what to execute and publish; ``MpcResult.report``
+(:class:`TickReport`) is how it was obtained. Their fields read through ``MpcResult`` too
+(``res.zmp`` is ``res.plan.zmp``, ``res.found`` is ``res.report.found``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+from typing import Callable
+
+import numpy as np
+
+from .window import Window
+
+
+@dataclass
+class StepReport:
+    """A footstep as reported in a result (reference and actual pose, timing)."""
+
+    index: int
+    side: str
+    ref: np.ndarray        # (3,) x, y, yaw
+    actual: np.ndarray     # (3,) x, y, yaw (yaw is not adapted)
+    touchdown_time: float  # [s]
+    ds_duration: float     # [s]
+    ss_duration: float     # [s]
+    landed: bool
+    variable: bool
+    initial: bool = False  # on the ground before the timeline: touchdown_time is a placeholder
+
+
+class Plan:
+    """
+    The plan of one tick: ZMP, jerks, CoM and footsteps from sample k on.
+
+    ``com`` (the rollout (5), (6)) and ``footsteps`` (reports of the steps around the window,
+    from a snapshot taken at the tick) are computed when first read.
+    """
+
+    __slots__ = ('tick', 'time', 'formulation', 'zmp', 'zmp_now', 'jerk', 'window',
+                 'foot_displacement', '_com', '_rollout', '_footsteps', '_reports')
+
+    def __init__(self, tick: int, time: float, formulation: str, zmp: np.ndarray,
+                 zmp_now: np.ndarray, jerk: np.ndarray, window: Window | None,
+                 rollout: Callable[[], np.ndarray], foot_displacement: dict | None = None):
+        self.tick = tick                  # sample k
+        self.time = time                  # [s] time of the state c_k
+        self.formulation = formulation
+        self.zmp = zmp                    # (N, 2) z_{k+1..k+N}
+        self.zmp_now = zmp_now            # (2,) C_z c_k
+        self.jerk = jerk                  # (N, 2); jerk[0] is the command for [k, k+1]
+        self.window = window
+        self.foot_displacement = {} if foot_displacement is None else foot_displacement
+        self._rollout = rollout           # () -> (N + 1, 3, 2) states c_k .. c_{k+N}
+        self._com = None
+        self._reports = None              # () -> list of StepReport
+        self._footsteps = None
+
+    @property
+    def com(self) -> np.ndarray:
+        """(N + 1, 3, 2) states c_k .. c_{k+N} [m, m/s, m/s^2]."""
+        if self._com is None:
+            self._com = self._rollout()
+        return self._com
+
+    @property
+    def footsteps(self) -> list:
+        """Return the reports (StepReport) of the steps around the window, as at the tick."""
+        if self._footsteps is None:
+            self._footsteps = [] if self._reports is None else self._reports()
+        return self._footsteps
+
+    def set_footsteps(self, reports: Callable[[], list]) -> None:
+        """Give the footstep reports as a function called when first read."""
+        self._reports = reports
+        self._footsteps = None
+
+    def __repr__(self) -> str:
+        return f'Plan(tick={self.tick}, formulation={self.formulation!r})'
+
+
+@dataclass(slots=True)
+class TickReport:
+    """How the tick's plan was obtained: solver outcome, timings, divergence, bounds."""
+
+    found: bool                      # QP solved and accepted (else the plan is a fallback)
+    status: str                      # the solver's status ('solved', 'max_iterations', ...)
+    message: str = ''                # why a fallback, a stop or a fall ('' otherwise)
+    solve_time: float = 0.0          # [s] backend call(s)
+    update_time: float = 0.0         # [s] building the QP
+    iterations: int = 0
+    residual: float = 0.0            # largest bound/row violation of the accepted solution
+    diverging: bool = False
+    fallen: bool = False             # diverging for mpc.fall_timeout: stand-still plan held
+    skipped: int = 0                 # samples skipped since the previous solve
+    capture_point_error: float = 0.0  # [m] capture point outside the hull of the window's supports
+    xi_bound_l1: float = float('nan')    # Section V-E bounds; NaN: not computed
+    xi_bound_linf: float = float('nan')
+
+    @property
+    def fallback(self) -> bool:
+        """Tell whether the plan is the previous one shifted (no accepted QP solution)."""
+        return not self.found
+
+
+@dataclass(slots=True)
+class MpcResult:
+    """Outcome of one tick: :class:`Plan` and :class:`TickReport` (fields read through)."""
+
+    plan: Plan
+    report: TickReport
+
+
+PLAN_FIELDS = ('tick', 'time', 'formulation', 'zmp', 'zmp_now', 'jerk', 'com', 'window',
+               'footsteps', 'foot_displacement')
+
+
+def _read_through(part: str, name: str) -> property:
+    return property(lambda self: getattr(getattr(self, part), name),
+                    doc=f'``{part}.{name}``')
+
+
+for _name in PLAN_FIELDS:
+    setattr(MpcResult, _name, _read_through('plan', _name))
+for _f in fields(TickReport):
+    setattr(MpcResult, _f.name, _read_through('report', _f.name))
+MpcResult.fallback = _read_through('report', 'fallback')
+
+__all__ = ['MpcResult', 'Plan', 'TickReport', 'StepReport']
