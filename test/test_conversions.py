@@ -1,14 +1,16 @@
 """
-Tests of :mod:`walking_mpc.nodes.conversions`: message conventions shared by the nodes.
+Tests of :mod:`walking_mpc.nodes.msgs`: message conventions shared by the nodes.
 
 No node is created: the conversions are pure functions of messages and core objects. Checked:
 times and quaternions, the footstep convention both ways (a core result written as
 ``footsteps/actual`` reads back as a plan the core accepts), malformed plans refused with a
-rule, the CoM trajectory read back by the simulator's own parser gives the core's jerks, the
-ZMP/acceleration relation, and the marker array.
+rule, the CoM trajectory read back by the plant's parser gives the core's jerks, the
+ZMP/acceleration relation, and the marker array. The buffers filled in place are compared with
+the independent writers of ``msgs_oracle`` (one message built from scratch per call).
 """
 import math
 
+import msgs_oracle as oracle
 import numpy as np
 import pytest
 
@@ -22,7 +24,7 @@ def config():
 
 
 def test_time_conversions_round_trip_and_normalise_negative_durations():
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     for t in (0, 1, 999_999_999, 1_000_000_000, 1234_567_890_123):
         assert conv.stamp_to_ns(conv.ns_to_stamp(t)) == t
@@ -35,7 +37,7 @@ def test_time_conversions_round_trip_and_normalise_negative_durations():
 
 @pytest.mark.parametrize('yaw', [0.0, 0.3, -1.2, math.pi - 1e-9, -math.pi + 1e-6])
 def test_yaw_quaternion_round_trip(yaw):
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     assert conv.quaternion_to_yaw(conv.yaw_to_quaternion(yaw)) == pytest.approx(yaw, abs=1e-9)
 
@@ -44,7 +46,7 @@ def test_yaw_quaternion_round_trip(yaw):
                                (0.0, 0.0, float('nan'), 1.0), (0.0, 0.0, 0.0, 0.0)])
 def test_non_yaw_quaternion_refused(q):
     from geometry_msgs.msg import Quaternion
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     with pytest.raises(ValueError):
         conv.quaternion_to_yaw(Quaternion(x=q[0], y=q[1], z=q[2], w=q[3]))
@@ -59,7 +61,7 @@ def forward_steps(gait, n=4):
 
 def test_plan_from_msg_reads_the_convention(config):
     from walking_mpc.footsteps import validate_plan
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     gait, T = config.gait, config.mpc.sampling_period
     steps = forward_steps(gait)
@@ -84,7 +86,7 @@ def test_plan_from_msg_reads_the_convention(config):
 
 
 def test_free_single_support_durations(config):
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     gait = config.gait
     msg = conv.footsteps_msg(forward_steps(gait, 3), 0, 0.0, 'world')
@@ -117,7 +119,7 @@ def _names(msg):
 
 
 def _too_soon(msg):
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
     msg.points[3].time_from_start = conv.ns_to_duration(
         conv.duration_to_ns(msg.points[2].time_from_start) + 100_000_000)
 
@@ -132,7 +134,7 @@ def _one_step(msg):
     (_tilted, 'structure'), (_names, 'structure'), (_too_soon, 'time'), (_one_step, 'length')])
 def test_malformed_plan_messages_raise_plan_error(config, corrupt, rule):
     from walking_mpc.exceptions import PlanError
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     msg = conv.footsteps_msg(forward_steps(config.gait), 0, 0.0, 'world')
     corrupt(msg)
@@ -144,7 +146,7 @@ def test_malformed_plan_messages_raise_plan_error(config, corrupt, rule):
 def test_footsteps_to_msg_starts_at_stance_feet_and_reads_back(config):
     from walking_mpc.footsteps import load_plan
     from walking_mpc.mpc import WalkingMpc
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
     from walking_mpc.params import find_config
 
     mpc = WalkingMpc(config, load_plan(find_config('plans/forward.yaml'), config.gait))
@@ -152,7 +154,8 @@ def test_footsteps_to_msg_starts_at_stance_feet_and_reads_back(config):
         res = mpc.step(None)
     stamp = 7 * conv.NS
     origin = stamp - conv.seconds_to_ns(res.time)
-    msg = conv.footsteps_to_msg(res.footsteps, stamp, origin, 'world', use_actual=True)
+    msg = conv.FootstepsBuffer(use_actual=True).fill(res.footsteps, stamp, origin, 'world')
+    assert msg == oracle.footsteps_to_msg(res.footsteps, stamp, origin, 'world', True)
     landed = [r.index for r in res.footsteps if r.landed]
     first = landed[-1] - 1
     assert len(msg.points) == len(res.footsteps) - first
@@ -173,26 +176,26 @@ def test_footsteps_to_msg_starts_at_stance_feet_and_reads_back(config):
         np.testing.assert_allclose(a, b, atol=1e-9)
 
 
-def test_com_trajectory_read_by_the_simulator_gives_the_core_jerks(config):
+def test_com_trajectory_read_by_the_plant_gives_the_core_jerks(config):
     from walking_mpc.mpc import WalkingMpc
-    from walking_mpc.nodes import conversions as conv
-    from walking_mpc.nodes.simulator import plan_from_msg
+    from walking_mpc.nodes import msgs as conv
 
     mpc = WalkingMpc(config)
     mpc.set_velocity_goal(0.05, 0.0, 0.0)
     res = mpc.step(None)
     res = mpc.step(None)
-    msg = conv.com_trajectory_msg(res.com, 10 * conv.NS, 'world', 0.1, 0.26)
+    msg = conv.ComTrajectoryBuffer(len(res.com)).fill(res.com, 10 * conv.NS, 'world', 0.1, 0.26)
+    assert msg == oracle.com_trajectory_msg(res.com, 10 * conv.NS, 'world', 0.1, 0.26)
     assert len(msg.points) == config.mpc.horizon_steps + 1
     assert msg.points[3].transforms[0].translation.z == 0.26
-    jp = plan_from_msg(msg, 'world')
+    jp = conv.jerk_plan_from_msg(msg, 'world')
     np.testing.assert_allclose(jp.jerks, res.jerk, atol=1e-6)
     np.testing.assert_array_equal(jp.times_ns, 10 * conv.NS + np.arange(16) * 100_000_000)
 
 
 def test_acceleration_from_zmp_inverts_the_lipm():
     from walking_mpc.lipm import zmp_from_state
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     state = np.array([[0.1, -0.02], [0.3, 0.1], [0.5, -0.7]])
     z = zmp_from_state(state, 0.26, 9.8)
@@ -204,7 +207,7 @@ def test_state_inputs_refuse_non_finite():
     from geometry_msgs.msg import PointStamped
     from nav_msgs.msg import Odometry
     from walking_mpc.exceptions import StateError
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     odom = Odometry()
     odom.twist.twist.linear.y = float('inf')
@@ -220,7 +223,7 @@ def test_markers(config):
     from visualization_msgs.msg import Marker
     from walking_mpc.footsteps import load_plan
     from walking_mpc.mpc import WalkingMpc
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
     from walking_mpc.params import find_config
 
     mpc = WalkingMpc(config, load_plan(find_config('plans/forward.yaml'), config.gait))
@@ -244,7 +247,7 @@ def test_markers(config):
 def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
     from walking_mpc.footsteps import load_plan
     from walking_mpc.mpc import WalkingMpc
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
     from walking_mpc.params import find_config
 
     plan = load_plan(find_config('plans/forward.yaml'), config.gait) if mode == 'plan' else None
@@ -261,12 +264,12 @@ def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
         T, c_z = (0.1, 0.26) if k < 30 else (0.2, 0.3)     # period and height changes apply
         frame = 'world' if k < 35 else 'odom'
         origin = now - conv.seconds_to_ns(res.time)
-        assert preview.fill(res.zmp, now, frame, T) == conv.path_msg(res.zmp, now, frame, T)
+        assert preview.fill(res.zmp, now, frame, T) == oracle.path_msg(res.zmp, now, frame, T)
         assert (trajectory.fill(res.com, now, frame, T, c_z)
-                == conv.com_trajectory_msg(res.com, now, frame, T, c_z))
+                == oracle.com_trajectory_msg(res.com, now, frame, T, c_z))
         for buf, use_actual in ((ref, False), (actual, True)):
             assert (buf.fill(res.footsteps, now, origin, frame)
-                    == conv.footsteps_to_msg(res.footsteps, now, origin, frame, use_actual))
+                    == oracle.footsteps_to_msg(res.footsteps, now, origin, frame, use_actual))
         if objects is None:
             objects = (preview.msg, trajectory.msg, trajectory.msg.points[0])
         # fixed-size messages are the same objects every tick (no per-tick allocation)
@@ -281,7 +284,7 @@ def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
 
 def test_fill_stamp_normalises_like_the_builders():
     from builtin_interfaces.msg import Duration, Time
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     for t_ns in (0, 1, conv.NS - 1, conv.NS, 12 * conv.NS + 345):
         assert conv.fill_stamp(Time(sec=9, nanosec=9), t_ns) == conv.ns_to_stamp(t_ns)

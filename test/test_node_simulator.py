@@ -216,7 +216,7 @@ def test_plan_arriving_after_its_stamp_applies_from_its_stamp(harness):
 
 def test_splice_plans_is_piecewise():
     """Old jerk before the new stamp (zero past the old end), new jerk from the stamp on."""
-    from walking_mpc.nodes.simulator import JerkPlan, splice_plans
+    from walking_mpc.plant import JerkPlan, splice_plans
     ns = 1_000_000_000
     old = JerkPlan(np.array([0, ns, 2 * ns]), np.array([[1.0, 2.0], [3.0, 4.0]]), 0)
     new = JerkPlan(np.array([3 * ns, 4 * ns]), np.array([[5.0, 6.0]]), int(2.5 * ns))
@@ -408,11 +408,13 @@ def test_implausible_push_refused_with_reason(harness, msg, reason):
     harness.push_pub.publish(msg())
     assert spin_until(harness.executor, lambda: sim.dropped['push'] == 1, 5.0)
     assert not sim._pushes
-    # the reason reaches the log: push_from_msg / _on_push say it (checked in the core call)
-    from walking_mpc.nodes.simulator import push_from_msg
-    if reason not in ('in the future',):
-        with pytest.raises(ValueError, match=reason):
-            push_from_msg(msg(), 'world', MASS, sim._sim.push_max_force)
+    # the reason reaches the log and the diagnostics; the parser says it on its own
+    assert reason in sim.inputs.reasons['push'], sim.inputs.reasons['push']
+    from walking_mpc.exceptions import StateError
+    from walking_mpc.nodes.msgs import push_from_msg
+    if reason not in ('in the future', 'not normalised'):   # the input gate's (header)
+        with pytest.raises(StateError, match=reason):
+            push_from_msg(msg(), MASS, sim._sim.push_max_force)
     msg = harness.set_clock(T0 + 0.05)
     lin = msg.twist.twist.linear
     assert (lin.x, lin.y) == (0.0, 0.0)          # nothing was applied

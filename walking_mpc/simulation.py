@@ -18,9 +18,10 @@ import numpy as np
 
 from .exceptions import StateError
 from .footsteps import FootstepPlan, straight_plan
-from .lipm import integrate, zmp_from_state
+from .lipm import zmp_from_state
 from .mpc import WalkingMpc
 from .params import WalkingConfig
+from .plant import advance, Disturbance, JerkPlan
 
 
 INITIAL_FEET = 2      # timeline steps 0 and 1: the stance feet at the start, down before t = 0
@@ -56,6 +57,12 @@ class Push:
         """Sub-interval of [t0, t1] during which the push acts, or None."""
         a, b = max(t0, self.start), min(t1, self.start + self.duration)
         return (a, b) if b > a + 1e-12 else None
+
+    def disturbance(self, mass: float) -> Disturbance:
+        """The push as the plant integrates it: F / m [m/s^2] over [start, start + duration)."""
+        start_ns = int(round(self.start * 1e9))
+        return Disturbance(start_ns, start_ns + int(round(self.duration * 1e9)),
+                           np.array([self.fx, self.fy]) / mass)
 
 
 @dataclass
@@ -131,17 +138,12 @@ class SimulationLog:
 
 def plant_step(state: np.ndarray, jerk: np.ndarray, t0: float, T: float, push: Push | None,
                mass: float) -> np.ndarray:
-    """Integrate the plant over [t0, t0 + T], splitting exactly at the push boundaries."""
-    cuts = [t0, t0 + T]
-    if push is not None:
-        cuts += [c for c in (push.start, push.start + push.duration) if t0 < c < t0 + T]
-    cuts = sorted(cuts)
-    for a, b in zip(cuts[:-1], cuts[1:]):
-        extra = None
-        if push is not None and push.overlap(a, b) is not None:
-            extra = np.array([push.fx, push.fy]) / mass
-        state = integrate(state, jerk, b - a, extra)
-    return state
+    """Integrate the plant over [t0, t0 + T] with one jerk and the push (:func:`plant.advance`)."""
+    t0_ns = int(round(t0 * 1e9))
+    t1_ns = t0_ns + int(round(T * 1e9))
+    plan = JerkPlan(np.array([t0_ns, t1_ns], dtype=np.int64), np.asarray(jerk, dtype=float)[None])
+    pushes = () if push is None else (push.disturbance(mass),)
+    return advance(state, t0_ns, t1_ns, plan, pushes)
 
 
 def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,

@@ -43,28 +43,34 @@ feet brings it back), the robot has fallen: the integration stops, the fall is l
 """
 from __future__ import annotations
 
-from collections import deque
 import dataclasses
-import math
 from dataclasses import dataclass
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.time import Time
 from std_msgs.msg import Empty
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-from walking_mpc.exceptions import ConfigError
-from walking_mpc.lipm import integrate, zmp_from_state
+from walking_mpc.exceptions import ConfigError, StateError
+from walking_mpc.lipm import zmp_from_state
 from walking_mpc.nodes import ros_params, spin_node
-from walking_mpc.nodes.conversions import checked_stamp_ns
+from walking_mpc.nodes.input_gate import InputGate
+from walking_mpc.nodes.msgs import com as com_msgs
+from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK
+from walking_mpc.nodes.msgs.time import seconds_to_ns
 from walking_mpc.params import _Validated, param, WalkingConfig
+from walking_mpc.plant import (advance, capture_point_distance, Disturbance,  # noqa: F401
+                               JerkPlan, LipmPlant, splice_plans)
+
+#: Former names, kept for importers: the plant is :mod:`walking_mpc.plant`, the reader
+#: :func:`walking_mpc.nodes.msgs.com.jerk_plan_from_msg`.
+plan_from_msg = com_msgs.jerk_plan_from_msg
 
 NODE_NAME = 'lipm_simulator'
 WARN_PERIOD = 1.0  # [s] throttle of the dropped-message warnings
@@ -124,164 +130,6 @@ def simulator_specs() -> list[ros_params.Spec]:
 SPECS: list[ros_params.Spec] = simulator_specs()
 
 
-@dataclass
-class JerkPlan:
-    """
-    Piecewise-constant jerk of a CoM plan.
-
-    ``times_ns`` (K,) are absolute knot times [ns]; ``jerks`` (K - 1, 2) the jerk [m/s^3] on
-    [t_j, t_{j+1}).
-    """
-
-    times_ns: np.ndarray
-    jerks: np.ndarray
-    stamp_ns: int | None = None  # [ns] header.stamp: the plan applies from here on
-
-    def jerk_at(self, t_ns: float) -> np.ndarray:
-        """
-        Jerk of the segment covering ``t_ns``; zero outside the plan.
-
-        :param t_ns: Absolute time [ns].
-        :return: Jerk (2,).
-        """
-        if t_ns < self.times_ns[0] or t_ns >= self.times_ns[-1]:
-            return np.zeros(2)
-        j = int(np.searchsorted(self.times_ns, t_ns, side='right')) - 1
-        return self.jerks[j]
-
-
-def plan_from_msg(msg: MultiDOFJointTrajectory, frame_id: str) -> JerkPlan:
-    """
-    Check a ``com_trajectory`` message and extract its jerk profile.
-
-    :param msg: The trajectory.
-    :param frame_id: The expected ``header.frame_id``.
-    :return: The plan.
-    :raises ValueError: If the frame, joint names, sizes, times or values are wrong.
-    """
-    if msg.header.frame_id != frame_id:
-        raise ValueError(f'frame {msg.header.frame_id!r} is not {frame_id!r}')
-    if list(msg.joint_names) != ['com']:
-        raise ValueError(f'joint_names {list(msg.joint_names)} is not [\'com\']')
-    if len(msg.points) < 2:
-        raise ValueError('needs at least 2 points')
-    stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-    times, accs = [], []
-    for k, point in enumerate(msg.points):
-        if not point.transforms or not point.accelerations:
-            raise ValueError(f'point {k} lacks a transform or an acceleration')
-        tr = point.transforms[0].translation
-        values = [tr.x, tr.y, tr.z]
-        if point.velocities:
-            lin = point.velocities[0].linear
-            values += [lin.x, lin.y, lin.z]
-        acc = point.accelerations[0].linear
-        values += [acc.x, acc.y, acc.z]
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError(f'point {k} has non-finite values')
-        times.append(stamp + point.time_from_start.sec * 1_000_000_000
-                     + point.time_from_start.nanosec)
-        accs.append((acc.x, acc.y))
-    times_ns = np.array(times, dtype=np.int64)
-    dt = np.diff(times_ns)
-    if np.any(dt <= 0):
-        raise ValueError('time_from_start must be strictly increasing')
-    accs_arr = np.array(accs, dtype=float)
-    jerks = np.diff(accs_arr, axis=0) / (dt[:, None] * 1e-9)
-    return JerkPlan(times_ns, jerks, stamp)
-
-
-def splice_plans(old: JerkPlan | None, new: JerkPlan, start_ns: int | None = None) -> JerkPlan:
-    """
-    Piecewise plan: ``old`` before the new plan's stamp s, ``new`` from s on.
-
-    The jerk of the result is ``old.jerk_at(t)`` for t < s and ``new.jerk_at(t)`` for t >= s
-    (each zero outside its own knots). Its knots are the old knots before s, s itself and the
-    new knots after s, so every segment has one constant jerk and the integration split at
-    the knots stays exact. Old knots before ``start_ns`` (already integrated) are dropped.
-
-    :param old: The plan in force, or None (zero jerk before s).
-    :param new: The plan just received; s = ``new.stamp_ns`` (default its first knot).
-    :param start_ns: Time [ns] from which the result is needed (the last tick), or None.
-    :return: The spliced plan, with ``stamp_ns`` = s.
-    """
-    s = int(new.times_ns[0] if new.stamp_ns is None else new.stamp_ns)
-    if old is None:
-        return new
-    lo = s if start_ns is None else min(int(start_ns), s)
-    before = [int(t) for t in old.times_ns if lo <= t < s]
-    if start_ns is not None and start_ns < s and (not before or before[0] > start_ns):
-        before.insert(0, int(start_ns))   # the old segment covering the last tick
-    after = [int(t) for t in new.times_ns if t > s]
-    knots = before + [s] + after
-    if len(knots) < 2:
-        return new
-    times_ns = np.array(knots, dtype=np.int64)
-    mids = 0.5 * (times_ns[:-1] + times_ns[1:])
-    jerks = np.array([old.jerk_at(m) if m < s else new.jerk_at(m) for m in mids])
-    return JerkPlan(times_ns, jerks.reshape(-1, 2), s)
-
-
-def push_from_msg(msg: WrenchStamped, frame_id: str, mass: float,
-                  max_force: float = math.inf) -> np.ndarray:
-    """
-    Check a ``push`` message and convert its force to an acceleration F / m.
-
-    :param msg: The wrench; only force x, y act on the LIPM (force z and the torque are
-        checked, then ignored).
-    :param frame_id: The expected ``header.frame_id``.
-    :param mass: Robot mass m [kg].
-    :param max_force: Plausibility bound on |F| (x, y, z) [N].
-    :return: Acceleration (2,) [m/s^2].
-    :raises ValueError: If the frame is wrong, the stamp is not normalised, the force or the
-        torque is not finite, or |F| exceeds ``max_force``.
-    """
-    if msg.header.frame_id != frame_id:
-        raise ValueError(f'frame {msg.header.frame_id!r} is not {frame_id!r}')
-    checked_stamp_ns(msg.header.stamp)          # StateError is a ValueError
-    f, m = msg.wrench.force, msg.wrench.torque
-    if not all(math.isfinite(v) for v in (f.x, f.y, f.z)):
-        raise ValueError('force is not finite')
-    if not all(math.isfinite(v) for v in (m.x, m.y, m.z)):
-        raise ValueError('torque is not finite')
-    norm = math.sqrt(f.x * f.x + f.y * f.y + f.z * f.z)
-    if norm > max_force:
-        raise ValueError(f'|force| {norm:.6g} N exceeds push_max_force {max_force:g} N')
-    return np.array([f.x, f.y]) / mass
-
-
-def advance(state: np.ndarray, t0_ns: int, t1_ns: int, plan: JerkPlan | None,
-            pushes: list[tuple[int, int, np.ndarray]]) -> np.ndarray:
-    """
-    Integrate the LIPM exactly from ``t0_ns`` to ``t1_ns``.
-
-    The interval is split at plan knots and push edges, so jerk and push are constant on each
-    piece and :func:`walking_mpc.lipm.integrate` is exact.
-
-    :param state: (3, 2) state at ``t0_ns``: rows position, velocity, acceleration.
-    :param t0_ns: Start time [ns].
-    :param t1_ns: End time [ns], >= ``t0_ns``.
-    :param plan: Jerk plan, or None (zero jerk).
-    :param pushes: ``[(start_ns, end_ns, acceleration (2,))]``.
-    :return: (3, 2) state at ``t1_ns``.
-    """
-    cuts = {t0_ns, t1_ns}
-    if plan is not None:
-        cuts.update(int(t) for t in plan.times_ns if t0_ns < t < t1_ns)
-    for start, end, _ in pushes:
-        cuts.update(t for t in (start, end) if t0_ns < t < t1_ns)
-    edges = sorted(cuts)
-    for a, b in zip(edges[:-1], edges[1:]):
-        mid = 0.5 * (a + b)
-        jerk = plan.jerk_at(mid) if plan is not None else np.zeros(2)
-        extra = np.zeros(2)
-        for start, end, acc in pushes:
-            if start <= mid < end:
-                extra += acc
-        state = integrate(state, jerk, (b - a) * 1e-9, extra)
-    return state
-
-
 class LipmSimulator(Node):
     """LIPM plant in the loop: plan jerk in, CoM state and measured ZMP out."""
 
@@ -302,38 +150,51 @@ class LipmSimulator(Node):
             {k: v for k, v in values.items() if k.startswith('lipm.')}).lipm
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        self._state = np.zeros((3, 2))
-        self._state[0] = self._sim.initial_com
-        self._t_ns: int | None = None
-        self._plan: JerkPlan | None = None
-        self._pushes: list[tuple[int, int, np.ndarray]] = []
-        self._history: deque[tuple[int, np.ndarray]] = deque()  # (t [ns], (3, 2) state)
-        self.dropped = {'com_trajectory': 0, 'push': 0}
+        self.plant = LipmPlant(self._sim.initial_com, HISTORY_DURATION)
+        self.inputs = InputGate(self._sim.frame_id, None, self.get_logger(),
+                                ('com_trajectory', 'push'), ordered=False)
         self.replayed_plans = 0     # plans that arrived after their stamp had been integrated
         self.fallen_at: int | None = None   # ROS time [ns] of the fall, None while standing
         self.fall_reason = ''
         self.resets = 0
         self._ticks = 0
 
-        self._odom_pub = self.create_publisher(Odometry, 'com_state', 10)
-        self._zmp_pub = self.create_publisher(PointStamped, 'zmp_measured', 10)
+        self.outputs = {
+            'com_state': self.create_publisher(Odometry, 'com_state', 10),
+            'zmp_measured': self.create_publisher(PointStamped, 'zmp_measured', 10),
+            '/diagnostics': self.create_publisher(DiagnosticArray, '/diagnostics', 10),
+        }
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
                                  self._on_com_trajectory, 10)   # every plan, in order
         self.create_subscription(WrenchStamped, 'push', self._on_push, 10)
         self.create_subscription(Empty, 'reset', self._on_reset, 1)
-        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
-        self._odom = Odometry()
-        self._odom.header.frame_id = self._sim.frame_id
-        self._odom.child_frame_id = 'com'
-        self._odom.pose.pose.orientation.w = 1.0
-        self._zmp = PointStamped()
-        self._zmp.header.frame_id = self._sim.frame_id
+        self._odom, self._zmp = Odometry(), PointStamped()
+        self._diagnostics = DiagnosticsBuffer(f'{self.get_name()}: plant')
         self._timer = self.create_timer(self._sim.period / self._sim.substeps, self._on_tick)
 
+    # ------------------------------------------------------------------ read-only views
     @property
     def state(self) -> np.ndarray:
         """Copy of the current (3, 2) CoM state."""
-        return self._state.copy()
+        return self.plant.state.copy()
+
+    @property
+    def dropped(self) -> dict[str, int]:
+        """Dropped messages per input topic."""
+        return self.inputs.dropped
+
+    @property
+    def _plan(self) -> JerkPlan | None:
+        return self.plant.plan
+
+    @property
+    def _pushes(self) -> list:
+        return self.plant.pushes
+
+    @property
+    def fallen(self) -> bool:
+        """Tell whether the robot is down (integration stopped until a reset)."""
+        return self.fallen_at is not None
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         try:
@@ -347,151 +208,84 @@ class LipmSimulator(Node):
         self._sim, self._lipm = sim, lipm
         return SetParametersResult(successful=True)
 
-    def _drop(self, topic: str, reason: str) -> None:
-        self.dropped[topic] += 1
-        self.get_logger().warning(f'dropped {topic} message: {reason}',
-                                  throttle_duration_sec=WARN_PERIOD)
-
+    # ------------------------------------------------------------------ inputs
     def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+        now = self.get_clock().now().nanoseconds
+        if self.inputs.accept('com_trajectory', msg.header, now, aged=False) is None:
+            return
         try:
-            plan = plan_from_msg(msg, self._sim.frame_id)
-        except ValueError as exc:
-            self._drop('com_trajectory', str(exc))
+            plan = com_msgs.jerk_plan_from_msg(msg)
+        except StateError as exc:
+            self.inputs.drop('com_trajectory', str(exc))
             return
-        stamp = plan.stamp_ns
-        base = None
-        if self._t_ns is not None and stamp is not None and stamp < self._t_ns and \
-                self._sim.replay_late_plans:
-            base = next((h for h in reversed(self._history) if h[0] <= stamp), None)
-        if base is None:
-            self._plan = splice_plans(self._plan, plan, self._t_ns)
-            return
-        # the plan applies from its stamp: integrate again from the last tick before it
-        t_base, state = base
-        self._plan = splice_plans(self._plan, plan, t_base)
-        self._state = advance(state, t_base, self._t_ns, self._plan, self._pushes)
-        while self._history and self._history[-1][0] > t_base:
-            self._history.pop()
-        self._history.append((self._t_ns, self._state.copy()))
-        self.replayed_plans += 1
+        if self.plant.set_plan(plan, self._sim.replay_late_plans):
+            self.replayed_plans += 1
 
     def _on_push(self, msg: WrenchStamped) -> None:
         sim = self._sim
-        try:
-            acc = push_from_msg(msg, sim.frame_id, self._lipm.mass, sim.push_max_force)
-        except ValueError as exc:
-            self._drop('push', str(exc))
-            return
         now = self.get_clock().now().nanoseconds
-        start = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        ahead = (start - now) * 1e-9
-        if ahead > sim.push_future_tolerance:
-            self._drop('push', f'stamp {start * 1e-9:.3f} s is {ahead:.3f} s in the future '
-                       f'(now {now * 1e-9:.3f} s, push_future_tolerance '
-                       f'{sim.push_future_tolerance:g} s)')
+        start = self.inputs.accept('push', msg.header, now, aged=False,
+                                   future_tolerance=sim.push_future_tolerance)
+        if start is None:
             return
-        floor = self._t_ns if self._t_ns is not None else now
-        self._expire_pushes(max(floor, now))
-        if len(self._pushes) >= sim.push_max_pending:
-            self._drop('push', f'{len(self._pushes)} pushes pending or acting already '
-                       f'(push_max_pending)')
+        try:
+            acc = com_msgs.push_from_msg(msg, self._lipm.mass, sim.push_max_force)
+        except StateError as exc:
+            self.inputs.drop('push', str(exc))
             return
-        start = max(start, floor)
-        self._pushes.append((start, start + int(round(sim.push_duration * 1e9)), acc))
-
-    def _expire_pushes(self, now: int) -> None:
-        """Forget pushes that ended before the replay history (they can no longer act)."""
-        oldest = now - int(HISTORY_DURATION * 1e9)
-        self._pushes = [p for p in self._pushes if p[1] > oldest]
-
-    @property
-    def fallen(self) -> bool:
-        """Tell whether the robot is down (integration stopped until a reset)."""
-        return self.fallen_at is not None
+        floor = self.plant.t_ns if self.plant.t_ns is not None else now
+        self.plant.expire_pushes(max(floor, now))
+        if len(self.plant.pushes) >= sim.push_max_pending:
+            self.inputs.drop('push', f'{len(self.plant.pushes)} pushes pending or acting '
+                             'already (push_max_pending)')
+            return
+        start = max(start, floor)       # a zero or past stamp: from now
+        self.plant.add_push(Disturbance(start, start + seconds_to_ns(sim.push_duration), acc))
 
     def _on_reset(self, msg: Empty) -> None:
         """Restart standing at rest at ``initial_com``: no plan, no push, not fallen."""
-        self._state = np.zeros((3, 2))
-        self._state[0] = self._sim.initial_com
-        self._plan = None
-        self._pushes.clear()
-        self._history.clear()
-        self._t_ns = None
+        self.plant.reset(self._sim.initial_com)
         self.fallen_at, self.fall_reason = None, ''
         self.resets += 1
         self.get_logger().info(f'reset: standing at {list(self._sim.initial_com)}')
 
-    def _check_fall(self, now: int) -> None:
+    # ------------------------------------------------------------------ tick
+    def _on_tick(self) -> None:
+        now = self.get_clock().now().nanoseconds
+        if now == 0:
+            return  # simulated time not received yet
+        if self.fallen:
+            self.plant.t_ns = max(self.plant.t_ns, now)
+            self._publish()
+            return
+        if not self.plant.advance_to(now):
+            self.get_logger().warning('time jumped back: restarting the integration',
+                                      throttle_duration_sec=WARN_PERIOD)
         lp = self._lipm
-        c = self._state
-        xi = c[0] + c[1] / math.sqrt(lp.gravity / lp.com_height)
-        distance = float(np.hypot(*(xi - zmp_from_state(c, lp.com_height, lp.gravity))))
+        distance = capture_point_distance(self.plant.state, lp.com_height, lp.gravity)
         if distance > self._sim.fall_distance:
             self.fallen_at = now
             self.fall_reason = (f'fallen at t={now * 1e-9:.3f} s: capture point {distance:.3f} m '
                                 f'from the ZMP > fall_distance {self._sim.fall_distance} m; '
                                 'integration stopped (reset to restart)')
             self.get_logger().error(self.fall_reason)
-
-    def _on_tick(self) -> None:
-        now = self.get_clock().now().nanoseconds
-        if now == 0:
-            return  # simulated time not received yet
-        if self.fallen:
-            self._t_ns = max(self._t_ns, now)
-            self._publish()
-            return
-        if self._t_ns is None or now < self._t_ns:
-            if self._t_ns is not None:
-                self.get_logger().warning('time jumped back: restarting the integration',
-                                          throttle_duration_sec=WARN_PERIOD)
-                self._pushes.clear()
-            self._history.clear()
-            self._t_ns = now
-        else:
-            self._state = advance(self._state, self._t_ns, now, self._plan, self._pushes)
-            self._t_ns = now
-            oldest = now - int(HISTORY_DURATION * 1e9)
-            self._expire_pushes(now)
-            while self._history and self._history[0][0] < oldest:
-                self._history.popleft()
-        self._history.append((now, self._state.copy()))
-        self._check_fall(now)
         self._publish()
 
     def _publish(self) -> None:
-        stamp = Time(nanoseconds=self._t_ns).to_msg()
-        c = self._state
-        odom = self._odom
-        odom.header.stamp = stamp
-        odom.pose.pose.position.x = float(c[0, 0])
-        odom.pose.pose.position.y = float(c[0, 1])
-        odom.pose.pose.position.z = self._lipm.com_height
-        odom.twist.twist.linear.x = float(c[1, 0])
-        odom.twist.twist.linear.y = float(c[1, 1])
-        self._odom_pub.publish(odom)
-        z = zmp_from_state(c, self._lipm.com_height, self._lipm.gravity)
-        self._zmp.header.stamp = stamp
-        self._zmp.point.x = float(z[0])
-        self._zmp.point.y = float(z[1])
-        self._zmp_pub.publish(self._zmp)
+        t, frame, c = self.plant.t_ns, self._sim.frame_id, self.plant.state
+        lp = self._lipm
+        out = self.outputs
+        out['com_state'].publish(com_msgs.fill_com_odometry(self._odom, t, frame, c,
+                                                            lp.com_height))
+        z = zmp_from_state(c, lp.com_height, lp.gravity)
+        out['zmp_measured'].publish(com_msgs.fill_point(self._zmp, t, frame, z))
         self._ticks += 1
         if self.fallen or self._ticks % self._sim.substeps == 0:    # once per period
-            self._diagnostics_pub.publish(self._diagnostics(stamp))
-
-    def _diagnostics(self, stamp) -> DiagnosticArray:
-        status = DiagnosticStatus(name=f'{self.get_name()}: plant', hardware_id='walking_mpc')
-        if self.fallen:
-            status.level, status.message = DiagnosticStatus.ERROR, self.fall_reason
-        else:
-            status.level, status.message = DiagnosticStatus.OK, 'standing or walking'
-        values = {'fallen': self.fallen, 'resets': self.resets,
-                  'dropped.com_trajectory': self.dropped['com_trajectory'],
-                  'dropped.push': self.dropped['push'], 'replayed_plans': self.replayed_plans}
-        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-        array = DiagnosticArray(status=[status])
-        array.header.stamp = stamp
-        return array
+            level, message = (ERROR, self.fall_reason) if self.fallen else (
+                OK, 'standing or walking')
+            values = {'fallen': self.fallen, 'resets': self.resets,
+                      'replayed_plans': self.replayed_plans, **self.inputs.values()}
+            out['/diagnostics'].publish(self._diagnostics.fill(t, level, message, values))
 
 
 def main(args: list[str] | None = None) -> None:

@@ -1,0 +1,138 @@
+"""
+RViz markers of a tick: every support region and the previews as LINE_STRIPs.
+
+Namespaces: ``footsteps/ref`` (reference ZMP rectangles d_z of the steps from the stance feet
+on), ``footsteps/actual`` (adapted rectangles, blue left, red right), ``double_support`` (the
+rectangle of each double-support sample of the window at p(theta) (10), shrunk by
+``ds_margin``), ``ff_polygon`` (hull of the two feet of the F-F double support),
+``safety_zones`` (box (13) of each step that is not landed, in its predecessor's frame),
+``zmp_preview`` (z_k .. z_{k+N} on the ground) and ``com_preview`` (CoM at height c_z). The
+regions come from :func:`support_outlines`, the one place that computes them for RViz.
+"""
+from __future__ import annotations
+
+from geometry_msgs.msg import Point
+import numpy as np
+from visualization_msgs.msg import Marker, MarkerArray
+
+from walking_mpc.geometry import convex_hull, Rectangle, rotation, SafetyZone
+from walking_mpc.params import WalkingConfig
+from walking_mpc.window import DOUBLE
+
+from .time import fill_stamp
+
+#: RGBA colours of the marker namespaces.
+MARKER_COLOURS = {
+    'footsteps/ref': (0.6, 0.6, 0.6, 0.8),
+    'footsteps/actual/left': (0.1, 0.4, 1.0, 1.0),
+    'footsteps/actual/right': (1.0, 0.3, 0.1, 1.0),
+    'double_support': (0.8, 0.2, 0.8, 0.6),
+    'ff_polygon': (1.0, 0.8, 0.0, 0.9),
+    'safety_zones': (0.2, 0.8, 0.2, 0.5),
+    'zmp_preview': (1.0, 0.0, 0.0, 1.0),
+    'com_preview': (0.0, 0.0, 1.0, 1.0),
+}
+THIN, THICK = 0.003, 0.005     # [m] line widths (thick: a foot the QP may move)
+
+
+def points_msg(points: np.ndarray, z: float = 0.0) -> list[Point]:
+    """
+    Convert (k, 2) planar points to ``geometry_msgs/Point`` at height ``z``.
+
+    :return: The points.
+    """
+    z = float(z)
+    return [Point(x=x, y=y, z=z) for x, y in np.asarray(points, dtype=float).tolist()]
+
+
+def support_outlines(result, config: WalkingConfig) -> list[tuple]:
+    """
+    Compute the support regions drawn for a tick (ccw polygons, world frame).
+
+    :param result: The tick's plan (``footsteps`` reports, ``window``).
+    :param config: The configuration in force.
+    :return: ``[(namespace, id, (k, 2) polygon, z [m], width [m])]``; ``footsteps/actual``
+        carries its side as ``footsteps/actual/<side>``.
+    """
+    foot = Rectangle.from_bounds(config.mpc.zmp_bounds)
+    zone = SafetyZone.from_bounds(config.gait.safety_zone)
+    out = []
+    reports = result.footsteps
+    by = {r.index: r for r in reports}
+    landed = [r.index for r in reports if r.landed]
+    first = max((landed[-1] if landed else 1) - 1, 0)
+    for r in reports:
+        if r.index < first:
+            continue
+        out.append(('footsteps/ref', r.index, foot.corners(r.ref[:2], r.ref[2]), 0.0, THIN))
+        out.append((f'footsteps/actual/{r.side}', r.index,
+                    foot.corners(r.actual[:2], r.actual[2]), 0.001,
+                    THICK if r.variable else THIN))
+        if r.index - 1 in by and not r.landed:
+            prev = by[r.index - 1]
+            lo, hi = zone.box(config.gait.safety_offset_x, config.gait.step_width, prev.side)
+            box = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
+            corners = prev.actual[:2] + box @ rotation(float(prev.actual[2])).T
+            out.append(('safety_zones', r.index, corners, 0.0, THIN))
+    win = result.window
+    if win is not None and reports:
+        shrunk = foot.shrunk(config.mpc.ds_margin)
+        for j in range(win.N):
+            if win.kind[j] != DOUBLE:
+                continue
+            if win.ff[j]:
+                a, b = by.get(int(win.step_a[j])), by.get(int(win.step_b[j]))
+                if a is None or b is None:
+                    continue
+                hull = convex_hull(np.vstack([foot.corners(a.actual[:2], a.actual[2]),
+                                              foot.corners(b.actual[:2], b.actual[2])]))
+                out.append(('ff_polygon', j, hull, 0.002, THIN))
+            else:
+                out.append(('double_support', j, shrunk.corners(win.centre(j), float(win.yaw[j])),
+                            0.002, THIN))
+    return out
+
+
+def _strip(ns: str, marker_id: int, stamp_ns: int, frame_id: str, points: np.ndarray,
+           z: float, closed: bool, width: float = THIN) -> Marker:
+    m = Marker()
+    fill_stamp(m.header.stamp, stamp_ns)
+    m.header.frame_id = frame_id
+    colour = MARKER_COLOURS[ns if ns in MARKER_COLOURS else ns.rsplit('/', 1)[0]]
+    m.ns = ns.rsplit('/', 1)[0] if ns.startswith('footsteps/actual') else ns
+    m.id = marker_id
+    m.type = Marker.LINE_STRIP
+    m.action = Marker.ADD
+    m.pose.orientation.w = 1.0
+    m.scale.x = width
+    m.color.r, m.color.g, m.color.b, m.color.a = colour
+    pts = np.asarray(points, dtype=float)
+    if closed and len(pts):
+        pts = np.vstack([pts, pts[:1]])
+    m.points = points_msg(pts, z)
+    return m
+
+
+def markers_msg(result, config: WalkingConfig, stamp_ns: int) -> MarkerArray:
+    """
+    Build the RViz markers of a tick, all LINE_STRIPs in ``gait.frame_id`` after one DELETEALL.
+
+    :param result: The tick's plan (``footsteps``, ``window``, ``zmp_now``, ``zmp``, ``com``).
+    :param config: The configuration in force.
+    :param stamp_ns: Stamp [ns].
+    :return: The marker array (namespaces in the module docstring).
+    """
+    frame = config.gait.frame_id
+    out = MarkerArray()
+    clear = Marker()
+    clear.header.frame_id = frame
+    fill_stamp(clear.header.stamp, stamp_ns)
+    clear.action = Marker.DELETEALL
+    out.markers.append(clear)
+    for ns, marker_id, polygon, z, width in support_outlines(result, config):
+        out.markers.append(_strip(ns, marker_id, stamp_ns, frame, polygon, z, True, width))
+    zmp = np.vstack([result.zmp_now[None, :], result.zmp])
+    out.markers.append(_strip('zmp_preview', 0, stamp_ns, frame, zmp, 0.003, False))
+    out.markers.append(_strip('com_preview', 0, stamp_ns, frame, result.com[:, 0],
+                              config.lipm.com_height, False))
+    return out

@@ -1,0 +1,239 @@
+"""
+The LIPM plant driven by the MPC's jerk, with pushes (pure, no ROS).
+
+Per axis the state (c, c', c'') of eq. (1) is integrated exactly by
+:func:`walking_mpc.lipm.integrate` under a piecewise-constant jerk. A CoM plan (the
+``com_trajectory`` convention: knots t_j with accelerations a_j) has the jerk
+(a_{j+1} - a_j) / (t_{j+1} - t_j) on [t_j, t_{j+1}) and zero outside (:class:`JerkPlan`). A new
+plan applies from its stamp s: before s the previous plan's jerk still acts
+(:func:`splice_plans`). A push is a constant force F on the CoM over [start, end); F / m is
+integrated into velocity and position only, so the commanded acceleration and the ZMP
+z = c - c_z / g c'' are unchanged (an unmodelled disturbance). :func:`advance` splits the
+interval at plan knots and push edges, so every piece has one jerk and one push and the
+integration stays exact. Times are integer nanoseconds.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+import math
+from collections import deque
+from typing import NamedTuple, Sequence
+
+import numpy as np
+
+from .lipm import integrate, zmp_from_state
+
+NS = 1_000_000_000
+
+
+@dataclass
+class JerkPlan:
+    """
+    Piecewise-constant jerk of a CoM plan.
+
+    ``times_ns`` (K,) are absolute knot times [ns]; ``jerks`` (K - 1, 2) the jerk [m/s^3] on
+    [t_j, t_{j+1}).
+    """
+
+    times_ns: np.ndarray
+    jerks: np.ndarray
+    stamp_ns: int | None = None  # [ns] header.stamp: the plan applies from here on
+
+    @classmethod
+    def from_accelerations(cls, times_ns: np.ndarray, accelerations: np.ndarray,
+                           stamp_ns: int | None = None) -> 'JerkPlan':
+        """
+        Build the plan of knots ``times_ns`` (K,) [ns] with accelerations (K, 2) [m/s^2].
+
+        :return: The plan, jerk (a_{j+1} - a_j) / (t_{j+1} - t_j) on each segment.
+        """
+        times_ns = np.asarray(times_ns, dtype=np.int64)
+        dt = np.diff(times_ns)
+        jerks = np.diff(np.asarray(accelerations, dtype=float), axis=0) / (dt[:, None] * 1e-9)
+        return cls(times_ns, jerks.reshape(-1, 2), stamp_ns)
+
+    def jerk_at(self, t_ns: float) -> np.ndarray:
+        """
+        Jerk of the segment covering ``t_ns``; zero outside the plan.
+
+        :param t_ns: Absolute time [ns].
+        :return: Jerk (2,).
+        """
+        if t_ns < self.times_ns[0] or t_ns >= self.times_ns[-1]:
+            return np.zeros(2)
+        j = int(np.searchsorted(self.times_ns, t_ns, side='right')) - 1
+        return self.jerks[j]
+
+
+class Disturbance(NamedTuple):
+    """
+    A push as the plant sees it: a constant acceleration F / m on the CoM over [start, end).
+
+    :class:`walking_mpc.simulation.Push` (a force in seconds) converts to it with
+    :meth:`~walking_mpc.simulation.Push.disturbance`.
+    """
+
+    start_ns: int               # [ns]
+    end_ns: int                 # [ns]
+    acceleration: np.ndarray    # (2,) F / m [m/s^2]
+
+
+def splice_plans(old: JerkPlan | None, new: JerkPlan, start_ns: int | None = None) -> JerkPlan:
+    """
+    Piecewise plan: ``old`` before the new plan's stamp s, ``new`` from s on.
+
+    The jerk of the result is ``old.jerk_at(t)`` for t < s and ``new.jerk_at(t)`` for t >= s
+    (each zero outside its own knots). Its knots are the old knots before s, s itself and the
+    new knots after s, so every segment has one constant jerk and the integration split at
+    the knots stays exact. Old knots before ``start_ns`` (already integrated) are dropped.
+
+    :param old: The plan in force, or None (zero jerk before s).
+    :param new: The plan just received; s = ``new.stamp_ns`` (default its first knot).
+    :param start_ns: Time [ns] from which the result is needed (the last tick), or None.
+    :return: The spliced plan, with ``stamp_ns`` = s.
+    """
+    s = int(new.times_ns[0] if new.stamp_ns is None else new.stamp_ns)
+    if old is None:
+        return new
+    lo = s if start_ns is None else min(int(start_ns), s)
+    before = [int(t) for t in old.times_ns if lo <= t < s]
+    if start_ns is not None and start_ns < s and (not before or before[0] > start_ns):
+        before.insert(0, int(start_ns))   # the old segment covering the last tick
+    after = [int(t) for t in new.times_ns if t > s]
+    knots = before + [s] + after
+    if len(knots) < 2:
+        return new
+    times_ns = np.array(knots, dtype=np.int64)
+    mids = 0.5 * (times_ns[:-1] + times_ns[1:])
+    jerks = np.array([old.jerk_at(m) if m < s else new.jerk_at(m) for m in mids])
+    return JerkPlan(times_ns, jerks.reshape(-1, 2), s)
+
+
+def advance(state: np.ndarray, t0_ns: int, t1_ns: int, plan: JerkPlan | None,
+            pushes: Sequence[Disturbance] = ()) -> np.ndarray:
+    """
+    Integrate the LIPM exactly from ``t0_ns`` to ``t1_ns``.
+
+    The interval is split at plan knots and push edges, so jerk and push are constant on each
+    piece and :func:`walking_mpc.lipm.integrate` is exact.
+
+    :param state: (3, 2) state at ``t0_ns``: rows position, velocity, acceleration.
+    :param t0_ns: Start time [ns].
+    :param t1_ns: End time [ns], >= ``t0_ns``.
+    :param plan: Jerk plan, or None (zero jerk).
+    :param pushes: The pushes acting (:class:`Disturbance`).
+    :return: (3, 2) state at ``t1_ns``.
+    """
+    cuts = {t0_ns, t1_ns}
+    if plan is not None:
+        cuts.update(int(t) for t in plan.times_ns if t0_ns < t < t1_ns)
+    for push in pushes:
+        cuts.update(t for t in (push.start_ns, push.end_ns) if t0_ns < t < t1_ns)
+    edges = sorted(cuts)
+    for a, b in zip(edges[:-1], edges[1:]):
+        mid = 0.5 * (a + b)
+        jerk = plan.jerk_at(mid) if plan is not None else np.zeros(2)
+        extra = None
+        for push in pushes:
+            if push.start_ns <= mid < push.end_ns:
+                extra = push.acceleration if extra is None else extra + push.acceleration
+        state = integrate(state, jerk, (b - a) * 1e-9, extra)
+    return state
+
+
+def capture_point_distance(state: np.ndarray, com_height: float, gravity: float) -> float:
+    """
+    Distance [m] of the capture point xi = c + c' / omega from the ZMP z = c - c_z / g c''.
+
+    The LIPM diverges from there (xi' = omega (xi - z)); beyond a few centimetres no ZMP inside
+    the feet brings it back.
+
+    :param state: (3, 2) state.
+    :return: |xi - z| [m].
+    """
+    xi = state[0] + state[1] / math.sqrt(gravity / com_height)
+    return float(np.hypot(*(xi - zmp_from_state(state, com_height, gravity))))
+
+
+class LipmPlant:
+    """
+    The LIPM in the loop: integrates the commanded jerk and the pushes up to each tick.
+
+    A plan applies from its stamp s (:func:`splice_plans`). A plan that arrives after the
+    plant has integrated past s can still apply from s (``replay``): the integration is redone
+    from the last tick at or before s, whose state is kept for ``history_duration``. This is
+    what the generator assumes when it advances an estimate with the jerk it commanded.
+
+    :param initial_com: (x, y) [m] of the CoM at rest after construction and :meth:`reset`.
+    :param history_duration: Past tick states kept for replays [s]; pushes that ended longer
+        ago are forgotten.
+    """
+
+    def __init__(self, initial_com, history_duration: float = 1.0):
+        self.history_ns = int(round(history_duration * NS))
+        self.reset(initial_com)
+
+    def reset(self, initial_com) -> None:
+        """Stand at rest at ``initial_com``: no plan, no push, no time yet."""
+        self.state = np.zeros((3, 2))
+        self.state[0] = initial_com
+        self.t_ns: int | None = None
+        self.plan: JerkPlan | None = None
+        self.pushes: list[Disturbance] = []
+        self._history: deque = deque()          # (t [ns], (3, 2) state), increasing t
+
+    def set_plan(self, plan: JerkPlan, replay: bool = True) -> bool:
+        """
+        Apply a new plan from its stamp.
+
+        :param plan: The plan (``stamp_ns`` = s).
+        :param replay: Redo the integration from s when the plant is already past it.
+        :return: True if the integration was redone.
+        """
+        stamp = plan.stamp_ns
+        base = None
+        if replay and self.t_ns is not None and stamp is not None and stamp < self.t_ns:
+            base = next((h for h in reversed(self._history) if h[0] <= stamp), None)
+        if base is None:
+            self.plan = splice_plans(self.plan, plan, self.t_ns)
+            return False
+        t_base, state = base
+        self.plan = splice_plans(self.plan, plan, t_base)
+        self.state = advance(state, t_base, self.t_ns, self.plan, self.pushes)
+        while self._history and self._history[-1][0] > t_base:
+            self._history.pop()
+        self._history.append((self.t_ns, self.state.copy()))
+        return True
+
+    def add_push(self, push: Disturbance) -> None:
+        """Keep a push (it acts over its interval, from the next integration on)."""
+        self.pushes.append(push)
+
+    def expire_pushes(self, now_ns: int) -> None:
+        """Forget pushes that ended before the replay history (they can no longer act)."""
+        oldest = now_ns - self.history_ns
+        self.pushes = [p for p in self.pushes if p.end_ns > oldest]
+
+    def advance_to(self, now_ns: int) -> bool:
+        """
+        Integrate up to ``now_ns`` and keep the state for replays.
+
+        The first call, or a time before the last one (time jumped back, pushes forgotten),
+        starts the integration at ``now_ns`` from the current state.
+
+        :return: False if time jumped back, True otherwise.
+        """
+        forward = True
+        if self.t_ns is None or now_ns < self.t_ns:
+            if self.t_ns is not None:
+                self.pushes.clear()
+                forward = False
+            self._history.clear()
+        else:
+            self.state = advance(self.state, self.t_ns, now_ns, self.plan, self.pushes)
+            self.expire_pushes(now_ns)
+            while self._history and self._history[0][0] < now_ns - self.history_ns:
+                self._history.popleft()
+        self.t_ns = now_ns
+        self._history.append((now_ns, self.state.copy()))
+        return forward
