@@ -125,7 +125,7 @@ def _com_msg(x=0.01, v=0.0, a=0.0, n=2):
 def test_implausible_com_trajectory_dropped_and_ik_keeps_publishing(node, kwargs):
     from test_node_ik import STANDING, steps_msg
     published = []
-    node._joint_pub.publish = published.append
+    node.outputs['joint_targets'].publish = published.append
     node._on_com_trajectory(_com_msg())
     node._on_footsteps(steps_msg(STANDING))
     node._on_tick()
@@ -156,7 +156,7 @@ def test_implausible_footsteps_dropped(node, where):
 def test_huge_sole_poses_dropped_and_interop_keeps_answering(node):
     from test_node_ik import reachable_sole_poses, sole_poses_msg
     published = []
-    node._effectors_pub.publish = published.append
+    node.outputs['effectors/joint_positions'].publish = published.append
     left, right = reachable_sole_poses(node.robot, 3)
     for x in (1e300, 20.0):
         node._on_sole_poses(sole_poses_msg(pin.SE3(left.rotation, np.array([x, 0.0, -0.3])),

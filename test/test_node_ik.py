@@ -180,7 +180,7 @@ def test_bad_footsteps_dropped(node, label, mutate):
 
 def test_tick_matches_direct_core_call(node):
     published = []
-    node._joint_pub.publish = published.append
+    node.outputs['joint_targets'].publish = published.append
     node._on_tick()                                   # no inputs yet: nothing published
     assert not published
     node._on_com_trajectory(com_msg(STILL))
@@ -268,7 +268,8 @@ def test_wiring_publishes_joint_targets_at_control_rate(ros_context, executor, s
         assert np.all(np.diff(stamps) == 10_000_000), np.diff(stamps)
         assert diagnostics
         keys = {kv.key for kv in diagnostics[-1].status[0].values}
-        assert {'com_error_m', 'limits_active', 'left_sole_position_error_m'} <= keys
+        assert {'com_error', 'limits_active', 'left_sole.position_error', 'dropped.com_trajectory',
+                'dropped.footsteps/actual', 'solve_time'} <= keys
         assert node.last_result.status == 'converged'
     finally:
         if clock is not None:
@@ -383,7 +384,7 @@ def test_sole_poses_interop_publishes_effector_joint_positions(ros_context, exec
 def test_sole_poses_matches_direct_core_call(node):
     robot = node.robot
     published = []
-    node._effectors_pub.publish = published.append
+    node.outputs['effectors/joint_positions'].publish = published.append
     left, right = reachable_sole_poses(robot, 7)
     node._on_sole_poses(sole_poses_msg(left, right))
     ik = WholeBodyIk(load_robot('nao'))
@@ -400,7 +401,7 @@ def test_sole_poses_matches_direct_core_call(node):
 ])
 def test_bad_sole_poses_dropped(node, label, mutate):
     published = []
-    node._effectors_pub.publish = published.append
+    node.outputs['effectors/joint_positions'].publish = published.append
     left, right = reachable_sole_poses(node.robot, 1)
     msg = sole_poses_msg(left, right)
     mutate(msg)

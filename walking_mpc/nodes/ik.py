@@ -47,7 +47,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseArray
 import numpy as np
 import pinocchio as pin
@@ -58,18 +58,23 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from walking_mpc.exceptions import ConfigError, StateError, WalkingMpcError
+from walking_mpc.geometry import mean_angle
 from walking_mpc.ik.com_plan import CubicComPlan
 from walking_mpc.ik.model import load_robot, ROBOTS
 from walking_mpc.ik.solver import IkParams, STATUS_CONVERGED, STATUS_SOLVER_FAILED, WholeBodyIk
-from walking_mpc.ik.swing import SoleScheduler, StepTarget
-from walking_mpc.lipm import MAX_POSITION
+from walking_mpc.ik.swing import SoleScheduler
 from walking_mpc.nodes import ros_params, spin_node
+from walking_mpc.nodes.input_gate import InputGate
+from walking_mpc.nodes.msgs import com as com_msgs
+from walking_mpc.nodes.msgs import footsteps as footstep_msgs
+from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
+from walking_mpc.nodes.msgs.time import fill_stamp
 from walking_mpc.params import _Validated, param
 
 NODE_NAME = 'whole_body_ik'
 WARN_PERIOD = 1.0          # [s] throttle of warnings
 DIAGNOSTICS_PERIOD = 0.1   # [s]
-SIDES = {'left_sole': 'left', 'right_sole': 'right'}
+SIDES = footstep_msgs.SIDES_OF
 MAX_SOLE_POSES_GAP = 1.0   # [s] a longer gap between sole_poses restarts without velocity bounds
 
 
@@ -126,128 +131,10 @@ def split_values(values: dict[str, Any]) -> tuple[IkNodeParams, IkParams]:
     return node, ik
 
 
-def _stamp_s(stamp) -> float:
-    return stamp.sec + stamp.nanosec * 1e-9
-
-
-def _duration_s(d) -> float:
-    return d.sec + d.nanosec * 1e-9
-
-
-def _vec(v) -> np.ndarray:
-    return np.array([v.x, v.y, v.z], dtype=float)
-
-
-def _pose(transform) -> pin.SE3:
-    r = transform.rotation
-    quat = np.array([r.x, r.y, r.z, r.w], dtype=float)
-    norm = np.linalg.norm(quat)
-    if not np.all(np.isfinite(quat)) or abs(norm - 1.0) > 1e-3:
-        raise ValueError('rotation is not a unit quaternion')
-    p = _vec(transform.translation)
-    if not np.all(np.isfinite(p)):
-        raise ValueError('translation is not finite')
-    if np.abs(p).max() > MAX_POSITION:
-        raise ValueError(f'translation {p.tolist()} exceeds {MAX_POSITION:g} m')
-    q = pin.Quaternion(quat[3], quat[0], quat[1], quat[2])
-    q.normalize()
-    return pin.SE3(q.matrix(), p)
-
-
-def sole_poses_from_msg(msg: PoseArray) -> tuple[pin.SE3, pin.SE3]:
-    """
-    Check a ``motion/sole_poses`` message: (left, right) sole poses in the torso frame.
-
-    :raises ValueError: If it does not hold exactly two finite poses with unit quaternions.
-    """
-    if len(msg.poses) != 2:
-        raise ValueError(f'needs 2 poses [left_sole, right_sole], got {len(msg.poses)}')
-    out = []
-    for name, pose in zip(('left_sole', 'right_sole'), msg.poses):
-        try:
-            out.append(_pose(_PoseAsTransform(pose)))
-        except ValueError as exc:
-            raise ValueError(f'{name}: {exc}') from None
-    return out[0], out[1]
-
-
-class _PoseAsTransform:
-    """geometry_msgs/Pose seen as a Transform (translation, rotation) for :func:`_pose`."""
-
-    def __init__(self, pose):
-        self.translation, self.rotation = pose.position, pose.orientation
-
-
-def _check_size(msg, max_points: int) -> None:
-    if len(msg.points) > max_points:
-        raise ValueError(f'{len(msg.points)} points exceed max_points {max_points}')
-
-
-def com_plan_from_msg(msg: MultiDOFJointTrajectory, frame_id: str,
-                      max_points: int = 10000) -> CubicComPlan:
-    """
-    Check a ``com_trajectory`` message and build its plan (absolute times [s]).
-
-    :param max_points: Size bound of the message.
-    :raises ValueError: If the frame, names, sizes, times or values are wrong, or beyond the
-        plausibility bounds (|p| <= 1e4 m, |v| <= 100 m/s, |a| <= 1e4 m/s^2).
-    """
-    if msg.header.frame_id != frame_id:
-        raise ValueError(f'frame {msg.header.frame_id!r} is not {frame_id!r}')
-    if list(msg.joint_names) != ['com']:
-        raise ValueError(f"joint_names must be ['com'], got {list(msg.joint_names)}")
-    if not msg.points:
-        raise ValueError('empty trajectory')
-    _check_size(msg, max_points)
-    t0 = _stamp_s(msg.header.stamp)
-    times, p, v, a = [], [], [], []
-    for j, pt in enumerate(msg.points):
-        if len(pt.transforms) < 1 or len(pt.velocities) < 1 or len(pt.accelerations) < 1:
-            raise ValueError(f'point {j} needs a transform, a velocity and an acceleration')
-        times.append(t0 + _duration_s(pt.time_from_start))
-        p.append(_vec(pt.transforms[0].translation))
-        v.append(_vec(pt.velocities[0].linear))
-        a.append(_vec(pt.accelerations[0].linear))
-    try:
-        return CubicComPlan(np.array(times), np.array(p), np.array(v), np.array(a))
-    except WalkingMpcError as exc:
-        raise ValueError(str(exc)) from None
-
-
-def steps_from_msg(msg: MultiDOFJointTrajectory, frame_id: str,
-                   max_points: int = 10000) -> list[StepTarget]:
-    """
-    Check a ``footsteps/actual`` message and convert it (absolute touch-down times [s]).
-
-    :param max_points: Size bound of the message.
-    :raises ValueError: If the frame, names, sizes, times or values are wrong, or a position
-        exceeds 1e4 m.
-    """
-    if msg.header.frame_id != frame_id:
-        raise ValueError(f'frame {msg.header.frame_id!r} is not {frame_id!r}')
-    if not msg.points:
-        raise ValueError('no footsteps')
-    _check_size(msg, max_points)
-    if len(msg.joint_names) != len(msg.points):
-        raise ValueError(f'{len(msg.joint_names)} names for {len(msg.points)} steps')
-    t0 = _stamp_s(msg.header.stamp)
-    steps = []
-    last = -math.inf
-    for i, (name, pt) in enumerate(zip(msg.joint_names, msg.points)):
-        if name not in SIDES:
-            raise ValueError(f'step {i}: side {name!r} is not left_sole or right_sole')
-        if not pt.transforms:
-            raise ValueError(f'step {i} has no transform')
-        t = t0 + _duration_s(pt.time_from_start)
-        if t < last:
-            raise ValueError(f'step {i}: touch-down times must not decrease')
-        last = t
-        try:
-            pose = _pose(pt.transforms[0])
-        except ValueError as exc:
-            raise ValueError(f'step {i}: {exc}') from None
-        steps.append(StepTarget(SIDES[name], pose, t))
-    return steps
+#: Former homes of the readers (now :mod:`walking_mpc.nodes.msgs`), kept for importers.
+com_plan_from_msg = com_msgs.com_plan_from_msg
+steps_from_msg = footstep_msgs.steps_from_msg
+sole_poses_from_msg = footstep_msgs.sole_poses_from_msg
 
 
 class WholeBodyIkNode(Node):
@@ -264,41 +151,58 @@ class WholeBodyIkNode(Node):
         self._specs = ik_node_specs()
         ros_params.declare_specs(self, self._specs)
         self._params, ik_params = split_values(ros_params.read_values(self, self._specs))
-        self.add_on_set_parameters_callback(self._on_set_parameters)
 
         self.robot = load_robot(self._params.robot)
         self.ik = WholeBodyIk(self.robot, ik_params)
         self.scheduler = SoleScheduler(self._params.double_support_duration,
                                        self._params.step_height,
                                        self._params.min_replan_duration)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         self._com_plan: CubicComPlan | None = None
         self._have_steps = False
         self.last_result = None
-        self.dropped = {'com_trajectory': 0, 'footsteps/actual': 0}
+        log = self.get_logger()
+        self.inputs = InputGate(self._params.frame_id, None, log,
+                                ('com_trajectory', 'footsteps/actual'), ordered=False)
         self.interop_ik: WholeBodyIk | None = None
         self.last_interop_result = None
-        self._last_sole_poses_stamp: float | None = None
+        self._last_sole_poses_stamp: int | None = None      # [ns]
         self.failures = 0
         self._last_diagnostics = -math.inf
 
-        self._joint_pub = self.create_publisher(JointState, 'joint_targets', 10)
-        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.outputs = {
+            'joint_targets': self.create_publisher(JointState, 'joint_targets', 10),
+            '/diagnostics': self.create_publisher(DiagnosticArray, '/diagnostics', 10),
+        }
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
                                  self._on_com_trajectory, 1)
         self.create_subscription(MultiDOFJointTrajectory, 'footsteps/actual',
                                  self._on_footsteps, 1)
         self._joint_msg = JointState()
         self._joint_msg.name = list(self.robot.joint_names)
+        self._diagnostics = DiagnosticsBuffer(f'{NODE_NAME}: tracking',
+                                              hardware_id=self.robot.name)
+        # ros-sports: sole poses in the torso frame, header.frame_id not checked
+        self.interop_inputs = InputGate(None, None, log, ('motion/sole_poses',), ordered=False)
         if self._params.interop_sole_poses:
             self.interop_ik = WholeBodyIk(self.robot, ik_params)
-            self.interop_dropped = {'motion/sole_poses': 0}   # kept apart from `dropped`
-            self._effectors_pub = self.create_publisher(JointState, 'effectors/joint_positions',
-                                                        10)
+            self.outputs['effectors/joint_positions'] = self.create_publisher(
+                JointState, 'effectors/joint_positions', 10)
             self.create_subscription(PoseArray, 'motion/sole_poses', self._on_sole_poses, 1)
             self._effectors_msg = JointState()
             self._effectors_msg.name = list(self.robot.joint_names)
         self.dt = 1.0 / self._params.control_rate
         self._timer = self.create_timer(self.dt, self._on_tick)
+
+    @property
+    def dropped(self) -> dict[str, int]:
+        """Dropped messages of the walking inputs (``com_trajectory``, ``footsteps/actual``)."""
+        return self.inputs.dropped
+
+    @property
+    def interop_dropped(self) -> dict[str, int]:
+        """Dropped ``motion/sole_poses`` messages (kept apart from :attr:`dropped`)."""
+        return self.interop_inputs.dropped
 
     # ------------------------------------------------------------------ parameters
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
@@ -307,57 +211,59 @@ class WholeBodyIkNode(Node):
             node_params, ik_params = split_values(values)
         except ConfigError as exc:
             return SetParametersResult(successful=False, reason=str(exc))
-        if hasattr(self, 'ik'):
-            self.ik.set_params(ik_params)
-            if self.interop_ik is not None:
-                self.interop_ik.set_params(ik_params)
-            self.scheduler.double_support_duration = node_params.double_support_duration
-            self.scheduler.step_height = node_params.step_height
-            self.scheduler.min_replan_duration = node_params.min_replan_duration
+        self.ik.set_params(ik_params)
+        if self.interop_ik is not None:
+            self.interop_ik.set_params(ik_params)
+        self.scheduler.double_support_duration = node_params.double_support_duration
+        self.scheduler.step_height = node_params.step_height
+        self.scheduler.min_replan_duration = node_params.min_replan_duration
         self._params = node_params
         return SetParametersResult(successful=True)
 
     # ------------------------------------------------------------------ inputs
-    def _drop(self, topic: str, reason: str) -> None:
-        counts = self.dropped if topic in self.dropped else self.interop_dropped
-        counts[topic] += 1
-        self.get_logger().warning(f'dropped {topic} message: {reason}',
-                                  throttle_duration_sec=WARN_PERIOD)
-
     def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+        now = self.get_clock().now().nanoseconds
+        if self.inputs.accept('com_trajectory', msg.header, now, aged=False) is None:
+            return
         try:
-            self._com_plan = com_plan_from_msg(msg, self._params.frame_id,
-                                               self._params.max_points)
-        except ValueError as exc:
-            self._drop('com_trajectory', str(exc))
+            self._com_plan = com_msgs.com_plan_from_msg(msg, None, self._params.max_points)
+        except StateError as exc:
+            self.inputs.drop('com_trajectory', str(exc))
 
     def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
+        now = self.get_clock().now().nanoseconds
+        if self.inputs.accept('footsteps/actual', msg.header, now, aged=False) is None:
+            return
         try:
-            steps = steps_from_msg(msg, self._params.frame_id, self._params.max_points)
-        except ValueError as exc:
-            self._drop('footsteps/actual', str(exc))
+            steps = footstep_msgs.steps_from_msg(msg, None, self._params.max_points)
+        except WalkingMpcError as exc:
+            self.inputs.drop('footsteps/actual', str(exc))
             return
         self.scheduler.set_steps(steps)
         self._have_steps = True
 
     def _on_sole_poses(self, msg: PoseArray) -> None:
-        try:
-            left, right = sole_poses_from_msg(msg)
-        except ValueError as exc:
-            self._drop('motion/sole_poses', str(exc))
+        gate = self.interop_inputs
+        stamp = gate.accept('motion/sole_poses', msg.header, self.get_clock().now().nanoseconds,
+                            aged=False)
+        if stamp is None:
             return
-        stamp = _stamp_s(msg.header.stamp)
+        try:
+            left, right = footstep_msgs.sole_poses_from_msg(msg)
+        except StateError as exc:
+            gate.drop('motion/sole_poses', str(exc))
+            return
         last = self._last_sole_poses_stamp
-        if last is None or stamp - last > MAX_SOLE_POSES_GAP:
+        if last is None or (stamp - last) * 1e-9 > MAX_SOLE_POSES_GAP:
             dt = None
         elif stamp > last:
-            dt = stamp - last
+            dt = (stamp - last) * 1e-9
         else:
             dt = self.dt
         try:
             res = self.interop_ik.solve_in_base(left, right, dt)
         except StateError as exc:          # refused input (plausibility bounds)
-            self._drop('motion/sole_poses', str(exc))
+            gate.drop('motion/sole_poses', str(exc))
             return
         except WalkingMpcError as exc:
             self.failures += 1
@@ -372,8 +278,8 @@ class WholeBodyIkNode(Node):
         self.last_interop_result = res
         out = self._effectors_msg
         out.header.stamp = msg.header.stamp
-        out.position = [float(x) for x in res.q[7:]]
-        self._effectors_pub.publish(out)
+        out.position = res.q[7:].tolist()
+        self.outputs['effectors/joint_positions'].publish(out)
 
     # ------------------------------------------------------------------ tick
     def _initial_soles(self) -> dict:
@@ -399,7 +305,7 @@ class WholeBodyIkNode(Node):
         com = self._com_plan.sample(now)
         soles = self.scheduler.sample(now, initial)
         left, right = soles['left'][0], soles['right'][0]
-        yaw = _mean_yaw(left, right)
+        yaw = mean_angle(_yaw(left), _yaw(right))
         try:
             res = self.ik.solve(com.position, left, right, yaw, self.dt)
         except WalkingMpcError as exc:
@@ -413,58 +319,47 @@ class WholeBodyIkNode(Node):
                                       throttle_duration_sec=WARN_PERIOD)
         self.last_result = res
         msg = self._joint_msg
-        msg.header.stamp = self.get_clock().now().to_msg()
-        msg.position = [float(x) for x in res.q[7:]]
-        msg.velocity = [float(x) for x in res.velocity[6:]]
-        self._joint_pub.publish(msg)
+        fill_stamp(msg.header.stamp, self.get_clock().now().nanoseconds)
+        msg.position = res.q[7:].tolist()
+        msg.velocity = res.velocity[6:].tolist()
+        self.outputs['joint_targets'].publish(msg)
         self._publish_diagnostics(now, res, 'stale CoM plan' if com.stale else res.status)
 
     def _publish_diagnostics(self, now: float, res, message: str) -> None:
         if now - self._last_diagnostics < DIAGNOSTICS_PERIOD - 1e-9:
             return
         self._last_diagnostics = now
-        status = DiagnosticStatus()
-        status.name = f'{NODE_NAME}: tracking'
-        status.hardware_id = self.robot.name
-        status.message = message
-        values = {'dropped_com_trajectory': self.dropped['com_trajectory'],
-                  'dropped_footsteps': self.dropped['footsteps/actual'],
-                  'failures': self.failures}
+        values = {**self.inputs.values(), 'failures': self.failures}
         if self.interop_ik is not None:
-            values['dropped_sole_poses'] = self.interop_dropped['motion/sole_poses']
+            values.update(self.interop_inputs.values())
         if res is None:
-            status.level = DiagnosticStatus.WARN
+            level = WARN
         else:
             ok = res.status == STATUS_CONVERGED and message == res.status
-            status.level = DiagnosticStatus.OK if ok else DiagnosticStatus.WARN
+            level = OK if ok else WARN
             if res.status == STATUS_SOLVER_FAILED:
-                status.level = DiagnosticStatus.ERROR
+                level = ERROR
             values.update({
                 'status': res.status,
-                'com_error_m': float(np.linalg.norm(res.com_error)),
-                'left_sole_position_error_m': float(np.linalg.norm(res.left_sole_error[:3])),
-                'left_sole_orientation_error_rad': float(np.linalg.norm(
-                    res.left_sole_error[3:])),
-                'right_sole_position_error_m': float(np.linalg.norm(res.right_sole_error[:3])),
-                'right_sole_orientation_error_rad': float(np.linalg.norm(
+                'com_error': float(np.linalg.norm(res.com_error)),
+                'left_sole.position_error': float(np.linalg.norm(res.left_sole_error[:3])),
+                'left_sole.orientation_error': float(np.linalg.norm(res.left_sole_error[3:])),
+                'right_sole.position_error': float(np.linalg.norm(res.right_sole_error[:3])),
+                'right_sole.orientation_error': float(np.linalg.norm(
                     res.right_sole_error[3:])),
-                'torso_error_rad': float(np.linalg.norm(res.torso_error)),
+                'torso_error': float(np.linalg.norm(res.torso_error)),
                 'limits_active': ','.join(res.limits_active),
                 'limits_active_count': len(res.limits_active),
                 'iterations': res.iterations,
-                'solve_time_s': res.solve_time,
+                'solve_time': res.solve_time,
             })
-        status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
-        arr = DiagnosticArray()
-        arr.header.stamp = self.get_clock().now().to_msg()
-        arr.status = [status]
-        self._diag_pub.publish(arr)
+        self.outputs['/diagnostics'].publish(self._diagnostics.fill(
+            self.get_clock().now().nanoseconds, level, message, values))
 
 
-def _mean_yaw(left: pin.SE3, right: pin.SE3) -> float:
-    a = math.atan2(left.rotation[1, 0], left.rotation[0, 0])
-    b = math.atan2(right.rotation[1, 0], right.rotation[0, 0])
-    return math.atan2(math.sin(a) + math.sin(b), math.cos(a) + math.cos(b))
+def _yaw(pose: pin.SE3) -> float:
+    """Yaw [rad] of a pose's rotation about z."""
+    return math.atan2(pose.rotation[1, 0], pose.rotation[0, 0])
 
 
 def main(args: list[str] | None = None) -> None:

@@ -62,7 +62,8 @@ class InputGate:
         self._logger.warning(f'dropped {topic}: {reason}', throttle_duration_sec=WARN_PERIOD)
 
     def accept(self, topic: str, header, now: int, zero_is_now: bool = False,
-               aged: bool = True, future_tolerance: float | None = -1.0) -> int | None:
+               aged: bool = True, future_tolerance: float | None = -1.0,
+               framed: bool = True) -> int | None:
         """
         Check a message header.
 
@@ -72,9 +73,10 @@ class InputGate:
         :param zero_is_now: Read a zero stamp as ``now``.
         :param aged: Apply ``timeout`` to this message.
         :param future_tolerance: This topic's lead bound [s] (None: none; default: the gate's).
+        :param framed: Check ``header.frame_id`` (False for messages without a frame).
         :return: The stamp [ns], or None (dropped, counted).
         """
-        if self.frame_id is not None and header.frame_id != self.frame_id:
+        if framed and self.frame_id is not None and header.frame_id != self.frame_id:
             self.drop(topic, f'frame {header.frame_id!r} is not {self.frame_id!r}')
             return None
         try:

@@ -43,7 +43,7 @@ import time
 from dataclasses import dataclass
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 import numpy as np
@@ -57,10 +57,12 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from walking_mpc.exceptions import ConfigError, WalkingMpcError
 from walking_mpc.nodes import ros_params, spin_node
-from walking_mpc.nodes.conversions import (fill_com_odometry, fill_point, fill_stamp,
-                                           stamp_to_ns)
-from walking_mpc.nodes.ik import com_plan_from_msg, steps_from_msg
-from walking_mpc.nodes.simulator import plan_from_msg
+from walking_mpc.nodes.input_gate import InputGate
+from walking_mpc.nodes.msgs.com import (com_plan_from_msg, fill_com_odometry, fill_point,
+                                        jerk_plan_from_msg)
+from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK
+from walking_mpc.nodes.msgs.footsteps import steps_from_msg
+from walking_mpc.nodes.msgs.time import fill_stamp
 from walking_mpc.params import _Validated, param, WalkingConfig
 from walking_mpc.physics.controller import PlanFollower
 from walking_mpc.physics.model import PlantParams
@@ -146,8 +148,8 @@ class MujocoSimulator(Node):
         self._pushes: list[tuple[int, int, np.ndarray]] = []
         self._dt_ns = int(round(p.control_period * 1e9))
         self._t_ns = int(round(p.start_time * 1e9))
-        self.dropped = {'joint_targets': 0, 'push': 0, 'com_trajectory': 0,
-                        'footsteps/actual': 0}
+        topics = ('joint_targets', 'push', 'com_trajectory', 'footsteps/actual')
+        self.inputs = InputGate(p.frame_id, None, self.get_logger(), topics, ordered=False)
         self.steps = 0
         self._lipm = lipm
         self.follower = PlanFollower(self.runner, dt=p.control_period) if p.controller else None
@@ -156,14 +158,18 @@ class MujocoSimulator(Node):
         self.lockstep_timeouts = 0
         self.ik_failures = 0
 
-        self._clock_pub = self.create_publisher(ClockMsg, '/clock', 10)
-        self._joint_pub = self.create_publisher(JointState, 'joint_states', 10)
-        self._imu_pub = self.create_publisher(Imu, 'imu', 10)
-        self._odom_pub = self.create_publisher(Odometry, 'com_state', 10)
-        self._zmp_pub = self.create_publisher(PointStamped, 'zmp_measured', 10)
-        self._diag_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.outputs = {
+            '/clock': self.create_publisher(ClockMsg, '/clock', 10),
+            'joint_states': self.create_publisher(JointState, 'joint_states', 10),
+            'imu': self.create_publisher(Imu, 'imu', 10),
+            'com_state': self.create_publisher(Odometry, 'com_state', 10),
+            'zmp_measured': self.create_publisher(PointStamped, 'zmp_measured', 10),
+            '/diagnostics': self.create_publisher(DiagnosticArray, '/diagnostics', 10),
+        }
+        self._diagnostics = DiagnosticsBuffer(f'{NODE_NAME}: plant', hardware_id='mujoco')
         if p.controller:
-            self._targets_pub = self.create_publisher(JointState, 'joint_targets', 10)
+            self.outputs['joint_targets'] = self.create_publisher(JointState, 'joint_targets',
+                                                                  10)
             self.create_subscription(MultiDOFJointTrajectory, 'footsteps/actual',
                                      self._on_footsteps, 1)
         else:
@@ -193,48 +199,59 @@ class MujocoSimulator(Node):
         self.params = params
         return SetParametersResult(successful=True)
 
-    def _drop(self, topic: str, reason: str) -> None:
-        self.dropped[topic] += 1
-        self.get_logger().warning(f'dropped {topic} message: {reason}',
-                                  throttle_duration_sec=WARN_PERIOD)
+    @property
+    def dropped(self) -> dict[str, int]:
+        """Dropped messages per input topic."""
+        return self.inputs.dropped
 
     def _on_joint_targets(self, msg: JointState) -> None:
+        stamp = self.inputs.accept('joint_targets', msg.header, self._t_ns, aged=False,
+                                   framed=False)        # joint targets carry no frame
+        if stamp is None:
+            return
         if len(msg.name) != len(msg.position) or not all(math.isfinite(v)
                                                          for v in msg.position):
-            self._drop('joint_targets', 'names and positions differ or are not finite')
+            self.inputs.drop('joint_targets', 'names and positions differ or are not finite')
             return
         targets = self._targets.copy()
         for name, value in zip(msg.name, msg.position):
             if name in self._index:
                 targets[self._index[name]] = value
         self._targets = targets
-        self._targets_ns = max(self._targets_ns, stamp_to_ns(msg.header.stamp))
+        self._targets_ns = max(self._targets_ns, stamp)
 
     def _on_push(self, msg: WrenchStamped) -> None:
-        f = msg.wrench.force
-        if msg.header.frame_id != self.params.frame_id or not all(
-                math.isfinite(v) for v in (f.x, f.y, f.z)):
-            self._drop('push', 'wrong frame or non-finite force')
+        stamp = self.inputs.accept('push', msg.header, self._t_ns, aged=False)
+        if stamp is None:
             return
-        start = max(stamp_to_ns(msg.header.stamp), self._t_ns)
+        f = msg.wrench.force
+        if not all(math.isfinite(v) for v in (f.x, f.y, f.z)):
+            self.inputs.drop('push', 'non-finite force')
+            return
+        start = max(stamp, self._t_ns)
         end = start + int(round(self.params.push_duration * 1e9))
         self._pushes.append((start, end, np.array([f.x, f.y, f.z])))
 
     def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+        stamp = self.inputs.accept('com_trajectory', msg.header, self._t_ns, aged=False)
+        if stamp is None:
+            return
         try:
-            plan = plan_from_msg(msg, self.params.frame_id)
+            plan = jerk_plan_from_msg(msg)
             if self.follower is not None:
-                self.follower.set_plan(com_plan=com_plan_from_msg(msg, self.params.frame_id))
-                self._plan_ns = stamp_to_ns(msg.header.stamp)
+                self.follower.set_plan(com_plan=com_plan_from_msg(msg))
+                self._plan_ns = stamp
             self._plan = plan
-        except ValueError as exc:
-            self._drop('com_trajectory', str(exc))
+        except WalkingMpcError as exc:
+            self.inputs.drop('com_trajectory', str(exc))
 
     def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
+        if self.inputs.accept('footsteps/actual', msg.header, self._t_ns, aged=False) is None:
+            return
         try:
-            self.follower.set_plan(steps=steps_from_msg(msg, self.params.frame_id))
-        except ValueError as exc:
-            self._drop('footsteps/actual', str(exc))
+            self.follower.set_plan(steps=steps_from_msg(msg))
+        except WalkingMpcError as exc:
+            self.inputs.drop('footsteps/actual', str(exc))
 
     def _waiting(self) -> bool:
         """Lockstep: the input for the current time has not arrived."""
@@ -273,7 +290,7 @@ class MujocoSimulator(Node):
                 msg = JointState(name=list(self.runner.joint_names))
                 fill_stamp(msg.header.stamp, t0)
                 msg.position = [float(v) for v in self._targets]
-                self._targets_pub.publish(msg)
+                self.outputs['joint_targets'].publish(msg)
         out = self.runner.advance(self.params.control_period, self._targets, jerk, force)
         if self.follower is not None and self.follower.ready:
             self.follower.after_step()
@@ -286,7 +303,7 @@ class MujocoSimulator(Node):
     def _publish_clock(self) -> None:
         msg = ClockMsg()
         fill_stamp(msg.clock, self._t_ns)
-        self._clock_pub.publish(msg)
+        self.outputs['/clock'].publish(msg)
 
     def _publish(self, out) -> None:
         t, frame = self._t_ns, self.params.frame_id
@@ -294,7 +311,7 @@ class MujocoSimulator(Node):
         fill_stamp(js.header.stamp, t)
         js.position = [float(v) for v in out.sensors.encoders]
         js.velocity = [float(v) for v in out.joint_velocities]
-        self._joint_pub.publish(js)
+        self.outputs['joint_states'].publish(js)
         imu = self._imu
         fill_stamp(imu.header.stamp, t)
         imu.header.frame_id = 'torso'
@@ -306,26 +323,20 @@ class MujocoSimulator(Node):
             (float(v) for v in g)
         imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = \
             (float(v) for v in a)
-        self._imu_pub.publish(imu)
-        self._odom_pub.publish(fill_com_odometry(self._odom, t, frame, out.com_state,
-                                                 self._lipm.com_height))
+        self.outputs['imu'].publish(imu)
+        self.outputs['com_state'].publish(fill_com_odometry(self._odom, t, frame, out.com_state,
+                                                            self._lipm.com_height))
         if out.zmp is not None:
-            self._zmp_pub.publish(fill_point(self._zmp, t, frame, out.zmp))
-        status = DiagnosticStatus(name=f'{NODE_NAME}: plant', hardware_id='mujoco')
+            self.outputs['zmp_measured'].publish(fill_point(self._zmp, t, frame, out.zmp))
         fall = self.runner.plant.fall_time
         if out.fallen:
-            status.level = DiagnosticStatus.ERROR
-            status.message = f'fallen at t = {fall - self.runner.t0:.3f} s'
+            level, message = ERROR, f'fallen at t = {fall - self.runner.t0:.3f} s'
         else:
-            status.level = DiagnosticStatus.OK
-            status.message = 'standing'
-        status.values = [KeyValue(key='time', value=f'{out.time:.3f}'),
-                         KeyValue(key='steps', value=str(self.steps)),
-                         KeyValue(key='lockstep_timeouts', value=str(self.lockstep_timeouts)),
-                         KeyValue(key='ik_failures', value=str(self.ik_failures))]
-        diag = DiagnosticArray(status=[status])
-        fill_stamp(diag.header.stamp, t)
-        self._diag_pub.publish(diag)
+            level, message = OK, 'standing'
+        values = {'time': f'{out.time:.3f}', 'steps': self.steps,
+                  'lockstep_timeouts': self.lockstep_timeouts, 'ik_failures': self.ik_failures,
+                  **self.inputs.values()}
+        self.outputs['/diagnostics'].publish(self._diagnostics.fill(t, level, message, values))
 
 
 def main(args: list[str] | None = None) -> None:

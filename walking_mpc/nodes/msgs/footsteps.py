@@ -205,13 +205,13 @@ def plan_from_msg(msg: MultiDOFJointTrajectory, gait: GaitParams,
     return FootstepPlan(tuple(steps), start, msg.header.frame_id)
 
 
-def steps_from_msg(msg: MultiDOFJointTrajectory, frame_id: str,
+def steps_from_msg(msg: MultiDOFJointTrajectory, frame_id: str | None = None,
                    max_points: int | None = 10000) -> list:
     """
     Check a ``footsteps/actual`` message and convert it to swing targets (absolute times [s]).
 
     :param msg: The trajectory.
-    :param frame_id: The expected ``header.frame_id``.
+    :param frame_id: The expected ``header.frame_id`` (None: not checked here).
     :param max_points: Size bound of the message (None: no bound).
     :return: ``[walking_mpc.ik.swing.StepTarget]``, touch-down times non-decreasing.
     :raises PlanError: If the frame, names, sizes, times or values are wrong, or a position
@@ -219,7 +219,7 @@ def steps_from_msg(msg: MultiDOFJointTrajectory, frame_id: str,
     """
     from walking_mpc.ik.swing import StepTarget     # pinocchio: the IK side only
 
-    if msg.header.frame_id != frame_id:
+    if frame_id is not None and msg.header.frame_id != frame_id:
         raise PlanError(f'frame {msg.header.frame_id!r} is not {frame_id!r}', None, 'frame')
     if not msg.points:
         raise PlanError('no footsteps', None, 'length')
