@@ -11,7 +11,6 @@ Faults the walking stack must survive (issue 8): core and nodes.
 - The generator destroyed and recreated mid-walk while the simulator runs: the new node closes
   the loop on the next CoM estimate.
 """
-import functools
 import warnings
 
 import numpy as np
@@ -126,9 +125,13 @@ def test_core_solver_failure_falls_back_counts_and_recovers():
 
 
 # ============================================================================ nodes
-#: The generator walking the forward plan, its outputs captured (no subscriber: no markers).
-make_generator = functools.partial(ros.make_generator, plan='plans/forward.yaml', capture=True,
-                                   subscriptions=0)
+def make_generator(ctx, **kwargs):
+    """Build the generator walking the forward plan, its outputs captured (not the markers)."""
+    kwargs = {'plan': 'plans/forward.yaml', 'capture': True, **kwargs}
+    node = ros.make_generator(ctx, subscriptions=1, **kwargs)   # each output has a subscriber
+    if kwargs['capture']:
+        node.caps['markers'].subscriptions = 0                  # ... but RViz: not built
+    return node
 
 
 def diagnostics(node):

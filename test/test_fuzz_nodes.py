@@ -51,7 +51,8 @@ def run_examples(strategy, body, examples=EXAMPLES):
 # ============================================================================ generator
 def make_generator(ctx):
     """The generator walking the forward plan after 3 ticks; its captures by attribute."""
-    node = ros.make_generator(ctx, plan='plans/forward.yaml', capture=True, subscriptions=0)
+    node = ros.make_generator(ctx, plan='plans/forward.yaml', capture=True, subscriptions=1)
+    node.caps['markers'].subscriptions = 0      # every output subscribed but the markers
     for _ in range(3):
         tick(node)
     return node, {GENERATOR_PUBLISHERS[topic]: cap for topic, cap in node.caps.items()}
@@ -120,7 +121,7 @@ def test_generator_refuses_bad_estimates(ros_context, topic):
         def body(case):
             count = node.dropped[topic]
             ticks = node.mpc.tick
-            callback(_bad_estimate(topic, node, case, node._last_stamp[topic]))
+            callback(_bad_estimate(topic, node, case, node.inputs.last_stamp[topic]))
             assert node.dropped[topic] == count + 1, (case, node.drop_reasons[topic])
             reason = node.drop_reasons[topic]
             tick(node)   # may also drop the kept zmp_measured once it is stale
@@ -220,7 +221,7 @@ def _bad_footsteps(node, good, kind, i, value):
         msg.header.stamp = stamp(now_ns(node) + int((1.0 + abs(value) if math.isfinite(value)
                                                      else 3600.0) * NS))
     elif kind == 'past':
-        msg.header.stamp = stamp(max(1, node._last_stamp['footsteps'] - NS))
+        msg.header.stamp = stamp(max(1, node.inputs.last_stamp['footsteps'] - NS))
     elif kind == 'no_transform':
         msg.points[i].transforms = []
     elif kind == 'long':   # a huge array: 2000 copies of one step (sides repeat)
@@ -263,7 +264,7 @@ def test_generator_refuses_bad_footsteps(ros_context):
         tick(node)
         assert node.dropped['footsteps'] == n, node.drop_reasons
         assert len(node.mpc.timeline.steps) == steps - cut
-        assert node._last_stamp['footsteps'] == stamp_ns(msg)
+        assert node.inputs.last_stamp['footsteps'] == stamp_ns(msg)
         assert node.last_result.found
     finally:
         node.destroy_node()
@@ -353,7 +354,8 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
     from walking_mpc.nodes.simulator import LipmSimulator
     sim = LipmSimulator(context=ros_context)
     try:
-        sim._odom_pub, sim._zmp_pub = Last(), Last()
+        sim.outputs.update({'com_state': Last(1), 'zmp_measured': Last(1),
+                            '/diagnostics': Last(1)})
         sim._on_tick()
         sim._on_com_trajectory(com_trajectory(now_ns(sim)))
         assert sim.dropped['com_trajectory'] == 0
@@ -405,7 +407,7 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
         assert len(sim._pushes) == 1 + len([p for p in sim._pushes[:-1]])
         assert sim.dropped['push'] == m
         sim._on_tick()
-        assert sim._odom_pub.count > 0 and np.all(np.isfinite(sim.state))
+        assert sim.outputs['com_state'].count > 0 and np.all(np.isfinite(sim.state))
     finally:
         sim.destroy_node()
 
@@ -463,13 +465,13 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
     from walking_mpc.nodes.ik import WholeBodyIkNode
     node = WholeBodyIkNode(context=ros_context)
     try:
-        node._joint_pub, node._diag_pub = Last(), Last()
+        node.outputs.update({'joint_targets': Last(1), '/diagnostics': Last(1)})
         t = now_ns(node)
         node._on_com_trajectory(com_trajectory(t, n=20, jerk=(0.0, 0.0)))
         node._on_footsteps(ik_steps(t0=t / NS))
         node._on_tick()
         assert node.dropped == {'com_trajectory': 0, 'footsteps/actual': 0}
-        assert node._joint_pub.count == 1
+        assert node.outputs['joint_targets'].count == 1
         plan, steps = node._com_plan, list(node.scheduler.steps)
 
         def com_body(case):
@@ -482,7 +484,7 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
             if kind != 'one':
                 assert node._com_plan is plan
             assert node.failures == 0
-            assert np.all(np.isfinite(node._joint_pub.last.position))
+            assert np.all(np.isfinite(node.outputs['joint_targets'].last.position))
 
         def steps_body(case):
             kind, i, value = case
@@ -491,7 +493,7 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
             node._on_tick()
             assert node.dropped['footsteps/actual'] == count + 1, case
             assert node.scheduler.steps == steps
-            assert np.all(np.isfinite(node._joint_pub.last.position))
+            assert np.all(np.isfinite(node.outputs['joint_targets'].last.position))
 
         kinds = [k for k in TRAJ_KINDS if k != 'one']
         n = run_examples(st.tuples(st.sampled_from(kinds), st.integers(0, 20), NON_FINITE),
@@ -504,9 +506,9 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
         assert node._com_plan is not plan
         node._on_footsteps(ik_steps(t0=now_ns(node) / NS))
         assert node.scheduler.steps != steps
-        published = node._joint_pub.count
+        published = node.outputs['joint_targets'].count
         node._on_tick()
-        assert node._joint_pub.count == published + 1
+        assert node.outputs['joint_targets'].count == published + 1
         assert node.dropped == {'com_trajectory': n, 'footsteps/actual': m}
     finally:
         node.destroy_node()

@@ -680,10 +680,8 @@ def test_consecutive_ticks_publish_independent_messages(ros_context, executor):
     try:
         node.destroy_timer(node._timer)          # only the explicit ticks publish
         node.mpc.set_velocity_goal(0.08, 0.0, 0.0)
-        assert spin_until(executor, lambda: node._trajectory_pub.get_subscription_count() > 0
-                          and node._diagnostics_pub.get_subscription_count() > 0
-                          and node._actual_pub.get_subscription_count() > 0
-                          and node._preview_pub.get_subscription_count() > 0, 5.0)
+        assert spin_until(executor, lambda: all(node.outputs[t].get_subscription_count() > 0
+                                                for t in topics), 5.0)
         results = []
         for _ in range(2):
             tick(node)                           # one period of simulated time each

@@ -59,7 +59,7 @@ class Push:
         return (a, b) if b > a + 1e-12 else None
 
     def disturbance(self, mass: float) -> Disturbance:
-        """The push as the plant integrates it: F / m [m/s^2] over [start, start + duration)."""
+        """Convert to the plant's push: F / m [m/s^2] over [start, start + duration)."""
         start_ns = int(round(self.start * 1e9))
         return Disturbance(start_ns, start_ns + int(round(self.duration * 1e9)),
                            np.array([self.fx, self.fy]) / mass)

@@ -38,15 +38,19 @@ class InputGate:
     :param topics: Topics counted from the start (others are added on first use).
     :param future_tolerance: Largest lead [s] of a stamp over now (None: no check).
     :param ordered: Refuse a stamp older than the topic's last committed one.
+    :param timeout_name: Name of ``timeout`` in the drop reasons (the node's parameter).
+    :param future_name: Name of ``future_tolerance`` in the drop reasons.
     """
 
     def __init__(self, frame_id: str | None, timeout: float | None, logger,
                  topics: Iterable[str] = (), future_tolerance: float | None = None,
-                 ordered: bool = True):
+                 ordered: bool = True, timeout_name: str = 'timeout',
+                 future_name: str = 'tolerance'):
         self.frame_id = frame_id
         self.timeout = timeout
         self.future_tolerance = future_tolerance
         self.ordered = ordered
+        self.timeout_name, self.future_name = timeout_name, future_name
         self._logger = logger
         self.dropped: dict[str, int] = {}
         self.reasons: dict[str, str] = {}
@@ -89,7 +93,7 @@ class InputGate:
         tolerance = self.future_tolerance if future_tolerance == -1.0 else future_tolerance
         if tolerance is not None and stamp - now > seconds_to_ns(tolerance):
             self.drop(topic, f'stamp {stamp * 1e-9:.3f} s is in the future (now '
-                      f'{now * 1e-9:.3f} s, tolerance {tolerance} s)')
+                      f'{now * 1e-9:.3f} s, {self.future_name} {tolerance} s)')
             return None
         last = self.last_stamp.get(topic)
         if self.ordered and last is not None and stamp < last:
@@ -99,7 +103,8 @@ class InputGate:
         if aged and self.timeout is not None:
             age = (now - stamp) * 1e-9
             if age > self.timeout:
-                self.drop(topic, f'stale: {age:.3f} s old > timeout {self.timeout} s')
+                self.drop(topic, f'stale: {age:.3f} s old > {self.timeout_name} '
+                          f'{self.timeout} s')
                 return None
         return stamp
 

@@ -5,7 +5,8 @@ Every ``mpc.sampling_period`` T of ROS time (``use_sim_time`` works) the node bu
 state from the latest estimates, calls :meth:`walking_mpc.mpc.WalkingMpc.step` once and
 publishes the result. All maths is in the core; the node converts messages
 (:mod:`walking_mpc.nodes.conversions`, which also documents the footstep and CoM trajectory
-conventions), calls, publishes and logs.
+conventions: :mod:`walking_mpc.nodes.msgs`), gates the inputs
+(:class:`~walking_mpc.nodes.input_gate.InputGate`), calls, publishes and logs.
 
 Clock: the tick index comes from ROS time (``use_sim_time`` works), not from a call counter.
 The first tick fixes the epoch t_0; a timer callback at time t solves sample
@@ -53,11 +54,12 @@ topic                   type                                       rate       Qo
                         c_k .. c_{k+N}, constant jerk in between
 ``footsteps/ref``       MultiDOFJointTrajectory: reference steps   1 / T      keep last 10
 ``footsteps/actual``    MultiDOFJointTrajectory: adapted steps     1 / T      keep last 10
-``markers``             visualization_msgs/MarkerArray             1 / T (*)  keep last 10
+``markers``             visualization_msgs/MarkerArray             1 / T      keep last 10
 ``/diagnostics``        diagnostic_msgs/DiagnosticArray            1 / T      keep last 10
 ======================  =========================================  =========  ============
 
-(*) Only built and published while someone subscribes (about half of the tick's cost).
+An output is built and published only while someone subscribes to it (``outputs`` maps each
+topic to its publisher; the markers alone cost about half of a tick); the topics always exist.
 
 Robustness: a message with non-finite values, a frame other than ``gait.frame_id``, a stamp
 older than the last accepted one on its topic, older than ``state_timeout`` (estimates) or
@@ -90,7 +92,7 @@ from dataclasses import dataclass
 import os
 from typing import Any
 
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, Twist
 from nav_msgs.msg import Odometry, Path
 import numpy as np
@@ -107,13 +109,23 @@ from walking_mpc.exceptions import ConfigError, PlanError, StateError
 from walking_mpc.footsteps import load_plan
 from walking_mpc.lipm import check_state
 from walking_mpc.mpc import MpcResult, WalkingMpc
-from walking_mpc.nodes import conversions as conv
 from walking_mpc.nodes import ros_params, spin_node
+from walking_mpc.nodes.input_gate import InputGate
+from walking_mpc.nodes.msgs import com as com_msgs
+from walking_mpc.nodes.msgs import footsteps as footstep_msgs
+from walking_mpc.nodes.msgs import markers as marker_msgs
+from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
+from walking_mpc.nodes.msgs.time import ns_to_stamp, seconds_to_ns, stamp_to_ns
 from walking_mpc.params import _Validated, find_config, param, WalkingConfig
 
 NODE_NAME = 'walking_pattern_generator'
 WARN_PERIOD = 1.0  # [s] throttle of the warnings
 INPUTS = ('com_state', 'zmp_measured', 'cmd_vel', 'footsteps')
+#: Output topics and their types (``PatternGenerator.outputs`` maps them to the publishers).
+OUTPUTS = {'zmp': PointStamped, 'zmp_preview': Path, 'com': Odometry,
+           'com_trajectory': MultiDOFJointTrajectory, 'footsteps/ref': MultiDOFJointTrajectory,
+           'footsteps/actual': MultiDOFJointTrajectory, 'markers': MarkerArray,
+           '/diagnostics': DiagnosticArray}
 
 
 @dataclass(frozen=True)
@@ -201,7 +213,10 @@ class PatternGenerator(Node):
             self, on_change=self._stage_config, extra_check=self._check_own)
         self.add_on_set_parameters_callback(self._on_set_parameters)
 
-        self._last_stamp: dict[str, int] = {}
+        self.inputs = InputGate(config.gait.frame_id, self._params.state_timeout,
+                                self.get_logger(), INPUTS, estimator_params.future_tolerance,
+                                timeout_name='state_timeout',
+                                future_name='estimator.future_tolerance')
         self._epoch_ns: int | None = None                   # ROS time of sample 0 [ns]
         self._base_ns: int | None = None                    # time origin of the estimates
         self._call_ns: int | None = None                    # ROS time of the last callback
@@ -209,8 +224,6 @@ class PatternGenerator(Node):
         self._initialised = self._params.plan_file != ''    # feet from a plan: keep them
         self._cmd_vel_ns: int | None = None                 # reception of the last cmd_vel
         self._cmd_vel_status = 'none'
-        self.dropped = {topic: 0 for topic in INPUTS}
-        self.drop_reasons = {topic: '' for topic in INPUTS}
         self.last_result: MpcResult | None = None
         self.open_loop_ticks = 0
         self.skipped_ticks = 0      # neither the estimate nor the prediction was plausible
@@ -226,27 +239,18 @@ class PatternGenerator(Node):
         self.create_subscription(Twist, 'cmd_vel', self._on_cmd_vel, _input_qos(1))
         self.create_subscription(MultiDOFJointTrajectory, 'footsteps', self._on_footsteps,
                                  _input_qos(5))
-        self._zmp_pub = self.create_publisher(PointStamped, 'zmp', 10)
-        self._preview_pub = self.create_publisher(Path, 'zmp_preview', 10)
-        self._com_pub = self.create_publisher(Odometry, 'com', 10)
-        self._trajectory_pub = self.create_publisher(MultiDOFJointTrajectory, 'com_trajectory',
-                                                     10)
-        self._ref_pub = self.create_publisher(MultiDOFJointTrajectory, 'footsteps/ref', 10)
-        self._actual_pub = self.create_publisher(MultiDOFJointTrajectory, 'footsteps/actual',
-                                                 10)
-        self._markers_pub = self.create_publisher(MarkerArray, 'markers', 10)
-        self._diagnostics_pub = self.create_publisher(DiagnosticArray, '/diagnostics', 10)
+        self.outputs = {topic: self.create_publisher(kind, topic, 10)
+                        for topic, kind in OUTPUTS.items()}
         # outputs allocated once and updated in place every tick (rclpy serialises a message
         # at publish(), so reusing the object never changes a message already sent)
         self._zmp_msg = PointStamped()
         self._com_msg = Odometry()
         n = config.mpc.horizon_steps                        # read-only: sizes are fixed
-        self._preview_buf = conv.PathBuffer(n)
-        self._trajectory_buf = conv.ComTrajectoryBuffer(n + 1)
-        self._ref_buf = conv.FootstepsBuffer(use_actual=False)
-        self._actual_buf = conv.FootstepsBuffer(use_actual=True)
-        self._diag_msg: DiagnosticArray | None = None       # built at the first tick
-        self._diag_values: list[KeyValue] = []
+        self._preview_buf = com_msgs.PathBuffer(n)
+        self._trajectory_buf = com_msgs.ComTrajectoryBuffer(n + 1)
+        self._ref_buf = footstep_msgs.FootstepsBuffer(use_actual=False)
+        self._actual_buf = footstep_msgs.FootstepsBuffer(use_actual=True)
+        self._diagnostics = DiagnosticsBuffer(f'{self.get_name()}: mpc')
         self._timer = self.create_timer(config.mpc.sampling_period, self._on_tick)
 
     def _initial_plan(self, config: WalkingConfig):
@@ -278,6 +282,16 @@ class PatternGenerator(Node):
     def estimator(self) -> Estimator:
         """The estimate pairing and gating (read it, do not feed it from outside)."""
         return self._estimator
+
+    @property
+    def dropped(self) -> dict[str, int]:
+        """Dropped messages per input topic (the input gate's counters)."""
+        return self.inputs.dropped
+
+    @property
+    def drop_reasons(self) -> dict[str, str]:
+        """Reason of the last drop per input topic."""
+        return self.inputs.reasons
 
     @property
     def tick_time_ns(self) -> int | None:
@@ -319,117 +333,78 @@ class PatternGenerator(Node):
         if mine:
             self._params = GeneratorParams.from_dict({**self._params.to_dict(), **mine})
             self._estimator.state_timeout = self._params.state_timeout
+            self.inputs.timeout = self._params.state_timeout
         est = {k[len(ESTIMATOR_PREFIX):]: v for k, v in changes.items()
                if k in self._estimator_names}
         if est:
             self._estimator.params = EstimatorParams.from_dict(
                 {**self._estimator.params.to_dict(), **est})
+            self.inputs.future_tolerance = self._estimator.params.future_tolerance
         return result
 
     # ------------------------------------------------------------------ inputs
-    def _drop(self, topic: str, reason: str) -> None:
-        self.dropped[topic] += 1
-        self.drop_reasons[topic] = reason
-        self.get_logger().warning(f'dropped {topic}: {reason}', throttle_duration_sec=WARN_PERIOD)
-
-    def _check_header(self, topic: str, header, zero_is_now: bool = False) -> int | None:
-        """Return the stamp [ns] of an acceptable header, or drop the message and None."""
-        frame = self.config.gait.frame_id
-        if header.frame_id != frame:
-            self._drop(topic, f'frame {header.frame_id!r} is not {frame!r}')
-            return None
-        try:
-            stamp = conv.checked_stamp_ns(header.stamp)
-        except StateError as exc:
-            self._drop(topic, str(exc))
-            return None
-        now = self.get_clock().now().nanoseconds
-        if stamp == 0 and zero_is_now:
-            stamp = now
-        tolerance = self._estimator.params.future_tolerance
-        if stamp - now > conv.seconds_to_ns(tolerance):
-            self._drop(topic, f'stamp {stamp * 1e-9:.3f} s is in the future (now '
-                       f'{now * 1e-9:.3f} s, tolerance estimator.future_tolerance {tolerance} s)')
-            return None
-        last = self._last_stamp.get(topic)
-        if last is not None and stamp < last:
-            self._drop(topic, f'stamp {stamp * 1e-9:.3f} s is older than the last accepted '
-                       f'{last * 1e-9:.3f} s (out of order)')
-            return None
-        return stamp
-
-    def _check_age(self, topic: str, stamp: int, now: int) -> bool:
-        age = (now - stamp) * 1e-9
-        if age > self._params.state_timeout:
-            self._drop(topic, f'stale: {age:.3f} s old > state_timeout '
-                       f'{self._params.state_timeout} s')
-            return False
-        return True
-
     def _on_com_state(self, msg: Odometry) -> None:
-        stamp = self._check_header('com_state', msg.header)
+        stamp = self.inputs.accept('com_state', msg.header, self.get_clock().now().nanoseconds)
         if stamp is None:
             return
         try:
-            com = conv.com_from_odometry(msg)
+            com = com_msgs.com_from_odometry(msg)
             check_state(np.vstack([com, np.zeros((1, 2))]))      # plausible magnitudes
         except StateError as exc:
-            self._drop('com_state', str(exc))
+            self.inputs.drop('com_state', str(exc))
             return
-        if not self._check_age('com_state', stamp, self.get_clock().now().nanoseconds):
-            return
-        self._last_stamp['com_state'] = stamp
+        self.inputs.commit('com_state', stamp)
         self._estimator.add_com(self._estimate_time(stamp), com)
 
     def _on_zmp_measured(self, msg: PointStamped) -> None:
-        stamp = self._check_header('zmp_measured', msg.header)
+        stamp = self.inputs.accept('zmp_measured', msg.header,
+                                   self.get_clock().now().nanoseconds)
         if stamp is None:
             return
         try:
-            zmp = conv.zmp_from_point(msg)
+            zmp = com_msgs.zmp_from_point(msg)
         except StateError as exc:
-            self._drop('zmp_measured', str(exc))
+            self.inputs.drop('zmp_measured', str(exc))
             return
-        if not self._check_age('zmp_measured', stamp, self.get_clock().now().nanoseconds):
-            return
-        self._last_stamp['zmp_measured'] = stamp
+        self.inputs.commit('zmp_measured', stamp)
         self._estimator.add_zmp(self._estimate_time(stamp), zmp)
 
     def _on_cmd_vel(self, msg: Twist) -> None:
         try:
-            self._mpc.set_velocity_goal(*conv.velocity_goal_from_twist(msg))
+            self._mpc.set_velocity_goal(*com_msgs.velocity_goal_from_twist(msg))
         except StateError as exc:
-            self._drop('cmd_vel', str(exc))
+            self.inputs.drop('cmd_vel', str(exc))
             return
         self._cmd_vel_ns = self.get_clock().now().nanoseconds
         self._cmd_vel_status = 'fresh'
 
     def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
-        stamp = self._check_header('footsteps', msg.header, zero_is_now=True)
+        stamp = self.inputs.accept('footsteps', msg.header, self.get_clock().now().nanoseconds,
+                                   zero_is_now=True, aged=False)
         if stamp is None:
             return
         limit = self._params.max_plan_steps
         if len(msg.points) > limit or len(msg.joint_names) > limit:
-            self._drop('footsteps', f'plan refused (rule size): {len(msg.points)} steps > '
-                       f'max_plan_steps {limit}')
+            self.inputs.drop('footsteps', f'plan refused (rule size): {len(msg.points)} steps > '
+                             f'max_plan_steps {limit}')
             return
         try:
-            if conv.stamp_to_ns(msg.header.stamp) == 0:
-                msg.header.stamp = conv.ns_to_stamp(stamp)
-            plan = conv.plan_from_msg(msg, self.config.gait, self._next_sample_ns(),
-                                      self.config.mpc.sampling_period)
+            if stamp_to_ns(msg.header.stamp) == 0:
+                msg.header.stamp = ns_to_stamp(stamp)
+            plan = footstep_msgs.plan_from_msg(msg, self.config.gait, self._next_sample_ns(),
+                                               self.config.mpc.sampling_period)
             self._mpc.set_plan(plan)
         except PlanError as exc:
-            self._drop('footsteps', f'plan refused (rule {exc.rule or "?"}): {exc}')
+            self.inputs.drop('footsteps', f'plan refused (rule {exc.rule or "?"}): {exc}')
             return
-        self._last_stamp['footsteps'] = stamp
+        self.inputs.commit('footsteps', stamp)
         self.get_logger().info(f'new footstep plan of {len(plan.steps)} steps')
 
     def _next_sample_ns(self) -> int:
         """ROS time [ns] of the next sample to solve (now before the first tick)."""
         if self._epoch_ns is None:
             return self.get_clock().now().nanoseconds
-        return self._epoch_ns + self._mpc.tick * conv.seconds_to_ns(self._mpc.T)
+        return self._epoch_ns + self._mpc.tick * seconds_to_ns(self._mpc.T)
 
     def _mpc_time(self, t_ns: int) -> float:
         """Time [s] of the core's timeline (sample k at k T) for a ROS time [ns]."""
@@ -466,8 +441,8 @@ class PatternGenerator(Node):
         est: Estimate | None = self._estimator.estimate(
             self._estimate_time(t_k), self._estimate_time(now), lambda s: mpc.state_at(s + off))
         if self._estimator.stale > stale:
-            self._drop('com_state', f'stale: {self._estimator.stale_age:.3f} s old > '
-                       f'state_timeout {self._params.state_timeout} s')
+            self.inputs.drop('com_state', f'stale: {self._estimator.stale_age:.3f} s old > '
+                             f'state_timeout {self._params.state_timeout} s')
         if est is None:
             self._state_source = 'open loop: no new estimate'
             return None
@@ -511,17 +486,18 @@ class PatternGenerator(Node):
         if now == 0:
             return  # simulated time not received yet
         T = self._mpc.T
-        T_ns = conv.seconds_to_ns(T)
+        T_ns = seconds_to_ns(T)
         if self._epoch_ns is None:
             if self._params.wait_for_estimate and (
-                    self._base_ns is None or self._trajectory_pub.get_subscription_count() == 0):
+                    self._base_ns is None
+                    or self.outputs['com_trajectory'].get_subscription_count() == 0):
                 self._publish_waiting(now)          # no robot state yet, or nobody follows
                 return
             self._epoch_ns = now                    # sample 0: the first tick
         if self._call_ns is not None and now < self._call_ns:
             self.get_logger().warning('ROS time jumped back: input stamps and estimates reset',
                                       throttle_duration_sec=WARN_PERIOD)
-            self._last_stamp.clear()
+            self.inputs.reset()
             self._estimator.reset()
             self._epoch_ns = now - self._mpc.tick * T_ns
         self._call_ns = now
@@ -546,7 +522,7 @@ class PatternGenerator(Node):
             result = self._mpc.step(state, tick=k, replace=replace)
         except StateError as exc:
             if state is not None:
-                self._drop('com_state', str(exc))
+                self.inputs.drop('com_state', str(exc))
             try:
                 result = self._mpc.step(None, tick=k, replace=replace)
             except StateError as exc_open_loop:   # the prediction left the range as well
@@ -573,59 +549,65 @@ class PatternGenerator(Node):
 
     def _publish_waiting(self, now: int) -> None:
         """Diagnostics only, before the first estimate (``wait_for_estimate``)."""
-        status = DiagnosticStatus(
-            name=f'{self.get_name()}: mpc', hardware_id='walking_mpc',
-            level=DiagnosticStatus.WARN,
-            message='waiting for the first com_state and a com_trajectory subscriber: the walk '
-                    'starts from the robot\'s state, with a plant that follows it')
-        status.values = [KeyValue(key='state', value='waiting for the first estimate')] + [
-            KeyValue(key=f'dropped.{topic}', value=str(self.dropped[topic])) for topic in INPUTS]
-        array = DiagnosticArray(status=[status])
-        conv.fill_stamp(array.header.stamp, now)
-        self._diagnostics_pub.publish(array)
+        values = {'state': 'waiting for the first estimate', **self.inputs.values()}
+        self.outputs['/diagnostics'].publish(self._diagnostics.fill(
+            now, WARN, 'waiting for the first com_state and a com_trajectory subscriber: the '
+            'walk starts from the robot\'s state, with a plant that follows it', values))
 
     def _publish(self, res: MpcResult, now: int) -> None:
+        """Publish every output that has a subscriber (the others are not even built)."""
         cfg = self.config
         frame = cfg.gait.frame_id
         T = cfg.mpc.sampling_period
         c_z = cfg.lipm.com_height
-        self._zmp_pub.publish(conv.fill_point(self._zmp_msg, now, frame, res.zmp_now))
-        if self._preview_buf.n_points != len(res.zmp):
-            self._preview_buf = conv.PathBuffer(len(res.zmp))
-        self._preview_pub.publish(self._preview_buf.fill(res.zmp, now, frame, T))
-        self._com_pub.publish(conv.fill_com_odometry(self._com_msg, now, frame, res.com[0],
-                                                     c_z))
-        if self._trajectory_buf.n_points != len(res.com):
-            self._trajectory_buf = conv.ComTrajectoryBuffer(len(res.com))
-        self._trajectory_pub.publish(self._trajectory_buf.fill(res.com, now, frame, T, c_z))
+        out = self.outputs
+        wanted = {topic for topic, pub in out.items() if pub.get_subscription_count() > 0}
+        if 'zmp' in wanted:
+            out['zmp'].publish(com_msgs.fill_point(self._zmp_msg, now, frame, res.zmp_now))
+        if 'zmp_preview' in wanted:
+            if self._preview_buf.n_points != len(res.zmp):
+                self._preview_buf = com_msgs.PathBuffer(len(res.zmp))
+            out['zmp_preview'].publish(self._preview_buf.fill(res.zmp, now, frame, T))
+        if 'com' in wanted:
+            out['com'].publish(com_msgs.fill_com_odometry(self._com_msg, now, frame, res.com[0],
+                                                          c_z))
+        if 'com_trajectory' in wanted:
+            if self._trajectory_buf.n_points != len(res.com):
+                self._trajectory_buf = com_msgs.ComTrajectoryBuffer(len(res.com))
+            out['com_trajectory'].publish(self._trajectory_buf.fill(res.com, now, frame, T,
+                                                                    c_z))
         origin = self._epoch_ns          # footstep times count from sample 0
-        self._ref_pub.publish(self._ref_buf.fill(res.footsteps, now, origin, frame))
-        self._actual_pub.publish(self._actual_buf.fill(res.footsteps, now, origin, frame))
-        if self._markers_pub.get_subscription_count() > 0:   # the costliest message to build
-            self._markers_pub.publish(conv.markers_msg(res, cfg, now))
-        self._diagnostics_pub.publish(self._diagnostics(res, now))
+        if 'footsteps/ref' in wanted:
+            out['footsteps/ref'].publish(self._ref_buf.fill(res.footsteps, now, origin, frame))
+        if 'footsteps/actual' in wanted:
+            out['footsteps/actual'].publish(self._actual_buf.fill(res.footsteps, now, origin,
+                                                                  frame))
+        if 'markers' in wanted:                  # the costliest message to build
+            out['markers'].publish(marker_msgs.markers_msg(res, cfg, now))
+        if '/diagnostics' in wanted:
+            out['/diagnostics'].publish(self._diagnostics_msg(res, now))
 
-    def _diagnostics(self, res: MpcResult, now: int) -> DiagnosticArray:
+    def _diagnostics_msg(self, res: MpcResult, now: int) -> DiagnosticArray:
         pen = self.config.penalty
-        level = DiagnosticStatus.OK
+        level = OK
         message = f'{res.formulation}: {res.status}'
         if self._state_source.startswith('lost'):
-            level = DiagnosticStatus.ERROR
+            level = ERROR
             message = f'state {self._state_source}; stand-still plan published'
         elif res.fallen:
-            level = DiagnosticStatus.ERROR
+            level = ERROR
             message = f'{res.formulation}: {res.message or "fallen"}'
         elif res.fallback:
-            level = DiagnosticStatus.ERROR
+            level = ERROR
             message = f'{res.formulation}: solve failed, fallback published ({res.message})'
         elif res.diverging:
-            level = DiagnosticStatus.WARN
+            level = WARN
             message += '; diverging'
         elif self._cmd_vel_status.startswith('timeout'):
-            level = DiagnosticStatus.WARN
+            level = WARN
             message += f'; cmd_vel {self._cmd_vel_status}'
         elif self._state_source.startswith(('open loop: estimate rejected', 'estimate blended')):
-            level = DiagnosticStatus.WARN
+            level = WARN
             message += f'; {self._state_source}'
         est = self._estimator.last
         values = {
@@ -657,21 +639,8 @@ class PatternGenerator(Node):
             'late_ticks': self.late_ticks,
             'state_lost_ticks': self.skipped_ticks,
         }
-        for topic in INPUTS:
-            values[f'dropped.{topic}'] = self.dropped[topic]
-            values[f'dropped.{topic}.reason'] = self.drop_reasons[topic]
-        array = self._diag_msg
-        if array is None or [kv.key for kv in self._diag_values] != list(values):
-            self._diag_values = [KeyValue(key=k) for k in values]
-            array = self._diag_msg = DiagnosticArray(status=[DiagnosticStatus(
-                name=f'{self.get_name()}: mpc', hardware_id='walking_mpc',
-                values=self._diag_values)])
-        status = array.status[0]
-        status.level, status.message = level, message
-        for kv, v in zip(self._diag_values, values.values()):   # keys in a fixed order
-            kv.value = str(v)
-        conv.fill_stamp(array.header.stamp, now)
-        return array
+        values.update(self.inputs.values())
+        return self._diagnostics.fill(now, level, message, values)
 
 
 def main(args: list[str] | None = None) -> None:

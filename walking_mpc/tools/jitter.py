@@ -82,18 +82,17 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
     try:
         for node in (gen, sim):
             node.destroy_timer(node._timer)          # ticks are run by the event loop below
-            for attr in [a for a in vars(node) if a.endswith('_pub')]:
-                setattr(node, attr, _Wire())
-        gen._trajectory_pub = _Wire(sim._on_com_trajectory)
+            node.outputs.update({topic: _Wire() for topic in node.outputs})
+        gen.outputs['com_trajectory'] = _Wire(sim._on_com_trajectory)
         if corrupt is None:
-            sim._odom_pub = _Wire(gen._on_com_state)
+            sim.outputs['com_state'] = _Wire(gen._on_com_state)
         else:
             def faulty(msg):
                 msg = corrupt(gen.get_clock().now().nanoseconds - START_NS, msg)
                 if msg is not None:
                     gen._on_com_state(msg)
-            sim._odom_pub = _Wire(faulty)
-        sim._zmp_pub = _Wire(gen._on_zmp_measured)
+            sim.outputs['com_state'] = _Wire(faulty)
+        sim.outputs['zmp_measured'] = _Wire(gen._on_zmp_measured)
         rng = random.Random(seed)
         end = START_NS + int(duration * 1e9)
         n_sim = (end - START_NS) // SIM_STEP_NS + 1

@@ -12,7 +12,8 @@ Topics used when present (relative names as recorded, leading ``/`` ignored):
   future steps of the last message;
 * ``joint_targets`` (JointState): leg joint angles;
 * ``/diagnostics`` (DiagnosticArray): ``solve_time``/``update_time`` [s] of the generator and
-  ``solve_time_s`` of the IK, per status name.
+  ``solve_time`` [s] of the IK, per status name (one key style for every node:
+  :mod:`walking_mpc.nodes.msgs.diagnostics`).
 
 Foot rectangles are the ZMP rectangles d_z = (front, left, back, right) around the sole point,
 rotated by the sole yaw (``--zmp-bounds``; default the configuration's ``mpc.zmp_bounds``).
@@ -241,7 +242,7 @@ def diagnostics_series(data) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         stamp = _stamp(msg.header) or t
         for status in msg.status:
             values = {kv.key: kv.value for kv in status.values}
-            for key in ('solve_time', 'update_time', 'solve_time_s'):
+            for key in ('solve_time', 'update_time'):
                 if key in values:
                     try:
                         v = float(values[key])
