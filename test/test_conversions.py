@@ -245,6 +245,9 @@ def test_markers(config):
 
 @pytest.mark.parametrize('mode', ['velocity', 'plan'])
 def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
+    from nav_msgs.msg import Path
+    from rclpy.serialization import deserialize_message
+    from trajectory_msgs.msg import MultiDOFJointTrajectory
     from walking_mpc.footsteps import load_plan
     from walking_mpc.mpc import WalkingMpc
     from walking_mpc.nodes import msgs as conv
@@ -270,6 +273,10 @@ def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
         for buf, use_actual in ((ref, False), (actual, True)):
             assert (buf.fill(res.footsteps, now, origin, frame)
                     == oracle.footsteps_to_msg(res.footsteps, now, origin, frame, use_actual))
+        # the serialized images (published without conversion) read back as the same messages
+        for buf, msg_type in ((preview, Path), (trajectory, MultiDOFJointTrajectory),
+                              (ref, MultiDOFJointTrajectory), (actual, MultiDOFJointTrajectory)):
+            assert deserialize_message(buf.serialized(), msg_type) == buf.msg
         if objects is None:
             objects = (preview.msg, trajectory.msg, trajectory.msg.points[0])
         # fixed-size messages are the same objects every tick (no per-tick allocation)
@@ -290,3 +297,19 @@ def test_fill_stamp_normalises_like_the_builders():
         assert conv.fill_stamp(Time(sec=9, nanosec=9), t_ns) == conv.ns_to_stamp(t_ns)
     for d_ns in (-1, -conv.NS, -conv.NS - 7, 0, 5 * conv.NS + 3):
         assert conv.fill_stamp(Duration(sec=9, nanosec=9), d_ns) == conv.ns_to_duration(d_ns)
+
+
+def test_serialized_image_refuses_a_field_it_cannot_locate():
+    from geometry_msgs.msg import PointStamped
+    from walking_mpc.nodes.msgs.serialized import SerializedImage
+
+    msg = PointStamped()
+    msg.point.x = 0.5
+    image = SerializedImage(msg, [(msg.point, 'x'), (msg.point, 'y')],
+                            [(msg.header.stamp, 'sec')])
+    image.write(np.array([1.5, -2.0]), np.array([7]))
+    from rclpy.serialization import deserialize_message
+    back = deserialize_message(image.to_bytes(), PointStamped)
+    assert (back.point.x, back.point.y, back.header.stamp.sec) == (1.5, -2.0, 7)
+    with pytest.raises(ValueError):
+        SerializedImage(msg, [(msg.point, 'x'), (msg.point, 'x')])   # one field, two slots

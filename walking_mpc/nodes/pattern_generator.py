@@ -99,6 +99,7 @@ import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
+from rclpy.publisher import Publisher
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
@@ -567,21 +568,22 @@ class PatternGenerator(Node):
         if 'zmp_preview' in wanted:
             if self._preview_buf.n_points != len(res.zmp):
                 self._preview_buf = com_msgs.PathBuffer(len(res.zmp))
-            out['zmp_preview'].publish(self._preview_buf.fill(res.zmp, now, frame, T))
+            self._preview_buf.fill(res.zmp, now, frame, T)
+            _send(out['zmp_preview'], self._preview_buf)
         if 'com' in wanted:
             out['com'].publish(com_msgs.fill_com_odometry(self._com_msg, now, frame, res.com[0],
                                                           c_z))
         if 'com_trajectory' in wanted:
             if self._trajectory_buf.n_points != len(res.com):
                 self._trajectory_buf = com_msgs.ComTrajectoryBuffer(len(res.com))
-            out['com_trajectory'].publish(self._trajectory_buf.fill(res.com, now, frame, T,
-                                                                    c_z))
+            self._trajectory_buf.fill(res.com, now, frame, T, c_z)
+            _send(out['com_trajectory'], self._trajectory_buf)
         origin = self._epoch_ns          # footstep times count from sample 0
-        if 'footsteps/ref' in wanted:
-            out['footsteps/ref'].publish(self._ref_buf.fill(res.footsteps, now, origin, frame))
-        if 'footsteps/actual' in wanted:
-            out['footsteps/actual'].publish(self._actual_buf.fill(res.footsteps, now, origin,
-                                                                  frame))
+        for topic, buf in (('footsteps/ref', self._ref_buf),
+                           ('footsteps/actual', self._actual_buf)):
+            if topic in wanted:
+                buf.fill(res.footsteps, now, origin, frame)
+                _send(out[topic], buf)
         if 'markers' in wanted:                  # the costliest message to build
             out['markers'].publish(marker_msgs.markers_msg(res, cfg, now))
         if '/diagnostics' in wanted:
@@ -641,6 +643,18 @@ class PatternGenerator(Node):
         }
         values.update(self.inputs.values())
         return self._diagnostics.fill(now, level, message, values)
+
+
+def _send(publisher, buf) -> None:
+    """
+    Publish a buffer's message: serialized to an rclpy publisher (no conversion at publish).
+
+    Anything else standing in for a publisher (a test capture, a wire) gets the message.
+    """
+    if isinstance(publisher, Publisher):
+        publisher.publish(buf.serialized())
+    else:
+        publisher.publish(buf.msg)
 
 
 def main(args: list[str] | None = None) -> None:

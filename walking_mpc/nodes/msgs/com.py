@@ -30,6 +30,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectory
 from walking_mpc.exceptions import StateError, WalkingMpcError
 from walking_mpc.plant import JerkPlan
 
+from .serialized import SerializedImage
 from .time import duration_to_ns, fill_stamp, NS, seconds_to_ns, stamp_to_ns
 
 
@@ -257,11 +258,34 @@ class ComTrajectoryBuffer:
             self._times.append(point.time_from_start)
         self._period_ns: int | None = None
         self._com_height: float | None = None
+        self._values = np.zeros((n_points, 6))
+        self._image: SerializedImage | None = None
+        self._image_key: tuple | None = None
 
     @property
     def n_points(self) -> int:
         """Number of points N + 1."""
         return len(self._times)
+
+    def serialized(self) -> bytes:
+        """
+        Return the CDR image of :attr:`msg` as last filled (``publish()`` without conversion).
+
+        :return: ``serialize_message(msg)``, patched in place while the frame, the period and
+            c_z stay the same.
+        """
+        msg = self.msg
+        key = (msg.header.frame_id, self._period_ns, self._com_height)
+        if self._image is None or key != self._image_key:
+            floats = []
+            for tr, vel, acc in zip(self._translations, self._velocities, self._accelerations):
+                floats += [(tr, 'x'), (tr, 'y'), (vel, 'x'), (vel, 'y'), (acc, 'x'), (acc, 'y')]
+            stamp = msg.header.stamp
+            self._image = SerializedImage(msg, floats, [(stamp, 'sec'), (stamp, 'nanosec')])
+            self._image_key = key
+        stamp = msg.header.stamp
+        self._image.write(self._values.ravel(), np.array([stamp.sec, stamp.nanosec]))
+        return self._image.to_bytes()
 
     def fill(self, com: np.ndarray, stamp_ns: int, frame_id: str, period: float,
              com_height: float) -> MultiDOFJointTrajectory:
@@ -291,9 +315,10 @@ class ComTrajectoryBuffer:
             for tr in self._translations:
                 tr.z = c_z
             self._com_height = c_z
-        values = np.asarray(com, dtype=float).reshape(len(com), 6).tolist()
+        self._values = np.asarray(com, dtype=float).reshape(len(com), 6)
         for (px, py, vx, vy, ax, ay), tr, vel, acc in zip(
-                values, self._translations, self._velocities, self._accelerations):
+                self._values.tolist(), self._translations, self._velocities,
+                self._accelerations):
             tr.x, tr.y = px, py
             vel.x, vel.y = vx, vy
             acc.x, acc.y = ax, ay
@@ -320,11 +345,31 @@ class PathBuffer:
             self._positions.append(pose.pose.position)
         self._frame_id: str | None = None
         self._z: float | None = None
+        self._xy = np.zeros((n_points, 2))
+        self._stamps = np.zeros((n_points + 1, 2), dtype=np.int64)
+        self._image: SerializedImage | None = None
+        self._image_key: tuple | None = None
 
     @property
     def n_points(self) -> int:
         """Number of poses N."""
         return len(self._positions)
+
+    def serialized(self) -> bytes:
+        """
+        Return the CDR image of :attr:`msg` as last filled (``publish()`` without conversion).
+
+        :return: ``serialize_message(msg)``, patched in place while the frame and z stay.
+        """
+        key = (self._frame_id, self._z)
+        if self._image is None or key != self._image_key:
+            floats = [f for p in self._positions for f in ((p, 'x'), (p, 'y'))]
+            ints = [f for st in [self.msg.header.stamp] + [h.stamp for h in self._headers]
+                    for f in ((st, 'sec'), (st, 'nanosec'))]
+            self._image = SerializedImage(self.msg, floats, ints)
+            self._image_key = key
+        self._image.write(self._xy.ravel(), self._stamps.ravel())
+        return self._image.to_bytes()
 
     def fill(self, points: np.ndarray, stamp_ns: int, frame_id: str, period: float,
              z: float = 0.0) -> Path:
@@ -355,10 +400,12 @@ class PathBuffer:
             self._z = z
         T_ns = seconds_to_ns(period)
         n = self.n_points
-        secs, nanosecs = divmod(int(stamp_ns) + T_ns * np.arange(1, n + 1, dtype=np.int64), NS)
-        xy = np.asarray(points, dtype=float).reshape(n, 2).tolist()
+        secs, nanosecs = divmod(int(stamp_ns) + T_ns * np.arange(0, n + 1, dtype=np.int64), NS)
+        self._stamps[:, 0], self._stamps[:, 1] = secs, nanosecs
+        self._xy = np.asarray(points, dtype=float).reshape(n, 2)
         for header, position, sec, nanosec, (x, y) in zip(
-                self._headers, self._positions, secs.tolist(), nanosecs.tolist(), xy):
+                self._headers, self._positions, secs[1:].tolist(), nanosecs[1:].tolist(),
+                self._xy.tolist()):
             stamp = header.stamp
             stamp.sec, stamp.nanosec = sec, nanosec
             position.x, position.y = x, y

@@ -33,6 +33,7 @@ from walking_mpc.footsteps import Footstep, FootstepPlan
 from walking_mpc.lipm import MAX_POSITION
 from walking_mpc.params import GaitParams
 
+from .serialized import SerializedImage
 from .time import duration_to_ns, fill_stamp, NS, ns_to_duration, ns_to_stamp, seconds_to_ns
 from .time import stamp_to_ns
 
@@ -318,6 +319,28 @@ class FootstepsBuffer:
         self._rows: tuple | None = None
         self._sides: tuple | None = None
         self._frame_id: str | None = None
+        self._image: SerializedImage | None = None
+        self._image_of: MultiDOFJointTrajectory | None = None
+
+    def serialized(self) -> bytes:
+        """
+        Return the CDR image of :attr:`msg` as last filled (``publish()`` without conversion).
+
+        :return: ``serialize_message(msg)``, patched in place until the message is rebuilt.
+        """
+        msg = self.msg
+        floats, ints = [], [(msg.header.stamp, 'sec'), (msg.header.stamp, 'nanosec')]
+        for point in msg.points:
+            tr = point.transforms[0]
+            floats += [(tr.translation, 'x'), (tr.translation, 'y'), (tr.rotation, 'z'),
+                       (tr.rotation, 'w')]
+            ints += [(point.time_from_start, 'sec'), (point.time_from_start, 'nanosec')]
+        if self._image is None or self._image_of is not msg:
+            self._image = SerializedImage(msg, floats, ints)
+            self._image_of = msg
+        self._image.write(np.array([getattr(o, a) for o, a in floats]),
+                          np.array([getattr(o, a) for o, a in ints]))
+        return self._image.to_bytes()
 
     def fill(self, reports: Sequence, stamp_ns: int, time_ns: int,
              frame_id: str) -> MultiDOFJointTrajectory:
