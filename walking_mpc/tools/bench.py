@@ -316,70 +316,96 @@ def format_row(r: dict) -> str:
 
 
 # ---------------------------------------------------------------------- node and IK
-def bench_node(formulation: str = 'bounded', ticks: int = 60, log=print) -> dict:
+#: Outputs subscribed in the node benchmark: the closed loop's consumers (plant, IK, a
+#: diagnostics monitor) or every output (a recorder of everything, RViz).
+NODE_SUBSCRIBERS = {
+    'loop': ('com_trajectory', 'footsteps/actual', '/diagnostics'),
+    'all': ('zmp', 'zmp_preview', 'com', 'com_trajectory', 'footsteps/ref', 'footsteps/actual',
+            'markers', '/diagnostics'),
+}
+
+
+def bench_node(formulation: str = 'bounded', ticks: int = 200, log=print,
+               subscribers: str = 'loop') -> dict:
     """
-    Time the latency of ``walking_pattern_generator``.
+    Time the latency of ``walking_pattern_generator``: ``com_state`` in -> all outputs out.
 
-    A ``com_state`` is published and spun until the node has received it, then ``_on_tick``
-    (estimate, step, every publish) is timed.
+    The node runs on simulated time (one period T per tick, so every call solves a new
+    sample) in one process with a helper node that publishes ``com_state`` (the state the
+    node planned, stamped now) and subscribes to ``NODE_SUBSCRIBERS[subscribers]``. Per tick:
+    the ``com_state`` is published, the executor spins until the node has accepted it (its
+    input gate holds the stamp), then ``_on_tick`` (estimate, step, every publish) runs. The
+    latency is publish -> ``_on_tick`` returned (transport, reception callback, tick,
+    publishing of every subscribed output); ``tick_ms`` is ``_on_tick`` alone.
 
-    :return: ``{'available', 'latency_ms': stats, 'tick_ms': stats}`` (``available`` False
-        with ``reason`` if the node or ROS is missing).
+    :param subscribers: ``'loop'`` or ``'all'`` (``NODE_SUBSCRIBERS``).
+    :return: ``{'available', 'latency_ms': stats, 'tick_ms': stats, 'receive_ms': stats}``
+        (``available`` False with ``reason`` if the node or ROS is missing).
     """
     try:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
         from nav_msgs.msg import Odometry
-        from trajectory_msgs.msg import MultiDOFJointTrajectory
         from rclpy.parameter import Parameter
-        from walking_mpc.nodes.pattern_generator import PatternGenerator
+        from rclpy.time import Time
+        from walking_mpc.nodes.msgs.time import fill_stamp
+        from walking_mpc.nodes.pattern_generator import OUTPUTS, PatternGenerator
     except ImportError as exc:
         return {'available': False, 'reason': str(exc)}
     os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=(os.getpid() % 200) + 20)
-    latencies, tick_times = [], []
+    latencies, tick_times, receive = [], [], []
+    topics = NODE_SUBSCRIBERS[subscribers]
     try:
         gen = PatternGenerator(context=ctx, parameter_overrides=[
-            Parameter('mpc.formulation', value=formulation)])
-        gen._timer.cancel()
+            Parameter('mpc.formulation', value=formulation),
+            Parameter('use_sim_time', value=True)])
+        gen.destroy_timer(gen._timer)                    # the loop below runs the ticks
+        clock = gen.get_clock()
+        t_ns = 100 * 1_000_000_000
+        clock.set_ros_time_override(Time(nanoseconds=t_ns))
         helper = rclpy.create_node('bench_helper', context=ctx)
         pub = helper.create_publisher(Odometry, 'com_state', 1)
-        got = []
-        helper.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
-                                   lambda m: got.append(time.perf_counter()), 10)
+        for topic in topics:
+            helper.create_subscription(OUTPUTS[topic], topic, lambda m: None, 10)
         ex = SingleThreadedExecutor(context=ctx)
         ex.add_node(gen)
         ex.add_node(helper)
-        deadline = time.monotonic() + 3.0
-        while pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+        deadline = time.monotonic() + 5.0
+        while time.monotonic() < deadline and not (
+                pub.get_subscription_count() > 0
+                and all(gen.outputs[t].get_subscription_count() > 0 for t in topics)):
             ex.spin_once(timeout_sec=0.01)
+        period_ns = int(round(gen.config.mpc.sampling_period * 1e9))
+        msg = Odometry()
+        msg.header.frame_id = gen.config.gait.frame_id
+        msg.pose.pose.orientation.w = 1.0
         state = None
         for k in range(ticks):
-            msg = Odometry()
-            msg.header.frame_id = gen.config.gait.frame_id
-            msg.header.stamp = gen.get_clock().now().to_msg()
-            msg.pose.pose.orientation.w = 1.0
+            t_ns += period_ns
+            clock.set_ros_time_override(Time(nanoseconds=t_ns))
+            fill_stamp(msg.header.stamp, t_ns)
             if state is not None:
                 msg.pose.pose.position.x, msg.pose.pose.position.y = map(float, state[0])
                 msg.twist.twist.linear.x, msg.twist.twist.linear.y = map(float, state[1])
             t_pub = time.perf_counter()
             pub.publish(msg)
             deadline = time.monotonic() + 1.0
-            while gen._com is None and time.monotonic() < deadline:
+            while (gen.inputs.last_stamp.get('com_state') != t_ns
+                   and time.monotonic() < deadline):
                 ex.spin_once(timeout_sec=0.01)
             t0 = time.perf_counter()
             gen._on_tick()
             t1 = time.perf_counter()
-            n_got = len(got)
-            deadline = time.monotonic() + 1.0
-            while len(got) == n_got and time.monotonic() < deadline:
-                ex.spin_once(timeout_sec=0.01)
+            for _ in range(len(topics)):                 # deliver the outputs (not timed)
+                ex.spin_once(timeout_sec=0.0)
             res = gen.last_result
             state = integrate(res.com[0], res.jerk[0], gen.config.mpc.sampling_period)
-            if k >= 3:
+            if k >= 5:
                 tick_times.append(t1 - t0)
                 latencies.append(t1 - t_pub)
+                receive.append(t0 - t_pub)
         ex.shutdown(timeout_sec=1.0)
         gen.destroy_node()
         helper.destroy_node()
@@ -387,12 +413,13 @@ def bench_node(formulation: str = 'bounded', ticks: int = 60, log=print) -> dict
         return {'available': False, 'reason': f'{type(exc).__name__}: {exc}'}
     finally:
         rclpy.try_shutdown(context=ctx)
-    out = {'available': True, 'formulation': formulation,
+    out = {'available': True, 'formulation': formulation, 'subscribers': list(topics),
            'latency_ms': {k: v * 1e3 for k, v in _stats(latencies).items()},
-           'tick_ms': {k: v * 1e3 for k, v in _stats(tick_times).items()}}
-    log(f"node ({formulation}): com_state -> outputs published "
-        f"{out['latency_ms']['median']:.3f} ms median, _on_tick "
-        f"{out['tick_ms']['median']:.3f} ms")
+           'tick_ms': {k: v * 1e3 for k, v in _stats(tick_times).items()},
+           'receive_ms': {k: v * 1e3 for k, v in _stats(receive).items()}}
+    log(f"node ({formulation}, {subscribers} subscribers): com_state -> outputs published "
+        f"{out['latency_ms']['median']:.3f} ms median (receive "
+        f"{out['receive_ms']['median']:.3f}, _on_tick {out['tick_ms']['median']:.3f})")
     return out
 
 
