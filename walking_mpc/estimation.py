@@ -32,12 +32,19 @@ estimates of the last ``history`` seconds and applies these rules:
    was reset) gives *reinitialise* (the generator restarts standing there), otherwise it is
    *accepted*. Without a prediction (first estimate, after a restart) every estimate is
    accepted.
+
+Times: the estimator counts seconds from its first stamp (:meth:`Estimator.time_of`, integer
+ns in, float s out, so 1e-9 s resolution is kept whatever the ROS time). :class:`SampleClock`
+maps ROS time to the MPC's samples: t_k = t_0 + k T from the first tick t_0; a callback at
+time t solves k = floor((t - t_0) / T) or, more than ``lead_lateness`` T after t_k, sample
+k + 1 (the robot has run most of sample k on the previous plan; the new plan is out before
+k + 1 starts, and that sample's own tick solves it again with a newer estimate).
 """
 from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, NamedTuple
 
 import numpy as np
 
@@ -114,6 +121,18 @@ class Estimator:
         self.stale = 0                  # unused CoM estimates that aged past state_timeout
         self.stale_age = 0.0            # [s] age of the last of them
         self.last: Estimate | None = None
+        self.origin_ns: int | None = None   # ROS time [ns] of estimator time 0 (first stamp)
+
+    def time_of(self, t_ns: int) -> float:
+        """
+        Estimator time [s] of a ROS time [ns]; the first call sets the origin.
+
+        :param t_ns: ROS time [ns].
+        :return: Seconds since the origin.
+        """
+        if self.origin_ns is None:
+            self.origin_ns = int(t_ns)
+        return (int(t_ns) - self.origin_ns) * 1e-9
 
     def reset(self) -> None:
         """Forget every estimate (time jumped back, generator re-initialised)."""
@@ -214,3 +233,72 @@ class Estimator:
         self._disagree_since = None
         at_rest = float(np.hypot(*state[1])) < AT_REST
         return (REINITIALISE if dp > p.reinit_distance and at_rest else ACCEPT), (dp, dv)
+
+
+class Sample(NamedTuple):
+    """The sample a tick callback solves (:meth:`SampleClock.schedule`)."""
+
+    k: int              # sample index
+    t_ns: int           # ROS time t_k [ns]
+    replace: bool       # solve again a sample planned ahead by the previous callback
+    lead: bool          # planned ahead (late callback): sample k is the next one
+    solve: bool         # False: already solved by an earlier callback
+    jumped: bool        # ROS time went back since the last callback (epoch moved)
+
+
+class SampleClock:
+    """
+    ROS time to MPC samples: t_k = t_0 + k T, t_0 the first tick (module docstring).
+
+    :param period: T [s].
+    :param lead_lateness: Lateness [fraction of T] beyond which a callback plans k + 1.
+    """
+
+    def __init__(self, period: float, lead_lateness: float):
+        self.period_ns = int(round(period * 1e9))
+        self.lead_lateness = lead_lateness
+        self.epoch_ns: int | None = None    # ROS time of sample 0 [ns]
+        self._call_ns: int | None = None    # ROS time of the last callback [ns]
+        self._led = False                   # the last solve planned ahead
+
+    @property
+    def started(self) -> bool:
+        """Tell whether sample 0 has been fixed."""
+        return self.epoch_ns is not None
+
+    def start(self, now_ns: int) -> None:
+        """Fix sample 0 at ``now_ns`` (the first tick)."""
+        self.epoch_ns = int(now_ns)
+
+    def time_of(self, k: int) -> int:
+        """ROS time t_k [ns] of sample k."""
+        return self.epoch_ns + k * self.period_ns
+
+    def core_time(self, t_ns: int) -> float:
+        """Time [s] of the core's timeline (sample k at k T) for a ROS time [ns]."""
+        return (int(t_ns) - self.epoch_ns) * 1e-9
+
+    def schedule(self, now_ns: int, tick: int, tick_at: Callable[[float], int]) -> Sample:
+        """
+        Choose the sample of a callback at ``now_ns`` (after :meth:`start`).
+
+        :param now_ns: ROS time of the callback [ns].
+        :param tick: The core's next sample to solve (``WalkingMpc.tick``).
+        :param tick_at: The core's sample at a core time (``WalkingMpc.tick_at``).
+        :return: The sample; ``jumped`` when ROS time went back (the epoch is moved so that
+            ``tick`` is now: a simulation or a bag restarted).
+        """
+        T_ns = self.period_ns
+        jumped = self._call_ns is not None and now_ns < self._call_ns
+        if jumped:
+            self.epoch_ns = now_ns - tick * T_ns
+        self._call_ns = now_ns
+        k = tick_at(self.core_time(now_ns))
+        lead = now_ns - self.time_of(k) > self.lead_lateness * T_ns
+        if lead:
+            k += 1
+        replace = self._led and k == tick - 1 and not lead
+        solve = k >= tick or replace
+        if solve:
+            self._led = lead
+        return Sample(k, self.time_of(k), replace, lead, solve, jumped)

@@ -104,8 +104,8 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
-from walking_mpc.estimation import BLEND, Estimate, Estimator, EstimatorParams, REINITIALISE, \
-    REJECT
+from walking_mpc.estimation import (BLEND, Estimate, Estimator, EstimatorParams, REINITIALISE,
+                                    REJECT, SampleClock)
 from walking_mpc.exceptions import ConfigError, PlanError, StateError
 from walking_mpc.footsteps import load_plan
 from walking_mpc.lipm import check_state
@@ -116,7 +116,7 @@ from walking_mpc.nodes.msgs import com as com_msgs
 from walking_mpc.nodes.msgs import footsteps as footstep_msgs
 from walking_mpc.nodes.msgs import markers as marker_msgs
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
-from walking_mpc.nodes.msgs.time import ns_to_stamp, seconds_to_ns, stamp_to_ns
+from walking_mpc.nodes.msgs.time import ns_to_stamp, stamp_to_ns
 from walking_mpc.params import _Validated, find_config, param, WalkingConfig
 
 NODE_NAME = 'walking_pattern_generator'
@@ -218,9 +218,7 @@ class PatternGenerator(Node):
                                 self.get_logger(), INPUTS, estimator_params.future_tolerance,
                                 timeout_name='state_timeout',
                                 future_name='estimator.future_tolerance')
-        self._epoch_ns: int | None = None                   # ROS time of sample 0 [ns]
-        self._base_ns: int | None = None                    # time origin of the estimates
-        self._call_ns: int | None = None                    # ROS time of the last callback
+        self.clock = SampleClock(config.mpc.sampling_period, self._params.lead_lateness)
         self._tick_ns: int | None = None                    # ROS time t_k of the last tick
         self._initialised = self._params.plan_file != ''    # feet from a plan: keep them
         self._cmd_vel_ns: int | None = None                 # reception of the last cmd_vel
@@ -230,7 +228,6 @@ class PatternGenerator(Node):
         self.skipped_ticks = 0      # neither the estimate nor the prediction was plausible
         self.skipped_samples = 0    # samples the clock passed without a tick
         self.late_ticks = 0         # callbacks that planned the next sample (lead_lateness)
-        self._led = False           # the last solve planned ahead
         self.reinitialisations = 0
         self._state_source = 'none'
 
@@ -302,7 +299,7 @@ class PatternGenerator(Node):
     @property
     def epoch_ns(self) -> int | None:
         """ROS time [ns] of sample 0 (None before the first tick)."""
-        return self._epoch_ns
+        return self.clock.epoch_ns
 
     # ------------------------------------------------------------------ parameters
     def _check_own(self, changes: dict[str, Any]) -> None:
@@ -335,6 +332,7 @@ class PatternGenerator(Node):
             self._params = GeneratorParams.from_dict({**self._params.to_dict(), **mine})
             self._estimator.state_timeout = self._params.state_timeout
             self.inputs.timeout = self._params.state_timeout
+            self.clock.lead_lateness = self._params.lead_lateness
         est = {k[len(ESTIMATOR_PREFIX):]: v for k, v in changes.items()
                if k in self._estimator_names}
         if est:
@@ -355,7 +353,7 @@ class PatternGenerator(Node):
             self.inputs.drop('com_state', str(exc))
             return
         self.inputs.commit('com_state', stamp)
-        self._estimator.add_com(self._estimate_time(stamp), com)
+        self._estimator.add_com(self._estimator.time_of(stamp), com)
 
     def _on_zmp_measured(self, msg: PointStamped) -> None:
         stamp = self.inputs.accept('zmp_measured', msg.header,
@@ -368,7 +366,7 @@ class PatternGenerator(Node):
             self.inputs.drop('zmp_measured', str(exc))
             return
         self.inputs.commit('zmp_measured', stamp)
-        self._estimator.add_zmp(self._estimate_time(stamp), zmp)
+        self._estimator.add_zmp(self._estimator.time_of(stamp), zmp)
 
     def _on_cmd_vel(self, msg: Twist) -> None:
         try:
@@ -403,19 +401,9 @@ class PatternGenerator(Node):
 
     def _next_sample_ns(self) -> int:
         """ROS time [ns] of the next sample to solve (now before the first tick)."""
-        if self._epoch_ns is None:
+        if not self.clock.started:
             return self.get_clock().now().nanoseconds
-        return self._epoch_ns + self._mpc.tick * seconds_to_ns(self._mpc.T)
-
-    def _mpc_time(self, t_ns: int) -> float:
-        """Time [s] of the core's timeline (sample k at k T) for a ROS time [ns]."""
-        return (int(t_ns) - self._epoch_ns) * 1e-9
-
-    def _estimate_time(self, t_ns: int) -> float:
-        """Time [s] of the estimator for a ROS time [ns] (origin: the first estimate)."""
-        if self._base_ns is None:
-            self._base_ns = int(t_ns)
-        return (int(t_ns) - self._base_ns) * 1e-9
+        return self.clock.time_of(self._mpc.tick)
 
     # ------------------------------------------------------------------ the tick
     def _check_cmd_vel(self, now: int) -> None:
@@ -435,12 +423,13 @@ class PatternGenerator(Node):
         """(3, 2) state at sample k from the estimates, or None (open loop)."""
         mpc = self._mpc
         stale = self._estimator.stale
-        if self._base_ns is None:
+        estimator = self._estimator
+        if estimator.origin_ns is None:
             self._state_source = 'open loop: no estimate yet'
             return None
-        off = (self._base_ns - self._epoch_ns) * 1e-9       # estimator time -> core time
-        est: Estimate | None = self._estimator.estimate(
-            self._estimate_time(t_k), self._estimate_time(now), lambda s: mpc.state_at(s + off))
+        off = self.clock.core_time(estimator.origin_ns)     # estimator time -> core time
+        est: Estimate | None = estimator.estimate(
+            estimator.time_of(t_k), estimator.time_of(now), lambda s: mpc.state_at(s + off))
         if self._estimator.stale > stale:
             self.inputs.drop('com_state', f'stale: {self._estimator.stale_age:.3f} s old > '
                              f'state_timeout {self._params.state_timeout} s')
@@ -466,7 +455,7 @@ class PatternGenerator(Node):
             self.get_logger().warning(self._state_source, throttle_duration_sec=WARN_PERIOD)
         else:
             self._state_source = f'estimate ({est.zmp_source} acceleration)'
-        return mpc.advance_state(est.state, est.stamp + off, self._mpc_time(t_k))
+        return mpc.advance_state(est.state, est.stamp + off, self.clock.core_time(t_k))
 
     def _reinitialise(self, k: int, t_k: int, est: Estimate, off: float,
                       why: str) -> np.ndarray | None:
@@ -480,41 +469,30 @@ class PatternGenerator(Node):
         self.get_logger().warning(f'{why}: re-initialised standing at ({est.state[0, 0]:.3f}, '
                                   f'{est.state[0, 1]:.3f}) m')
         # no plan after the restart: zero jerk from the stamp to the sample
-        return self._mpc.advance_state(est.state, est.stamp + off, self._mpc_time(t_k))
+        return self._mpc.advance_state(est.state, est.stamp + off, self.clock.core_time(t_k))
 
     def _on_tick(self) -> None:
         now = self.get_clock().now().nanoseconds
         if now == 0:
             return  # simulated time not received yet
-        T = self._mpc.T
-        T_ns = seconds_to_ns(T)
-        if self._epoch_ns is None:
+        if not self.clock.started:
             if self._params.wait_for_estimate and (
-                    self._base_ns is None
+                    self._estimator.origin_ns is None
                     or self.outputs['com_trajectory'].get_subscription_count() == 0):
                 self._publish_waiting(now)          # no robot state yet, or nobody follows
                 return
-            self._epoch_ns = now                    # sample 0: the first tick
-        if self._call_ns is not None and now < self._call_ns:
+            self.clock.start(now)                   # sample 0: the first tick
+        sample = self.clock.schedule(now, self._mpc.tick, self._mpc.tick_at)
+        if sample.jumped:
             self.get_logger().warning('ROS time jumped back: input stamps and estimates reset',
                                       throttle_duration_sec=WARN_PERIOD)
             self.inputs.reset()
             self._estimator.reset()
-            self._epoch_ns = now - self._mpc.tick * T_ns
-        self._call_ns = now
-        k = self._mpc.tick_at((now - self._epoch_ns) * 1e-9)
-        lead = now - (self._epoch_ns + k * T_ns) > self._params.lead_lateness * T_ns
-        if lead:
-            # too late for sample k (the robot has run most of it on the previous plan):
-            # plan sample k + 1, which starts after this plan is out
-            k += 1
+        if sample.lead:
             self.late_ticks += 1
-        # a sample planned ahead is solved again by its own tick, with a newer estimate
-        replace = self._led and k == self._mpc.tick - 1 and not lead
-        if k < self._mpc.tick and not replace:
+        if not sample.solve:
             return      # this sample was solved by an earlier callback
-        self._led = lead
-        t_k = self._epoch_ns + k * T_ns
+        k, t_k, replace = sample.k, sample.t_ns, sample.replace
         self._check_cmd_vel(now)
         state = self._state_for(k, t_k, now)
         if state is None:
@@ -578,7 +556,7 @@ class PatternGenerator(Node):
                 self._trajectory_buf = com_msgs.ComTrajectoryBuffer(len(res.com))
             self._trajectory_buf.fill(res.com, now, frame, T, c_z)
             _send(out['com_trajectory'], self._trajectory_buf)
-        origin = self._epoch_ns          # footstep times count from sample 0
+        origin = self.clock.epoch_ns     # footstep times count from sample 0
         for topic, buf in (('footsteps/ref', self._ref_buf),
                            ('footsteps/actual', self._actual_buf)):
             if topic in wanted:
