@@ -1,15 +1,17 @@
 """
 ROS 2 node ``lipm_simulator``: closes the walking loop on the LIPM, without a robot.
 
-Plant: per axis the state (c, c', c'') of eq. (1), integrated exactly by
-:func:`walking_mpc.lipm.integrate` with the piecewise-constant jerk of the latest plan.
+Plant: :class:`walking_mpc.plant.LipmPlant` (the maths, no ROS); per axis the state
+(c, c', c'') of eq. (1), integrated exactly with the piecewise-constant jerk of the latest
+plan. The node gates the inputs (:class:`~walking_mpc.nodes.input_gate.InputGate`), reads them
+(:mod:`walking_mpc.nodes.msgs.com`), calls the plant once per callback and publishes.
 
 Input ``com_trajectory`` (trajectory_msgs/MultiDOFJointTrajectory, joint ``com``, frame
 ``frame_id``): point j at ``header.stamp + time_from_start_j`` holds the planned CoM position,
 velocity and acceleration a_j; on [t_j, t_{j+1}) the jerk is (a_{j+1} - a_j) / (t_{j+1} - t_j).
 A new plan applies from its ``header.stamp`` on: before that stamp the previous plan's jerk
-still acts (:func:`splice_plans`), so a plan stamped between two ticks does not zero the jerk
-of the stretch from the last tick to the stamp. Outside the (spliced) plan the jerk is zero.
+still acts (:func:`walking_mpc.plant.splice_plans`), so a plan stamped between two ticks does
+not zero the jerk of the stretch from the last tick to the stamp. Outside the (spliced) plan the jerk is zero.
 A plan that arrives after the simulator has already integrated past its stamp (the
 generator's computation and the delivery take a few milliseconds, more than a 10 ms tick at
 times) still applies from its stamp: the integration is redone from the last tick at or
@@ -22,10 +24,10 @@ Input ``push`` (geometry_msgs/WrenchStamped, frame ``frame_id``): the force F (x
 CoM from ``header.stamp`` (or the reception time if the stamp is zero or already past) for
 ``push_duration`` seconds. F / m is integrated into velocity and position only, so the
 commanded acceleration and the ZMP are unchanged (an unmodelled disturbance). Refused with a
-reason (counted in ``dropped['push']``): a wrong frame, a non-normalised stamp, a non-finite
-force or torque, |F| above ``push_max_force``, a stamp more than ``push_future_tolerance``
-ahead of the clock, and any push beyond ``push_max_pending`` kept at once; a push is
-forgotten ``HISTORY_DURATION`` after it ended.
+reason (counted in ``dropped['push']`` and on ``/diagnostics``): a wrong frame, a
+non-normalised stamp, a non-finite force or torque, |F| above ``push_max_force``, a stamp more
+than ``push_future_tolerance`` ahead of the clock, and any push beyond ``push_max_pending``
+kept at once; a push is forgotten ``HISTORY_DURATION`` after it ended.
 
 Outputs, every ``period / substeps`` seconds of ROS time (``use_sim_time`` works):
 ``com_state`` (nav_msgs/Odometry, pose.position = (c_x, c_y, c_z), twist.linear = CoM velocity,
