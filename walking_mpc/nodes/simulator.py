@@ -11,14 +11,13 @@ Input ``com_trajectory`` (trajectory_msgs/MultiDOFJointTrajectory, joint ``com``
 velocity and acceleration a_j; on [t_j, t_{j+1}) the jerk is (a_{j+1} - a_j) / (t_{j+1} - t_j).
 A new plan applies from its ``header.stamp`` on: before that stamp the previous plan's jerk
 still acts (:func:`walking_mpc.plant.splice_plans`), so a plan stamped between two ticks does
-not zero the jerk of the stretch from the last tick to the stamp. Outside the (spliced) plan the jerk is zero.
-A plan that arrives after the simulator has already integrated past its stamp (the
-generator's computation and the delivery take a few milliseconds, more than a 10 ms tick at
-times) still applies from its stamp: the integration is redone from the last tick at or
+not zero the jerk of the stretch from the last tick to the stamp. Outside the (spliced) plan
+the jerk is zero. A plan that arrives after the simulator has already integrated past its stamp
+(the generator's computation and the delivery take a few milliseconds, more than a 10 ms tick
+at times) still applies from its stamp: the integration is redone from the last tick at or
 before the stamp (the states of the last ``HISTORY_DURATION`` are kept). This is what the
 generator assumes when it advances an estimate with the jerk it commanded; the com_state
-already published for the ticks in between are those of the old plan, the next ones are
-exact.
+already published for the ticks in between are those of the old plan, the next ones are exact.
 
 Input ``push`` (geometry_msgs/WrenchStamped, frame ``frame_id``): the force F (x, y) acts on the
 CoM from ``header.stamp`` (or the reception time if the stamp is zero or already past) for
