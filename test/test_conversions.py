@@ -313,3 +313,39 @@ def test_serialized_image_refuses_a_field_it_cannot_locate():
     assert (back.point.x, back.point.y, back.header.stamp.sec) == (1.5, -2.0, 7)
     with pytest.raises(ValueError):
         SerializedImage(msg, [(msg.point, 'x'), (msg.point, 'x')])   # one field, two slots
+
+
+@pytest.mark.parametrize('frame, child', [('world', 'com'), ('', ''), ('w', 'c'),
+                                          ('odom1', 'x' * 7), ('map_with_a_long_name', 'com')])
+def test_com_state_read_from_cdr_bytes_equals_the_message(frame, child):
+    """The raw com_state subscription reads the same header and values as the message."""
+    from nav_msgs.msg import Odometry
+    from rclpy.serialization import serialize_message
+    from walking_mpc.exceptions import StateError
+    from walking_mpc.nodes import msgs as conv
+
+    rng = np.random.default_rng(len(frame) + 3 * len(child))
+    for values in [rng.normal(size=4) for _ in range(5)] + [[float('nan'), 0.0, float('inf'),
+                                                            -1e300]]:
+        msg = Odometry()
+        msg.header.frame_id, msg.child_frame_id = frame, child
+        msg.header.stamp.sec, msg.header.stamp.nanosec = 1234, 999_999_999
+        msg.pose.pose.position.x, msg.pose.pose.position.y = float(values[0]), float(values[1])
+        msg.pose.pose.position.z = 0.26
+        msg.pose.pose.orientation.w = 1.0
+        msg.pose.covariance[0] = msg.twist.covariance[35] = 7.0
+        msg.twist.twist.linear.x, msg.twist.twist.linear.y = float(values[2]), float(values[3])
+        msg.twist.twist.angular.z = 0.5
+        header, com = conv.odometry_fields(serialize_message(msg))
+        assert header.frame_id == frame
+        assert (header.stamp.sec, header.stamp.nanosec) == (1234, 999_999_999)
+        np.testing.assert_array_equal(com, [[msg.pose.pose.position.x, msg.pose.pose.position.y],
+                                            [msg.twist.twist.linear.x, msg.twist.twist.linear.y]])
+        if np.all(np.isfinite(values)):
+            np.testing.assert_array_equal(conv.com_from_odometry(serialize_message(msg)),
+                                          conv.com_from_odometry(msg))
+        else:
+            with pytest.raises(StateError):
+                conv.com_from_odometry(serialize_message(msg))
+    with pytest.raises(StateError):
+        conv.odometry_fields(serialize_message(Odometry())[:40])        # truncated

@@ -21,6 +21,8 @@ already sent).
 from __future__ import annotations
 
 import math
+import struct
+from typing import NamedTuple
 
 from geometry_msgs.msg import PointStamped, PoseStamped, Transform, Twist, WrenchStamped
 from nav_msgs.msg import Odometry, Path
@@ -35,16 +37,72 @@ from .time import duration_to_ns, fill_stamp, NS, seconds_to_ns, stamp_to_ns
 
 
 # ---------------------------------------------------------------------------- estimates in
-def com_from_odometry(msg: Odometry) -> np.ndarray:
+class Stamp(NamedTuple):
+    """``builtin_interfaces/Time`` read from CDR bytes."""
+
+    sec: int
+    nanosec: int
+
+
+class Header(NamedTuple):
+    """``std_msgs/Header`` read from CDR bytes (what the input gate checks)."""
+
+    stamp: Stamp
+    frame_id: str
+
+
+#: Bytes from nav_msgs/Odometry's pose.pose.position to its twist.twist.linear: the rest of the
+#: pose (position, orientation: 7 float64) and its covariance (36 float64).
+_POSE_TO_TWIST = (7 + 36) * 8
+
+
+def odometry_fields(msg) -> tuple:
+    """
+    Read the header, CoM position and velocity of a ``com_state``, unchecked.
+
+    :param msg: nav_msgs/Odometry, or its serialized CDR bytes (a raw subscription: read here
+        without rclpy's conversion of the whole message, two covariance matrices included).
+    :return: (header, (2, 2) rows position, velocity; columns x, y).
+    :raises StateError: If the bytes are not an Odometry.
+    """
+    if not isinstance(msg, bytes):
+        p, v = msg.pose.pose.position, msg.twist.twist.linear
+        return msg.header, np.array([[p.x, p.y], [v.x, v.y]], dtype=float)
+    try:
+        order = '<' if msg[1] == 1 else '>'        # CDR encapsulation: 0x0001 LE, 0x0000 BE
+        sec, nanosec, n = struct.unpack_from(order + 'iII', msg, 4)
+        frame_id = msg[16:15 + n].decode()
+        at = 16 + n
+        at += -(at - 4) % 4                         # CDR aligns from the end of the 4-byte
+        (n_child,) = struct.unpack_from(order + 'I', msg, at)    # encapsulation header
+        at += 4 + n_child
+        at += -(at - 4) % 8
+        px, py = struct.unpack_from(order + '2d', msg, at)
+        vx, vy = struct.unpack_from(order + '2d', msg, at + _POSE_TO_TWIST)
+    except (struct.error, IndexError, UnicodeDecodeError) as exc:
+        raise StateError(f'com_state is not a serialized nav_msgs/Odometry: {exc}') from None
+    return Header(Stamp(sec, nanosec), frame_id), np.array([[px, py], [vx, vy]])
+
+
+def com_from_odometry(msg) -> np.ndarray:
     """
     Read the CoM position and velocity of a ``com_state`` message.
 
-    :param msg: Odometry: pose.position x, y and twist.twist.linear x, y, world frame.
+    :param msg: Odometry (or its CDR bytes): pose.position x, y and twist.twist.linear x, y,
+        world frame.
     :return: (2, 2) rows position, velocity; columns x, y.
+    :raises StateError: If a value is not finite (or the bytes are not an Odometry).
+    """
+    return check_com(odometry_fields(msg)[1])
+
+
+def check_com(arr: np.ndarray) -> np.ndarray:
+    """
+    Check that a (2, 2) CoM position and velocity is finite.
+
+    :return: ``arr``.
     :raises StateError: If a value is not finite.
     """
-    p, v = msg.pose.pose.position, msg.twist.twist.linear
-    arr = np.array([[p.x, p.y], [v.x, v.y]], dtype=float)
     if not np.all(np.isfinite(arr)):
         raise StateError('com_state has non-finite position or velocity')
     return arr
