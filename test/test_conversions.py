@@ -276,7 +276,11 @@ def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
         # the serialized images (published without conversion) read back as the same messages
         for buf, msg_type in ((preview, Path), (trajectory, MultiDOFJointTrajectory),
                               (ref, MultiDOFJointTrajectory), (actual, MultiDOFJointTrajectory)):
-            assert deserialize_message(buf.serialized(), msg_type) == buf.msg
+            data = buf.serialized()
+            if data is None:                     # a rebuilt message: its image comes next
+                assert buf in (ref, actual)
+                data = buf.serialized()
+            assert deserialize_message(data, msg_type) == buf.msg
         if objects is None:
             objects = (preview.msg, trajectory.msg, trajectory.msg.points[0])
         # fixed-size messages are the same objects every tick (no per-tick allocation)

@@ -635,12 +635,11 @@ def _send(publisher, buf) -> None:
     """
     Publish a buffer's message: serialized to an rclpy publisher (no conversion at publish).
 
-    Anything else standing in for a publisher (a test capture, a wire) gets the message.
+    Anything else standing in for a publisher (a test capture, a wire) gets the message, and
+    so does a publisher when the buffer has no image yet.
     """
-    if isinstance(publisher, Publisher):
-        publisher.publish(buf.serialized())
-    else:
-        publisher.publish(buf.msg)
+    data = buf.serialized() if isinstance(publisher, Publisher) else None
+    publisher.publish(buf.msg if data is None else data)
 
 
 def main(args: list[str] | None = None) -> None:

@@ -321,14 +321,20 @@ class FootstepsBuffer:
         self._frame_id: str | None = None
         self._image: SerializedImage | None = None
         self._image_of: MultiDOFJointTrajectory | None = None
+        self._seen: MultiDOFJointTrajectory | None = None
 
-    def serialized(self) -> bytes:
+    def serialized(self) -> bytes | None:
         """
         Return the CDR image of :attr:`msg` as last filled (``publish()`` without conversion).
 
-        :return: ``serialize_message(msg)``, patched in place until the message is rebuilt.
+        :return: ``serialize_message(msg)``, patched in place until the message is rebuilt;
+            None the first time a rebuilt message is asked for (publish the message itself:
+            the image is made only for a layout that lasts, a step is several ticks).
         """
         msg = self.msg
+        if self._image_of is not msg and self._seen is not msg:
+            self._seen = msg
+            return None
         floats, ints = [], [(msg.header.stamp, 'sec'), (msg.header.stamp, 'nanosec')]
         for point in msg.points:
             tr = point.transforms[0]

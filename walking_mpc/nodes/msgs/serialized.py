@@ -20,7 +20,11 @@ import numpy as np
 from rclpy.serialization import deserialize_message, serialize_message
 
 FLOAT_SENTINEL = np.float64(1.0e-300)      # tiny normal floats: no message field holds them
-INT_SENTINEL = 0x2F000000                  # + index, below 1e9 (a valid nanosec as well)
+INT_SENTINEL = 0x10000000                  # + salt + index, below 1e9 (a valid nanosec too)
+#: Fresh sentinels per attempt: CDR padding bytes are uninitialised memory, which may still
+#: hold the sentinels of an earlier probe.
+ATTEMPTS = 4
+_rng = np.random.default_rng()
 
 
 class SerializedImage:
@@ -38,21 +42,18 @@ class SerializedImage:
         self._type = type(msg)
         saved_f = [getattr(o, a) for o, a in floats]
         saved_i = [getattr(o, a) for o, a in ints]
-        sentinels = FLOAT_SENTINEL * (1.0 + np.arange(1, len(floats) + 1) * 2.0 ** -30)
-        for (o, a), v in zip(floats, sentinels.tolist()):
-            setattr(o, a, v)
-        for k, (o, a) in enumerate(ints):
-            setattr(o, a, INT_SENTINEL + k)
-        probe = serialize_message(msg)
-        try:
-            f_off = [_find(probe, np.float64(v).tobytes()) for v in sentinels.tolist()]
-            i_off = [_find(probe, np.uint32(INT_SENTINEL + k).tobytes())
-                     for k in range(len(ints))]
-        finally:
-            for (o, a), v in zip(floats, saved_f):
-                setattr(o, a, v)
-            for (o, a), v in zip(ints, saved_i):
-                setattr(o, a, v)
+        for attempt in range(ATTEMPTS):
+            try:
+                f_off, i_off = self._locate(msg, floats, ints)
+                break
+            except ValueError:
+                if attempt == ATTEMPTS - 1:
+                    raise
+            finally:
+                for (o, a), v in zip(floats, saved_f):
+                    setattr(o, a, v)
+                for (o, a), v in zip(ints, saved_i):
+                    setattr(o, a, v)
         self._bytes = bytearray(serialize_message(msg))
         self._u8 = np.frombuffer(self._bytes, dtype=np.uint8)
         self._f_index = (np.asarray(f_off, dtype=np.intp)[:, None] + np.arange(8)).ravel()
@@ -60,6 +61,20 @@ class SerializedImage:
         self.write(np.asarray(saved_f, dtype=float), np.asarray(saved_i, dtype=np.int64))
         if deserialize_message(bytes(self._bytes), self._type) != msg:
             raise ValueError(f'{self._type.__name__}: the patched image does not read back')
+
+    @staticmethod
+    def _locate(msg, floats, ints) -> tuple[list, list]:
+        """Byte offsets of the fields: sentinels written into them, searched in the image."""
+        salt = int(_rng.integers(1, 2 ** 20))
+        sentinels = FLOAT_SENTINEL * (1.0 + (salt + np.arange(1, len(floats) + 1)) * 2.0 ** -40)
+        ints_base = INT_SENTINEL + (salt << 8)
+        for (o, a), v in zip(floats, sentinels.tolist()):
+            setattr(o, a, v)
+        for k, (o, a) in enumerate(ints):
+            setattr(o, a, ints_base + k)
+        probe = serialize_message(msg)
+        return ([_find(probe, np.float64(v).tobytes()) for v in sentinels.tolist()],
+                [_find(probe, np.uint32(ints_base + k).tobytes()) for k in range(len(ints))])
 
     def write(self, floats: np.ndarray, ints: np.ndarray | None = None) -> None:
         """
