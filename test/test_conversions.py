@@ -244,6 +244,29 @@ def test_markers(config):
 
 
 @pytest.mark.parametrize('mode', ['velocity', 'plan'])
+def test_markers_written_as_cdr_read_back_as_the_message(config, mode):
+    from rclpy.serialization import deserialize_message, serialize_message
+    from visualization_msgs.msg import MarkerArray
+    from walking_mpc.footsteps import load_plan
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.nodes import msgs as conv
+    from walking_mpc.params import find_config
+
+    plan = load_plan(find_config('plans/forward.yaml'), config.gait) if mode == 'plan' else None
+    mpc = WalkingMpc(config, plan)
+    if mode == 'velocity':
+        mpc.set_velocity_goal(0.08, 0.02, 0.1)
+    for k in range(40):        # standing, starting, walking, turning: every namespace
+        res = mpc.step(None)
+        stamp = 5 * conv.NS + k * 100_000_007
+        direct = deserialize_message(conv.markers_cdr(res, config, stamp), MarkerArray)
+        # as received: rclpy's serialization of the message objects (colours to float32)
+        expected = deserialize_message(serialize_message(conv.markers_msg(res, config, stamp)),
+                                       MarkerArray)
+        assert direct == expected, k
+
+
+@pytest.mark.parametrize('mode', ['velocity', 'plan'])
 def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
     from nav_msgs.msg import Path
     from rclpy.serialization import deserialize_message

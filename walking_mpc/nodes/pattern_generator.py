@@ -570,8 +570,10 @@ class PatternGenerator(Node):
             if topic in wanted:
                 buf.fill(res.footsteps, now, origin, frame)
                 _send(out[topic], buf)
-        if 'markers' in wanted:                  # the costliest message to build
-            out['markers'].publish(marker_msgs.markers_msg(res, cfg, now))
+        if 'markers' in wanted:                  # the costliest message: CDR straight
+            pub = out['markers']
+            pub.publish(marker_msgs.markers_cdr(res, cfg, now) if isinstance(pub, Publisher)
+                        else marker_msgs.markers_msg(res, cfg, now))
         if '/diagnostics' in wanted:
             out['/diagnostics'].publish(self._diagnostics_msg(res, now))
 

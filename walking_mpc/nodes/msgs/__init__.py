@@ -21,7 +21,7 @@ from .footsteps import (footstep_rows, footsteps_msg, FootstepsBuffer, plan_from
                         pose_from_msg, pose_from_transform, QUATERNION_TOLERANCE,
                         quaternion_to_yaw, SIDES_OF, SOLE_NAMES, sole_poses_from_msg,
                         steps_from_msg, yaw_to_quaternion)
-from .markers import MARKER_COLOURS, markers_msg, points_msg, support_outlines
+from .markers import MARKER_COLOURS, markers_cdr, markers_msg, points_msg, support_outlines
 from .time import (checked_stamp_ns, duration_to_ns, fill_stamp, NS, ns_to_duration,
                    ns_to_stamp, seconds_to_ns, stamp_to_ns)
 
@@ -29,7 +29,7 @@ __all__ = [
     'acceleration_from_zmp', 'check_com', 'check_key', 'checked_stamp_ns', 'com_from_odometry',
     'com_plan_from_msg', 'ComTrajectoryBuffer', 'DiagnosticsBuffer', 'duration_to_ns',
     'fill_com_odometry', 'fill_point', 'fill_stamp', 'footstep_rows', 'footsteps_msg',
-    'FootstepsBuffer', 'jerk_plan_from_msg', 'MARKER_COLOURS', 'markers_msg', 'NS',
+    'FootstepsBuffer', 'jerk_plan_from_msg', 'MARKER_COLOURS', 'markers_cdr', 'markers_msg', 'NS',
     'ns_to_duration', 'ns_to_stamp', 'odometry_fields', 'PathBuffer', 'plan_from_msg',
     'points_msg', 'pose_from_msg', 'pose_from_transform', 'push_from_msg', 'quaternion_to_yaw',
     'QUATERNION_TOLERANCE', 'read_com_trajectory', 'seconds_to_ns', 'SIDES_OF', 'SOLE_NAMES',

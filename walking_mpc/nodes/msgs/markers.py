@@ -8,8 +8,13 @@ rectangle of each double-support sample of the window at p(theta) (10), shrunk b
 ``safety_zones`` (box (13) of each step that is not landed, in its predecessor's frame),
 ``zmp_preview`` (z_k .. z_{k+N} on the ground) and ``com_preview`` (CoM at height c_z). The
 regions come from :func:`support_outlines`, the one place that computes them for RViz.
+:func:`markers_cdr` writes the same array straight to CDR bytes (rclpy's conversion of the
+message objects, about 50 LINE_STRIPs, costs milliseconds); a test reads them back as
+:func:`markers_msg`.
 """
 from __future__ import annotations
+
+import struct
 
 from geometry_msgs.msg import Point
 import numpy as np
@@ -61,12 +66,14 @@ def support_outlines(result, config: WalkingConfig) -> list[tuple]:
     by = {r.index: r for r in reports}
     landed = [r.index for r in reports if r.landed]
     first = max((landed[-1] if landed else 1) - 1, 0)
-    for r in reports:
-        if r.index < first:
-            continue
-        out.append(('footsteps/ref', r.index, foot.corners(r.ref[:2], r.ref[2]), 0.0, THIN))
-        out.append((f'footsteps/actual/{r.side}', r.index,
-                    foot.corners(r.actual[:2], r.actual[2]), 0.001,
+    shown = [r for r in reports if r.index >= first]
+    if shown:                               # every foot rectangle in one vectorised call
+        poses = np.array([np.concatenate([r.ref, r.actual]) for r in shown])
+        refs = foot.corners_many(poses[:, :2], poses[:, 2]).reshape(-1, 4, 2)
+        actuals = foot.corners_many(poses[:, 3:5], poses[:, 5]).reshape(-1, 4, 2)
+    for j, r in enumerate(shown):
+        out.append(('footsteps/ref', r.index, refs[j], 0.0, THIN))
+        out.append((f'footsteps/actual/{r.side}', r.index, actuals[j], 0.001,
                     THICK if r.variable else THIN))
         if r.index - 1 in by and not r.landed:
             prev = by[r.index - 1]
@@ -136,3 +143,110 @@ def markers_msg(result, config: WalkingConfig, stamp_ns: int) -> MarkerArray:
     out.markers.append(_strip('com_preview', 0, stamp_ns, frame, result.com[:, 0],
                               config.lipm.com_height, False))
     return out
+
+
+class _Cdr:
+    """Little-endian CDR writer (alignment counted from the end of the encapsulation)."""
+
+    def __init__(self):
+        self.buf = bytearray(b'\x00\x01\x00\x00')
+
+    def align(self, n: int) -> None:
+        self.buf += b'\0' * (-(len(self.buf) - 4) % n)
+
+    def pack(self, fmt: str, *values, align: int = 4) -> None:
+        self.align(align)
+        self.buf += struct.pack('<' + fmt, *values)
+
+    def string(self, text: str) -> None:
+        data = text.encode()
+        self.pack('I', len(data) + 1)
+        self.buf += data
+        self.buf += b'\0'
+
+    def empty_strings(self, n: int) -> None:
+        for _ in range(n):
+            self.pack('I', 1)
+            self.buf += b'\0'
+
+
+def _put_tail(w: _Cdr) -> None:
+    """Write the fields after ``points``, all empty."""
+    w.pack('I', 0)                                      # colors
+    w.empty_strings(1)                                  # texture_resource
+    w.pack('iI', 0, 0)                                  # texture: header, format, data
+    w.empty_strings(2)
+    w.pack('I', 0)
+    w.pack('I', 0)                                      # uv_coordinates
+    w.empty_strings(3)                                  # text, mesh_resource, mesh filename
+    w.pack('I', 0)                                      # mesh data
+    w.buf += b'\0'                                      # mesh_use_embedded_materials
+
+
+def _tail_after_points() -> bytes:
+    """The empty fields after a non-empty ``points`` (which ends 8-aligned), precomputed."""
+    w = _Cdr()
+    start = len(w.buf)
+    _put_tail(w)
+    return bytes(w.buf[start:])
+
+
+_TAIL = _tail_after_points()
+
+
+def _put_marker(w: _Cdr, head: bytes, ns: str, marker_id: int, kind: int, action: int,
+                width: float, colour: tuple, points) -> None:
+    w.align(4)
+    w.buf += head                                       # header: stamp, frame_id
+    w.string(ns)
+    w.pack('iii', marker_id, kind, action)
+    w.align(8)                                          # pose (identity), scale, colour,
+    w.buf += struct.pack('<7d3d4fiI?', 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, width, 0.0, 0.0,
+                         *colour, 0, 0, False)          # lifetime, frame_locked
+    w.pack('I', len(points))
+    if len(points):
+        w.align(8)
+        w.buf += np.ascontiguousarray(points, dtype='<f8').tobytes()
+        w.buf += _TAIL
+    else:
+        _put_tail(w)
+
+
+def _ring(points: np.ndarray, z: float, closed: bool) -> np.ndarray:
+    pts = np.asarray(points, dtype=float)
+    if closed and len(pts):
+        pts = np.vstack([pts, pts[:1]])
+    return np.column_stack([pts, np.full(len(pts), float(z))]) if len(pts) else pts
+
+
+def markers_cdr(result, config: WalkingConfig, stamp_ns: int) -> bytes:
+    """
+    Serialize the markers of :func:`markers_msg` straight to CDR (publish without conversion).
+
+    :param result: The tick's plan (as for :func:`markers_msg`).
+    :param config: The configuration in force.
+    :param stamp_ns: Stamp [ns].
+    :return: Bytes that deserialize to ``markers_msg(result, config, stamp_ns)``.
+    """
+    frame = config.gait.frame_id
+    sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
+    strips = []
+    for ns, marker_id, polygon, z, width in support_outlines(result, config):
+        strips.append((ns, marker_id, _ring(polygon, z, True), width))
+    zmp = np.vstack([result.zmp_now[None, :], result.zmp])
+    strips.append(('zmp_preview', 0, _ring(zmp, 0.003, False), THIN))
+    strips.append(('com_preview', 0, _ring(result.com[:, 0], config.lipm.com_height, False),
+                   THIN))
+    head = _Cdr()
+    head.pack('iI', sec, nanosec)
+    head.string(frame)
+    head = bytes(head.buf[4:])          # 4-aligned on its own: the same at any 4-aligned start
+    w = _Cdr()
+    w.pack('I', len(strips) + 1)
+    _put_marker(w, head, '', 0, Marker.ARROW, Marker.DELETEALL, 0.0, (0.0, 0.0, 0.0, 0.0), ())
+    for ns, marker_id, points, width in strips:
+        colour = MARKER_COLOURS[ns if ns in MARKER_COLOURS else ns.rsplit('/', 1)[0]]
+        name = ns.rsplit('/', 1)[0] if ns.startswith('footsteps/actual') else ns
+        _put_marker(w, head, name, marker_id, Marker.LINE_STRIP, Marker.ADD, width, colour,
+                    points)
+    return bytes(w.buf)
