@@ -94,3 +94,32 @@ def footsteps_to_msg(reports, stamp_ns, time_ns, frame_id, use_actual=True):
             transforms=[tr],
             time_from_start=duration_msg(time_ns + int(round(t * NS)) - stamp_ns)))
     return msg
+
+
+def read_footsteps(msg):
+    """``[(side, x, y, yaw, absolute touch-down time [ns])]`` of a footsteps message."""
+    sides = {v: k for k, v in SOLE.items()}
+    t0 = msg.header.stamp.sec * NS + msg.header.stamp.nanosec
+    rows = []
+    for name, point in zip(msg.joint_names, msg.points):
+        tr = point.transforms[0]
+        yaw = 2.0 * math.atan2(tr.rotation.z, tr.rotation.w)
+        yaw = (yaw + math.pi) % (2 * math.pi) - math.pi
+        d = point.time_from_start
+        rows.append((sides[name], tr.translation.x, tr.translation.y, yaw,
+                     t0 + d.sec * NS + d.nanosec))
+    return rows
+
+
+def read_com_trajectory(msg):
+    """``[(absolute time [ns], (x, y, z), (vx, vy, vz), (ax, ay, az))]`` of a com_trajectory."""
+    t0 = msg.header.stamp.sec * NS + msg.header.stamp.nanosec
+    out = []
+    for point in msg.points:
+        p = point.transforms[0].translation
+        v = point.velocities[0].linear
+        a = point.accelerations[0].linear
+        d = point.time_from_start
+        out.append((t0 + d.sec * NS + d.nanosec, (p.x, p.y, p.z), (v.x, v.y, v.z),
+                    (a.x, a.y, a.z)))
+    return out

@@ -376,3 +376,39 @@ def test_com_state_read_from_cdr_bytes_equals_the_message(frame, child):
                 conv.com_from_odometry(serialize_message(msg))
     with pytest.raises(StateError):
         conv.odometry_fields(serialize_message(Odometry())[:40])        # truncated
+
+
+def test_readers_agree_with_the_independent_reader(config):
+    """plan_from_msg, steps_from_msg, jerk_plan_from_msg and com_plan_from_msg vs msgs_oracle."""
+    import math as m
+
+    from walking_mpc.footsteps import load_plan
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.nodes import msgs as conv
+    from walking_mpc.params import find_config
+
+    mpc = WalkingMpc(config, load_plan(find_config('plans/forward.yaml'), config.gait))
+    buf = conv.FootstepsBuffer(use_actual=True)
+    trajectory = conv.ComTrajectoryBuffer(config.mpc.horizon_steps + 1)
+    for k in range(25):
+        res = mpc.step(None)
+        stamp = 40 * conv.NS + k * 100_000_000
+        msg = buf.fill(res.footsteps, stamp, stamp - conv.seconds_to_ns(res.time), 'world')
+        rows = oracle.read_footsteps(msg)
+        plan = conv.plan_from_msg(msg, config.gait)
+        targets = conv.steps_from_msg(msg, 'world')
+        for (side, x, y, yaw, t_ns), step, target in zip(rows, plan.steps, targets):
+            assert (step.side, target.side) == (side, side)
+            assert (step.x, step.y) == pytest.approx((x, y), abs=1e-12)
+            assert m.cos(step.yaw - yaw) == pytest.approx(1.0, abs=1e-12)
+            np.testing.assert_allclose(target.pose.translation[:2], [x, y], atol=1e-12)
+            assert target.touchdown == pytest.approx(t_ns * 1e-9, abs=1e-9)
+        com = oracle.read_com_trajectory(trajectory.fill(res.com, stamp, 'world', 0.1, 0.26))
+        jerks = conv.jerk_plan_from_msg(trajectory.msg, 'world')
+        cubic = conv.com_plan_from_msg(trajectory.msg, 'world')
+        for j, ((t0, _, _, a0), (t1, _, _, a1)) in enumerate(zip(com[:-1], com[1:])):
+            assert jerks.times_ns[j] == t0
+            np.testing.assert_allclose(jerks.jerks[j], (np.array(a1[:2]) - a0[:2])
+                                       / ((t1 - t0) * 1e-9), rtol=1e-9, atol=1e-9)
+            sample = cubic.sample(t0 * 1e-9)
+            np.testing.assert_allclose(sample.position, com[j][1], atol=1e-9)
