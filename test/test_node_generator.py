@@ -36,7 +36,7 @@ def plan_override(name='plans/forward.yaml'):
 
 def assert_outputs_equal_result(caps, res, config):
     """Every captured output of the last tick equals the core result ``res`` to 1e-9."""
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
     tol = 1e-9
     z = caps['zmp'].last
     assert z.header.frame_id == 'world'
@@ -162,7 +162,7 @@ def test_time_jump_back_resets_the_input_stamps(ros_context):
 
 
 def test_footsteps_topic_sets_the_plan(ros_context):
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     node = make_node(ros_context, [plan_override()])
     try:
@@ -198,7 +198,7 @@ def snapshot(node):
 
 def _footsteps(node, caps, stamp=None):
     """A valid plan: the node's own footsteps/actual, restamped."""
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
     msg = copy.deepcopy(caps['footsteps/actual'].last)
     msg.header.stamp = conv.ns_to_stamp(now_ns(node) if stamp is None else stamp)
     return msg
@@ -665,7 +665,7 @@ def test_consecutive_ticks_publish_independent_messages(ros_context, executor):
     from rclpy.node import Node
     from trajectory_msgs.msg import MultiDOFJointTrajectory
 
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     node = make_node(ros_context)
     probe = Node('probe', context=ros_context)

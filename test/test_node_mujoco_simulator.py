@@ -25,7 +25,7 @@ def test_lockstep_publishes_clock_sensors_and_estimate(ros_context, executor):
     from rclpy.parameter import Parameter
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import Imu, JointState
-    from walking_mpc.nodes.conversions import fill_stamp, stamp_to_ns
+    from walking_mpc.nodes.msgs import fill_stamp, stamp_to_ns
     from walking_mpc.nodes.mujoco_simulator import MujocoSimulator
 
     sim = MujocoSimulator(context=ros_context, parameter_overrides=[

@@ -5,7 +5,7 @@ ROS test helpers: bounded spinning, simulated time, publisher captures, message 
 
 Every ROS import is inside a function, so that importing this module (``conftest.py`` does)
 never imports ``rclpy`` in a core test. Stamps are built here from integers, independently of
-:mod:`walking_mpc.nodes.conversions`, the code under test.
+:mod:`walking_mpc.nodes.msgs`, the code under test.
 """
 import copy
 import itertools

@@ -3,10 +3,10 @@ ROS 2 node ``walking_pattern_generator``: the LMPC walking pattern generator on 
 
 Every ``mpc.sampling_period`` T of ROS time (``use_sim_time`` works) the node builds the CoM
 state from the latest estimates, calls :meth:`walking_mpc.mpc.WalkingMpc.step` once and
-publishes the result. All maths is in the core; the node converts messages
-(:mod:`walking_mpc.nodes.conversions`, which also documents the footstep and CoM trajectory
-conventions: :mod:`walking_mpc.nodes.msgs`), gates the inputs
-(:class:`~walking_mpc.nodes.input_gate.InputGate`), calls, publishes and logs.
+publishes the result. All maths is in the core; the node gates the inputs
+(:class:`~walking_mpc.nodes.input_gate.InputGate`), converts messages
+(:mod:`walking_mpc.nodes.msgs`, which also documents the footstep and CoM trajectory
+conventions), calls, publishes and logs.
 
 Clock: the tick index comes from ROS time (``use_sim_time`` works), not from a call counter.
 The first tick fixes the epoch t_0; a timer callback at time t solves sample
@@ -429,17 +429,16 @@ class PatternGenerator(Node):
 
     def _state_for(self, k: int, t_k: int, now: int) -> np.ndarray | None:
         """(3, 2) state at sample k from the estimates, or None (open loop)."""
-        mpc = self._mpc
-        stale = self._estimator.stale
-        estimator = self._estimator
+        mpc, estimator = self._mpc, self._estimator
+        stale = estimator.stale
         if estimator.origin_ns is None:
             self._state_source = 'open loop: no estimate yet'
             return None
         off = self.clock.core_time(estimator.origin_ns)     # estimator time -> core time
         est: Estimate | None = estimator.estimate(
             estimator.time_of(t_k), estimator.time_of(now), lambda s: mpc.state_at(s + off))
-        if self._estimator.stale > stale:
-            self.inputs.drop('com_state', f'stale: {self._estimator.stale_age:.3f} s old > '
+        if estimator.stale > stale:
+            self.inputs.drop('com_state', f'stale: {estimator.stale_age:.3f} s old > '
                              f'state_timeout {self._params.state_timeout} s')
         if est is None:
             self._state_source = 'open loop: no new estimate'
@@ -447,7 +446,7 @@ class PatternGenerator(Node):
         if not self._initialised:       # the first estimate: the feet go under the robot
             self._initialised = True
             rest = mpc.rest_state()
-            if np.hypot(*(est.state[0] - rest[0])) > self._estimator.params.reinit_distance:
+            if np.hypot(*(est.state[0] - rest[0])) > estimator.params.reinit_distance:
                 return self._reinitialise(k, t_k, est, off, 'first estimate far from the feet')
         if est.verdict == REINITIALISE:
             return self._reinitialise(k, t_k, est, off, 'the estimate jumped and stayed there')

@@ -156,7 +156,7 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
     from geometry_msgs.msg import Twist, WrenchStamped
     from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
     from rclpy.parameter import Parameter
-    from walking_mpc.nodes.conversions import ns_to_stamp
+    from walking_mpc.nodes.msgs import ns_to_stamp
     from walking_mpc.nodes.guard import guard_node
     from walking_mpc.nodes.ik import WholeBodyIkNode
     from walking_mpc.nodes.mujoco_simulator import MujocoSimulator

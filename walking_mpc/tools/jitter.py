@@ -66,7 +66,7 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
     """
     from geometry_msgs.msg import Twist, WrenchStamped
     from rclpy.parameter import Parameter
-    from walking_mpc.nodes.conversions import ns_to_stamp
+    from walking_mpc.nodes.msgs import ns_to_stamp
     from walking_mpc.nodes.pattern_generator import PatternGenerator
     from walking_mpc.nodes.simulator import LipmSimulator
     from walking_mpc.tools.demo import single_support_start

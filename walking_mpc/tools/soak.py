@@ -101,7 +101,7 @@ def _load(ctx, gen, state_rate: float, plan_rate: float, stop: threading.Event, 
     from nav_msgs.msg import Odometry
     from rclpy.node import Node
     from trajectory_msgs.msg import MultiDOFJointTrajectory
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     node = Node('soak_load', context=ctx)
     state_pub = node.create_publisher(Odometry, 'com_state', 1)
