@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Independent writers of the message conventions (the oracle of :mod:`walking_mpc.nodes.msgs`).
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Tests of :class:`walking_mpc.nodes.input_gate.InputGate` and the diagnostics key style.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 The input gate of the nodes: header checks, drop counting and reasons, one throttled warning.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Message conventions of walking_mpc, in one place: every node reads and writes them from here.
 

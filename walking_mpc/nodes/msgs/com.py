@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 The CoM conventions: estimates in (``com_state``, ``zmp_measured``), plans out and back in.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 ``/diagnostics`` of every node: one DiagnosticArray with one status, filled in place.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Time conventions of the messages: ``builtin_interfaces`` Time and Duration as integer ns.
 
