@@ -186,7 +186,7 @@ def _put_tail(w: _Cdr) -> None:
 
 
 def _tail_after_points() -> bytes:
-    """The empty fields after a non-empty ``points`` (which ends 8-aligned), precomputed."""
+    """Precompute the empty fields after a non-empty ``points`` (which ends 8-aligned)."""
     w = _Cdr()
     start = len(w.buf)
     _put_tail(w)
