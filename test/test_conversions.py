@@ -412,3 +412,24 @@ def test_readers_agree_with_the_independent_reader(config):
                                        / ((t1 - t0) * 1e-9), rtol=1e-9, atol=1e-9)
             sample = cubic.sample(t0 * 1e-9)
             np.testing.assert_allclose(sample.position, com[j][1], atol=1e-9)
+
+
+def test_diagnostics_written_as_cdr_read_back_as_the_message():
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.serialization import deserialize_message
+    from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
+
+    buf = DiagnosticsBuffer('walking_pattern_generator: mpc')
+    values = {'tick': 3, 'state': 'estimate (paired acceleration)', 'dropped.com_state': 0,
+              'dropped.com_state.reason': '', 'xi_bound_l1': 'nan', 'x': 'é' * 3}
+    for k, level in enumerate((OK, WARN, ERROR, OK)):
+        values['tick'] = k
+        values['state'] = 'x' * k
+        if k == 3:                                   # another key set: rebuilt
+            values = {'fallen': False, 'dropped.push': 2}
+        buf.update(1_000_000_000 * k + 7, level, f'message {"." * k}', values)
+        back = deserialize_message(buf.serialized(), DiagnosticArray)
+        assert back == buf.msg
+        assert [kv.key for kv in back.status[0].values] == list(values)
+        assert back.status[0].values[0].value == str(list(values.values())[0])
+        assert (back.header.stamp.sec, back.header.stamp.nanosec) == (k, 7)

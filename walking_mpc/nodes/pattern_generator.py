@@ -574,9 +574,9 @@ class PatternGenerator(Node):
             pub.publish(marker_msgs.markers_cdr(res, cfg, now) if isinstance(pub, Publisher)
                         else marker_msgs.markers_msg(res, cfg, now))
         if '/diagnostics' in wanted:
-            out['/diagnostics'].publish(self._diagnostics_msg(res, now))
+            _send(out['/diagnostics'], self._diagnostics_update(res, now))
 
-    def _diagnostics_msg(self, res: MpcResult, now: int) -> DiagnosticArray:
+    def _diagnostics_update(self, res: MpcResult, now: int) -> DiagnosticsBuffer:
         pen = self.config.penalty
         level = OK
         message = f'{res.formulation}: {res.status}'
@@ -629,7 +629,7 @@ class PatternGenerator(Node):
             'state_lost_ticks': self.skipped_ticks,
         }
         values.update(self.inputs.values())
-        return self._diagnostics.fill(now, level, message, values)
+        return self._diagnostics.update(now, level, message, values)
 
 
 def _send(publisher, buf) -> None:
