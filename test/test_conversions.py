@@ -433,3 +433,38 @@ def test_diagnostics_written_as_cdr_read_back_as_the_message():
         assert [kv.key for kv in back.status[0].values] == list(values)
         assert back.status[0].values[0].value == str(list(values.values())[0])
         assert (back.header.stamp.sec, back.header.stamp.nanosec) == (k, 7)
+
+
+@pytest.mark.parametrize('ff_mode', ['theta', 'two_theta', 'hull'])
+def test_markers_draw_the_ff_region_the_qp_uses(config, ff_mode):
+    """Issue 14 change 2: the ``ff_polygon`` markers are the QP's F-F polygons, per ff_mode."""
+    from walking_mpc.footsteps import load_plan
+    from walking_mpc.geometry import Rectangle
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.nodes import msgs as conv
+    from walking_mpc.params import find_config
+    from walking_mpc.supports import support_polygons
+
+    cfg = config.replace(mpc={'ff_mode': ff_mode})
+    mpc = WalkingMpc(cfg, load_plan(find_config('plans/forward.yaml'), cfg.gait))
+    seen = 0
+    for _ in range(30):
+        res = mpc.step(None)
+        win = res.window
+        markers = conv.markers_msg(res, cfg, 0)
+        drawn = {m.id: np.array([[p.x, p.y] for p in m.points[:-1]])
+                 for m in markers.markers if m.ns == 'ff_polygon'}
+        ff = [j for j in range(win.N) if win.ff[j]]
+        regions = support_polygons(win, cfg)     # the constraint in force (test_supports)
+        expected = {j + i * win.N: polygon for j in ff for i, polygon in enumerate(regions[j])}
+        assert drawn.keys() == expected.keys()
+        for key, polygon in expected.items():
+            np.testing.assert_allclose(drawn[key], polygon, atol=1e-12)
+        seen += len(ff)
+        ds = [m for m in markers.markers if m.ns == 'double_support']
+        d_s = Rectangle.from_bounds(cfg.mpc.zmp_bounds).shrunk(cfg.mpc.ds_margin)
+        for m in ds:
+            np.testing.assert_allclose([[p.x, p.y] for p in m.points[:-1]],
+                                       d_s.corners(win.centres[m.id], float(win.yaw[m.id])),
+                                       atol=1e-12)
+    assert seen > 0

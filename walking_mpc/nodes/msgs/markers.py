@@ -5,8 +5,9 @@ RViz markers of a tick: every support region and the previews as LINE_STRIPs.
 
 Namespaces: ``footsteps/ref`` (reference ZMP rectangles d_z of the steps from the stance feet
 on), ``footsteps/actual`` (adapted rectangles, blue left, red right), ``double_support`` (the
-rectangle of each double-support sample of the window at p(theta) (10), shrunk by
-``ds_margin``), ``ff_polygon`` (hull of the two feet of the F-F double support),
+rectangle (11) of each double-support sample of the window at p(theta) (10), shrunk by
+``ds_margin``), ``ff_polygon`` (the F-F double-support region the QP uses, per ``ff_mode``:
+:func:`walking_mpc.supports.ff_polygons`, two polygons with ids j and N + j for ``two_theta``),
 ``safety_zones`` (box (13) of each step that is not landed, in its predecessor's frame),
 ``zmp_preview`` (z_k .. z_{k+N} on the ground) and ``com_preview`` (CoM at height c_z). The
 regions come from :func:`support_outlines`, the one place that computes them for RViz.
@@ -22,7 +23,8 @@ from geometry_msgs.msg import Point
 import numpy as np
 from visualization_msgs.msg import Marker, MarkerArray
 
-from walking_mpc.geometry import convex_hull, Rectangle, rotation, SafetyZone
+from walking_mpc import supports
+from walking_mpc.geometry import Rectangle, rotation, SafetyZone
 from walking_mpc.params import WalkingConfig
 from walking_mpc.window import DOUBLE
 
@@ -84,21 +86,17 @@ def support_outlines(result, config: WalkingConfig) -> list[tuple]:
             corners = prev.actual[:2] + box @ rotation(float(prev.actual[2])).T
             out.append(('safety_zones', r.index, corners, 0.0, THIN))
     win = result.window
-    if win is not None and reports:
-        shrunk = foot.shrunk(config.mpc.ds_margin)
+    if win is not None:                     # the regions the QP uses (walking_mpc.supports)
+        _, shrunk = supports.rectangles(config)
         for j in range(win.N):
             if win.kind[j] != DOUBLE:
                 continue
             if win.ff[j]:
-                a, b = by.get(int(win.step_a[j])), by.get(int(win.step_b[j]))
-                if a is None or b is None:
-                    continue
-                hull = convex_hull(np.vstack([foot.corners(a.actual[:2], a.actual[2]),
-                                              foot.corners(b.actual[:2], b.actual[2])]))
-                out.append(('ff_polygon', j, hull, 0.002, THIN))
+                for i, polygon in enumerate(supports.ff_polygons(win, j, config)):
+                    out.append(('ff_polygon', j + i * win.N, polygon, 0.002, THIN))
             else:
-                out.append(('double_support', j, shrunk.corners(win.centre(j), float(win.yaw[j])),
-                            0.002, THIN))
+                out.append(('double_support', j, shrunk.corners(win.centres[j],
+                                                                float(win.yaw[j])), 0.002, THIN))
     return out
 
 
