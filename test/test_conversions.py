@@ -1,14 +1,16 @@
 """
-Tests of :mod:`walking_mpc.nodes.conversions`: message conventions shared by the nodes.
+Tests of :mod:`walking_mpc.nodes.msgs`: message conventions shared by the nodes.
 
 No node is created: the conversions are pure functions of messages and core objects. Checked:
 times and quaternions, the footstep convention both ways (a core result written as
 ``footsteps/actual`` reads back as a plan the core accepts), malformed plans refused with a
-rule, the CoM trajectory read back by the simulator's own parser gives the core's jerks, the
-ZMP/acceleration relation, and the marker array.
+rule, the CoM trajectory read back by the plant's parser gives the core's jerks, the
+ZMP/acceleration relation, and the marker array. The buffers filled in place are compared with
+the independent writers of ``msgs_oracle`` (one message built from scratch per call).
 """
 import math
 
+import msgs_oracle as oracle
 import numpy as np
 import pytest
 
@@ -22,7 +24,7 @@ def config():
 
 
 def test_time_conversions_round_trip_and_normalise_negative_durations():
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     for t in (0, 1, 999_999_999, 1_000_000_000, 1234_567_890_123):
         assert conv.stamp_to_ns(conv.ns_to_stamp(t)) == t
@@ -35,7 +37,7 @@ def test_time_conversions_round_trip_and_normalise_negative_durations():
 
 @pytest.mark.parametrize('yaw', [0.0, 0.3, -1.2, math.pi - 1e-9, -math.pi + 1e-6])
 def test_yaw_quaternion_round_trip(yaw):
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     assert conv.quaternion_to_yaw(conv.yaw_to_quaternion(yaw)) == pytest.approx(yaw, abs=1e-9)
 
@@ -44,7 +46,7 @@ def test_yaw_quaternion_round_trip(yaw):
                                (0.0, 0.0, float('nan'), 1.0), (0.0, 0.0, 0.0, 0.0)])
 def test_non_yaw_quaternion_refused(q):
     from geometry_msgs.msg import Quaternion
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     with pytest.raises(ValueError):
         conv.quaternion_to_yaw(Quaternion(x=q[0], y=q[1], z=q[2], w=q[3]))
@@ -59,7 +61,7 @@ def forward_steps(gait, n=4):
 
 def test_plan_from_msg_reads_the_convention(config):
     from walking_mpc.footsteps import validate_plan
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     gait, T = config.gait, config.mpc.sampling_period
     steps = forward_steps(gait)
@@ -84,7 +86,7 @@ def test_plan_from_msg_reads_the_convention(config):
 
 
 def test_free_single_support_durations(config):
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     gait = config.gait
     msg = conv.footsteps_msg(forward_steps(gait, 3), 0, 0.0, 'world')
@@ -117,7 +119,7 @@ def _names(msg):
 
 
 def _too_soon(msg):
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
     msg.points[3].time_from_start = conv.ns_to_duration(
         conv.duration_to_ns(msg.points[2].time_from_start) + 100_000_000)
 
@@ -132,7 +134,7 @@ def _one_step(msg):
     (_tilted, 'structure'), (_names, 'structure'), (_too_soon, 'time'), (_one_step, 'length')])
 def test_malformed_plan_messages_raise_plan_error(config, corrupt, rule):
     from walking_mpc.exceptions import PlanError
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     msg = conv.footsteps_msg(forward_steps(config.gait), 0, 0.0, 'world')
     corrupt(msg)
@@ -144,7 +146,7 @@ def test_malformed_plan_messages_raise_plan_error(config, corrupt, rule):
 def test_footsteps_to_msg_starts_at_stance_feet_and_reads_back(config):
     from walking_mpc.footsteps import load_plan
     from walking_mpc.mpc import WalkingMpc
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
     from walking_mpc.params import find_config
 
     mpc = WalkingMpc(config, load_plan(find_config('plans/forward.yaml'), config.gait))
@@ -152,7 +154,8 @@ def test_footsteps_to_msg_starts_at_stance_feet_and_reads_back(config):
         res = mpc.step(None)
     stamp = 7 * conv.NS
     origin = stamp - conv.seconds_to_ns(res.time)
-    msg = conv.footsteps_to_msg(res.footsteps, stamp, origin, 'world', use_actual=True)
+    msg = conv.FootstepsBuffer(use_actual=True).fill(res.footsteps, stamp, origin, 'world')
+    assert msg == oracle.footsteps_to_msg(res.footsteps, stamp, origin, 'world', True)
     landed = [r.index for r in res.footsteps if r.landed]
     first = landed[-1] - 1
     assert len(msg.points) == len(res.footsteps) - first
@@ -173,26 +176,26 @@ def test_footsteps_to_msg_starts_at_stance_feet_and_reads_back(config):
         np.testing.assert_allclose(a, b, atol=1e-9)
 
 
-def test_com_trajectory_read_by_the_simulator_gives_the_core_jerks(config):
+def test_com_trajectory_read_by_the_plant_gives_the_core_jerks(config):
     from walking_mpc.mpc import WalkingMpc
-    from walking_mpc.nodes import conversions as conv
-    from walking_mpc.nodes.simulator import plan_from_msg
+    from walking_mpc.nodes import msgs as conv
 
     mpc = WalkingMpc(config)
     mpc.set_velocity_goal(0.05, 0.0, 0.0)
     res = mpc.step(None)
     res = mpc.step(None)
-    msg = conv.com_trajectory_msg(res.com, 10 * conv.NS, 'world', 0.1, 0.26)
+    msg = conv.ComTrajectoryBuffer(len(res.com)).fill(res.com, 10 * conv.NS, 'world', 0.1, 0.26)
+    assert msg == oracle.com_trajectory_msg(res.com, 10 * conv.NS, 'world', 0.1, 0.26)
     assert len(msg.points) == config.mpc.horizon_steps + 1
     assert msg.points[3].transforms[0].translation.z == 0.26
-    jp = plan_from_msg(msg, 'world')
+    jp = conv.jerk_plan_from_msg(msg, 'world')
     np.testing.assert_allclose(jp.jerks, res.jerk, atol=1e-6)
     np.testing.assert_array_equal(jp.times_ns, 10 * conv.NS + np.arange(16) * 100_000_000)
 
 
 def test_acceleration_from_zmp_inverts_the_lipm():
     from walking_mpc.lipm import zmp_from_state
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     state = np.array([[0.1, -0.02], [0.3, 0.1], [0.5, -0.7]])
     z = zmp_from_state(state, 0.26, 9.8)
@@ -204,7 +207,7 @@ def test_state_inputs_refuse_non_finite():
     from geometry_msgs.msg import PointStamped
     from nav_msgs.msg import Odometry
     from walking_mpc.exceptions import StateError
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     odom = Odometry()
     odom.twist.twist.linear.y = float('inf')
@@ -220,7 +223,7 @@ def test_markers(config):
     from visualization_msgs.msg import Marker
     from walking_mpc.footsteps import load_plan
     from walking_mpc.mpc import WalkingMpc
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
     from walking_mpc.params import find_config
 
     mpc = WalkingMpc(config, load_plan(find_config('plans/forward.yaml'), config.gait))
@@ -241,10 +244,36 @@ def test_markers(config):
 
 
 @pytest.mark.parametrize('mode', ['velocity', 'plan'])
-def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
+def test_markers_written_as_cdr_read_back_as_the_message(config, mode):
+    from rclpy.serialization import deserialize_message, serialize_message
+    from visualization_msgs.msg import MarkerArray
     from walking_mpc.footsteps import load_plan
     from walking_mpc.mpc import WalkingMpc
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
+    from walking_mpc.params import find_config
+
+    plan = load_plan(find_config('plans/forward.yaml'), config.gait) if mode == 'plan' else None
+    mpc = WalkingMpc(config, plan)
+    if mode == 'velocity':
+        mpc.set_velocity_goal(0.08, 0.02, 0.1)
+    for k in range(40):        # standing, starting, walking, turning: every namespace
+        res = mpc.step(None)
+        stamp = 5 * conv.NS + k * 100_000_007
+        direct = deserialize_message(conv.markers_cdr(res, config, stamp), MarkerArray)
+        # as received: rclpy's serialization of the message objects (colours to float32)
+        expected = deserialize_message(serialize_message(conv.markers_msg(res, config, stamp)),
+                                       MarkerArray)
+        assert direct == expected, k
+
+
+@pytest.mark.parametrize('mode', ['velocity', 'plan'])
+def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
+    from nav_msgs.msg import Path
+    from rclpy.serialization import deserialize_message
+    from trajectory_msgs.msg import MultiDOFJointTrajectory
+    from walking_mpc.footsteps import load_plan
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.nodes import msgs as conv
     from walking_mpc.params import find_config
 
     plan = load_plan(find_config('plans/forward.yaml'), config.gait) if mode == 'plan' else None
@@ -261,12 +290,20 @@ def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
         T, c_z = (0.1, 0.26) if k < 30 else (0.2, 0.3)     # period and height changes apply
         frame = 'world' if k < 35 else 'odom'
         origin = now - conv.seconds_to_ns(res.time)
-        assert preview.fill(res.zmp, now, frame, T) == conv.path_msg(res.zmp, now, frame, T)
+        assert preview.fill(res.zmp, now, frame, T) == oracle.path_msg(res.zmp, now, frame, T)
         assert (trajectory.fill(res.com, now, frame, T, c_z)
-                == conv.com_trajectory_msg(res.com, now, frame, T, c_z))
+                == oracle.com_trajectory_msg(res.com, now, frame, T, c_z))
         for buf, use_actual in ((ref, False), (actual, True)):
             assert (buf.fill(res.footsteps, now, origin, frame)
-                    == conv.footsteps_to_msg(res.footsteps, now, origin, frame, use_actual))
+                    == oracle.footsteps_to_msg(res.footsteps, now, origin, frame, use_actual))
+        # the serialized images (published without conversion) read back as the same messages
+        for buf, msg_type in ((preview, Path), (trajectory, MultiDOFJointTrajectory),
+                              (ref, MultiDOFJointTrajectory), (actual, MultiDOFJointTrajectory)):
+            data = buf.serialized()
+            if data is None:                     # a rebuilt message: its image comes next
+                assert buf in (ref, actual)
+                data = buf.serialized()
+            assert deserialize_message(data, msg_type) == buf.msg
         if objects is None:
             objects = (preview.msg, trajectory.msg, trajectory.msg.points[0])
         # fixed-size messages are the same objects every tick (no per-tick allocation)
@@ -281,9 +318,153 @@ def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
 
 def test_fill_stamp_normalises_like_the_builders():
     from builtin_interfaces.msg import Duration, Time
-    from walking_mpc.nodes import conversions as conv
+    from walking_mpc.nodes import msgs as conv
 
     for t_ns in (0, 1, conv.NS - 1, conv.NS, 12 * conv.NS + 345):
         assert conv.fill_stamp(Time(sec=9, nanosec=9), t_ns) == conv.ns_to_stamp(t_ns)
     for d_ns in (-1, -conv.NS, -conv.NS - 7, 0, 5 * conv.NS + 3):
         assert conv.fill_stamp(Duration(sec=9, nanosec=9), d_ns) == conv.ns_to_duration(d_ns)
+
+
+def test_serialized_image_refuses_a_field_it_cannot_locate():
+    from geometry_msgs.msg import PointStamped
+    from walking_mpc.nodes.msgs.serialized import SerializedImage
+
+    msg = PointStamped()
+    msg.point.x = 0.5
+    image = SerializedImage(msg, [(msg.point, 'x'), (msg.point, 'y')],
+                            [(msg.header.stamp, 'sec')])
+    image.write(np.array([1.5, -2.0]), np.array([7]))
+    from rclpy.serialization import deserialize_message
+    back = deserialize_message(image.to_bytes(), PointStamped)
+    assert (back.point.x, back.point.y, back.header.stamp.sec) == (1.5, -2.0, 7)
+    with pytest.raises(ValueError):
+        SerializedImage(msg, [(msg.point, 'x'), (msg.point, 'x')])   # one field, two slots
+
+
+@pytest.mark.parametrize('frame, child', [('world', 'com'), ('', ''), ('w', 'c'),
+                                          ('odom1', 'x' * 7), ('map_with_a_long_name', 'com')])
+def test_com_state_read_from_cdr_bytes_equals_the_message(frame, child):
+    """The raw com_state subscription reads the same header and values as the message."""
+    from nav_msgs.msg import Odometry
+    from rclpy.serialization import serialize_message
+    from walking_mpc.exceptions import StateError
+    from walking_mpc.nodes import msgs as conv
+
+    rng = np.random.default_rng(len(frame) + 3 * len(child))
+    for values in [rng.normal(size=4) for _ in range(5)] + [[float('nan'), 0.0, float('inf'),
+                                                            -1e300]]:
+        msg = Odometry()
+        msg.header.frame_id, msg.child_frame_id = frame, child
+        msg.header.stamp.sec, msg.header.stamp.nanosec = 1234, 999_999_999
+        msg.pose.pose.position.x, msg.pose.pose.position.y = float(values[0]), float(values[1])
+        msg.pose.pose.position.z = 0.26
+        msg.pose.pose.orientation.w = 1.0
+        msg.pose.covariance[0] = msg.twist.covariance[35] = 7.0
+        msg.twist.twist.linear.x, msg.twist.twist.linear.y = float(values[2]), float(values[3])
+        msg.twist.twist.angular.z = 0.5
+        header, com = conv.odometry_fields(serialize_message(msg))
+        assert header.frame_id == frame
+        assert (header.stamp.sec, header.stamp.nanosec) == (1234, 999_999_999)
+        np.testing.assert_array_equal(com, [[msg.pose.pose.position.x, msg.pose.pose.position.y],
+                                            [msg.twist.twist.linear.x, msg.twist.twist.linear.y]])
+        if np.all(np.isfinite(values)):
+            np.testing.assert_array_equal(conv.com_from_odometry(serialize_message(msg)),
+                                          conv.com_from_odometry(msg))
+        else:
+            with pytest.raises(StateError):
+                conv.com_from_odometry(serialize_message(msg))
+    with pytest.raises(StateError):
+        conv.odometry_fields(serialize_message(Odometry())[:40])        # truncated
+
+
+def test_readers_agree_with_the_independent_reader(config):
+    """plan_from_msg, steps_from_msg, jerk_plan_from_msg and com_plan_from_msg vs msgs_oracle."""
+    import math as m
+
+    from walking_mpc.footsteps import load_plan
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.nodes import msgs as conv
+    from walking_mpc.params import find_config
+
+    mpc = WalkingMpc(config, load_plan(find_config('plans/forward.yaml'), config.gait))
+    buf = conv.FootstepsBuffer(use_actual=True)
+    trajectory = conv.ComTrajectoryBuffer(config.mpc.horizon_steps + 1)
+    for k in range(25):
+        res = mpc.step(None)
+        stamp = 40 * conv.NS + k * 100_000_000
+        msg = buf.fill(res.footsteps, stamp, stamp - conv.seconds_to_ns(res.time), 'world')
+        rows = oracle.read_footsteps(msg)
+        plan = conv.plan_from_msg(msg, config.gait)
+        targets = conv.steps_from_msg(msg, 'world')
+        for (side, x, y, yaw, t_ns), step, target in zip(rows, plan.steps, targets):
+            assert (step.side, target.side) == (side, side)
+            assert (step.x, step.y) == pytest.approx((x, y), abs=1e-12)
+            assert m.cos(step.yaw - yaw) == pytest.approx(1.0, abs=1e-12)
+            np.testing.assert_allclose(target.pose.translation[:2], [x, y], atol=1e-12)
+            assert target.touchdown == pytest.approx(t_ns * 1e-9, abs=1e-9)
+        com = oracle.read_com_trajectory(trajectory.fill(res.com, stamp, 'world', 0.1, 0.26))
+        jerks = conv.jerk_plan_from_msg(trajectory.msg, 'world')
+        cubic = conv.com_plan_from_msg(trajectory.msg, 'world')
+        for j, ((t0, _, _, a0), (t1, _, _, a1)) in enumerate(zip(com[:-1], com[1:])):
+            assert jerks.times_ns[j] == t0
+            np.testing.assert_allclose(jerks.jerks[j], (np.array(a1[:2]) - a0[:2])
+                                       / ((t1 - t0) * 1e-9), rtol=1e-9, atol=1e-9)
+            sample = cubic.sample(t0 * 1e-9)
+            np.testing.assert_allclose(sample.position, com[j][1], atol=1e-9)
+
+
+def test_diagnostics_written_as_cdr_read_back_as_the_message():
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.serialization import deserialize_message
+    from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
+
+    buf = DiagnosticsBuffer('walking_pattern_generator: mpc')
+    values = {'tick': 3, 'state': 'estimate (paired acceleration)', 'dropped.com_state': 0,
+              'dropped.com_state.reason': '', 'xi_bound_l1': 'nan', 'x': 'é' * 3}
+    for k, level in enumerate((OK, WARN, ERROR, OK)):
+        values['tick'] = k
+        values['state'] = 'x' * k
+        if k == 3:                                   # another key set: rebuilt
+            values = {'fallen': False, 'dropped.push': 2}
+        buf.update(1_000_000_000 * k + 7, level, f'message {"." * k}', values)
+        back = deserialize_message(buf.serialized(), DiagnosticArray)
+        assert back == buf.msg
+        assert [kv.key for kv in back.status[0].values] == list(values)
+        assert back.status[0].values[0].value == str(list(values.values())[0])
+        assert (back.header.stamp.sec, back.header.stamp.nanosec) == (k, 7)
+
+
+@pytest.mark.parametrize('ff_mode', ['theta', 'two_theta', 'hull'])
+def test_markers_draw_the_ff_region_the_qp_uses(config, ff_mode):
+    """Issue 14 change 2: the ``ff_polygon`` markers are the QP's F-F polygons, per ff_mode."""
+    from walking_mpc.footsteps import load_plan
+    from walking_mpc.geometry import Rectangle
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.nodes import msgs as conv
+    from walking_mpc.params import find_config
+    from walking_mpc.supports import support_polygons
+
+    cfg = config.replace(mpc={'ff_mode': ff_mode})
+    mpc = WalkingMpc(cfg, load_plan(find_config('plans/forward.yaml'), cfg.gait))
+    seen = 0
+    for _ in range(30):
+        res = mpc.step(None)
+        win = res.window
+        markers = conv.markers_msg(res, cfg, 0)
+        drawn = {m.id: np.array([[p.x, p.y] for p in m.points[:-1]])
+                 for m in markers.markers if m.ns == 'ff_polygon'}
+        ff = [j for j in range(win.N) if win.ff[j]]
+        regions = support_polygons(win, cfg)     # the constraint in force (test_supports)
+        expected = {j + i * win.N: polygon for j in ff for i, polygon in enumerate(regions[j])}
+        assert drawn.keys() == expected.keys()
+        for key, polygon in expected.items():
+            np.testing.assert_allclose(drawn[key], polygon, atol=1e-12)
+        seen += len(ff)
+        ds = [m for m in markers.markers if m.ns == 'double_support']
+        d_s = Rectangle.from_bounds(cfg.mpc.zmp_bounds).shrunk(cfg.mpc.ds_margin)
+        for m in ds:
+            np.testing.assert_allclose([[p.x, p.y] for p in m.points[:-1]],
+                                       d_s.corners(win.centres[m.id], float(win.yaw[m.id])),
+                                       atol=1e-12)
+    assert seen > 0
