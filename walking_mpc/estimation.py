@@ -48,7 +48,7 @@ from typing import Callable, NamedTuple
 
 import numpy as np
 
-from .params import _Validated, param
+from .params import ParamGroup, param
 
 ACCEPT, BLEND, REJECT, REINITIALISE = 'accepted', 'blended', 'rejected', 'reinitialise'
 AT_REST = 0.05          # [m/s] a believed jump this slow is a reset plant, not a pushed one
@@ -56,7 +56,7 @@ MAX_SAMPLES = 512       # per stream, whatever the rate (the history is also cut
 
 
 @dataclass(frozen=True)
-class EstimatorParams(_Validated):
+class EstimatorParams(ParamGroup):
     """Pairing, selection and gating of the CoM estimates (``estimator.*`` parameters)."""
 
     history: float = param(0.5, 'Estimates kept for pairing and late ticks', 's', 0.01, 10.0,

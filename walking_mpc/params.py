@@ -165,9 +165,6 @@ def _check_field(owner: str, f, value) -> None:
             raise ConfigError(name, value, 'must be > 0')
 
 
-_Validated = ParamGroup     # former private name, kept until every importer uses ParamGroup
-
-
 @dataclass(frozen=True)
 class LipmParams(ParamGroup):
     """Linear inverted pendulum: CoM at constant height above flat ground, eq. (1)."""

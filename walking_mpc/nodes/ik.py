@@ -69,7 +69,7 @@ from walking_mpc.nodes.msgs import com as com_msgs
 from walking_mpc.nodes.msgs import footsteps as footstep_msgs
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
 from walking_mpc.nodes.msgs.time import fill_stamp
-from walking_mpc.params import _Validated, param
+from walking_mpc.params import ParamGroup, param
 
 NODE_NAME = 'whole_body_ik'
 WARN_PERIOD = 1.0          # [s] throttle of warnings
@@ -79,7 +79,7 @@ MAX_SOLE_POSES_GAP = 1.0   # [s] a longer gap between sole_poses restarts withou
 
 
 @dataclass(frozen=True)
-class IkNodeParams(_Validated):
+class IkNodeParams(ParamGroup):
     """Parameters of the IK node itself; the IK weights are the ``ik.*`` group."""
 
     robot: str = param('nao', 'Robot model', choices=tuple(sorted(ROBOTS)), read_only=True)

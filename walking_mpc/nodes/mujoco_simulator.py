@@ -63,7 +63,7 @@ from walking_mpc.nodes.msgs.com import (com_plan_from_msg, fill_com_odometry, fi
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK
 from walking_mpc.nodes.msgs.footsteps import steps_from_msg
 from walking_mpc.nodes.msgs.time import fill_stamp
-from walking_mpc.params import _Validated, param, WalkingConfig
+from walking_mpc.params import ParamGroup, param, WalkingConfig
 from walking_mpc.physics.controller import PlanFollower
 from walking_mpc.physics.model import PlantParams
 from walking_mpc.physics.runner import PlantRunner
@@ -73,7 +73,7 @@ WARN_PERIOD = 1.0   # [s]
 
 
 @dataclass(frozen=True)
-class MujocoSimulatorParams(_Validated):
+class MujocoSimulatorParams(ParamGroup):
     """Parameters of the ``mujoco_simulator`` node."""
 
     control_period: float = param(0.01, 'Simulated time per step and /clock period', 's',

@@ -117,7 +117,7 @@ from walking_mpc.nodes.msgs import footsteps as footstep_msgs
 from walking_mpc.nodes.msgs import markers as marker_msgs
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
 from walking_mpc.nodes.msgs.time import ns_to_stamp, stamp_to_ns
-from walking_mpc.params import _Validated, find_config, param, WalkingConfig
+from walking_mpc.params import ParamGroup, find_config, param, WalkingConfig
 
 NODE_NAME = 'walking_pattern_generator'
 WARN_PERIOD = 1.0  # [s] throttle of the warnings
@@ -130,7 +130,7 @@ OUTPUTS = {'zmp': PointStamped, 'zmp_preview': Path, 'com': Odometry,
 
 
 @dataclass(frozen=True)
-class GeneratorParams(_Validated):
+class GeneratorParams(ParamGroup):
     """Parameters of the pattern generator node itself (the core uses WalkingConfig)."""
 
     state_timeout: float = param(0.3, 'A com_state or zmp_measured older than this is dropped',

@@ -65,7 +65,7 @@ from walking_mpc.nodes.input_gate import InputGate
 from walking_mpc.nodes.msgs import com as com_msgs
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK
 from walking_mpc.nodes.msgs.time import seconds_to_ns
-from walking_mpc.params import _Validated, param, WalkingConfig
+from walking_mpc.params import ParamGroup, param, WalkingConfig
 from walking_mpc.plant import (advance, capture_point_distance, Disturbance,  # noqa: F401
                                JerkPlan, LipmPlant, splice_plans)
 
@@ -79,7 +79,7 @@ HISTORY_DURATION = 1.0  # [s] past tick states kept to apply a plan stamped befo
 
 
 @dataclass(frozen=True)
-class SimulatorParams(_Validated):
+class SimulatorParams(ParamGroup):
     """Parameters of the LIPM simulator node itself (the plant uses the ``lipm`` group)."""
 
     period: float = param(0.1, 'Publication period of com_state (default: the MPC period T)',

@@ -49,14 +49,14 @@ from scipy.linalg import solve_discrete_are
 
 from ..ik.model import RobotModel
 from ..lipm import state_matrices
-from ..params import _Validated, param
+from ..params import ParamGroup, param
 from .plant import Sensors
 
 SIDES = ('left', 'right')
 
 
 @dataclass(frozen=True)
-class EstimatorParams(_Validated):
+class EstimatorParams(ParamGroup):
     """Noise model and contact logic of the estimator."""
 
     contact_force: float = param(2.0, 'Foot normal force above which the foot is in contact',

@@ -43,7 +43,7 @@ import mujoco
 import numpy as np
 
 from ..ik.model import find_robot_file
-from ..params import _Validated, param
+from ..params import ParamGroup, param
 
 ROTOR_INERTIA = {'RE-max 24': 4.4e-7, 'RE-max 17': 0.9e-7}   # [kg m^2], estimates
 # joint name suffix -> (motor class, reduction ratio)
@@ -65,7 +65,7 @@ ROOT_JOINT = 'root'
 
 
 @dataclass(frozen=True)
-class PlantParams(_Validated):
+class PlantParams(ParamGroup):
     """Settings of the MuJoCo plant: integration, servos, contact, fall detection."""
 
     timestep: float = param(0.001, 'MuJoCo integration step', 's', 1e-4, 0.01, positive=True)

@@ -34,11 +34,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import _Validated, param
+from ..params import ParamGroup, param
 
 
 @dataclass(frozen=True)
-class StabilizerParams(_Validated):
+class StabilizerParams(ParamGroup):
     """Gains of the DCM stabilizer and of the servo-sag compensation."""
 
     dcm_gain: float = param(8.0, 'DCM error decay rate k_xi (0 disables the DCM feedback)',

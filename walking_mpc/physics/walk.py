@@ -39,7 +39,7 @@ from ..ik.model import load_robot
 from ..ik.solver import WholeBodyIk
 from ..ik.swing import SoleScheduler, StepTarget, xyzyaw_to_pose
 from ..mpc import WalkingMpc
-from ..params import _Validated, param, WalkingConfig
+from ..params import ParamGroup, param, WalkingConfig
 from ..simulation import Push
 from .controller import anchored_soles, mean_yaw
 from .estimator import EstimatorParams, KinematicEstimator, LipmFilter
@@ -51,7 +51,7 @@ FEEDBACKS = ('estimate', 'open_loop', 'raw')
 
 
 @dataclass(frozen=True)
-class PhysicsParams(_Validated):
+class PhysicsParams(ParamGroup):
     """Closed-loop settings of :func:`run_physics`."""
 
     control_period: float = param(0.01, 'Period of the IK, stabilizer and estimator', 's',
