@@ -33,7 +33,6 @@ norms of l1 and l-inf). Both bounds are reported each tick.
 """
 from __future__ import annotations
 
-from collections import deque
 import math
 import time
 
@@ -41,7 +40,8 @@ import numpy as np
 
 from .exceptions import ConfigError, StateError, TickError, WalkingMpcError
 from .footsteps import Footstep, FootstepPlan, Timeline, straight_plan, validate_plan
-from .lipm import capture_point, check_state, integrate, state_matrices
+from .history import PLANS_KEPT, PlanHistory
+from .lipm import capture_point, check_state, state_matrices
 from .params import WalkingConfig
 from .qp.formulations import Bounded, make_formulation
 from .qp.objective import LmpcObjective
@@ -54,7 +54,6 @@ from .velocity import VelocityPlanner, reference_velocity
 from .window import Window, WindowBuilder
 
 REPORT_AHEAD = 8    # steps reported beyond the window
-PLANS_KEPT = 8      # plans kept for the state and the jerk in force at a past time
 
 
 class WalkingMpc:
@@ -83,7 +82,7 @@ class WalkingMpc:
         self._diverging_since: int | None = None
         self.velocity_goal: np.ndarray | None = None
         self._planner = None
-        self._plans: deque = deque(maxlen=PLANS_KEPT)     # the last plans, by tick
+        self._plans = PlanHistory(self.N, self.T, PLANS_KEPT)     # the last plans, by tick
         self.failures = 0
         self.fallbacks = 0
         self.stopping = False
@@ -135,7 +134,7 @@ class WalkingMpc:
     @property
     def _last(self) -> Plan | None:
         """The last plan kept, None before the first good solve."""
-        return self._plans[-1] if self._plans else None
+        return self._plans.last
 
     def tick_at(self, t: float) -> int:
         """
@@ -213,69 +212,34 @@ class WalkingMpc:
             window the last planned state is integrated with zero jerk.
         :return: (3, 2) state, or None before the first solve.
         """
-        last = self._last
-        if last is None:
-            return None
-        i = (self.tick if tick is None else int(tick)) - last.tick
-        if i < 0:
-            raise TickError(f'sample {last.tick + i} is before the last solved sample '
-                            f'{last.tick}')
-        if i <= self.N:
-            return last.com[i].copy()
-        return integrate(last.com[self.N], np.zeros(2), (i - self.N) * self.T)
+        return self._plans.predicted_state(self.tick if tick is None else int(tick))
 
     def state_at(self, t: float) -> np.ndarray | None:
         """
         Return the state at time ``t`` [s] on the plan in force then (piecewise-constant jerk).
 
         The plan in force at t is the newest of the last few plans that starts at or before
-        t (:meth:`_plan_at`); before the oldest one's first sample its first jerk is used
-        backwards; beyond a plan's window, zero jerk.
+        t (:meth:`PlanHistory.plan_at`); before the oldest one's first sample its first jerk
+        is used backwards; beyond a plan's window, zero jerk.
 
         :return: (3, 2) state, or None before the first solve.
         """
-        last = self._plan_at(t)
-        if last is None:
-            return None
-        u = t / self.T - last.tick          # position in that plan [samples]
-        j = int(min(max(math.floor(u), 0), self.N))
-        jerk = last.jerk[j] if j < self.N else np.zeros(2)
-        return integrate(last.com[j], jerk, (u - j) * self.T)
+        return self._plans.state_at(t)
 
     def _plan_at(self, t: float) -> Plan | None:
         """Return the plan in force at time ``t`` [s]: the newest one starting at or before t."""
-        plans = self._plans
-        if not plans:
-            return None
-        for plan in reversed(plans):
-            if plan.tick * self.T <= t + 1e-9:
-                return plan
-        return plans[0]
+        return self._plans.plan_at(t)
 
     def advance_state(self, state, t0: float, t1: float) -> np.ndarray:
         """
         Integrate a state from ``t0`` to ``t1`` [s] along the jerk commanded meanwhile.
 
         The interval is split at the samples (piecewise-constant jerk, exact for the LIPM);
-        each piece takes the jerk of the plan in force then (:meth:`_plan_at`); beyond a
-        plan's window the jerk is its last sample's, zero without a plan. ``t1 < t0``
-        integrates backwards.
+        each piece takes the jerk of the plan in force then; beyond a plan's window the jerk
+        is its last sample's, zero without a plan. ``t1 < t0`` integrates backwards
+        (:meth:`PlanHistory.advance_state`).
         """
-        state = np.asarray(state, dtype=float)
-        if not self._plans or t1 == t0:
-            return integrate(state, np.zeros(2), t1 - t0)
-        T = self.T
-        lo, hi = sorted((t0, t1))
-        cuts = [lo] + [k * T for k in range(int(math.floor(lo / T)) + 1,
-                                            int(math.ceil(hi / T)))] + [hi]
-        if t1 < t0:
-            cuts = cuts[::-1]
-        for a, b in zip(cuts[:-1], cuts[1:]):
-            mid = 0.5 * (a + b)
-            plan = self._plan_at(mid)
-            j = int(min(max(math.floor(mid / T) - plan.tick, 0), self.N - 1))
-            state = integrate(state, plan.jerk[j], b - a)
-        return state
+        return self._plans.advance_state(state, t0, t1)
 
     def step(self, state=None, tick: int | None = None, replace: bool = False) -> MpcResult:
         """
@@ -574,9 +538,7 @@ class WalkingMpc:
         if res.report.found:
             self.failures = 0
         if res.report.found or self._last is not None:
-            if self._plans and self._plans[-1].tick >= res.plan.tick:   # solved again
-                self._plans.pop()
-            self._plans.append(res.plan)
+            self._plans.add(res.plan)
 
 
 def _step_reports(snapshot: tuple, T: float, variable: set) -> list:
