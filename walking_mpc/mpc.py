@@ -422,8 +422,10 @@ class WalkingMpc:
         qp = fixed.build(win, state, g)
         sol = backend.solve(qp, warm=self._shifted_active_set(qp),
                             change=self._jerk_variable(backend, fixed, qp, state))
-        box_only = sol.found and not qp.has_rows and sol.z_box is not None
-        self._bounded_active = ActiveSet.from_multipliers(sol.z_box) if box_only else None
+        # the bounds active at the optimum, also after F-F rows (their samples are free): the
+        # first box QP after a double support then starts warm in DAQP's kept workspace
+        ok = sol.found and sol.z_box is not None
+        self._bounded_active = ActiveSet.from_multipliers(sol.z_box) if ok else None
         return qp, sol
 
     @staticmethod
