@@ -33,6 +33,7 @@ norms of l1 and l-inf). Both bounds are reported each tick.
 """
 from __future__ import annotations
 
+from functools import partial
 import math
 import time
 
@@ -41,7 +42,7 @@ import numpy as np
 from .exceptions import ConfigError, StateError, TickError, WalkingMpcError
 from .footsteps import Footstep, FootstepPlan, Timeline, straight_plan, validate_plan
 from .history import PLANS_KEPT, PlanHistory
-from .lipm import capture_point, check_state, state_matrices
+from .lipm import check_state, omega, state_matrices
 from .params import WalkingConfig
 from .qp.formulations import Bounded, make_formulation
 from .qp.objective import LmpcObjective
@@ -49,7 +50,7 @@ from .qp.qp import ActiveSet
 from .qp.rows import t_matrix
 from .qp.solvers import make_backend
 from .result import MpcResult, Plan, StepReport, TickReport
-from .supports import capture_point_margin, clip_into_samples
+from .supports import clip_into_samples, hull_facets
 from .velocity import VelocityPlanner, reference_velocity
 from .window import Window, WindowBuilder
 
@@ -90,6 +91,7 @@ class WalkingMpc:
         A, B, _, _, _ = state_matrices(self.T, self.config.lipm.com_height,
                                        self.config.lipm.gravity)
         self._A, self._B = A, B
+        self._omega = omega(self.config.lipm.com_height, self.config.lipm.gravity)
         if plan is None:
             plan = straight_plan(0, 0.0, self.config.gait, start_time=0.0)
             plan = FootstepPlan(plan.steps[:2], 0.0, plan.frame_id)
@@ -101,6 +103,7 @@ class WalkingMpc:
                                             self.config)
         self._windows = WindowBuilder(self.N, self.config.mpc)
         self._rectangle = self.config.mpc.zmp_rectangle
+        self._hulls = {}            # (timeline version, first, last) -> support hull facets
         self._directions = (self.config.penalty.directions('l1'),
                             self.config.penalty.directions('linf'))
         self._fixed_feet = self.formulation if isinstance(self.formulation, Bounded) else \
@@ -473,17 +476,9 @@ class WalkingMpc:
     def report_steps(self, first: int = 0, last: int | None = None,
                      variable=()) -> list:
         """Report the timeline steps first..last (default: all) as StepReport objects."""
-        return _step_reports(self._snapshot(first, last), self.T, set(variable))
-
-    def _snapshot(self, first: int = 0, last: int | None = None) -> tuple:
-        """Snapshot the steps first..last: (first, rows, actual (m, 2)) for later reports."""
         steps = self.timeline.steps
-        first = max(first, 0)
-        last = len(steps) - 1 if last is None else min(last, len(steps) - 1)
-        sel = steps[first:last + 1]
-        rows = [(s.side, s.ref, s.touchdown, s.ds_ticks, s.ss_ticks, s.landed, s.initial)
-                for s in sel]
-        return first, rows, np.array([s.actual for s in sel], dtype=float).reshape(-1, 2)
+        return step_reports(steps, first, len(steps) - 1 if last is None else last, self.T,
+                            variable)
 
     def _result(self, win, state, Z, jerk, report: TickReport) -> MpcResult:
         lp = self.config.lipm
@@ -517,39 +512,53 @@ class WalkingMpc:
 
     def _finish(self, res: MpcResult, win: Window, state) -> None:
         """Adapt feet, report footsteps and divergence, remember the plan."""
+        tl = self.timeline
         for st, dF in res.plan.foot_displacement.items():
-            self.timeline.set_adapted(st, self.timeline.steps[st].ref[:2] + dF)
-        var = set(win.variable) if self.formulation.adapts_feet else set()
+            tl.set_adapted(st, tl.steps[st].ref[:2] + dF)
+        steps = tl.steps           # an immutable tuple of frozen steps: the tick's snapshot
         first, last = int(win.step_a[0]), int(win.step_b[-1])
         # the steps around the window: the feet on the ground and REPORT_AHEAD beyond it,
-        # reported from this snapshot when first read
-        snap = self._snapshot(first - 1, last + REPORT_AHEAD)
-        T = self.T
-        res.plan.set_footsteps(lambda: _step_reports(snap, T, var))
-        lp = self.config.lipm
+        # reported from the snapshot when first read
+        var = win.variable if self.formulation.adapts_feet else ()
+        res.plan.set_footsteps(partial(step_reports, steps, first - 1, last + REPORT_AHEAD,
+                                       self.T, var))
         # Divergence: the ZMP can only be in the window's supports and the capture point
         # runs away from it (xi' = omega (xi - z)); once xi is outside the hull of every
         # support of the window, no ZMP plan of this window brings the CoM back.
-        cp = capture_point(state, lp.com_height, lp.gravity)
-        lo = first - snap[0]
-        feet = slice(lo, lo + last - first + 1)
-        yaws = np.array([row[1][2] for row in snap[1][feet]])
-        outside = capture_point_margin(cp, snap[2][feet], yaws, self._rectangle)
-        res.report.capture_point_error = outside
-        res.report.diverging = outside > self.config.mpc.divergence_margin
-        if res.report.found:
+        normals, offsets = self._support_hull(tl.version, steps, first, last)
+        cp = state[0] + state[1] / self._omega          # capture point
+        outside = max(0.0, float((normals @ cp - offsets).max()))
+        rep = res.report
+        rep.capture_point_error = outside
+        rep.diverging = outside > self.config.mpc.divergence_margin
+        if rep.found:
             self.failures = 0
-        if res.report.found or self._last is not None:
+        if rep.found or self._plans:
             self._plans.add(res.plan)
 
+    def _support_hull(self, version: int, steps: tuple, first: int, last: int) -> tuple:
+        """Facets of the hull of the feet first..last (cached per timeline version)."""
+        key = (version, first, last)
+        facets = self._hulls.get(key)
+        if facets is None:
+            sel = steps[first:last + 1]
+            if len(self._hulls) >= 64:
+                self._hulls.clear()
+            facets = self._hulls[key] = hull_facets(
+                np.array([s.actual for s in sel], dtype=float),
+                np.array([s.ref[2] for s in sel], dtype=float), self._rectangle)
+        return facets
 
-def _step_reports(snapshot: tuple, T: float, variable: set) -> list:
-    """Build the StepReport objects of a :meth:`WalkingMpc._snapshot`."""
-    first, rows, actual = snapshot
-    return [StepReport(i, side, ref.copy(), np.array([actual[n, 0], actual[n, 1], ref[2]]),
-                       touchdown * T, ds * T, ss * T, landed, i in variable, initial)
-            for n, (i, (side, ref, touchdown, ds, ss, landed, initial)) in
-            enumerate(zip(range(first, first + len(rows)), rows))]
+
+def step_reports(steps: tuple, first: int, last: int, T: float, variable=()) -> list:
+    """Build the StepReport objects of ``steps[first..last]`` (clipped to the steps)."""
+    first = max(first, 0)
+    last = min(last, len(steps) - 1)
+    variable = set(variable)
+    return [StepReport(i, s.side, s.ref.copy(), np.array([s.actual[0], s.actual[1], s.ref[2]]),
+                       s.touchdown * T, s.ds_ticks * T, s.ss_ticks * T, s.landed,
+                       i in variable, s.initial)
+            for i, s in zip(range(first, last + 1), steps[first:last + 1])]
 
 
 __all__ = ['WalkingMpc', 'MpcResult', 'Plan', 'TickReport', 'StepReport']

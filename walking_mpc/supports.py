@@ -151,13 +151,16 @@ def capture_point_margin(cp, positions: np.ndarray, yaws: np.ndarray,
     return max(0.0, float((normals @ cp - offsets).max()))
 
 
+def hull_facets(positions: np.ndarray, yaws: np.ndarray, rectangle: Rectangle) -> tuple:
+    """Facets (normals (k, 2), offsets (k,)) of the hull of the feet's rectangles."""
+    return halfplanes(convex_hull(rectangle.corners_many(positions, yaws)))
+
+
 @lru_cache(maxsize=16)
 def _hull_facets(positions: bytes, yaws: bytes, rectangle: Rectangle):
-    """Facets of the hull of the feet's rectangles (cached: the feet change once a step)."""
-    corners = rectangle.corners_many(np.frombuffer(positions).reshape(-1, 2),
-                                     np.frombuffer(yaws))
-    return halfplanes(convex_hull(corners))
+    """:func:`hull_facets` cached (the feet change once a step)."""
+    return hull_facets(np.frombuffer(positions).reshape(-1, 2), np.frombuffer(yaws), rectangle)
 
 
 __all__ = ['support_polygons', 'ff_polygons', 'ff_halfplanes', 'sample_bounds', 'rectangles',
-           'clip_into_samples', 'capture_point_margin']
+           'clip_into_samples', 'capture_point_margin', 'hull_facets']
