@@ -171,13 +171,19 @@ class WindowBuilder:
         self.N = N
         self.params = params
         self._table: PhaseTable | None = None
+        self._table_version = None      # timeline version the table was last checked on
+        self._steps = {}                # (version, first, last, adapt) -> _WindowSteps
 
     def table(self, timeline: Timeline, tick: int) -> PhaseTable:
         """Return the phase table covering ticks ``tick`` .. ``tick + N`` of ``timeline``."""
-        steps = timeline.steps
-        key = (len(steps), tuple(map(_timing, steps)))
         tab = self._table
         N = self.N
+        if tab is not None and timeline.version == self._table_version and \
+                tab.t0 <= tick and tick + N + 1 <= tab.t0 + len(tab.kind):
+            return tab              # the same content: the same timing
+        steps = timeline.steps
+        key = (len(steps), tuple(map(_timing, steps)))
+        self._table_version = timeline.version
         if tab is None or tab.key != key or tick < tab.t0 or \
                 tick + N + 1 > tab.t0 + len(tab.kind):
             # up to the end of the walk (then the standing DS) and at least 4 windows ahead
@@ -199,34 +205,67 @@ class WindowBuilder:
             ff = (kind == DOUBLE) & (a_arr == tab.step_a[i]) & (b_arr == tab.step_b[i])
         else:
             ff = np.zeros(N, dtype=bool)
-        steps = timeline.steps
-        lock_ticks = self.params.lock_time / timeline.sampling_period
         first, last = int(a_arr[0]), int(b_arr[-1])     # the phases move forward only
-        variable = []
-        nominal = {}
-        F = []                                   # nominal positions, indexed by step - first
-        yaws = []
-        step_yaw, step_side = {}, {}
-        for s in range(first, last + 1):
-            st = steps[s]
-            is_var = (adapt_feet and not st.landed and st.touchdown > tick
-                      and (st.touchdown - tick) > lock_ticks + 1e-9)
-            if is_var:
-                variable.append(s)
-                pos = st.ref[:2].copy()
-            else:
-                pos = st.actual.copy()
-            F.append(pos)
-            yaw = float(st.ref[2])
-            yaws.append(yaw)
-            nominal[s] = pos
-            step_yaw[s] = yaw
-            step_side[s] = st.side
-        F = np.array(F)
+        cover = self._covered(timeline, first, last, adapt_feet)
+        lock_ticks = self.params.lock_time / timeline.sampling_period
+        # variable (8): not landed, touch-down after this tick and beyond the lock time
+        var = tuple(s for s, td in cover.candidates if td > tick and
+                    td - tick > lock_ticks + 1e-9)
+        F, nominal, variable = cover.nominal(var)
         ia, ib = a_arr - first, b_arr - first
         centres = wa[:, None] * F[ia] + wb[:, None] * F[ib]
         # Z^ref: references of variable steps, actual positions of fixed ones (= the nominal)
         return Window(tick=tick, kind=kind, step_a=a_arr, step_b=b_arr,
-                      theta=tab.theta[window], ff=ff, yaw=np.array(yaws)[ia], weight_a=wa,
+                      theta=tab.theta[window], ff=ff, yaw=cover.yaw[ia], weight_a=wa,
                       weight_b=wb, centres=centres, variable=variable, nominal=nominal,
-                      step_yaw=step_yaw, step_side=step_side, standing=bool(tab.standing[i]))
+                      step_yaw=cover.step_yaw, step_side=cover.step_side,
+                      standing=bool(tab.standing[i]))
+
+    def _covered(self, timeline: Timeline, first: int, last: int,
+                 adapt_feet: bool) -> '_WindowSteps':
+        """The steps first..last of the window, read once per timeline version."""
+        key = (timeline.version, first, last, adapt_feet)
+        cover = self._steps.get(key)
+        if cover is None:
+            if len(self._steps) >= 64:
+                self._steps.clear()
+            cover = self._steps[key] = _WindowSteps(timeline.steps, first, last, adapt_feet)
+        return cover
+
+
+class _WindowSteps:
+    """
+    What a window reads of its steps first..last: yaw, side, positions (one timeline version).
+
+    The variable steps depend on the tick (landing, lock time): the nominal positions are
+    kept per set of variable steps.
+    """
+
+    __slots__ = ('first', 'yaw', 'step_yaw', 'step_side', 'candidates', '_ref', '_actual',
+                 '_nominal')
+
+    def __init__(self, steps: tuple, first: int, last: int, adapt_feet: bool):
+        sel = steps[first:last + 1]
+        self.first = first
+        self.yaw = np.array([float(st.ref[2]) for st in sel])
+        self.yaw.flags.writeable = False
+        self.step_yaw = {s: float(st.ref[2]) for s, st in enumerate(sel, first)}
+        self.step_side = {s: st.side for s, st in enumerate(sel, first)}
+        # the steps that may be variable, with their touch-down
+        self.candidates = tuple((s, st.touchdown) for s, st in enumerate(sel, first)
+                                if adapt_feet and not st.landed)
+        self._ref = [st.ref[:2] for st in sel]
+        self._actual = [st.actual for st in sel]
+        self._nominal = {}
+
+    def nominal(self, variable: tuple) -> tuple:
+        """(F (m, 2) by step - first, {step: F_hat}, [variable steps]) for these variable steps."""
+        out = self._nominal.get(variable)
+        if out is None:
+            first = self.first
+            F = np.array([self._ref[n] if s in variable else self._actual[n]
+                          for n, s in enumerate(range(first, first + len(self._ref)))])
+            F.flags.writeable = False
+            nominal = {s: F[n] for n, s in enumerate(range(first, first + len(F)))}  # read-only
+            out = self._nominal[variable] = (F, nominal, list(variable))
+        return out
