@@ -50,7 +50,7 @@ from .qp.qp import ActiveSet
 from .qp.rows import t_matrix
 from .qp.solvers import make_backend
 from .result import MpcResult, Plan, StepReport, TickReport
-from .supports import clip_into_samples, hull_facets
+from .supports import cached_hull_facets, clip_into_samples
 from .velocity import VelocityPlanner, reference_velocity
 from .window import Window, WindowBuilder
 
@@ -537,14 +537,14 @@ class WalkingMpc:
             self._plans.add(res.plan)
 
     def _support_hull(self, version: int, steps: tuple, first: int, last: int) -> tuple:
-        """Facets of the hull of the feet first..last (cached per timeline version)."""
+        """Facets of the hull of the feet first..last (cached per timeline version, or values)."""
         key = (version, first, last)
         facets = self._hulls.get(key)
         if facets is None:
             sel = steps[first:last + 1]
             if len(self._hulls) >= 64:
                 self._hulls.clear()
-            facets = self._hulls[key] = hull_facets(
+            facets = self._hulls[key] = cached_hull_facets(
                 np.array([s.actual for s in sel], dtype=float),
                 np.array([s.ref[2] for s in sel], dtype=float), self._rectangle)
         return facets

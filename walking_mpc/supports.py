@@ -145,10 +145,15 @@ def capture_point_margin(cp, positions: np.ndarray, yaws: np.ndarray,
     :param cp: (2,) capture point.
     :param positions: (m, 2) sole positions, ``yaws`` (m,) their yaws.
     """
+    normals, offsets = cached_hull_facets(positions, yaws, rectangle)
+    return max(0.0, float((normals @ cp - offsets).max()))
+
+
+def cached_hull_facets(positions: np.ndarray, yaws: np.ndarray, rectangle: Rectangle) -> tuple:
+    """:func:`hull_facets`, cached by the feet's values (they change once a step)."""
     positions = np.ascontiguousarray(positions, dtype=float)
     yaws = np.ascontiguousarray(yaws, dtype=float)
-    normals, offsets = _hull_facets(positions.tobytes(), yaws.tobytes(), rectangle)
-    return max(0.0, float((normals @ cp - offsets).max()))
+    return _hull_facets(positions.tobytes(), yaws.tobytes(), rectangle)
 
 
 def hull_facets(positions: np.ndarray, yaws: np.ndarray, rectangle: Rectangle) -> tuple:
@@ -156,11 +161,12 @@ def hull_facets(positions: np.ndarray, yaws: np.ndarray, rectangle: Rectangle) -
     return halfplanes(convex_hull(rectangle.corners_many(positions, yaws)))
 
 
-@lru_cache(maxsize=16)
+@lru_cache(maxsize=64)
 def _hull_facets(positions: bytes, yaws: bytes, rectangle: Rectangle):
     """:func:`hull_facets` cached (the feet change once a step)."""
     return hull_facets(np.frombuffer(positions).reshape(-1, 2), np.frombuffer(yaws), rectangle)
 
 
 __all__ = ['support_polygons', 'ff_polygons', 'ff_halfplanes', 'sample_bounds', 'rectangles',
-           'clip_into_samples', 'capture_point_margin', 'hull_facets']
+           'clip_into_samples', 'capture_point_margin', 'hull_facets',
+           'cached_hull_facets']
