@@ -64,12 +64,16 @@ def ff_halfplanes(win: Window, j: int, config: WalkingConfig) -> list[tuple]:
     return [(normals, offsets) for _, normals, offsets in _ff_cached(win, j, config)]
 
 
-def _ff_cached(win: Window, j: int, config: WalkingConfig):
+def ff_key(win: Window, j: int, config: WalkingConfig) -> tuple:
+    """What the F-F polygons of sample j depend on (mode, margins, both feet), hashable."""
     a, b = int(win.step_a[j]), int(win.step_b[j])
     m = config.mpc
-    return _ff_polygons(m.ff_mode, m.zmp_bounds, m.ds_margin, m.theta_max,
-                        tuple(win.nominal[a]), tuple(win.nominal[b]),
-                        float(win.step_yaw[a]), float(win.step_yaw[b]))
+    return (m.ff_mode, m.zmp_bounds, m.ds_margin, m.theta_max, tuple(win.nominal[a]),
+            tuple(win.nominal[b]), float(win.step_yaw[a]), float(win.step_yaw[b]))
+
+
+def _ff_cached(win: Window, j: int, config: WalkingConfig):
+    return _ff_polygons(*ff_key(win, j, config))
 
 
 @lru_cache(maxsize=64)

@@ -79,15 +79,23 @@ class Bounded(Formulation):
         self._version = new_version()
         d, ds = rectangles(config)             # d_z, d_z^s as (front, left, back, right)
         self._d, self._ds = np.array(d.as_tuple()), np.array(ds.as_tuple())
+        self._rot = None                       # (cos, sin, rows of R_j^T) of self._yaw
+        self._boxes = {}                       # kind pattern -> box half-widths of (16)
 
     def _hessian(self, yaw: np.ndarray) -> np.ndarray:
         """R^T H R for rotations ``yaw`` (N,), updated only where ``yaw`` changed."""
+        if self._yaw is not None and not (yaw != self._yaw).any():
+            return self._PQQ                   # the usual tick: no rotation changed
         N = self.N
         P = self._PQQ
         Hh = self.objective.Hh
         changed = np.arange(N) if self._yaw is None else np.flatnonzero(yaw != self._yaw)
-        if len(changed):
-            self._version = new_version()
+        self._version = new_version()
+        cos, sin = np.cos(yaw), np.sin(yaw)
+        for arr in (cos, sin):
+            arr.flags.writeable = False
+        # rows of R_j^T for x then y: [cos, sin] and [-sin, cos]
+        self._rot = (cos, sin, np.concatenate([cos, sin, -sin, cos]).reshape(2, 2, N))
         if len(changed) == N:
             diff = yaw[:, None] - yaw[None, :]
             C, Sd = Hh * np.cos(diff), Hh * np.sin(diff)
@@ -122,16 +130,15 @@ class Bounded(Formulation):
         has_ff = win.ff.any()
         yaw = np.where(win.ff, 0.0, win.yaw) if has_ff else win.yaw
         PQQ = self._hessian(yaw)
-        cos, sin = np.cos(yaw), np.sin(yaw)
+        cos, sin, rot = self._rot
         # R^T g and the box centres R_j^T centre_j of (16), x rows then y rows
-        rot = np.concatenate([cos, sin, -sin, cos]).reshape(2, 2, N)    # rows of R_j^T
         qQ = (rot[:, 0] * g[:N] + rot[:, 1] * g[N:]).ravel()
         qc = (rot[:, 0] * win.centres[:, 0] + rot[:, 1] * win.centres[:, 1]).ravel()
         # box of each sample: R_j^T centre_j + [-back, -right] .. [front, left], eq. (16);
         # d_z in single support, d_z^s in double support; F-F samples are free (rows below)
-        bounds = np.where((win.kind == SINGLE)[:, None], self._d, self._ds)      # (N, 4)
-        lb = qc - bounds[:, 2:].T.ravel()
-        ub = qc + bounds[:, :2].T.ravel()
+        low, high = self._box(win.kind)
+        lb = qc - low
+        ub = qc + high
         A = lo = hi = None
         if has_ff:
             ffi = np.flatnonzero(win.ff)
@@ -140,6 +147,20 @@ class Bounded(Formulation):
             A, lo, hi = ff_rows(win, self.config, ffi)
         return Qp(PQQ, qQ, lb, ub, A, lo, hi, P_version=self._version, scale=False,
                   data=(cos, sin))
+
+    def _box(self, kind: np.ndarray) -> tuple:
+        """(back, right) and (front, left) half-widths of (16) per sample, x rows then y rows."""
+        key = kind.tobytes()
+        box = self._boxes.get(key)
+        if box is None:
+            bounds = np.where((kind == SINGLE)[:, None], self._d, self._ds)      # (N, 4)
+            box = (bounds[:, 2:].T.ravel(), bounds[:, :2].T.ravel())
+            for arr in box:
+                arr.flags.writeable = False
+            if len(self._boxes) >= 256:
+                self._boxes.clear()
+            self._boxes[key] = box
+        return box
 
     def decode(self, qp, x):
         """Z = R Q; no foot moves."""

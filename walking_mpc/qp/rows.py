@@ -20,7 +20,7 @@ import numpy as np
 
 from ..footsteps import safety_zone_box
 from ..params import WalkingConfig
-from ..supports import ff_halfplanes, sample_bounds
+from ..supports import _ff_polygons, ff_key, sample_bounds
 from ..window import Window
 from .qp import INF
 
@@ -64,16 +64,26 @@ def ff_rows(win: Window, config: WalkingConfig, ffi) -> tuple:
     Every F-F sample is in the same double support (the one at the window's start), so they
     share one set of polygons.
     """
-    N = win.N
+    A, lo, hi = _ff_rows(win.N, tuple(ffi.tolist()), ff_key(win, int(ffi[0]), config))
+    return A.copy(), lo, hi        # A writable (DAQP takes no read-only buffer)
+
+
+@lru_cache(maxsize=64)
+def _ff_rows(N: int, ffi: tuple, key: tuple) -> tuple:
+    """:func:`ff_rows` of the F-F polygons ``key`` (``supports.ff_key``), read-only, cached."""
     normals, offsets = (np.concatenate(parts) for parts in
-                        zip(*ff_halfplanes(win, int(ffi[0]), config)))
+                        zip(*[(nrm, off) for _, nrm, off in _ff_polygons(*key)]))
+    ffi = np.array(ffi, dtype=np.int64)
     k, f = len(offsets), len(ffi)
     A = np.zeros((f * k, 2 * N))
     rows = np.arange(f * k)
     cols = np.repeat(ffi, k)
     A[rows, cols] = np.tile(normals[:, 0], f)
     A[rows, N + cols] = np.tile(normals[:, 1], f)
-    return A, np.full(f * k, -INF), np.tile(offsets, f)
+    out = A, np.full(f * k, -INF), np.tile(offsets, f)
+    for arr in out:
+        arr.flags.writeable = False
+    return out
 
 
 def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> SupportRows:
