@@ -410,7 +410,8 @@ class WalkingMpc:
                                TickReport(True, sol.status, residual=sol.residual))
             res.plan.foot_displacement = dF
             if form.exact_penalty and Z_fixed is not None:     # NaN (not computed) otherwise
-                self._exact_penalty_bounds(res.report, win, Z_fixed, g)
+                res.report.set_xi_bounds(partial(exact_penalty_bounds, self.objective.Hh,
+                                                 self._directions, win, Z_fixed, g))
         else:
             res = self._fallback(win, state, sol.status, f'solver {sol.status} (residual '
                                  f'{sol.residual:.2e})')
@@ -450,18 +451,6 @@ class WalkingMpc:
         N = self.N
         shift = np.minimum(np.arange(N) + self.tick - self._last.tick, N - 1)
         return active.take(np.concatenate([shift, N + shift]))
-
-    def _exact_penalty_bounds(self, report: TickReport, win: Window, Zfixed, g) -> None:
-        """Section V-E bounds on xi from the fixed-feet optimum (see module docstring)."""
-        if not win.variable:          # no variable foot: nothing can move, the bounds are 0
-            report.xi_bound_l1 = report.xi_bound_linf = 0.0
-            return
-        grad = self.objective.Hh @ Zfixed + g.reshape(2, self.N).T    # (H Z* + g)_j, (N, 2)
-        T = t_matrix(win, win.variable)                               # (17)
-        G = T[~win.ff].T @ grad[~win.ff]                              # per variable foot
-        S1, Sinf = self._directions
-        report.xi_bound_l1 = float(max(0.0, np.max(-(G @ S1))))
-        report.xi_bound_linf = float(np.sum(np.abs(G @ Sinf)))
 
     def _rollout(self, state, jerk) -> np.ndarray:
         """States c_k .. c_{k+N} (N + 1, 3, 2) from the preview matrices (5), (6)."""
@@ -548,6 +537,17 @@ class WalkingMpc:
                 np.array([s.actual for s in sel], dtype=float),
                 np.array([s.ref[2] for s in sel], dtype=float), self._rectangle)
         return facets
+
+
+def exact_penalty_bounds(Hh, directions: tuple, win: Window, Zfixed, g) -> tuple:
+    """Section V-E bounds (l1, linf) on xi from the fixed-feet optimum (module docstring)."""
+    if not win.variable:          # no variable foot: nothing can move, the bounds are 0
+        return 0.0, 0.0
+    grad = Hh @ Zfixed + g.reshape(2, -1).T                     # (H Z* + g)_j, (N, 2)
+    T = t_matrix(win, win.variable)                             # (17)
+    G = T[~win.ff].T @ grad[~win.ff]                            # per variable foot
+    S1, Sinf = directions
+    return float(max(0.0, np.max(-(G @ S1)))), float(np.sum(np.abs(G @ Sinf)))
 
 
 def step_reports(steps: tuple, first: int, last: int, T: float, variable=()) -> list:

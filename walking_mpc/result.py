@@ -7,8 +7,8 @@ What one tick of :class:`~walking_mpc.mpc.WalkingMpc` returns: the plan and the 
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
-from typing import Callable
+from dataclasses import dataclass, field, fields
+from typing import Any, Callable
 
 import numpy as np
 
@@ -96,8 +96,37 @@ class TickReport:
     fallen: bool = False             # diverging for mpc.fall_timeout: stand-still plan held
     skipped: int = 0                 # samples skipped since the previous solve
     capture_point_error: float = 0.0  # [m] capture point outside the hull of the window's supports
-    xi_bound_l1: float = float('nan')    # Section V-E bounds; NaN: not computed
-    xi_bound_linf: float = float('nan')
+    # Section V-E bounds (l1, linf), NaN: not computed; or a function computing them when
+    # first read (``xi_bound_l1``, ``xi_bound_linf``)
+    _xi: Any = field(default=(float('nan'), float('nan')), repr=False, compare=False)
+
+    def _xi_bounds(self) -> tuple:
+        xi = self._xi
+        if callable(xi):
+            xi = self._xi = xi()
+        return xi
+
+    @property
+    def xi_bound_l1(self) -> float:
+        """Section V-E bound on xi for (20) (NaN: not computed)."""
+        return self._xi_bounds()[0]
+
+    @xi_bound_l1.setter
+    def xi_bound_l1(self, value: float) -> None:
+        self._xi = (value, self._xi_bounds()[1])
+
+    @property
+    def xi_bound_linf(self) -> float:
+        """Section V-E bound on xi for (21) (NaN: not computed)."""
+        return self._xi_bounds()[1]
+
+    @xi_bound_linf.setter
+    def xi_bound_linf(self, value: float) -> None:
+        self._xi = (self._xi_bounds()[0], value)
+
+    def set_xi_bounds(self, bounds: Callable[[], tuple]) -> None:
+        """Give the Section V-E bounds as a function () -> (l1, linf), called when first read."""
+        self._xi = bounds
 
     @property
     def fallback(self) -> bool:
@@ -124,8 +153,9 @@ def _read_through(part: str, name: str) -> property:
 
 for _name in PLAN_FIELDS:
     setattr(MpcResult, _name, _read_through('plan', _name))
-for _f in fields(TickReport):
-    setattr(MpcResult, _f.name, _read_through('report', _f.name))
+for _name in [f.name for f in fields(TickReport) if not f.name.startswith('_')] + \
+        ['xi_bound_l1', 'xi_bound_linf']:
+    setattr(MpcResult, _name, _read_through('report', _name))
 MpcResult.fallback = _read_through('report', 'fallback')
 
 __all__ = ['MpcResult', 'Plan', 'TickReport', 'StepReport']

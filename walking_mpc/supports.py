@@ -65,7 +65,7 @@ def ff_halfplanes(win: Window, j: int, config: WalkingConfig) -> list[tuple]:
 
 
 def ff_key(win: Window, j: int, config: WalkingConfig) -> tuple:
-    """What the F-F polygons of sample j depend on (mode, margins, both feet), hashable."""
+    """Return what the F-F polygons of sample j depend on (mode, margins, both feet)."""
     a, b = int(win.step_a[j]), int(win.step_b[j])
     m = config.mpc
     return (m.ff_mode, m.zmp_bounds, m.ds_margin, m.theta_max, tuple(win.nominal[a]),

@@ -223,7 +223,7 @@ class WindowBuilder:
 
     def _covered(self, timeline: Timeline, first: int, last: int,
                  adapt_feet: bool) -> '_WindowSteps':
-        """The steps first..last of the window, read once per timeline version."""
+        """Read the steps first..last of the window (once per timeline version)."""
         key = (timeline.version, first, last, adapt_feet)
         cover = self._steps.get(key)
         if cover is None:
