@@ -282,26 +282,25 @@ class FootAdaptation(Formulation):
 
     def build(self, win, state, g, velocity_ref=None) -> Qp:
         """Variables [Z (2N), dV (s m_v), w (linf only)]; P is shared between ticks."""
-        rows = support_rows(win, self.config, self.S)
         N = self.N
-        n_dv = rows.s * len(rows.dv_steps)
+        n_dv = len(win.variable) * self.S.shape[1]
         P, q0, lb, ub, n_w, version = self._objective(n_dv)
-        n = len(q0)
+        # rows (9), (12), F-F, (13) written straight into A, then (21)'s 2 n_dv rows on w
+        rows = support_rows(win, self.config, self.S, 2 * n_dv * n_w, n_w)
         q = q0.copy()
         q[:2 * N] = g
-        A = np.zeros((len(rows.lo) + 2 * n_dv * n_w, n))
-        m = len(rows.lo)
-        A[:m, :2 * N] = rows.A_z
-        A[:m, 2 * N:2 * N + n_dv] = rows.A_dv
-        lo, hi = rows.lo, rows.hi
+        A, lo, hi = rows.A, rows.lo, rows.hi
         if n_w:   # (21): -w 1 <= dV <= w 1 as dV - w <= 0 and dV + w >= 0
+            m = len(rows.is_ff)
             iv = np.arange(2 * N, 2 * N + n_dv)
             A[m + np.arange(n_dv), iv] = 1.0
             A[m + np.arange(n_dv), -1] = -1.0
             A[m + n_dv + np.arange(n_dv), iv] = 1.0
             A[m + n_dv + np.arange(n_dv), -1] = 1.0
-            lo = np.concatenate([lo, np.full(n_dv, -INF), np.zeros(n_dv)])
-            hi = np.concatenate([hi, np.zeros(n_dv), np.full(n_dv, INF)])
+            lo[m:m + n_dv] = -INF
+            hi[m:m + n_dv] = 0.0
+            lo[m + n_dv:] = 0.0
+            hi[m + n_dv:] = INF
         return Qp(P, q, lb, ub, A, lo, hi, P_version=version, data=(rows.dv_steps, rows.s))
 
     def decode(self, qp, x):

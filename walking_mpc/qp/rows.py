@@ -36,6 +36,7 @@ class SupportRows:
     is_ff: np.ndarray       # (m,) bool: row of an F-F polygon
     dv_steps: list          # variable steps, in the order of the dV blocks
     s: int                  # directions per step (columns of S)
+    A: np.ndarray | None = None     # the whole matrix (with the caller's extra rows, columns)
 
 
 @lru_cache(maxsize=8)
@@ -86,7 +87,8 @@ def _ff_rows(N: int, ffi: tuple, key: tuple) -> tuple:
     return out
 
 
-def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> SupportRows:
+def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None,
+                 extra_rows: int = 0, extra_cols: int = 0) -> SupportRows:
     """
     Build the rows on Z and dV from the window.
 
@@ -94,41 +96,37 @@ def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> Su
     F-F polygons (``supports.ff_polygons``), and the safety zones (13).
 
     :param S: direction matrix (2, s) of the variable feet, None for fixed feet.
+    :param extra_rows: rows the caller appends (zero rows of ``A``, unset ``lo``/``hi``).
+    :param extra_cols: columns the caller appends after dV (zero).
     """
     N = win.N
     dv_steps = list(win.variable) if S is not None else []
     s = S.shape[1] if S is not None else 0
     dv_col = {st: s * i for i, st in enumerate(dv_steps)}
     n_extra = s * len(dv_steps)
-    rect = np.flatnonzero(~win.ff)
     ffi = np.flatnonzero(win.ff)
-    nr = len(rect)
-    ff = ff_rows(win, config, ffi) if len(ffi) else None
+    nr = N - len(ffi)
+    ff = _ff_rows(N, tuple(ffi.tolist()), ff_key(win, int(ffi[0]), config)) if len(ffi) \
+        else None
     n_ff = 0 if ff is None else len(ff[1])
     zones = [(st, st - 1) for st in dv_steps if st - 1 in win.nominal]
     m = 2 * nr + n_ff + 2 * len(zones)
-    A_z = np.zeros((m, 2 * N))
-    A_dv = np.zeros((m, n_extra))
-    lo = np.empty(m)
-    hi = np.empty(m)
+    A = np.zeros((m + extra_rows, 2 * N + n_extra + extra_cols))
+    A_z = A[:m, :2 * N]
+    A_dv = A[:m, 2 * N:2 * N + n_extra]
+    lo = np.empty(m + extra_rows)
+    hi = np.empty(m + extra_rows)
     is_ff = np.zeros(m, dtype=bool)
     # rectangle rows (9), (12) of the samples that are not F-F, two per sample:
     # r^T (z_j - centre_j - sum_i T_ji S dV_i) in [-back, front] (r = R_j e_x) and
     # [-right, left] (r = R_j e_y)
-    ar = np.arange(nr)
-    yaw = win.yaw[rect]
-    cos, sin = np.cos(yaw), np.sin(yaw)
-    bounds = sample_bounds(win, config)[rect]
-    A_z[ar, rect] = cos
-    A_z[ar, N + rect] = sin
-    A_z[nr + ar, rect] = -sin
-    A_z[nr + ar, N + rect] = cos
+    block, rot, low, high = _rectangle_rows(win, config)
+    A[:2 * nr, :2 * N] = block
+    rect = np.flatnonzero(~win.ff) if len(ffi) else slice(None)
     cen = win.centres[rect]
-    # rows of R_j^T for x then y: [cos, sin] and [-sin, cos]
-    rot = np.concatenate([cos, sin, -sin, cos]).reshape(2, 2, nr)
     off = (rot[:, 0] * cen[:, 0] + rot[:, 1] * cen[:, 1]).ravel()     # R_j^T centre_j
-    lo[:2 * nr] = off - bounds[:, 2:].T.ravel()
-    hi[:2 * nr] = off + bounds[:, :2].T.ravel()
+    np.subtract(off, low, out=lo[:2 * nr])
+    np.add(off, high, out=hi[:2 * nr])
     if dv_steps:
         rS = rot[:, 0, :, None] * S[0] + rot[:, 1, :, None] * S[1]    # r^T S per sample
         T = t_matrix(win, dv_steps)[rect]                             # (17)
@@ -140,19 +138,69 @@ def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> Su
         r += n_ff
     # safety zones (13) for each variable step relative to its predecessor
     for st, prev in zones:
-        flo, fhi = _safety_box(config.gait, win.step_side[prev])
-        yaw = win.step_yaw[prev]
-        c, sn = math.cos(yaw), math.sin(yaw)
-        Rt = np.array([[c, sn], [-sn, c]])                    # R_prev^T
-        RS = Rt @ S
-        rel = Rt @ (win.nominal[st] - win.nominal[prev])
+        RS, zlo, zhi = _zone_rows(config.gait, win.step_side[prev], win.step_yaw[prev],
+                                  tuple(win.nominal[st] - win.nominal[prev]), S.tobytes(),
+                                  S.shape)
         A_dv[r:r + 2, dv_col[st]:dv_col[st] + s] = RS
         if prev in dv_col:
             A_dv[r:r + 2, dv_col[prev]:dv_col[prev] + s] = -RS
-        lo[r:r + 2] = flo - rel
-        hi[r:r + 2] = fhi - rel
+        lo[r:r + 2] = zlo
+        hi[r:r + 2] = zhi
         r += 2
-    return SupportRows(A_z, A_dv, lo, hi, is_ff, dv_steps, s)
+    return SupportRows(A_z, A_dv, lo, hi, is_ff, dv_steps, s, A)
+
+
+def _rectangle_rows(win: Window, config: WalkingConfig) -> tuple:
+    """
+    The rectangle rows of the samples that are not F-F: A_z block, rows of R_j^T, bounds.
+
+    They depend on the samples' yaw, phase kind and F-F flags only (not on the positions),
+    so they are cached per pattern: (block (2 nr, 2N), rot (2, 2, nr), low, high (2 nr,)).
+    """
+    key = (win.yaw.tobytes(), win.kind.tobytes(), win.ff.tobytes(), config.mpc.zmp_bounds,
+           config.mpc.ds_margin)
+    out = _RECTANGLES.get(key)
+    if out is None:
+        N = win.N
+        rect = np.flatnonzero(~win.ff)
+        nr = len(rect)
+        ar = np.arange(nr)
+        yaw = win.yaw[rect]
+        cos, sin = np.cos(yaw), np.sin(yaw)
+        bounds = sample_bounds(win, config)[rect]
+        block = np.zeros((2 * nr, 2 * N))
+        block[ar, rect] = cos
+        block[ar, N + rect] = sin
+        block[nr + ar, rect] = -sin
+        block[nr + ar, N + rect] = cos
+        # rows of R_j^T for x then y: [cos, sin] and [-sin, cos]
+        rot = np.concatenate([cos, sin, -sin, cos]).reshape(2, 2, nr)
+        out = (block, rot, bounds[:, 2:].T.ravel(), bounds[:, :2].T.ravel())
+        for arr in out:
+            arr.flags.writeable = False
+        if len(_RECTANGLES) >= 256:
+            _RECTANGLES.clear()
+        _RECTANGLES[key] = out
+    return out
+
+
+_RECTANGLES: dict = {}
+
+
+@lru_cache(maxsize=256)
+def _zone_rows(gait, side_prev: str, yaw_prev: float, rel: tuple, S_bytes: bytes,
+               S_shape: tuple) -> tuple:
+    """Rows of the safety zone (13) of a step relative to its predecessor (cached)."""
+    S = np.frombuffer(S_bytes).reshape(S_shape)
+    flo, fhi = _safety_box(gait, side_prev)
+    c, sn = math.cos(yaw_prev), math.sin(yaw_prev)
+    Rt = np.array([[c, sn], [-sn, c]])                    # R_prev^T
+    RS = Rt @ S
+    rel = Rt @ np.array(rel)
+    out = RS, flo - rel, fhi - rel
+    for arr in out:
+        arr.flags.writeable = False
+    return out
 
 
 __all__ = ['SupportRows', 't_matrix', 'support_rows']
