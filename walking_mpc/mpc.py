@@ -503,7 +503,10 @@ class WalkingMpc:
         """Adapt feet, report footsteps and divergence, remember the plan."""
         tl = self.timeline
         for st, dF in res.plan.foot_displacement.items():
-            tl.set_adapted(st, tl.steps[st].ref[:2] + dF)
+            step = tl.steps[st]
+            xy = step.ref[:2] + dF
+            if xy[0] != step.actual[0] or xy[1] != step.actual[1]:   # else nothing changes
+                tl.set_adapted(st, xy)
         steps = tl.steps           # an immutable tuple of frozen steps: the tick's snapshot
         first, last = int(win.step_a[0]), int(win.step_b[-1])
         # the steps around the window: the feet on the ground and REPORT_AHEAD beyond it,

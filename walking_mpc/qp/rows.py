@@ -120,7 +120,7 @@ def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None,
     # rectangle rows (9), (12) of the samples that are not F-F, two per sample:
     # r^T (z_j - centre_j - sum_i T_ji S dV_i) in [-back, front] (r = R_j e_x) and
     # [-right, left] (r = R_j e_y)
-    block, rot, low, high = _rectangle_rows(win, config)
+    block, rot, low, high, rS = _rectangle_rows(win, config, S if dv_steps else None)
     A[:2 * nr, :2 * N] = block
     rect = np.flatnonzero(~win.ff) if len(ffi) else slice(None)
     cen = win.centres[rect]
@@ -128,7 +128,6 @@ def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None,
     np.subtract(off, low, out=lo[:2 * nr])
     np.add(off, high, out=hi[:2 * nr])
     if dv_steps:
-        rS = rot[:, 0, :, None] * S[0] + rot[:, 1, :, None] * S[1]    # r^T S per sample
         T = t_matrix(win, dv_steps)[rect]                             # (17)
         A_dv[:2 * nr] = -(T[None, :, :, None] * rS[:, :, None, :]).reshape(2 * nr, n_extra)
     r = 2 * nr
@@ -150,15 +149,17 @@ def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None,
     return SupportRows(A_z, A_dv, lo, hi, is_ff, dv_steps, s, A)
 
 
-def _rectangle_rows(win: Window, config: WalkingConfig) -> tuple:
+def _rectangle_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> tuple:
     """
-    The rectangle rows of the samples that are not F-F: A_z block, rows of R_j^T, bounds.
+    Return the rectangle rows of the samples that are not F-F: A_z block, R_j^T, bounds, r^T S.
 
     They depend on the samples' yaw, phase kind and F-F flags only (not on the positions),
-    so they are cached per pattern: (block (2 nr, 2N), rot (2, 2, nr), low, high (2 nr,)).
+    so they are cached per pattern: (block (2 nr, 2N), rot (2, 2, nr), low, high (2 nr,),
+    r^T S (2, nr, s) or None).
     """
     key = (win.yaw.tobytes(), win.kind.tobytes(), win.ff.tobytes(), config.mpc.zmp_bounds,
-           config.mpc.ds_margin)
+           config.mpc.ds_margin, None if S is None else S.tobytes(),
+           None if S is None else S.shape)
     out = _RECTANGLES.get(key)
     if out is None:
         N = win.N
@@ -175,8 +176,10 @@ def _rectangle_rows(win: Window, config: WalkingConfig) -> tuple:
         block[nr + ar, N + rect] = cos
         # rows of R_j^T for x then y: [cos, sin] and [-sin, cos]
         rot = np.concatenate([cos, sin, -sin, cos]).reshape(2, 2, nr)
-        out = (block, rot, bounds[:, 2:].T.ravel(), bounds[:, :2].T.ravel())
-        for arr in out:
+        rS = None if S is None else \
+            rot[:, 0, :, None] * S[0] + rot[:, 1, :, None] * S[1]    # r^T S per sample
+        out = (block, rot, bounds[:, 2:].T.ravel(), bounds[:, :2].T.ravel(), rS)
+        for arr in out[:4] if S is None else out:
             arr.flags.writeable = False
         if len(_RECTANGLES) >= 256:
             _RECTANGLES.clear()
