@@ -55,6 +55,7 @@ from .velocity import VelocityPlanner, reference_velocity
 from .window import Window, WindowBuilder
 
 REPORT_AHEAD = 8    # steps reported beyond the window
+_SHIFTS: dict = {}  # (N, samples since the last plan) -> index of the shifted active set
 
 
 class WalkingMpc:
@@ -402,7 +403,8 @@ class WalkingMpc:
             sol = self._backend.solve(qp, change=self._jerk_variable(self._backend, form, qp,
                                                                      state))
             sols.append(sol)
-        solve_time = sum(s.solve_time for s in sols)
+        solve_time = sols[0].solve_time if len(sols) == 1 else sols[0].solve_time + \
+            sols[1].solve_time
         update_time = time.perf_counter() - t_start - solve_time
         if sol.found:
             Z, dF = form.decode(qp, sol.x)
@@ -417,7 +419,8 @@ class WalkingMpc:
                                  f'{sol.residual:.2e})')
         rep = res.report
         rep.solve_time, rep.update_time = solve_time, update_time
-        rep.iterations = sum(s.iterations for s in sols)
+        rep.iterations = sols[0].iterations if len(sols) == 1 else sols[0].iterations + \
+            sols[1].iterations
         return res
 
     def _solve_fixed_feet(self, win, state, g):
@@ -445,12 +448,17 @@ class WalkingMpc:
         the pure box QP of unchanged size (F-F rows change the structure).
         """
         active = self._bounded_active
+        last = self._plans.last
         if active is None or qp.has_rows or len(active.state) != qp.n or \
-                not self.config.mpc.warm_start or self._last is None:
+                not self.config.mpc.warm_start or last is None:
             return None
-        N = self.N
-        shift = np.minimum(np.arange(N) + self.tick - self._last.tick, N - 1)
-        return active.take(np.concatenate([shift, N + shift]))
+        gap = self.tick - last.tick
+        index = _SHIFTS.get((self.N, gap))
+        if index is None:
+            N = self.N
+            shift = np.minimum(np.arange(N) + gap, N - 1)
+            index = _SHIFTS[self.N, gap] = np.concatenate([shift, N + shift])
+        return ActiveSet(active.state[index])
 
     def _rollout(self, state, jerk) -> np.ndarray:
         """States c_k .. c_{k+N} (N + 1, 3, 2) from the preview matrices (5), (6)."""

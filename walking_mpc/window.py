@@ -173,6 +173,7 @@ class WindowBuilder:
         self._table: PhaseTable | None = None
         self._table_version = None      # timeline version the table was last checked on
         self._steps = {}                # (version, first, last, adapt) -> _WindowSteps
+        self._keys = {}                 # timeline version -> timing key of the table
 
     def table(self, timeline: Timeline, tick: int) -> PhaseTable:
         """Return the phase table covering ticks ``tick`` .. ``tick + N`` of ``timeline``."""
@@ -182,7 +183,11 @@ class WindowBuilder:
                 tab.t0 <= tick and tick + N + 1 <= tab.t0 + len(tab.kind):
             return tab              # the same content: the same timing
         steps = timeline.steps
-        key = (len(steps), tuple(map(_timing, steps)))
+        key = self._keys.get(timeline.version)
+        if key is None:
+            if len(self._keys) >= 64:
+                self._keys.clear()
+            key = self._keys[timeline.version] = (len(steps), tuple(map(_timing, steps)))
         self._table_version = timeline.version
         if tab is None or tab.key != key or tick < tab.t0 or \
                 tick + N + 1 > tab.t0 + len(tab.kind):
