@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 The last plans of a :class:`~walking_mpc.mpc.WalkingMpc`, and the states they command.
 

@@ -142,6 +142,17 @@ class MpcResult:
     report: TickReport
 
 
+def step_reports(steps: tuple, first: int, last: int, T: float, variable=()) -> list:
+    """Build the StepReport objects of ``steps[first..last]`` (clipped to the steps)."""
+    first = max(first, 0)
+    last = min(last, len(steps) - 1)
+    variable = set(variable)
+    return [StepReport(i, s.side, s.ref.copy(), np.array([s.actual[0], s.actual[1], s.ref[2]]),
+                       s.touchdown * T, s.ds_ticks * T, s.ss_ticks * T, s.landed,
+                       i in variable, s.initial)
+            for i, s in zip(range(first, last + 1), steps[first:last + 1])]
+
+
 PLAN_FIELDS = ('tick', 'time', 'formulation', 'zmp', 'zmp_now', 'jerk', 'com', 'window',
                'footsteps', 'foot_displacement')
 
@@ -158,4 +169,4 @@ for _name in [f.name for f in fields(TickReport) if not f.name.startswith('_')] 
     setattr(MpcResult, _name, _read_through('report', _name))
 MpcResult.fallback = _read_through('report', 'fallback')
 
-__all__ = ['MpcResult', 'Plan', 'TickReport', 'StepReport']
+__all__ = ['MpcResult', 'Plan', 'TickReport', 'StepReport', 'step_reports']

@@ -1,0 +1,198 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
+"""
+One tick of :class:`~walking_mpc.mpc.WalkingMpc`: window -> QP -> plan, and what follows it.
+
+:class:`TickSolving` is the part of ``WalkingMpc`` that solves the tick's QP(s) (the
+formulation's and, for the Section V-E bounds or ``bounded`` itself, the fixed-feet (16)
+warm from the shifted active set), builds the :class:`~walking_mpc.result.Plan` or the
+fallback, and finishes the tick (adapted feet, footstep reports, divergence, kept plans). It
+works on the attributes ``WalkingMpc`` sets up; ``mpc.py`` keeps the API, the timeline and
+the state handling.
+"""
+from __future__ import annotations
+
+from functools import partial
+import time
+
+import numpy as np
+
+from .qp.qp import ActiveSet
+from .qp.rows import t_matrix
+from .result import MpcResult, Plan, TickReport, step_reports
+from .supports import cached_hull_facets, clip_into_samples
+from .window import Window
+
+REPORT_AHEAD = 8    # steps reported beyond the window
+_SHIFTS: dict = {}  # (N, samples since the last plan) -> index of the shifted active set
+
+
+class TickSolving:
+    """The solve and the finish of one tick (a part of :class:`~walking_mpc.mpc.WalkingMpc`)."""
+
+    def _solve(self, win, state, g, velocity_ref, t_start) -> MpcResult:
+        """Window -> formulation.build -> backend.solve -> formulation.decode."""
+        form, fixed = self.formulation, self._fixed_feet
+        sols, Z_fixed = [], None
+        if form is fixed or form.exact_penalty:   # (16): itself, or the V-E bound's problem
+            qp, sol = self._solve_fixed_feet(win, state, g)
+            sols.append(sol)
+            if sol.found and form is not fixed:
+                Z_fixed = fixed.decode(qp, sol.x)[0]
+        if form is not fixed:
+            qp = form.build(win, state, g, velocity_ref)
+            sol = self._backend.solve(qp, change=self._jerk_variable(self._backend, form, qp,
+                                                                     state))
+            sols.append(sol)
+        solve_time = sols[0].solve_time if len(sols) == 1 else sols[0].solve_time + \
+            sols[1].solve_time
+        update_time = time.perf_counter() - t_start - solve_time
+        if sol.found:
+            Z, dF = form.decode(qp, sol.x)
+            res = self._result(win, state, Z, self.objective.jerk(Z, state),
+                               TickReport(True, sol.status, residual=sol.residual))
+            res.plan.foot_displacement = dF
+            if form.exact_penalty and Z_fixed is not None:     # NaN (not computed) otherwise
+                res.report.set_xi_bounds(partial(exact_penalty_bounds, self.objective.Hh,
+                                                 self._directions, win, Z_fixed, g))
+        else:
+            res = self._fallback(win, state, sol.status, f'solver {sol.status} (residual '
+                                 f'{sol.residual:.2e})')
+        rep = res.report
+        rep.solve_time, rep.update_time = solve_time, update_time
+        rep.iterations = sols[0].iterations if len(sols) == 1 else sols[0].iterations + \
+            sols[1].iterations
+        return res
+
+    def _solve_fixed_feet(self, win, state, g):
+        """Solve (16) warm from the shifted active set; keep its active set for the next tick."""
+        fixed, backend = self._fixed_feet, self._bound_backend
+        qp = fixed.build(win, state, g)
+        sol = backend.solve(qp, warm=self._shifted_active_set(qp),
+                            change=self._jerk_variable(backend, fixed, qp, state))
+        # the bounds active at the optimum, also after F-F rows (their samples are free): the
+        # first box QP after a double support then starts warm in DAQP's kept workspace
+        ok = sol.found and sol.z_box is not None
+        self._bounded_active = ActiveSet.from_multipliers(sol.z_box) if ok else None
+        return qp, sol
+
+    @staticmethod
+    def _jerk_variable(backend, form, qp, state):
+        """Offer the jerk as a better-conditioned variable to the backends that want it."""
+        return form.jerk_variable(qp, state) if backend.wants_jerk_variable else None
+
+    def _shifted_active_set(self, qp) -> ActiveSet | None:
+        """
+        Warm start of (16): the previous tick's active bounds shifted by the samples since.
+
+        Sample j now is sample j + 1 of the previous window, the last sample repeats. Only for
+        the pure box QP of unchanged size (F-F rows change the structure).
+        """
+        active = self._bounded_active
+        last = self._plans.last
+        if active is None or qp.has_rows or len(active.state) != qp.n or \
+                not self.config.mpc.warm_start or last is None:
+            return None
+        gap = self.tick - last.tick
+        index = _SHIFTS.get((self.N, gap))
+        if index is None:
+            N = self.N
+            shift = np.minimum(np.arange(N) + gap, N - 1)
+            index = _SHIFTS[self.N, gap] = np.concatenate([shift, N + shift])
+        return ActiveSet(active.state[index])
+
+    def _rollout(self, state, jerk) -> np.ndarray:
+        """States c_k .. c_{k+N} (N + 1, 3, 2) from the preview matrices (5), (6)."""
+        pv = self.objective.pv
+        com = np.empty((self.N + 1, 3, 2))
+        com[0] = state
+        com[1:, 0] = pv.P_ps @ state + pv.P_pu @ jerk      # (5), both axes at once
+        com[1:, 1] = pv.P_vs @ state + pv.P_vu @ jerk      # (6)
+        com[1:, 2] = pv.P_as @ state + pv.P_au @ jerk
+        return com
+
+    def _result(self, win, state, Z, jerk, report: TickReport) -> MpcResult:
+        lp = self.config.lipm
+        plan = Plan(self.tick, self.time, self.formulation.name, Z,
+                    state[0] - lp.com_height / lp.gravity * state[2], jerk, win,
+                    lambda: self._rollout(state, jerk))
+        return MpcResult(plan, report)
+
+    def _fallback(self, win, state, status: str, reason: str) -> MpcResult:
+        """
+        Shift the previous ZMP plan by one sample, kept inside this window's supports.
+
+        Each shifted sample is clipped into its support rectangle (single support: the foot;
+        double support: the rectangle (11) at the predefined theta with margin d_z^s, inside
+        the hull), then the jerks follow from U = P_zu^-1 (Z - P_zs c_k). So the published
+        ZMP never leaves the support it reports, whatever the state. Without a previous plan
+        the reference ZMP is used.
+        """
+        self.failures += 1
+        self.fallbacks += 1
+        N = self.N
+        if self._last is not None:        # sample k + 1 + j was sample j + gap of that plan
+            gap = self.tick - self._last.tick
+            Z = self._last.zmp[np.minimum(np.arange(N) + gap, N - 1)]
+        else:
+            Z = win.zmp_ref
+        Z = clip_into_samples(Z, win, self.config)
+        jerk = np.stack([self.objective.pv.jerk_from_zmp(Z[:, ax], state[:, ax])
+                         for ax in range(2)], axis=1)
+        return self._result(win, state, Z, jerk, TickReport(False, status, message=reason))
+
+    def _finish(self, res: MpcResult, win: Window, state) -> None:
+        """Adapt feet, report footsteps and divergence, remember the plan."""
+        tl = self.timeline
+        for st, dF in res.plan.foot_displacement.items():
+            step = tl.steps[st]
+            xy = step.ref[:2] + dF
+            if xy[0] != step.actual[0] or xy[1] != step.actual[1]:   # else nothing changes
+                tl.set_adapted(st, xy)
+        steps = tl.steps           # an immutable tuple of frozen steps: the tick's snapshot
+        first, last = int(win.step_a[0]), int(win.step_b[-1])
+        # the steps around the window: the feet on the ground and REPORT_AHEAD beyond it,
+        # reported from the snapshot when first read
+        var = win.variable if self.formulation.adapts_feet else ()
+        res.plan.set_footsteps(partial(step_reports, steps, first - 1, last + REPORT_AHEAD,
+                                       self.T, var))
+        # Divergence: the ZMP can only be in the window's supports and the capture point
+        # runs away from it (xi' = omega (xi - z)); once xi is outside the hull of every
+        # support of the window, no ZMP plan of this window brings the CoM back.
+        normals, offsets = self._support_hull(tl.version, steps, first, last)
+        cp = state[0] + state[1] / self._omega          # capture point
+        outside = max(0.0, float((normals @ cp - offsets).max()))
+        rep = res.report
+        rep.capture_point_error = outside
+        rep.diverging = outside > self.config.mpc.divergence_margin
+        if rep.found:
+            self.failures = 0
+        if rep.found or self._plans:
+            self._plans.add(res.plan)
+
+    def _support_hull(self, version: int, steps: tuple, first: int, last: int) -> tuple:
+        """Facets of the hull of the feet first..last (cached per timeline version, or values)."""
+        key = (version, first, last)
+        facets = self._hulls.get(key)
+        if facets is None:
+            sel = steps[first:last + 1]
+            if len(self._hulls) >= 64:
+                self._hulls.clear()
+            facets = self._hulls[key] = cached_hull_facets(
+                np.array([s.actual for s in sel], dtype=float),
+                np.array([s.ref[2] for s in sel], dtype=float), self._rectangle)
+        return facets
+
+
+def exact_penalty_bounds(Hh, directions: tuple, win: Window, Zfixed, g) -> tuple:
+    """Section V-E bounds (l1, linf) on xi from the fixed-feet optimum (module docstring)."""
+    if not win.variable:          # no variable foot: nothing can move, the bounds are 0
+        return 0.0, 0.0
+    grad = Hh @ Zfixed + g.reshape(2, -1).T                     # (H Z* + g)_j, (N, 2)
+    T = t_matrix(win, win.variable)                             # (17)
+    G = T[~win.ff].T @ grad[~win.ff]                            # per variable foot
+    S1, Sinf = directions
+    return float(max(0.0, np.max(-(G @ S1)))), float(np.sum(np.abs(G @ Sinf)))
+
+
+__all__ = ['TickSolving', 'exact_penalty_bounds', 'REPORT_AHEAD']
