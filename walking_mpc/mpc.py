@@ -103,6 +103,8 @@ class WalkingMpc(TickSolving):
                             self.config.penalty.directions('linf'))
         self._fixed_feet = self.formulation if isinstance(self.formulation, Bounded) else \
             Bounded(self.objective, self.config)
+        backend = getattr(self, '_bound_backend', None)
+        self._fixed_feet.steady_rows = getattr(backend, 'keeps_workspace', False)
 
     def _make_backends(self) -> None:
         """Create one backend per QP kept warm: the formulation's and the fixed-feet (16)."""
@@ -110,6 +112,7 @@ class WalkingMpc(TickSolving):
         self._backend = self._backend_factory(m.solver, m.solver_tolerance, m.max_iterations)
         self._bound_backend = self._backend_factory(m.solver, m.solver_tolerance,
                                                     m.max_iterations)
+        self._fixed_feet.steady_rows = getattr(self._bound_backend, 'keeps_workspace', False)
 
     def restore(self, timeline: Timeline, tick: int, cold: bool = False) -> None:
         """

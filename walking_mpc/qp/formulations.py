@@ -24,6 +24,7 @@ from ..supports import rectangles
 from ..window import SINGLE, Window
 from .objective import LmpcObjective
 from .qp import INF, Affine, Qp, new_version
+from ..supports import ff_key
 from .rows import ff_rows, support_rows
 
 
@@ -81,6 +82,10 @@ class Bounded(Formulation):
         self._d, self._ds = np.array(d.as_tuple()), np.array(ds.as_tuple())
         self._rot = None                       # (cos, sin, rows of R_j^T) of self._yaw
         self._boxes = {}                       # kind pattern -> box half-widths of (16)
+        # keep the F-F rows of a double support's first tick while it lasts (the samples
+        # that left it get no bound), for a backend that keeps its factorisation (DAQP)
+        self.steady_rows = False
+        self._ff = None                        # (key, samples, A, lo, hi, A version)
 
     def _hessian(self, yaw: np.ndarray) -> np.ndarray:
         """R^T H R for rotations ``yaw`` (N,), updated only where ``yaw`` changed."""
@@ -144,9 +149,34 @@ class Bounded(Formulation):
             ffi = np.flatnonzero(win.ff)
             lb[ffi] = lb[N + ffi] = -INF
             ub[ffi] = ub[N + ffi] = INF
+            if self.steady_rows:
+                A, lo, hi, A_version = self._steady_ff_rows(win, ffi)
+                return Qp(PQQ, qQ, lb, ub, A, lo, hi, P_version=self._version, scale=False,
+                          data=(cos, sin), A_version=A_version)
             A, lo, hi = ff_rows(win, self.config, ffi)
         return Qp(PQQ, qQ, lb, ub, A, lo, hi, P_version=self._version, scale=False,
                   data=(cos, sin))
+
+    def _steady_ff_rows(self, win: Window, ffi: np.ndarray) -> tuple:
+        """
+        F-F rows with the matrix of the double support's first tick: (A, lo, hi, A version).
+
+        The F-F samples are a prefix of the window that shrinks by one sample a tick, their
+        polygons fixed: the rows of the samples that left the F-F set stay in A with no bound
+        (inactive), so A and its version stay the same through the double support.
+        """
+        key = ff_key(win, int(ffi[0]), self.config)
+        samples = tuple(ffi.tolist())
+        f = len(samples)
+        kept = self._ff
+        if kept is None or kept[0] != key or kept[1][:f] != samples:
+            A, lo, hi = ff_rows(win, self.config, ffi)
+            kept = self._ff = (key, samples, A, lo, hi, new_version())
+        _, first, A, lo, hi, version = kept
+        if f < len(first):
+            hi = hi.copy()
+            hi[f * (len(hi) // len(first)):] = INF       # rows of samples no longer F-F
+        return A, lo, hi, version
 
     def _box(self, kind: np.ndarray) -> tuple:
         """(back, right) and (front, left) half-widths of (16) per sample, x rows then y rows."""

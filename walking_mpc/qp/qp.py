@@ -41,6 +41,7 @@ class Qp:
     P_version: int = -1
     scale: bool = True        # let the backend Jacobi-scale it ((16) is solved unscaled)
     data: Any = None          # what the formulation needs to decode x (its own type)
+    A_version: int = -1       # as P_version, for A (the rows of (16) kept through an F-F DS)
 
     @property
     def n(self) -> int:

@@ -61,6 +61,7 @@ class Backend:
 
     name = 'base'
     wants_jerk_variable = False   # solve in the better-conditioned variable of ``change``
+    keeps_workspace = False       # re-uses its factorisation while the rows' matrix stays
 
     def __init__(self, tolerance: float = 1e-9, max_iterations: int = 1000):
         self.tolerance = tolerance

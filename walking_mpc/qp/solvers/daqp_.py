@@ -33,6 +33,7 @@ class DaqpBackend(Backend):
     """
 
     name = 'daqp'
+    keeps_workspace = True
     _STATUS = {1: 'solved', 2: 'solved', -1: 'infeasible', -2: 'cycling', -3: 'unbounded',
                -4: 'max_iterations', -5: 'nonconvex', -6: 'overdetermined'}
 
@@ -94,17 +95,21 @@ class DaqpBackend(Backend):
                 self.reset()
                 return QpSolution(False, np.full(n, np.nan), 'setup_failed', 0,
                                   time.perf_counter() - t0)
-            self._models[shape] = [model, version, bu, bl]
+            self._models[shape] = [model, version, bu, bl, qp.A_version]
         else:
             model = entry[0]
             H = None
             if version < 0 or entry[1] != version:
                 H = np.ascontiguousarray(P)
                 entry[1] = version
+            A_new = A if m else None
+            if m and qp.A_version >= 0 and entry[4] == qp.A_version:
+                A_new = None                    # the same rows: no new factorisation
+            entry[4] = qp.A_version
             if sense is None:
-                model.update(H=H, f=q, A=A if m else None, bupper=bu, blower=bl)
+                model.update(H=H, f=q, A=A_new, bupper=bu, blower=bl)
             else:
-                model.update(H=H, f=q, A=A if m else None, bupper=bu, blower=bl, sense=sense)
+                model.update(H=H, f=q, A=A_new, bupper=bu, blower=bl, sense=sense)
         x, _, flag, info = model.solve()
         elapsed = time.perf_counter() - t0
         flag = int(flag)
