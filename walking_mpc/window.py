@@ -174,6 +174,7 @@ class WindowBuilder:
         self._table_version = None      # timeline version the table was last checked on
         self._steps = {}                # (version, first, last, adapt) -> _WindowSteps
         self._keys = {}                 # timeline version -> timing key of the table
+        self._centres = {}              # (version, table) -> fixed-feet centres, yaws per tick
 
     def table(self, timeline: Timeline, tick: int) -> PhaseTable:
         """Return the phase table covering ticks ``tick`` .. ``tick + N`` of ``timeline``."""
@@ -217,14 +218,37 @@ class WindowBuilder:
         var = tuple(s for s, td in cover.candidates if td > tick and
                     td - tick > lock_ticks + 1e-9)
         F, nominal, variable = cover.nominal(var)
-        ia, ib = a_arr - first, b_arr - first
-        centres = wa[:, None] * F[ia] + wb[:, None] * F[ib]
         # Z^ref: references of variable steps, actual positions of fixed ones (= the nominal)
+        if variable:
+            ia, ib = a_arr - first, b_arr - first
+            centres = wa[:, None] * F[ia] + wb[:, None] * F[ib]
+            yaw = cover.yaw[ia]
+        else:                       # fixed feet: slices of the timeline's centres and yaws
+            centres, yaw = self._fixed_centres(timeline, tab)
+            centres, yaw = centres[window], yaw[window]
         return Window(tick=tick, kind=kind, step_a=a_arr, step_b=b_arr,
-                      theta=tab.theta[window], ff=ff, yaw=cover.yaw[ia], weight_a=wa,
+                      theta=tab.theta[window], ff=ff, yaw=yaw, weight_a=wa,
                       weight_b=wb, centres=centres, variable=variable, nominal=nominal,
                       step_yaw=cover.step_yaw, step_side=cover.step_side,
                       standing=bool(tab.standing[i]))
+
+    def _fixed_centres(self, timeline: Timeline, tab: PhaseTable) -> tuple:
+        """Centres (10) and rectangle yaws of every tick of ``tab`` with every foot fixed."""
+        key = (timeline.version, id(tab))
+        out = self._centres.get(key)
+        if out is None or out[0] is not tab:
+            steps = timeline.steps
+            F = np.array([st.actual for st in steps])          # nominal = actual (fixed)
+            yaws = np.array([float(st.ref[2]) for st in steps])
+            centres = tab.weight_a[:, None] * F[tab.step_a] + tab.weight_b[:, None] * \
+                F[tab.step_b]
+            yaw = yaws[tab.step_a]
+            for arr in (centres, yaw):
+                arr.flags.writeable = False
+            if len(self._centres) >= 16:
+                self._centres.clear()
+            out = self._centres[key] = (tab, centres, yaw)
+        return out[1], out[2]
 
     def _covered(self, timeline: Timeline, first: int, last: int,
                  adapt_feet: bool) -> '_WindowSteps':
