@@ -57,6 +57,7 @@ class RecordingBackend:
     def __init__(self, backend):
         self.backend = backend
         self.wants_jerk_variable = backend.wants_jerk_variable
+        self.keeps_workspace = getattr(backend, 'keeps_workspace', False)
         self.solved = []
 
     def solve(self, qp, warm=None, change=None):
