@@ -22,8 +22,10 @@ capture point outside the hull of every support of the window (``diverging``), f
 ZMP plan of this window brings the CoM back.
 
 The tick reads as window -> ``formulation.build`` -> ``backend.solve`` ->
-``formulation.decode`` (:mod:`walking_mpc.qp.formulations`, :mod:`walking_mpc.qp.solvers`);
-the result is a :class:`~walking_mpc.result.Plan` and a :class:`~walking_mpc.result.TickReport`.
+``formulation.decode`` (:mod:`walking_mpc.qp.formulations`, :mod:`walking_mpc.qp.solvers`;
+the solve and finish of a tick are in :mod:`walking_mpc.tick`, the kept plans and the states
+they command in :mod:`walking_mpc.history`); the result is a
+:class:`~walking_mpc.result.Plan` and a :class:`~walking_mpc.result.TickReport`.
 
 Exact penalty (Section V-E): with the fixed-feet optimum Z*, the gradient of the optimal
 value with respect to the centre of sample j's rectangle is (H Z* + g)_j (envelope theorem).

@@ -76,6 +76,11 @@ def _ff_cached(win: Window, j: int, config: WalkingConfig):
     return _ff_polygons(*ff_key(win, j, config))
 
 
+def ff_facets(key: tuple) -> list[tuple]:
+    """Facets (normals (k, 2), offsets (k,)) of the F-F polygons of an :func:`ff_key` (cached)."""
+    return [(normals, offsets) for _, normals, offsets in _ff_polygons(*key)]
+
+
 @lru_cache(maxsize=64)
 def _ff_polygons(mode, zmp_bounds, margin, theta_max, Fa, Fb, ya, yb):
     """F-F polygons and their facets (read-only arrays; the F-F feet are fixed: cached)."""
@@ -171,6 +176,6 @@ def _hull_facets(positions: bytes, yaws: bytes, rectangle: Rectangle):
     return hull_facets(np.frombuffer(positions).reshape(-1, 2), np.frombuffer(yaws), rectangle)
 
 
-__all__ = ['support_polygons', 'ff_polygons', 'ff_halfplanes', 'sample_bounds', 'rectangles',
-           'clip_into_samples', 'capture_point_margin', 'hull_facets',
-           'cached_hull_facets']
+__all__ = ['support_polygons', 'ff_polygons', 'ff_halfplanes', 'ff_facets', 'ff_key',
+           'sample_bounds', 'rectangles', 'clip_into_samples', 'capture_point_margin',
+           'hull_facets', 'cached_hull_facets']

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..footsteps import safety_zone_box
 from ..params import WalkingConfig
-from ..supports import _ff_polygons, ff_key, sample_bounds
+from ..supports import ff_facets, ff_key, sample_bounds
 from ..window import Window
 from .qp import INF
 
@@ -73,7 +73,7 @@ def ff_rows(win: Window, config: WalkingConfig, ffi) -> tuple:
 def _ff_rows(N: int, ffi: tuple, key: tuple) -> tuple:
     """:func:`ff_rows` of the F-F polygons ``key`` (``supports.ff_key``), read-only, cached."""
     normals, offsets = (np.concatenate(parts) for parts in
-                        zip(*[(nrm, off) for _, nrm, off in _ff_polygons(*key)]))
+                        zip(*ff_facets(key)))
     ffi = np.array(ffi, dtype=np.int64)
     k, f = len(offsets), len(ffi)
     A = np.zeros((f * k, 2 * N))
