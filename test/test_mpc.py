@@ -10,6 +10,7 @@ import pytest
 from geometry_check import corners, in_hull
 from mpc_walks import walk_windows
 from walking_mpc.footsteps import straight_plan
+from walking_mpc.lipm import integrate
 from walking_mpc.mpc import WalkingMpc
 from walking_mpc.params import WalkingConfig
 
@@ -100,3 +101,27 @@ def test_restore_continues_from_a_recorded_timeline():
         np.testing.assert_allclose(again.zmp, res.zmp, atol=1e-9)
         state = res.com[1]
     assert replay.tick == live.tick
+
+
+@pytest.mark.parametrize('ff_mode', ['theta', 'two_theta', 'hull'])
+def test_steady_ff_rows_give_the_plans_of_rows_rebuilt_every_tick(ff_mode):
+    """F-F rows kept through a double support (DAQP) = the rows rebuilt per tick (any backend)."""
+    cfg = WalkingConfig().replace(mpc={'formulation': 'bounded', 'ff_mode': ff_mode})
+    plan = straight_plan(6, 0.04, cfg.gait, yaw_rate=0.2)
+    steady, plain = WalkingMpc(cfg, plan), WalkingMpc(cfg, plan)
+    plain._fixed_feet.steady_rows = False
+    assert steady._fixed_feet.steady_rows            # DAQP keeps its workspace
+    kept = set()
+    state = np.zeros((3, 2))
+    for k in range(40):
+        a, b = steady.step(state), plain.step(state)
+        np.testing.assert_allclose(a.zmp, b.zmp, atol=1e-9, rtol=0)
+        ff = steady._fixed_feet._ff
+        if a.window.ff.any() and ff is not None:
+            kept.add((id(ff[2]), int(a.window.ff.sum())))
+        push = np.array([0.0, 0.6 / cfg.lipm.mass]) if 12 <= k < 16 else None
+        state = integrate(state, a.jerk[0], cfg.mpc.sampling_period, push)
+    shared = {}
+    for ident, f in kept:
+        shared.setdefault(ident, set()).add(f)
+    assert any(len(fs) > 1 for fs in shared.values())   # one A served several F-F ticks
