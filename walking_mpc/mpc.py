@@ -22,8 +22,10 @@ capture point outside the hull of every support of the window (``diverging``), f
 ZMP plan of this window brings the CoM back.
 
 The tick reads as window -> ``formulation.build`` -> ``backend.solve`` ->
-``formulation.decode`` (:mod:`walking_mpc.qp.formulations`, :mod:`walking_mpc.qp.solvers`);
-the result is a :class:`~walking_mpc.result.Plan` and a :class:`~walking_mpc.result.TickReport`.
+``formulation.decode`` (:mod:`walking_mpc.qp.formulations`, :mod:`walking_mpc.qp.solvers`;
+the solve and finish of a tick are in :mod:`walking_mpc.tick`, the kept plans and the states
+they command in :mod:`walking_mpc.history`); the result is a
+:class:`~walking_mpc.result.Plan` and a :class:`~walking_mpc.result.TickReport`.
 
 Exact penalty (Section V-E): with the fixed-feet optimum Z*, the gradient of the optimal
 value with respect to the centre of sample j's rectangle is (H Z* + g)_j (envelope theorem).
@@ -33,7 +35,6 @@ norms of l1 and l-inf). Both bounds are reported each tick.
 """
 from __future__ import annotations
 
-from collections import deque
 import math
 import time
 
@@ -41,23 +42,19 @@ import numpy as np
 
 from .exceptions import ConfigError, StateError, TickError, WalkingMpcError
 from .footsteps import Footstep, FootstepPlan, Timeline, straight_plan, validate_plan
-from .lipm import capture_point, check_state, integrate, state_matrices
+from .history import PLANS_KEPT, PlanHistory
+from .lipm import check_state, omega, state_matrices
 from .params import WalkingConfig
 from .qp.formulations import Bounded, make_formulation
 from .qp.objective import LmpcObjective
-from .qp.qp import ActiveSet
-from .qp.rows import t_matrix
 from .qp.solvers import make_backend
-from .result import MpcResult, Plan, StepReport, TickReport
-from .supports import capture_point_margin, clip_into_samples
+from .result import MpcResult, Plan, StepReport, TickReport, step_reports
+from .tick import REPORT_AHEAD, TickSolving  # noqa: F401 (REPORT_AHEAD: the former home)
 from .velocity import VelocityPlanner, reference_velocity
-from .window import Window, WindowBuilder
-
-REPORT_AHEAD = 8    # steps reported beyond the window
-PLANS_KEPT = 8      # plans kept for the state and the jerk in force at a past time
+from .window import WindowBuilder
 
 
-class WalkingMpc:
+class WalkingMpc(TickSolving):
     """
     Walking pattern generator: window -> formulation -> backend -> plan, once per tick.
 
@@ -83,14 +80,15 @@ class WalkingMpc:
         self._diverging_since: int | None = None
         self.velocity_goal: np.ndarray | None = None
         self._planner = None
-        self._plans: deque = deque(maxlen=PLANS_KEPT)     # the last plans, by tick
+        self._plans = PlanHistory(self.N, self.T, PLANS_KEPT)     # the last plans, by tick
         self.failures = 0
         self.fallbacks = 0
         self.stopping = False
-        self._bounded_active: ActiveSet | None = None
+        self._bounded_active = None     # ActiveSet of the last (16), for the warm start
         A, B, _, _, _ = state_matrices(self.T, self.config.lipm.com_height,
                                        self.config.lipm.gravity)
         self._A, self._B = A, B
+        self._omega = omega(self.config.lipm.com_height, self.config.lipm.gravity)
         if plan is None:
             plan = straight_plan(0, 0.0, self.config.gait, start_time=0.0)
             plan = FootstepPlan(plan.steps[:2], 0.0, plan.frame_id)
@@ -102,10 +100,13 @@ class WalkingMpc:
                                             self.config)
         self._windows = WindowBuilder(self.N, self.config.mpc)
         self._rectangle = self.config.mpc.zmp_rectangle
+        self._hulls = {}            # (timeline version, first, last) -> support hull facets
         self._directions = (self.config.penalty.directions('l1'),
                             self.config.penalty.directions('linf'))
         self._fixed_feet = self.formulation if isinstance(self.formulation, Bounded) else \
             Bounded(self.objective, self.config)
+        backend = getattr(self, '_bound_backend', None)
+        self._fixed_feet.steady_rows = getattr(backend, 'keeps_workspace', False)
 
     def _make_backends(self) -> None:
         """Create one backend per QP kept warm: the formulation's and the fixed-feet (16)."""
@@ -113,6 +114,7 @@ class WalkingMpc:
         self._backend = self._backend_factory(m.solver, m.solver_tolerance, m.max_iterations)
         self._bound_backend = self._backend_factory(m.solver, m.solver_tolerance,
                                                     m.max_iterations)
+        self._fixed_feet.steady_rows = getattr(self._bound_backend, 'keeps_workspace', False)
 
     def restore(self, timeline: Timeline, tick: int, cold: bool = False) -> None:
         """
@@ -135,7 +137,7 @@ class WalkingMpc:
     @property
     def _last(self) -> Plan | None:
         """The last plan kept, None before the first good solve."""
-        return self._plans[-1] if self._plans else None
+        return self._plans.last
 
     def tick_at(self, t: float) -> int:
         """
@@ -213,69 +215,34 @@ class WalkingMpc:
             window the last planned state is integrated with zero jerk.
         :return: (3, 2) state, or None before the first solve.
         """
-        last = self._last
-        if last is None:
-            return None
-        i = (self.tick if tick is None else int(tick)) - last.tick
-        if i < 0:
-            raise TickError(f'sample {last.tick + i} is before the last solved sample '
-                            f'{last.tick}')
-        if i <= self.N:
-            return last.com[i].copy()
-        return integrate(last.com[self.N], np.zeros(2), (i - self.N) * self.T)
+        return self._plans.predicted_state(self.tick if tick is None else int(tick))
 
     def state_at(self, t: float) -> np.ndarray | None:
         """
         Return the state at time ``t`` [s] on the plan in force then (piecewise-constant jerk).
 
         The plan in force at t is the newest of the last few plans that starts at or before
-        t (:meth:`_plan_at`); before the oldest one's first sample its first jerk is used
-        backwards; beyond a plan's window, zero jerk.
+        t (:meth:`PlanHistory.plan_at`); before the oldest one's first sample its first jerk
+        is used backwards; beyond a plan's window, zero jerk.
 
         :return: (3, 2) state, or None before the first solve.
         """
-        last = self._plan_at(t)
-        if last is None:
-            return None
-        u = t / self.T - last.tick          # position in that plan [samples]
-        j = int(min(max(math.floor(u), 0), self.N))
-        jerk = last.jerk[j] if j < self.N else np.zeros(2)
-        return integrate(last.com[j], jerk, (u - j) * self.T)
+        return self._plans.state_at(t)
 
     def _plan_at(self, t: float) -> Plan | None:
         """Return the plan in force at time ``t`` [s]: the newest one starting at or before t."""
-        plans = self._plans
-        if not plans:
-            return None
-        for plan in reversed(plans):
-            if plan.tick * self.T <= t + 1e-9:
-                return plan
-        return plans[0]
+        return self._plans.plan_at(t)
 
     def advance_state(self, state, t0: float, t1: float) -> np.ndarray:
         """
         Integrate a state from ``t0`` to ``t1`` [s] along the jerk commanded meanwhile.
 
         The interval is split at the samples (piecewise-constant jerk, exact for the LIPM);
-        each piece takes the jerk of the plan in force then (:meth:`_plan_at`); beyond a
-        plan's window the jerk is its last sample's, zero without a plan. ``t1 < t0``
-        integrates backwards.
+        each piece takes the jerk of the plan in force then; beyond a plan's window the jerk
+        is its last sample's, zero without a plan. ``t1 < t0`` integrates backwards
+        (:meth:`PlanHistory.advance_state`).
         """
-        state = np.asarray(state, dtype=float)
-        if not self._plans or t1 == t0:
-            return integrate(state, np.zeros(2), t1 - t0)
-        T = self.T
-        lo, hi = sorted((t0, t1))
-        cuts = [lo] + [k * T for k in range(int(math.floor(lo / T)) + 1,
-                                            int(math.ceil(hi / T)))] + [hi]
-        if t1 < t0:
-            cuts = cuts[::-1]
-        for a, b in zip(cuts[:-1], cuts[1:]):
-            mid = 0.5 * (a + b)
-            plan = self._plan_at(mid)
-            j = int(min(max(math.floor(mid / T) - plan.tick, 0), self.N - 1))
-            state = integrate(state, plan.jerk[j], b - a)
-        return state
+        return self._plans.advance_state(state, t0, t1)
 
     def step(self, state=None, tick: int | None = None, replace: bool = False) -> MpcResult:
         """
@@ -421,171 +388,12 @@ class WalkingMpc:
         self._planner.update(self.timeline, self.tick + 1, (0.0, 0.0, 0.0), self.N)
         self.stopping = True
 
-    def _solve(self, win, state, g, velocity_ref, t_start) -> MpcResult:
-        """Window -> formulation.build -> backend.solve -> formulation.decode."""
-        form, fixed = self.formulation, self._fixed_feet
-        sols, Z_fixed = [], None
-        if form is fixed or form.exact_penalty:   # (16): itself, or the V-E bound's problem
-            qp, sol = self._solve_fixed_feet(win, state, g)
-            sols.append(sol)
-            if sol.found and form is not fixed:
-                Z_fixed = fixed.decode(qp, sol.x)[0]
-        if form is not fixed:
-            qp = form.build(win, state, g, velocity_ref)
-            sol = self._backend.solve(qp, change=self._jerk_variable(self._backend, form, qp,
-                                                                     state))
-            sols.append(sol)
-        solve_time = sum(s.solve_time for s in sols)
-        update_time = time.perf_counter() - t_start - solve_time
-        if sol.found:
-            Z, dF = form.decode(qp, sol.x)
-            res = self._result(win, state, Z, self.objective.jerk(Z, state),
-                               TickReport(True, sol.status, residual=sol.residual))
-            res.plan.foot_displacement = dF
-            if form.exact_penalty and Z_fixed is not None:     # NaN (not computed) otherwise
-                self._exact_penalty_bounds(res.report, win, Z_fixed, g)
-        else:
-            res = self._fallback(win, state, sol.status, f'solver {sol.status} (residual '
-                                 f'{sol.residual:.2e})')
-        rep = res.report
-        rep.solve_time, rep.update_time = solve_time, update_time
-        rep.iterations = sum(s.iterations for s in sols)
-        return res
-
-    def _solve_fixed_feet(self, win, state, g):
-        """Solve (16) warm from the shifted active set; keep its active set for the next tick."""
-        fixed, backend = self._fixed_feet, self._bound_backend
-        qp = fixed.build(win, state, g)
-        sol = backend.solve(qp, warm=self._shifted_active_set(qp),
-                            change=self._jerk_variable(backend, fixed, qp, state))
-        box_only = sol.found and not qp.has_rows and sol.z_box is not None
-        self._bounded_active = ActiveSet.from_multipliers(sol.z_box) if box_only else None
-        return qp, sol
-
-    @staticmethod
-    def _jerk_variable(backend, form, qp, state):
-        """Offer the jerk as a better-conditioned variable to the backends that want it."""
-        return form.jerk_variable(qp, state) if backend.wants_jerk_variable else None
-
-    def _shifted_active_set(self, qp) -> ActiveSet | None:
-        """
-        Warm start of (16): the previous tick's active bounds shifted by the samples since.
-
-        Sample j now is sample j + 1 of the previous window, the last sample repeats. Only for
-        the pure box QP of unchanged size (F-F rows change the structure).
-        """
-        active = self._bounded_active
-        if active is None or qp.has_rows or len(active.state) != qp.n or \
-                not self.config.mpc.warm_start or self._last is None:
-            return None
-        N = self.N
-        shift = np.minimum(np.arange(N) + self.tick - self._last.tick, N - 1)
-        return active.take(np.concatenate([shift, N + shift]))
-
-    def _exact_penalty_bounds(self, report: TickReport, win: Window, Zfixed, g) -> None:
-        """Section V-E bounds on xi from the fixed-feet optimum (see module docstring)."""
-        if not win.variable:          # no variable foot: nothing can move, the bounds are 0
-            report.xi_bound_l1 = report.xi_bound_linf = 0.0
-            return
-        grad = self.objective.Hh @ Zfixed + g.reshape(2, self.N).T    # (H Z* + g)_j, (N, 2)
-        T = t_matrix(win, win.variable)                               # (17)
-        G = T[~win.ff].T @ grad[~win.ff]                              # per variable foot
-        S1, Sinf = self._directions
-        report.xi_bound_l1 = float(max(0.0, np.max(-(G @ S1))))
-        report.xi_bound_linf = float(np.sum(np.abs(G @ Sinf)))
-
-    def _rollout(self, state, jerk) -> np.ndarray:
-        """States c_k .. c_{k+N} (N + 1, 3, 2) from the preview matrices (5), (6)."""
-        pv = self.objective.pv
-        com = np.empty((self.N + 1, 3, 2))
-        com[0] = state
-        com[1:, 0] = pv.P_ps @ state + pv.P_pu @ jerk      # (5), both axes at once
-        com[1:, 1] = pv.P_vs @ state + pv.P_vu @ jerk      # (6)
-        com[1:, 2] = pv.P_as @ state + pv.P_au @ jerk
-        return com
-
     def report_steps(self, first: int = 0, last: int | None = None,
                      variable=()) -> list:
         """Report the timeline steps first..last (default: all) as StepReport objects."""
-        return _step_reports(self._snapshot(first, last), self.T, set(variable))
-
-    def _snapshot(self, first: int = 0, last: int | None = None) -> tuple:
-        """Snapshot the steps first..last: (first, rows, actual (m, 2)) for later reports."""
         steps = self.timeline.steps
-        first = max(first, 0)
-        last = len(steps) - 1 if last is None else min(last, len(steps) - 1)
-        sel = steps[first:last + 1]
-        rows = [(s.side, s.ref, s.touchdown, s.ds_ticks, s.ss_ticks, s.landed, s.initial)
-                for s in sel]
-        return first, rows, np.array([s.actual for s in sel], dtype=float).reshape(-1, 2)
-
-    def _result(self, win, state, Z, jerk, report: TickReport) -> MpcResult:
-        lp = self.config.lipm
-        plan = Plan(self.tick, self.time, self.formulation.name, Z,
-                    state[0] - lp.com_height / lp.gravity * state[2], jerk, win,
-                    lambda: self._rollout(state, jerk))
-        return MpcResult(plan, report)
-
-    def _fallback(self, win, state, status: str, reason: str) -> MpcResult:
-        """
-        Shift the previous ZMP plan by one sample, kept inside this window's supports.
-
-        Each shifted sample is clipped into its support rectangle (single support: the foot;
-        double support: the rectangle (11) at the predefined theta with margin d_z^s, inside
-        the hull), then the jerks follow from U = P_zu^-1 (Z - P_zs c_k). So the published
-        ZMP never leaves the support it reports, whatever the state. Without a previous plan
-        the reference ZMP is used.
-        """
-        self.failures += 1
-        self.fallbacks += 1
-        N = self.N
-        if self._last is not None:        # sample k + 1 + j was sample j + gap of that plan
-            gap = self.tick - self._last.tick
-            Z = self._last.zmp[np.minimum(np.arange(N) + gap, N - 1)]
-        else:
-            Z = win.zmp_ref
-        Z = clip_into_samples(Z, win, self.config)
-        jerk = np.stack([self.objective.pv.jerk_from_zmp(Z[:, ax], state[:, ax])
-                         for ax in range(2)], axis=1)
-        return self._result(win, state, Z, jerk, TickReport(False, status, message=reason))
-
-    def _finish(self, res: MpcResult, win: Window, state) -> None:
-        """Adapt feet, report footsteps and divergence, remember the plan."""
-        for st, dF in res.plan.foot_displacement.items():
-            self.timeline.set_adapted(st, self.timeline.steps[st].ref[:2] + dF)
-        var = set(win.variable) if self.formulation.adapts_feet else set()
-        first, last = int(win.step_a[0]), int(win.step_b[-1])
-        # the steps around the window: the feet on the ground and REPORT_AHEAD beyond it,
-        # reported from this snapshot when first read
-        snap = self._snapshot(first - 1, last + REPORT_AHEAD)
-        T = self.T
-        res.plan.set_footsteps(lambda: _step_reports(snap, T, var))
-        lp = self.config.lipm
-        # Divergence: the ZMP can only be in the window's supports and the capture point
-        # runs away from it (xi' = omega (xi - z)); once xi is outside the hull of every
-        # support of the window, no ZMP plan of this window brings the CoM back.
-        cp = capture_point(state, lp.com_height, lp.gravity)
-        lo = first - snap[0]
-        feet = slice(lo, lo + last - first + 1)
-        yaws = np.array([row[1][2] for row in snap[1][feet]])
-        outside = capture_point_margin(cp, snap[2][feet], yaws, self._rectangle)
-        res.report.capture_point_error = outside
-        res.report.diverging = outside > self.config.mpc.divergence_margin
-        if res.report.found:
-            self.failures = 0
-        if res.report.found or self._last is not None:
-            if self._plans and self._plans[-1].tick >= res.plan.tick:   # solved again
-                self._plans.pop()
-            self._plans.append(res.plan)
-
-
-def _step_reports(snapshot: tuple, T: float, variable: set) -> list:
-    """Build the StepReport objects of a :meth:`WalkingMpc._snapshot`."""
-    first, rows, actual = snapshot
-    return [StepReport(i, side, ref.copy(), np.array([actual[n, 0], actual[n, 1], ref[2]]),
-                       touchdown * T, ds * T, ss * T, landed, i in variable, initial)
-            for n, (i, (side, ref, touchdown, ds, ss, landed, initial)) in
-            enumerate(zip(range(first, first + len(rows)), rows))]
+        return step_reports(steps, first, len(steps) - 1 if last is None else last, self.T,
+                            variable)
 
 
 __all__ = ['WalkingMpc', 'MpcResult', 'Plan', 'TickReport', 'StepReport']

@@ -64,12 +64,21 @@ def ff_halfplanes(win: Window, j: int, config: WalkingConfig) -> list[tuple]:
     return [(normals, offsets) for _, normals, offsets in _ff_cached(win, j, config)]
 
 
-def _ff_cached(win: Window, j: int, config: WalkingConfig):
+def ff_key(win: Window, j: int, config: WalkingConfig) -> tuple:
+    """Return what the F-F polygons of sample j depend on (mode, margins, both feet)."""
     a, b = int(win.step_a[j]), int(win.step_b[j])
     m = config.mpc
-    return _ff_polygons(m.ff_mode, m.zmp_bounds, m.ds_margin, m.theta_max,
-                        tuple(win.nominal[a]), tuple(win.nominal[b]),
-                        float(win.step_yaw[a]), float(win.step_yaw[b]))
+    return (m.ff_mode, m.zmp_bounds, m.ds_margin, m.theta_max, tuple(win.nominal[a]),
+            tuple(win.nominal[b]), float(win.step_yaw[a]), float(win.step_yaw[b]))
+
+
+def _ff_cached(win: Window, j: int, config: WalkingConfig):
+    return _ff_polygons(*ff_key(win, j, config))
+
+
+def ff_facets(key: tuple) -> list[tuple]:
+    """Facets (normals (k, 2), offsets (k,)) of the F-F polygons of an :func:`ff_key` (cached)."""
+    return [(normals, offsets) for _, normals, offsets in _ff_polygons(*key)]
 
 
 @lru_cache(maxsize=64)
@@ -145,19 +154,28 @@ def capture_point_margin(cp, positions: np.ndarray, yaws: np.ndarray,
     :param cp: (2,) capture point.
     :param positions: (m, 2) sole positions, ``yaws`` (m,) their yaws.
     """
-    positions = np.ascontiguousarray(positions, dtype=float)
-    yaws = np.ascontiguousarray(yaws, dtype=float)
-    normals, offsets = _hull_facets(positions.tobytes(), yaws.tobytes(), rectangle)
+    normals, offsets = cached_hull_facets(positions, yaws, rectangle)
     return max(0.0, float((normals @ cp - offsets).max()))
 
 
-@lru_cache(maxsize=16)
+def cached_hull_facets(positions: np.ndarray, yaws: np.ndarray, rectangle: Rectangle) -> tuple:
+    """:func:`hull_facets`, cached by the feet's values (they change once a step)."""
+    positions = np.ascontiguousarray(positions, dtype=float)
+    yaws = np.ascontiguousarray(yaws, dtype=float)
+    return _hull_facets(positions.tobytes(), yaws.tobytes(), rectangle)
+
+
+def hull_facets(positions: np.ndarray, yaws: np.ndarray, rectangle: Rectangle) -> tuple:
+    """Facets (normals (k, 2), offsets (k,)) of the hull of the feet's rectangles."""
+    return halfplanes(convex_hull(rectangle.corners_many(positions, yaws)))
+
+
+@lru_cache(maxsize=64)
 def _hull_facets(positions: bytes, yaws: bytes, rectangle: Rectangle):
-    """Facets of the hull of the feet's rectangles (cached: the feet change once a step)."""
-    corners = rectangle.corners_many(np.frombuffer(positions).reshape(-1, 2),
-                                     np.frombuffer(yaws))
-    return halfplanes(convex_hull(corners))
+    """:func:`hull_facets` cached (the feet change once a step)."""
+    return hull_facets(np.frombuffer(positions).reshape(-1, 2), np.frombuffer(yaws), rectangle)
 
 
-__all__ = ['support_polygons', 'ff_polygons', 'ff_halfplanes', 'sample_bounds', 'rectangles',
-           'clip_into_samples', 'capture_point_margin']
+__all__ = ['support_polygons', 'ff_polygons', 'ff_halfplanes', 'ff_facets', 'ff_key',
+           'sample_bounds', 'rectangles', 'clip_into_samples', 'capture_point_margin',
+           'hull_facets', 'cached_hull_facets']

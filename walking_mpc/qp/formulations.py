@@ -24,6 +24,7 @@ from ..supports import rectangles
 from ..window import SINGLE, Window
 from .objective import LmpcObjective
 from .qp import INF, Affine, Qp, new_version
+from ..supports import ff_key
 from .rows import ff_rows, support_rows
 
 
@@ -79,15 +80,27 @@ class Bounded(Formulation):
         self._version = new_version()
         d, ds = rectangles(config)             # d_z, d_z^s as (front, left, back, right)
         self._d, self._ds = np.array(d.as_tuple()), np.array(ds.as_tuple())
+        self._rot = None                       # (cos, sin, rows of R_j^T) of self._yaw
+        self._boxes = {}                       # kind pattern -> box half-widths of (16)
+        # keep the F-F rows of a double support's first tick while it lasts (the samples
+        # that left it get no bound), for a backend that keeps its factorisation (DAQP)
+        self.steady_rows = False
+        self._ff = None                        # (key, samples, A, lo, hi, A version)
 
     def _hessian(self, yaw: np.ndarray) -> np.ndarray:
         """R^T H R for rotations ``yaw`` (N,), updated only where ``yaw`` changed."""
+        if self._yaw is not None and not (yaw != self._yaw).any():
+            return self._PQQ                   # the usual tick: no rotation changed
         N = self.N
         P = self._PQQ
         Hh = self.objective.Hh
         changed = np.arange(N) if self._yaw is None else np.flatnonzero(yaw != self._yaw)
-        if len(changed):
-            self._version = new_version()
+        self._version = new_version()
+        cos, sin = np.cos(yaw), np.sin(yaw)
+        for arr in (cos, sin):
+            arr.flags.writeable = False
+        # rows of R_j^T for x then y: [cos, sin] and [-sin, cos]
+        self._rot = (cos, sin, np.concatenate([cos, sin, -sin, cos]).reshape(2, 2, N))
         if len(changed) == N:
             diff = yaw[:, None] - yaw[None, :]
             C, Sd = Hh * np.cos(diff), Hh * np.sin(diff)
@@ -122,24 +135,62 @@ class Bounded(Formulation):
         has_ff = win.ff.any()
         yaw = np.where(win.ff, 0.0, win.yaw) if has_ff else win.yaw
         PQQ = self._hessian(yaw)
-        cos, sin = np.cos(yaw), np.sin(yaw)
+        cos, sin, rot = self._rot
         # R^T g and the box centres R_j^T centre_j of (16), x rows then y rows
-        rot = np.concatenate([cos, sin, -sin, cos]).reshape(2, 2, N)    # rows of R_j^T
         qQ = (rot[:, 0] * g[:N] + rot[:, 1] * g[N:]).ravel()
         qc = (rot[:, 0] * win.centres[:, 0] + rot[:, 1] * win.centres[:, 1]).ravel()
         # box of each sample: R_j^T centre_j + [-back, -right] .. [front, left], eq. (16);
         # d_z in single support, d_z^s in double support; F-F samples are free (rows below)
-        bounds = np.where((win.kind == SINGLE)[:, None], self._d, self._ds)      # (N, 4)
-        lb = qc - bounds[:, 2:].T.ravel()
-        ub = qc + bounds[:, :2].T.ravel()
+        low, high = self._box(win.kind)
+        lb = qc - low
+        ub = qc + high
         A = lo = hi = None
         if has_ff:
             ffi = np.flatnonzero(win.ff)
             lb[ffi] = lb[N + ffi] = -INF
             ub[ffi] = ub[N + ffi] = INF
+            if self.steady_rows:
+                A, lo, hi, A_version = self._steady_ff_rows(win, ffi)
+                return Qp(PQQ, qQ, lb, ub, A, lo, hi, P_version=self._version, scale=False,
+                          data=(cos, sin), A_version=A_version)
             A, lo, hi = ff_rows(win, self.config, ffi)
         return Qp(PQQ, qQ, lb, ub, A, lo, hi, P_version=self._version, scale=False,
                   data=(cos, sin))
+
+    def _steady_ff_rows(self, win: Window, ffi: np.ndarray) -> tuple:
+        """
+        F-F rows with the matrix of the double support's first tick: (A, lo, hi, A version).
+
+        The F-F samples are a prefix of the window that shrinks by one sample a tick, their
+        polygons fixed: the rows of the samples that left the F-F set stay in A with no bound
+        (inactive), so A and its version stay the same through the double support.
+        """
+        key = ff_key(win, int(ffi[0]), self.config)
+        samples = tuple(ffi.tolist())
+        f = len(samples)
+        kept = self._ff
+        if kept is None or kept[0] != key or kept[1][:f] != samples:
+            A, lo, hi = ff_rows(win, self.config, ffi)
+            kept = self._ff = (key, samples, A, lo, hi, new_version())
+        _, first, A, lo, hi, version = kept
+        if f < len(first):
+            hi = hi.copy()
+            hi[f * (len(hi) // len(first)):] = INF       # rows of samples no longer F-F
+        return A, lo, hi, version
+
+    def _box(self, kind: np.ndarray) -> tuple:
+        """(back, right) and (front, left) half-widths of (16) per sample, x rows then y rows."""
+        key = kind.tobytes()
+        box = self._boxes.get(key)
+        if box is None:
+            bounds = np.where((kind == SINGLE)[:, None], self._d, self._ds)      # (N, 4)
+            box = (bounds[:, 2:].T.ravel(), bounds[:, :2].T.ravel())
+            for arr in box:
+                arr.flags.writeable = False
+            if len(self._boxes) >= 256:
+                self._boxes.clear()
+            self._boxes[key] = box
+        return box
 
     def decode(self, qp, x):
         """Z = R Q; no foot moves."""
@@ -261,26 +312,25 @@ class FootAdaptation(Formulation):
 
     def build(self, win, state, g, velocity_ref=None) -> Qp:
         """Variables [Z (2N), dV (s m_v), w (linf only)]; P is shared between ticks."""
-        rows = support_rows(win, self.config, self.S)
         N = self.N
-        n_dv = rows.s * len(rows.dv_steps)
+        n_dv = len(win.variable) * self.S.shape[1]
         P, q0, lb, ub, n_w, version = self._objective(n_dv)
-        n = len(q0)
+        # rows (9), (12), F-F, (13) written straight into A, then (21)'s 2 n_dv rows on w
+        rows = support_rows(win, self.config, self.S, 2 * n_dv * n_w, n_w)
         q = q0.copy()
         q[:2 * N] = g
-        A = np.zeros((len(rows.lo) + 2 * n_dv * n_w, n))
-        m = len(rows.lo)
-        A[:m, :2 * N] = rows.A_z
-        A[:m, 2 * N:2 * N + n_dv] = rows.A_dv
-        lo, hi = rows.lo, rows.hi
+        A, lo, hi = rows.A, rows.lo, rows.hi
         if n_w:   # (21): -w 1 <= dV <= w 1 as dV - w <= 0 and dV + w >= 0
+            m = len(rows.is_ff)
             iv = np.arange(2 * N, 2 * N + n_dv)
             A[m + np.arange(n_dv), iv] = 1.0
             A[m + np.arange(n_dv), -1] = -1.0
             A[m + n_dv + np.arange(n_dv), iv] = 1.0
             A[m + n_dv + np.arange(n_dv), -1] = 1.0
-            lo = np.concatenate([lo, np.full(n_dv, -INF), np.zeros(n_dv)])
-            hi = np.concatenate([hi, np.zeros(n_dv), np.full(n_dv, INF)])
+            lo[m:m + n_dv] = -INF
+            hi[m:m + n_dv] = 0.0
+            lo[m + n_dv:] = 0.0
+            hi[m + n_dv:] = INF
         return Qp(P, q, lb, ub, A, lo, hi, P_version=version, data=(rows.dv_steps, rows.s))
 
     def decode(self, qp, x):

@@ -20,7 +20,7 @@ import numpy as np
 
 from ..footsteps import safety_zone_box
 from ..params import WalkingConfig
-from ..supports import ff_halfplanes, sample_bounds
+from ..supports import ff_facets, ff_key, sample_bounds
 from ..window import Window
 from .qp import INF
 
@@ -36,6 +36,7 @@ class SupportRows:
     is_ff: np.ndarray       # (m,) bool: row of an F-F polygon
     dv_steps: list          # variable steps, in the order of the dV blocks
     s: int                  # directions per step (columns of S)
+    A: np.ndarray | None = None     # the whole matrix (with the caller's extra rows, columns)
 
 
 @lru_cache(maxsize=8)
@@ -64,19 +65,30 @@ def ff_rows(win: Window, config: WalkingConfig, ffi) -> tuple:
     Every F-F sample is in the same double support (the one at the window's start), so they
     share one set of polygons.
     """
-    N = win.N
+    A, lo, hi = _ff_rows(win.N, tuple(ffi.tolist()), ff_key(win, int(ffi[0]), config))
+    return A.copy(), lo, hi        # A writable (DAQP takes no read-only buffer)
+
+
+@lru_cache(maxsize=64)
+def _ff_rows(N: int, ffi: tuple, key: tuple) -> tuple:
+    """:func:`ff_rows` of the F-F polygons ``key`` (``supports.ff_key``), read-only, cached."""
     normals, offsets = (np.concatenate(parts) for parts in
-                        zip(*ff_halfplanes(win, int(ffi[0]), config)))
+                        zip(*ff_facets(key)))
+    ffi = np.array(ffi, dtype=np.int64)
     k, f = len(offsets), len(ffi)
     A = np.zeros((f * k, 2 * N))
     rows = np.arange(f * k)
     cols = np.repeat(ffi, k)
     A[rows, cols] = np.tile(normals[:, 0], f)
     A[rows, N + cols] = np.tile(normals[:, 1], f)
-    return A, np.full(f * k, -INF), np.tile(offsets, f)
+    out = A, np.full(f * k, -INF), np.tile(offsets, f)
+    for arr in out:
+        arr.flags.writeable = False
+    return out
 
 
-def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> SupportRows:
+def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None,
+                 extra_rows: int = 0, extra_cols: int = 0) -> SupportRows:
     """
     Build the rows on Z and dV from the window.
 
@@ -84,43 +96,38 @@ def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> Su
     F-F polygons (``supports.ff_polygons``), and the safety zones (13).
 
     :param S: direction matrix (2, s) of the variable feet, None for fixed feet.
+    :param extra_rows: rows the caller appends (zero rows of ``A``, unset ``lo``/``hi``).
+    :param extra_cols: columns the caller appends after dV (zero).
     """
     N = win.N
     dv_steps = list(win.variable) if S is not None else []
     s = S.shape[1] if S is not None else 0
     dv_col = {st: s * i for i, st in enumerate(dv_steps)}
     n_extra = s * len(dv_steps)
-    rect = np.flatnonzero(~win.ff)
     ffi = np.flatnonzero(win.ff)
-    nr = len(rect)
-    ff = ff_rows(win, config, ffi) if len(ffi) else None
+    nr = N - len(ffi)
+    ff = _ff_rows(N, tuple(ffi.tolist()), ff_key(win, int(ffi[0]), config)) if len(ffi) \
+        else None
     n_ff = 0 if ff is None else len(ff[1])
     zones = [(st, st - 1) for st in dv_steps if st - 1 in win.nominal]
     m = 2 * nr + n_ff + 2 * len(zones)
-    A_z = np.zeros((m, 2 * N))
-    A_dv = np.zeros((m, n_extra))
-    lo = np.empty(m)
-    hi = np.empty(m)
+    A = np.zeros((m + extra_rows, 2 * N + n_extra + extra_cols))
+    A_z = A[:m, :2 * N]
+    A_dv = A[:m, 2 * N:2 * N + n_extra]
+    lo = np.empty(m + extra_rows)
+    hi = np.empty(m + extra_rows)
     is_ff = np.zeros(m, dtype=bool)
     # rectangle rows (9), (12) of the samples that are not F-F, two per sample:
     # r^T (z_j - centre_j - sum_i T_ji S dV_i) in [-back, front] (r = R_j e_x) and
     # [-right, left] (r = R_j e_y)
-    ar = np.arange(nr)
-    yaw = win.yaw[rect]
-    cos, sin = np.cos(yaw), np.sin(yaw)
-    bounds = sample_bounds(win, config)[rect]
-    A_z[ar, rect] = cos
-    A_z[ar, N + rect] = sin
-    A_z[nr + ar, rect] = -sin
-    A_z[nr + ar, N + rect] = cos
+    block, rot, low, high, rS = _rectangle_rows(win, config, S if dv_steps else None)
+    A[:2 * nr, :2 * N] = block
+    rect = np.flatnonzero(~win.ff) if len(ffi) else slice(None)
     cen = win.centres[rect]
-    # rows of R_j^T for x then y: [cos, sin] and [-sin, cos]
-    rot = np.concatenate([cos, sin, -sin, cos]).reshape(2, 2, nr)
     off = (rot[:, 0] * cen[:, 0] + rot[:, 1] * cen[:, 1]).ravel()     # R_j^T centre_j
-    lo[:2 * nr] = off - bounds[:, 2:].T.ravel()
-    hi[:2 * nr] = off + bounds[:, :2].T.ravel()
+    np.subtract(off, low, out=lo[:2 * nr])
+    np.add(off, high, out=hi[:2 * nr])
     if dv_steps:
-        rS = rot[:, 0, :, None] * S[0] + rot[:, 1, :, None] * S[1]    # r^T S per sample
         T = t_matrix(win, dv_steps)[rect]                             # (17)
         A_dv[:2 * nr] = -(T[None, :, :, None] * rS[:, :, None, :]).reshape(2 * nr, n_extra)
     r = 2 * nr
@@ -130,19 +137,73 @@ def support_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> Su
         r += n_ff
     # safety zones (13) for each variable step relative to its predecessor
     for st, prev in zones:
-        flo, fhi = _safety_box(config.gait, win.step_side[prev])
-        yaw = win.step_yaw[prev]
-        c, sn = math.cos(yaw), math.sin(yaw)
-        Rt = np.array([[c, sn], [-sn, c]])                    # R_prev^T
-        RS = Rt @ S
-        rel = Rt @ (win.nominal[st] - win.nominal[prev])
+        RS, zlo, zhi = _zone_rows(config.gait, win.step_side[prev], win.step_yaw[prev],
+                                  tuple(win.nominal[st] - win.nominal[prev]), S.tobytes(),
+                                  S.shape)
         A_dv[r:r + 2, dv_col[st]:dv_col[st] + s] = RS
         if prev in dv_col:
             A_dv[r:r + 2, dv_col[prev]:dv_col[prev] + s] = -RS
-        lo[r:r + 2] = flo - rel
-        hi[r:r + 2] = fhi - rel
+        lo[r:r + 2] = zlo
+        hi[r:r + 2] = zhi
         r += 2
-    return SupportRows(A_z, A_dv, lo, hi, is_ff, dv_steps, s)
+    return SupportRows(A_z, A_dv, lo, hi, is_ff, dv_steps, s, A)
+
+
+def _rectangle_rows(win: Window, config: WalkingConfig, S: np.ndarray | None) -> tuple:
+    """
+    Return the rectangle rows of the samples that are not F-F: A_z block, R_j^T, bounds, r^T S.
+
+    They depend on the samples' yaw, phase kind and F-F flags only (not on the positions),
+    so they are cached per pattern: (block (2 nr, 2N), rot (2, 2, nr), low, high (2 nr,),
+    r^T S (2, nr, s) or None).
+    """
+    key = (win.yaw.tobytes(), win.kind.tobytes(), win.ff.tobytes(), config.mpc.zmp_bounds,
+           config.mpc.ds_margin, None if S is None else S.tobytes(),
+           None if S is None else S.shape)
+    out = _RECTANGLES.get(key)
+    if out is None:
+        N = win.N
+        rect = np.flatnonzero(~win.ff)
+        nr = len(rect)
+        ar = np.arange(nr)
+        yaw = win.yaw[rect]
+        cos, sin = np.cos(yaw), np.sin(yaw)
+        bounds = sample_bounds(win, config)[rect]
+        block = np.zeros((2 * nr, 2 * N))
+        block[ar, rect] = cos
+        block[ar, N + rect] = sin
+        block[nr + ar, rect] = -sin
+        block[nr + ar, N + rect] = cos
+        # rows of R_j^T for x then y: [cos, sin] and [-sin, cos]
+        rot = np.concatenate([cos, sin, -sin, cos]).reshape(2, 2, nr)
+        rS = None if S is None else \
+            rot[:, 0, :, None] * S[0] + rot[:, 1, :, None] * S[1]    # r^T S per sample
+        out = (block, rot, bounds[:, 2:].T.ravel(), bounds[:, :2].T.ravel(), rS)
+        for arr in out[:4] if S is None else out:
+            arr.flags.writeable = False
+        if len(_RECTANGLES) >= 256:
+            _RECTANGLES.clear()
+        _RECTANGLES[key] = out
+    return out
+
+
+_RECTANGLES: dict = {}
+
+
+@lru_cache(maxsize=256)
+def _zone_rows(gait, side_prev: str, yaw_prev: float, rel: tuple, S_bytes: bytes,
+               S_shape: tuple) -> tuple:
+    """Rows of the safety zone (13) of a step relative to its predecessor (cached)."""
+    S = np.frombuffer(S_bytes).reshape(S_shape)
+    flo, fhi = _safety_box(gait, side_prev)
+    c, sn = math.cos(yaw_prev), math.sin(yaw_prev)
+    Rt = np.array([[c, sn], [-sn, c]])                    # R_prev^T
+    RS = Rt @ S
+    rel = Rt @ np.array(rel)
+    out = RS, flo - rel, fhi - rel
+    for arr in out:
+        arr.flags.writeable = False
+    return out
 
 
 __all__ = ['SupportRows', 't_matrix', 'support_rows']
