@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Build script: an ament_python package that also installs with plain pip."""
 from glob import glob
 

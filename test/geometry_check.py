@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Support-polygon checks written independently of walking_mpc.qp (no import from it).
 

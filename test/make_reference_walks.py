@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Record the reference walks of ``test_reference_walks.py`` (issue 15: identical to 1e-9 m).
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Closed-loop walks and an independent check of a window's solution, shared by the core tests."""
 import math
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Bags survive crashes (issue 12, item 6): SIGKILL, a full disk, a torn checkpoint.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Tests of ``walking-mpc bench``: JSON structure, bounded = jerk on recorded instances."""
 import argparse
 import json

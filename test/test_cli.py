@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """The ``walking-mpc`` command: errors are one line and an exit status, never a traceback."""
 import subprocess
 import sys

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Packaging: ``colcon build`` of the package in a temporary workspace, then the installed node.
 

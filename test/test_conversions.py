@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Tests of :mod:`walking_mpc.nodes.msgs`: message conventions shared by the nodes.
 

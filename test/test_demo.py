@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """The ``walking-mpc demo`` end to end, as a subprocess on its own DDS domain (slow)."""
 import pytest
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """``walking-mpc demo --plant mujoco``: the ROS demo walking NAO in MuJoCo, in lockstep."""
 import pytest
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Identical inputs give identical outputs, bit for bit, whatever the hash seed (issue 11, item 5).
 

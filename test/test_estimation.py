@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """The estimate rules (walking_mpc.estimation): pairing by stamp, selection, innovation gate."""
 import numpy as np
 import pytest

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Tests of footstep plans, their validation, plan files, the timeline phases and replanning.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Property tests of the core's public API under bad input (issue 8), with Hypothesis.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Hypothesis-generated bad messages and parameters for every subscription of every node (issue 8).
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Whole-body IK: Jacobians, FK(IK(x)) = x, swing trajectories, a walk with a push, clamping.
 

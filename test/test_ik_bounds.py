@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Bounded inputs for the whole-body IK (issue 12, item 5): huge finite values are refused fast,
 and the IK never keeps a poisoned configuration.

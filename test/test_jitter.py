@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """The closed loop under late and skipped generator ticks, on a simulated clock (no wall time)."""
 import pytest
 

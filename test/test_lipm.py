@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """LIPM preview matrices (4)-(6) against stepping the model sample by sample."""
 import numpy as np
 import pytest

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 NAO H25 V5 model: mass, classic link lengths by forward kinematics, frames, limits, CoM.
 

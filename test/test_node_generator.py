@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Tests of the ``walking_pattern_generator`` node, in-process on a private context.
 

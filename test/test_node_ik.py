@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 ROS 2 node ``whole_body_ik``: conversions, bad messages, parameters, one tick, the wiring.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Tests of the ``mujoco_simulator`` node, in-process under a private rclpy context.
 

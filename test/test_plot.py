@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Tests of ``walking-mpc plot``: a bag of synthetic messages, recorded and plotted with Agg."""
 import os
 

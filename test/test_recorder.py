@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Round trip of the raw-CDR rosbag2 recorder: publish, record, close, read back, compare.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """The recorded reference walks are reproduced to 1e-9 m (issue 15: speed work keeps results)."""
 import os
 

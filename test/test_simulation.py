@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Closed-loop simulations: the paper's Section VI claims and plant consistency.
 

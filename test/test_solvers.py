@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """The QP backends (walking_mpc.qp.solvers) agree with each other on the MPC's problems."""
 import numpy as np
 import pytest

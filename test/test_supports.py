@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """walking_mpc.supports against the independent oracle of test/geometry_check.py."""
 import numpy as np
 import pytest

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Ticks driven by the caller's clock: late and skipped samples, falls, re-initialisation."""
 import numpy as np
 import pytest

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Tests of the velocity-goal footstep planner (Herdt et al. 2010) on the timeline.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 The ``walking-mpc`` command: simulate, demo, plot, bench, physics.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 CoM estimates paired in time and gated against the MPC's prediction (pure, no ROS).
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Planar geometry of the supports: named rectangles, safety zones, hulls and angles.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Linear inverted pendulum with piecewise-constant CoM jerk, eqs. (1)-(6).
 

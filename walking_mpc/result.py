@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 What one tick of :class:`~walking_mpc.mpc.WalkingMpc` returns: the plan and the tick's report.
 

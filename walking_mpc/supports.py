@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 The support regions of a preview window: one definition for the QP, the fallback and the checks.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Velocity-driven footstep references (Herdt et al. 2010, "walking without thinking about it").
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 The preview window: what each of the N samples z_{k+1} .. z_{k+N} is constrained by.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Generated footstep plans (straight or turning walks)."""
 from __future__ import annotations
 

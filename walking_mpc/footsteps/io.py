@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """Footstep plan files: YAML or JSON mappings to :class:`~walking_mpc.footsteps.FootstepPlan`."""
 from __future__ import annotations
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Whole-body inverse kinematics for walking: robot models, swing feet, the IK QP, the ZMP check.
 

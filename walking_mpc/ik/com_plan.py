@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 A CoM plan sampled at knots with constant jerk in between, evaluated exactly.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 A 10-step walk with a lateral push through the whole-body IK, and its figures.
 

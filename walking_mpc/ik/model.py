@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Robot models for the whole-body IK: loading, checked frame lookup, coupled joints.
 

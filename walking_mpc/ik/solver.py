@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Whole-body inverse kinematics as a small box-constrained QP (Newton step, else ProxSuite).
 

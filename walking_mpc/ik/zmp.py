@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Multibody ZMP of a joint trajectory, its comparison with the LIPM ZMP, support polygons.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """ROS 2 nodes of walking_mpc; the only part of the package (with ``tools``) importing rclpy."""
 import os
 import signal

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 No input kills a node: guarded callbacks, parameter services and spin loop.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 ROS 2 node ``mujoco_simulator``: NAO in MuJoCo, a drop-in for ``lipm_simulator``.
 

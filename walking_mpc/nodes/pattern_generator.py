@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 ROS 2 node ``walking_pattern_generator``: the LMPC walking pattern generator on ROS topics.
 

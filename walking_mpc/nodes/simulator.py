@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 ROS 2 node ``lipm_simulator``: closes the walking loop on the LIPM, without a robot.
 

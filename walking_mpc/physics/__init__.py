@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 NAO in physics: a MuJoCo plant, state estimation from its sensors, a stabilizer, closed loop.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 State estimation from NAO's sensors: kinematic CoM anchored on the stance foot, LIPM filter.
 

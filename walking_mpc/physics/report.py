@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Figures of a physics walk (ground truth) and the ``walking-mpc physics`` command.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 The MuJoCo plant with its estimator, stepped by joint targets: the core of ``mujoco_simulator``.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Push scan and ablation of the physics closed loop: ``python3 -m walking_mpc.physics.scan``.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Feedback below the MPC: DCM tracking through a desired ZMP, realised by CoM admittance.
 

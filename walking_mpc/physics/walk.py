@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 The whole stack in physics: MPC + whole-body IK + stabilizer + estimator + MuJoCo, closed loop.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 The LMPC formulations: each one builds its QP from a window and decodes the solution.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 The objective (14) of the condensed LMPC, per (T, N, c_z, g, gains).
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Former home of the QP builders, kept as a re-export of the geometry it used to hold.
 

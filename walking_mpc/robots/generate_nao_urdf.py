@@ -1,4 +1,6 @@
 #!/usr/bin/env python3
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Write ``nao.urdf``: the NAO H25 V5 model used by the whole-body IK.
 

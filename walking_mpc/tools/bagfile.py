@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 rosbag2 MCAP bags that survive a crash: checkpoints, a full disk, and a reindex for the rest.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 ``walking-mpc bench``: time the LMPC formulations and QP backends on recorded walking windows.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 ``walking-mpc demo``: the whole stack in one process, recorded and plotted.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 ``walking-mpc plot BAG``: figures of a walk from a rosbag2 bag (simulation or robot).
 

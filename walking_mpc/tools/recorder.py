@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 rosbag2 recorder and reader without the rosbag2 C++ stack.
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """
 Soak test of the ROS nodes under input load: tick jitter, deadline misses, queues, memory.
 

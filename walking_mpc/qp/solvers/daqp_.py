@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """DAQP (dual active set) through its persistent ``daqp.Model``: set up once per size."""
 from __future__ import annotations
 

@@ -1,3 +1,5 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
 """quadprog (Goldfarb-Idnani dual active set), cold start; bounds become rows."""
 from __future__ import annotations
 
