@@ -470,3 +470,84 @@ def test_markers_draw_the_ff_region_the_qp_uses(config, ff_mode):
                                        d_s.corners(win.centres[m.id], float(win.yaw[m.id])),
                                        atol=1e-12)
     assert seen > 0
+
+
+def _halfspaces_of(polygon):
+    """Rows [a, -b] of a ccw polygon's edges (a^T z <= b), computed here from its vertices."""
+    P = np.asarray(polygon, dtype=float)
+    edge = np.roll(P, -1, axis=0) - P
+    a = np.stack([edge[:, 1], -edge[:, 0]], axis=1)
+    return np.hstack([a, -np.einsum('ij,ij->i', a, P)[:, None]])
+
+
+@pytest.mark.parametrize('ff_mode', ['theta', 'two_theta', 'hull'])
+def test_markers_ff_region_is_the_region_the_qp_rows_allow(config, ff_mode):
+    """
+    Issue 14 change 2: the drawn F-F region equals the set the solved QP's rows allow for z_j.
+
+    The QP side is read from the rows handed to the solver (l2, general rows of (18)): the rows
+    whose only non-zero columns are z_j's x and y. Both regions are intersected with scipy
+    (no walking_mpc geometry), then each is checked to contain the other's vertices.
+    """
+    from scipy.optimize import linprog
+    from scipy.spatial import HalfspaceIntersection
+
+    from walking_mpc.footsteps import load_plan
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.nodes import msgs as conv
+    from walking_mpc.params import find_config
+    from walking_mpc.qp.solvers import make_backend
+
+    solved = []
+
+    class Recording:
+        def __init__(self, backend):
+            self.backend = backend
+            self.wants_jerk_variable = backend.wants_jerk_variable
+            self.keeps_workspace = getattr(backend, 'keeps_workspace', False)
+
+        def solve(self, qp, warm=None, change=None):
+            solved.append((qp.A.copy(), qp.lo.copy(), qp.hi.copy()))
+            return self.backend.solve(qp, warm=warm, change=change)
+
+    cfg = config.replace(mpc={'ff_mode': ff_mode, 'formulation': 'l2'})
+    # a turning plan: with parallel feet two_theta and hull are the same region
+    mpc = WalkingMpc(cfg, load_plan(find_config('plans/turn.json'), cfg.gait),
+                     backend_factory=lambda *a: Recording(make_backend(*a)))
+    checked = 0
+    for _ in range(60):
+        solved.clear()
+        res = mpc.step(None)
+        win = res.window
+        N = win.N
+        drawn = {}
+        for m in conv.markers_msg(res, cfg, 0).markers:
+            if m.ns == 'ff_polygon':
+                drawn.setdefault(m.id % N, []).append([[p.x, p.y] for p in m.points[:-1]])
+        assert sorted(drawn) == [j for j in range(N) if win.ff[j]]
+        if not drawn:
+            continue
+        A, lo, hi = solved[-1]
+        for j, polygons in drawn.items():
+            others = np.ones(A.shape[1], dtype=bool)
+            others[[j, N + j]] = False
+            rows = (np.abs(A[:, [j, N + j]]).sum(axis=1) > 0) & \
+                (np.abs(A[:, others]).sum(axis=1) == 0)
+            a = A[rows][:, [j, N + j]]
+            qp_hs = np.vstack([np.hstack([a[np.isfinite(hi[rows])],
+                                          -hi[rows][np.isfinite(hi[rows]), None]]),
+                               np.hstack([-a[np.isfinite(lo[rows])],
+                                          lo[rows][np.isfinite(lo[rows]), None]])])
+            drawn_hs = np.vstack([_halfspaces_of(p) for p in polygons])
+            vertices = []
+            for hs in (qp_hs, drawn_hs):
+                norm = np.linalg.norm(hs[:, :2], axis=1)
+                lp = linprog([0, 0, -1], A_ub=np.hstack([hs[:, :2], norm[:, None]]),
+                             b_ub=-hs[:, 2], bounds=[(None, None)] * 2 + [(0, None)])
+                assert lp.status == 0 and lp.x[2] > 1e-4       # a region with an interior
+                vertices.append(HalfspaceIntersection(hs, lp.x[:2]).intersections)
+            for pts, hs in ((vertices[0], drawn_hs), (vertices[1], qp_hs)):
+                scale = np.linalg.norm(hs[:, :2], axis=1)
+                assert np.all((pts @ hs[:, :2].T + hs[:, 2]) / scale <= 1e-9)
+            checked += 1
+    assert checked > 0
