@@ -39,13 +39,21 @@ def test_exact_penalty_bound_predicts_foot_motion():
     assert seen >= 3
 
 
-def test_divergence_flag_matches_an_independent_hull_test():
-    """The capture point test of every tick agrees with scipy's hull of the window feet."""
+@pytest.mark.parametrize('formulation, force', [('bounded', 1.5), ('l1', 4.0)])
+def test_divergence_flag_matches_an_independent_hull_test(formulation, force):
+    """
+    The capture point test of every tick agrees with scipy's hull of the window feet.
+
+    l1 adapts the feet tick after tick, so it meets the hull's first-seen-feet path (angle
+    test, no hull) as well as the cached one.
+    """
     from walking_mpc.lipm import capture_point
-    cfg = WalkingConfig().replace(mpc={'formulation': 'bounded'})
+    cfg = WalkingConfig().replace(mpc={'formulation': formulation})
     plan = straight_plan(8, 0.04, cfg.gait, yaw_rate=0.2)
     seen = {True: 0, False: 0}
-    for mpc, state, res in walk_windows(cfg, plan, 18, push=(1.5, 4, 8)):
+    moved = 0
+    for mpc, state, res in walk_windows(cfg, plan, 18, push=(force, 4, 8)):
+        moved += any(np.linalg.norm(d) > 1e-4 for d in res.foot_displacement.values())
         win = res.window
         feet = {r.index: r.actual for r in res.footsteps}
         polys = [corners(*feet[s], cfg.mpc.zmp_bounds)
@@ -60,6 +68,7 @@ def test_divergence_flag_matches_an_independent_hull_test():
             assert res.capture_point_error == pytest.approx(dist, abs=1e-9)
         seen[inside] += 1
     assert seen[True] > 5 and seen[False] > 5      # both cases met along this walk
+    assert moved > 3 if formulation == 'l1' else moved == 0
 
 
 def test_backend_factory_injects_the_solver_of_every_qp():

@@ -17,10 +17,11 @@ import time
 
 import numpy as np
 
+from .geometry import inside_by_angles
 from .qp.qp import ActiveSet
 from .qp.rows import t_matrix
 from .result import MpcResult, Plan, TickReport, step_reports
-from .supports import cached_hull_facets, clip_into_samples
+from .supports import clip_into_samples, hull_facets
 from .window import Window
 
 REPORT_AHEAD = 8    # steps reported beyond the window
@@ -159,9 +160,8 @@ class TickSolving:
         # Divergence: the ZMP can only be in the window's supports and the capture point
         # runs away from it (xi' = omega (xi - z)); once xi is outside the hull of every
         # support of the window, no ZMP plan of this window brings the CoM back.
-        normals, offsets = self._support_hull(tl.version, steps, first, last)
         cp = state[0] + state[1] / self._omega          # capture point
-        outside = max(0.0, float((normals @ cp - offsets).max()))
+        outside = self._outside_support_hull(cp, tl.version, steps, first, last)
         rep = res.report
         rep.capture_point_error = outside
         rep.diverging = outside > self.config.mpc.divergence_margin
@@ -170,18 +170,39 @@ class TickSolving:
         if rep.found or self._plans:
             self._plans.add(res.plan)
 
-    def _support_hull(self, version: int, steps: tuple, first: int, last: int) -> tuple:
-        """Facets of the hull of the feet first..last (cached per timeline version, or values)."""
+    def _outside_support_hull(self, cp, version: int, steps: tuple, first: int,
+                              last: int) -> float:
+        """
+        Compute how far [m] the capture point is outside the hull of the feet first..last.
+
+        0 when inside. The hull's facets are cached per timeline version and per feet values.
+        Feet values seen for the first time (feet adapted tick after tick) with a capture point
+        strictly inside (the angle test of ``geometry.inside_by_angles`` on the corners) give 0
+        without building the hull (~0.1 ms in Python); it is built when the point may be
+        outside or the same feet come again.
+        """
         key = (version, first, last)
         facets = self._hulls.get(key)
         if facets is None:
             sel = steps[first:last + 1]
+            positions = np.array([s.actual for s in sel], dtype=float)
+            yaws = np.array([s.ref[2] for s in sel], dtype=float)
+            values = positions.tobytes() + yaws.tobytes()
+            facets = self._hulls_by_value.get(values)
+            if facets is None:
+                if len(self._hulls_by_value) >= 64:
+                    self._hulls_by_value.clear()
+                if values not in self._hulls_by_value and \
+                        inside_by_angles(self._rectangle.corners_many(positions, yaws) - cp):
+                    self._hulls_by_value[values] = None     # seen once: built if seen again
+                    return 0.0
+                facets = self._hulls_by_value[values] = hull_facets(positions, yaws,
+                                                                    self._rectangle)
             if len(self._hulls) >= 64:
                 self._hulls.clear()
-            facets = self._hulls[key] = cached_hull_facets(
-                np.array([s.actual for s in sel], dtype=float),
-                np.array([s.ref[2] for s in sel], dtype=float), self._rectangle)
-        return facets
+            self._hulls[key] = facets
+        normals, offsets = facets
+        return max(0.0, float((normals @ cp - offsets).max()))
 
 
 def exact_penalty_bounds(Hh, directions: tuple, win: Window, Zfixed, g) -> tuple:
