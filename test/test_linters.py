@@ -54,7 +54,7 @@ def test_package_xml_is_format_3_with_dependencies():
 
 def test_core_module_list_is_walked_from_the_package():
     core = core_modules()
-    assert {'walking_mpc', 'walking_mpc.lipm', 'walking_mpc.mpc', 'walking_mpc.qp.problem',
+    assert {'walking_mpc', 'walking_mpc.lipm', 'walking_mpc.mpc', 'walking_mpc.qp.objective',
             'walking_mpc.qp.solvers', 'walking_mpc.geometry', 'walking_mpc.ik.com_plan',
             'walking_mpc.ik.demo', 'walking_mpc.physics.walk', 'walking_mpc.cli'} <= set(core)
     assert not [m for m in core if m.startswith(ROS_LAYERS)]
@@ -120,7 +120,7 @@ def test_package_has_no_import_cycle(lazy):
     """No import cycle, not even through an import inside a function (REVIEW 1.2)."""
     graph = import_graph(lazy)
     assert {'walking_mpc.mpc', 'walking_mpc.nodes.ros_params', 'walking_mpc.tools.param_docs',
-            'walking_mpc.qp.problem', 'walking_mpc.physics.walk'} <= set(graph)
+            'walking_mpc.qp.objective', 'walking_mpc.physics.walk'} <= set(graph)
     assert 'walking_mpc.nodes.ros_params' in graph['walking_mpc.nodes.pattern_generator']
     assert 'walking_mpc.params' in graph['walking_mpc']
     cycle = find_cycle(graph)

@@ -23,7 +23,7 @@ def package_modules(exclude: tuple[str, ...] = ()) -> dict[str, Path]:
 
     :param exclude: Dotted prefixes to leave out with everything below them
         (``'walking_mpc.nodes'``).
-    :return: ``{'walking_mpc.qp.problem': Path(.../problem.py), 'walking_mpc.qp':
+    :return: ``{'walking_mpc.qp.objective': Path(.../objective.py), 'walking_mpc.qp':
         Path(.../qp/__init__.py), ...}``, sorted by name.
     """
     found = {'walking_mpc': PACKAGE / '__init__.py'}
