@@ -57,7 +57,7 @@ def test_bounded_equals_jerk_on_recorded_instances():
     worst = 0.0
     for inst in instances[::3]:
         tl = inst['timeline'].copy()
-        tl.land_steps(inst['tick'])
+        tl.land(inst['tick'])
         win = build_window(tl, inst['tick'], 15, cfg.mpc, adapt_feet=False)
         g = objective.gradient(inst['state'], win.zmp_ref)
         qb = bounded.build(win, inst['state'], g)

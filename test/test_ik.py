@@ -15,13 +15,13 @@ import pytest
 import quadprog
 
 from walking_mpc.exceptions import StateError
+from walking_mpc.geometry import signed_distance
 from walking_mpc.ik.demo import run_mpc_walk, run_walk, walk_figures
 from walking_mpc.ik.model import load_robot
 from walking_mpc.ik.solver import (compute_task_jacobians, IkParams, IkTargets,
                                    STATUS_CONVERGED, STATUS_LIMITED, WholeBodyIk)
 from walking_mpc.ik.swing import SoleScheduler, StepTarget, SwingTrajectory, xyzyaw_to_pose
-from walking_mpc.ik.zmp import (foot_corners, lipm_zmp, multibody_zmp, polygon_margin,
-                                support_polygon)
+from walking_mpc.ik.zmp import foot_corners, lipm_zmp, multibody_zmp, support_polygon
 from walking_mpc.params import LipmParams
 
 
@@ -436,11 +436,11 @@ def test_support_polygon():
     cr = foot_corners(right, 'right')
     assert cr[:, 1].min() == pytest.approx(-0.1017) and cr[:, 1].max() == pytest.approx(-0.0112)
     single = support_polygon([('left', left)])
-    assert polygon_margin([0.0, 0.05], single) == pytest.approx(0.0388)
-    assert polygon_margin([0.0, 0.0], single) == pytest.approx(-0.0112)
+    assert signed_distance([0.0, 0.05], single) == pytest.approx(0.0388)
+    assert signed_distance([0.0, 0.0], single) == pytest.approx(-0.0112)
     double = support_polygon([('left', left), ('right', right)])
-    assert polygon_margin([0.0, 0.0], double) == pytest.approx(0.05)
-    assert polygon_margin([0.2, 0.0], double) == pytest.approx(-0.1)
+    assert signed_distance([0.0, 0.0], double) == pytest.approx(0.05)
+    assert signed_distance([0.2, 0.0], double) == pytest.approx(-0.1)
 
 
 # ----------------------------------------------------------------------------- core purity

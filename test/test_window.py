@@ -71,7 +71,7 @@ def test_window_before_start_in_double_support():
 
 def test_window_starting_in_double_support_is_ff():
     tl = timeline()
-    tl.land_steps(8)
+    tl.land(8)
     win = build_window(tl, 8, N, MPC)                # now: DS 1 -> 2, j = 0; samples 9 .. 23
     assert not win.standing
     check(win,
@@ -87,7 +87,7 @@ def test_window_starting_in_double_support_is_ff():
 
 def test_locked_step_is_fixed():
     tl = timeline()
-    tl.land_steps(13)
+    tl.land(13)
     win = build_window(tl, 13, N, MPC)               # R3 touches down at 14 = 13 + lock
     assert win.variable == [4]
     win = build_window(tl, 12, N, MPC)
@@ -97,7 +97,7 @@ def test_locked_step_is_fixed():
 
 def test_window_at_stop_ends_centred():
     tl = timeline()
-    tl.land_steps(20)
+    tl.land(20)
     win = build_window(tl, 20, N, MPC)               # now: DS 3 -> 4 (last), samples 21 ..
     check(win, kind=[D] * N, a=[3] * N, b=[4] * N, theta=[0.5] * N,   # final DS: up to 0.5
           ff=[True] * N, yaw=[0.2] * N)
@@ -125,7 +125,7 @@ def test_window_ss05_ds03():
     # ss 5, ds 3, initial ds 3, start 0: R1 0 (DS 0-2, SS 3-7), L2 8 (DS 8-10), SS 11-15
     steps = timed(0.5, 0.3, 0.3)
     tl = Timeline.from_plan(FootstepPlan(steps, 0.0), T, GaitParams())
-    tl.land_steps(1)
+    tl.land(1)
     win = build_window(tl, 1, 10, MPC)               # samples 2 .. 11
     check(win,
           kind=[D] + [S] * 5 + [D] * 3 + [S],

@@ -380,8 +380,6 @@ class Timeline:
             self._commit(tuple(new), newly[0])
         return newly
 
-    land_steps = land   # the former name
-
     def set_adapted(self, index: int, xy) -> None:
         """
         Move step ``index`` to its adapted position F_i = F_i^ref + S dV_i of (8).

@@ -16,10 +16,10 @@ from .com_plan import CubicComPlan
 from .model import load_robot, RobotModel, ROBOTS
 from .solver import IkParams, IkResult, WholeBodyIk
 from .swing import SoleScheduler, StepTarget, SwingTrajectory
-from .zmp import compare_zmp, lipm_zmp, multibody_zmp, polygon_margin, support_polygon
+from .zmp import compare_zmp, lipm_zmp, multibody_zmp, support_polygon
 
 __all__ = [
     'CubicComPlan', 'load_robot', 'RobotModel', 'ROBOTS', 'IkParams', 'IkResult', 'WholeBodyIk',
     'SoleScheduler', 'StepTarget', 'SwingTrajectory', 'compare_zmp', 'lipm_zmp',
-    'multibody_zmp', 'polygon_margin', 'support_polygon',
+    'multibody_zmp', 'support_polygon',
 ]

@@ -30,13 +30,13 @@ import numpy as np
 
 from ..exceptions import StateError
 from ..footsteps import straight_plan
-from ..geometry import mean_angle
+from ..geometry import mean_angle, signed_distance
 from ..lipm import build_preview, integrate
 from ..params import LipmParams, WalkingConfig
 from .model import load_robot
 from .solver import IkParams, WholeBodyIk
 from .swing import SoleScheduler, StepTarget, xyzyaw_to_pose
-from .zmp import compare_zmp, lipm_zmp, multibody_zmp, polygon_margin, support_polygon
+from .zmp import compare_zmp, lipm_zmp, multibody_zmp, support_polygon
 
 
 @dataclass
@@ -334,9 +334,9 @@ def walk_figures(log: WalkLog, robot_name: str = 'nao') -> dict:
     for k in log.push_samples:          # a push force is not a ground reaction
         keep[max(k - 2, 0):min(k + 1, len(keep))] = False
     cmp_all = compare_zmp(zmp_mb[keep], zmp_lp[keep])
-    margins = np.array([polygon_margin(z, support_polygon(c))
+    margins = np.array([signed_distance(z, support_polygon(c))
                         for z, c in zip(zmp_mb, log.contacts[1:-1])])
-    lipm_margins = np.array([polygon_margin(z, support_polygon(c))
+    lipm_margins = np.array([signed_distance(z, support_polygon(c))
                              for z, c in zip(zmp_lp, log.contacts[1:-1])])
     times = np.array([r.solve_time for r in res])
     return {

@@ -30,14 +30,12 @@ import numpy as np
 import pinocchio as pin
 
 from ..exceptions import StateError
-from ..geometry import convex_hull, Rectangle, signed_distance
+from ..geometry import convex_hull, Rectangle
 from ..params import LipmParams
 from .model import RobotModel
 
 #: NAO's left sole contact rectangle (the URDF's foot box) around the sole frame [m]
 NAO_SOLE = Rectangle.from_sole(front=0.100, back=0.050, outer=0.0517, inner=0.0388, side='left')
-#: Former signed (front, back, outer, inner) tuple of the left sole; use :data:`NAO_SOLE`.
-NAO_FOOT_RECTANGLE = (NAO_SOLE.front, -NAO_SOLE.back, NAO_SOLE.left, -NAO_SOLE.right)
 
 
 def finite_differences(robot: RobotModel, qs: np.ndarray, dt: float):
@@ -151,7 +149,3 @@ def support_polygon(contacts, rectangle: Rectangle = NAO_SOLE) -> np.ndarray:
     if not corners:
         raise StateError('no sole in contact')
     return convex_hull(np.vstack(corners))
-
-
-#: Signed distance [m] from a point to the edges of a ccw convex polygon, > 0 inside.
-polygon_margin = signed_distance
