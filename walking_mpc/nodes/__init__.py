@@ -1,6 +1,7 @@
 # Copyright 2026 walking_mpc developers
 # SPDX-License-Identifier: BSD-3-Clause
 """ROS 2 nodes of walking_mpc; the only part of the package (with ``tools``) importing rclpy."""
+import faulthandler
 import os
 import signal
 import sys
@@ -82,8 +83,14 @@ def spin_node(factory, args=None) -> None:
 
 
 def _catch_signals(caught: list) -> None:
-    """Record SIGINT/SIGTERM in ``caught`` instead of raising (rclpy chains to this)."""
+    """
+    Record SIGINT/SIGTERM in ``caught`` instead of raising (rclpy chains to this).
+
+    SIGUSR1 dumps every thread's Python stack on stderr (``faulthandler``): what a process
+    that does not stop is doing.
+    """
     if threading.current_thread() is threading.main_thread():
+        faulthandler.register(signal.SIGUSR1, all_threads=True)
         for sig in (signal.SIGINT, signal.SIGTERM):
             signal.signal(sig, lambda signum, frame: caught.append(signum))
 

@@ -80,7 +80,7 @@ def start_nodes(domain: int, log_dir: str) -> list[subprocess.Popen]:
 
 
 def stop(procs) -> None:
-    """SIGINT, then kill."""
+    """SIGINT; a process still running 10 s later has its stacks dumped, then is killed."""
     import signal
     for p in procs:
         if p.poll() is None:
@@ -89,6 +89,8 @@ def stop(procs) -> None:
         try:
             p.wait(timeout=10)
         except subprocess.TimeoutExpired:
+            p.send_signal(signal.SIGUSR1)       # its stacks into its log, then kill it
+            time.sleep(1.0)
             p.kill()
             p.wait(timeout=5)
 
