@@ -17,13 +17,12 @@ integration stays exact. Times are integer nanoseconds.
 from __future__ import annotations
 
 from dataclasses import dataclass
-import math
 from collections import deque
 from typing import NamedTuple, Sequence
 
 import numpy as np
 
-from .lipm import integrate, zmp_from_state
+from .lipm import capture_point, integrate, zmp_from_state
 
 NS = 1_000_000_000
 
@@ -153,7 +152,7 @@ def capture_point_distance(state: np.ndarray, com_height: float, gravity: float)
     :param state: (3, 2) state.
     :return: |xi - z| [m].
     """
-    xi = state[0] + state[1] / math.sqrt(gravity / com_height)
+    xi = capture_point(state, com_height, gravity)
     return float(np.hypot(*(xi - zmp_from_state(state, com_height, gravity))))
 
 

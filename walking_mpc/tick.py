@@ -18,6 +18,7 @@ import time
 import numpy as np
 
 from .geometry import inside_by_angles
+from .lipm import zmp_from_state
 from .qp.qp import ActiveSet
 from .qp.rows import t_matrix
 from .result import MpcResult, Plan, TickReport, step_reports
@@ -115,7 +116,7 @@ class TickSolving:
     def _result(self, win, state, Z, jerk, report: TickReport) -> MpcResult:
         lp = self.config.lipm
         plan = Plan(self.tick, self.time, self.formulation.name, Z,
-                    state[0] - lp.com_height / lp.gravity * state[2], jerk, win,
+                    zmp_from_state(state, lp.com_height, lp.gravity), jerk, win,
                     lambda: self._rollout(state, jerk))
         return MpcResult(plan, report)
 
