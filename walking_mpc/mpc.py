@@ -103,7 +103,6 @@ class WalkingMpc(TickSolving):
         self._windows = WindowBuilder(self.N, self.config.mpc)
         self._rectangle = self.config.mpc.zmp_rectangle
         self._hulls = {}            # (timeline version, first, last) -> support hull facets
-        self._hulls_by_value = {}   # feet values -> support hull facets (None: seen once)
         self._directions = (self.config.penalty.directions('l1'),
                             self.config.penalty.directions('linf'))
         self._fixed_feet = self.formulation if isinstance(self.formulation, Bounded) else \

@@ -29,7 +29,7 @@ from functools import lru_cache
 
 import numpy as np
 
-from .geometry import Rectangle, convex_hull, halfplanes
+from .geometry import Rectangle, convex_hull, halfplanes, inside_by_angles
 from .params import WalkingConfig
 from .window import SINGLE, Window
 
@@ -148,6 +148,10 @@ def clip_into_samples(Z: np.ndarray, win: Window, config: WalkingConfig) -> np.n
     return Z
 
 
+HULLS_KEPT = 64       # feet configurations whose support hull is kept
+_HULLS: dict = {}     # (positions, yaws, rectangle) -> facets, or None: seen once, inside
+
+
 def capture_point_margin(cp, positions: np.ndarray, yaws: np.ndarray,
                          rectangle: Rectangle) -> float:
     """
@@ -156,15 +160,41 @@ def capture_point_margin(cp, positions: np.ndarray, yaws: np.ndarray,
     :param cp: (2,) capture point.
     :param positions: (m, 2) sole positions, ``yaws`` (m,) their yaws.
     """
-    normals, offsets = cached_hull_facets(positions, yaws, rectangle)
-    return max(0.0, float((normals @ cp - offsets).max()))
+    return capture_point_outside(cp, positions, yaws, rectangle)[0]
 
 
-def cached_hull_facets(positions: np.ndarray, yaws: np.ndarray, rectangle: Rectangle) -> tuple:
-    """:func:`hull_facets`, cached by the feet's values (they change once a step)."""
+def capture_point_outside(cp, positions: np.ndarray, yaws: np.ndarray,
+                          rectangle: Rectangle) -> tuple[float, tuple | None]:
+    """
+    Compute :func:`capture_point_margin` and return the hull facets used (None if not built).
+
+    The facets are cached by the feet's values. Feet seen for the first time (adapted tick
+    after tick) with the capture point strictly inside (the angle test of
+    :func:`~walking_mpc.geometry.inside_by_angles` on the corners) give 0 without building the
+    hull (~0.1 ms in Python); it is built when the point may be outside or the same feet come
+    again.
+
+    :return: (margin [m], (normals, offsets) or None).
+    """
     positions = np.ascontiguousarray(positions, dtype=float)
     yaws = np.ascontiguousarray(yaws, dtype=float)
-    return _hull_facets(positions.tobytes(), yaws.tobytes(), rectangle)
+    key = (positions.tobytes(), yaws.tobytes(), rectangle)
+    facets = _HULLS.get(key)
+    if facets is None:
+        if len(_HULLS) >= HULLS_KEPT:
+            _HULLS.clear()
+        if key not in _HULLS and \
+                inside_by_angles(rectangle.corners_many(positions, yaws) - cp):
+            _HULLS[key] = None          # seen once: the hull is built if these feet come again
+            return 0.0, None
+        facets = _HULLS[key] = hull_facets(positions, yaws, rectangle)
+    return distance_outside(cp, facets), facets
+
+
+def distance_outside(cp, facets: tuple) -> float:
+    """Largest facet violation [m] of ``cp`` for hull ``facets`` (normals, offsets), 0 inside."""
+    normals, offsets = facets
+    return max(0.0, float((normals @ cp - offsets).max()))
 
 
 def hull_facets(positions: np.ndarray, yaws: np.ndarray, rectangle: Rectangle) -> tuple:
@@ -172,12 +202,6 @@ def hull_facets(positions: np.ndarray, yaws: np.ndarray, rectangle: Rectangle) -
     return halfplanes(convex_hull(rectangle.corners_many(positions, yaws)))
 
 
-@lru_cache(maxsize=64)
-def _hull_facets(positions: bytes, yaws: bytes, rectangle: Rectangle):
-    """:func:`hull_facets` cached (the feet change once a step)."""
-    return hull_facets(np.frombuffer(positions).reshape(-1, 2), np.frombuffer(yaws), rectangle)
-
-
 __all__ = ['support_polygons', 'ff_polygons', 'ff_halfplanes', 'ff_facets', 'ff_key',
            'sample_bounds', 'rectangles', 'clip_into_samples', 'capture_point_margin',
-           'hull_facets', 'cached_hull_facets']
+           'capture_point_outside', 'distance_outside', 'hull_facets']

@@ -17,12 +17,11 @@ import time
 
 import numpy as np
 
-from .geometry import inside_by_angles
 from .lipm import zmp_from_state
 from .qp.qp import ActiveSet
 from .qp.rows import t_matrix
 from .result import MpcResult, Plan, TickReport, step_reports
-from .supports import clip_into_samples, hull_facets
+from .supports import capture_point_outside, clip_into_samples, distance_outside
 from .window import Window
 
 REPORT_AHEAD = 8    # steps reported beyond the window
@@ -176,34 +175,22 @@ class TickSolving:
         """
         Compute how far [m] the capture point is outside the hull of the feet first..last.
 
-        0 when inside. The hull's facets are cached per timeline version and per feet values.
-        Feet values seen for the first time (feet adapted tick after tick) with a capture point
-        strictly inside (the angle test of ``geometry.inside_by_angles`` on the corners) give 0
-        without building the hull (~0.1 ms in Python); it is built when the point may be
-        outside or the same feet come again.
+        0 when inside (:func:`~walking_mpc.supports.capture_point_outside`); the hull's facets,
+        once built, are also kept per timeline version, which spares reading the feet.
         """
         key = (version, first, last)
         facets = self._hulls.get(key)
         if facets is None:
             sel = steps[first:last + 1]
-            positions = np.array([s.actual for s in sel], dtype=float)
-            yaws = np.array([s.ref[2] for s in sel], dtype=float)
-            values = positions.tobytes() + yaws.tobytes()
-            facets = self._hulls_by_value.get(values)
-            if facets is None:
-                if len(self._hulls_by_value) >= 64:
-                    self._hulls_by_value.clear()
-                if values not in self._hulls_by_value and \
-                        inside_by_angles(self._rectangle.corners_many(positions, yaws) - cp):
-                    self._hulls_by_value[values] = None     # seen once: built if seen again
-                    return 0.0
-                facets = self._hulls_by_value[values] = hull_facets(positions, yaws,
-                                                                    self._rectangle)
-            if len(self._hulls) >= 64:
-                self._hulls.clear()
-            self._hulls[key] = facets
-        normals, offsets = facets
-        return max(0.0, float((normals @ cp - offsets).max()))
+            outside, facets = capture_point_outside(
+                cp, np.array([s.actual for s in sel], dtype=float),
+                np.array([s.ref[2] for s in sel], dtype=float), self._rectangle)
+            if facets is not None:
+                if len(self._hulls) >= 64:
+                    self._hulls.clear()
+                self._hulls[key] = facets
+            return outside
+        return distance_outside(cp, facets)
 
 
 def exact_penalty_bounds(Hh, directions: tuple, win: Window, Zfixed, g) -> tuple:
