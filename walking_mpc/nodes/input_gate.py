@@ -28,6 +28,7 @@ from walking_mpc.exceptions import StateError
 from walking_mpc.nodes.msgs.time import checked_stamp_ns, seconds_to_ns
 
 WARN_PERIOD = 1.0   # [s] throttle of the drop warnings
+_GATE_DEFAULT = object()   # accept(future_tolerance=...) not given: the gate's own bound
 
 
 class InputGate:
@@ -68,7 +69,7 @@ class InputGate:
         self._logger.warning(f'dropped {topic}: {reason}', throttle_duration_sec=WARN_PERIOD)
 
     def accept(self, topic: str, header, now: int, zero_is_now: bool = False,
-               aged: bool = True, future_tolerance: float | None = -1.0,
+               aged: bool = True, future_tolerance: float | None | object = _GATE_DEFAULT,
                framed: bool = True) -> int | None:
         """
         Check a message header.
@@ -92,7 +93,8 @@ class InputGate:
             return None
         if stamp == 0 and zero_is_now:
             stamp = now
-        tolerance = self.future_tolerance if future_tolerance == -1.0 else future_tolerance
+        tolerance = self.future_tolerance if future_tolerance is _GATE_DEFAULT else \
+            future_tolerance
         if tolerance is not None and stamp - now > seconds_to_ns(tolerance):
             self.drop(topic, f'stamp {stamp * 1e-9:.3f} s is in the future (now '
                       f'{now * 1e-9:.3f} s, {self.future_name} {tolerance} s)')
