@@ -61,11 +61,6 @@ def ff_polygons(win: Window, j: int, config: WalkingConfig) -> list[np.ndarray]:
     return [vertices for vertices, _, _ in _ff_cached(win, j, config)]
 
 
-def ff_halfplanes(win: Window, j: int, config: WalkingConfig) -> list[tuple]:
-    """Facets (normals (k, 2), offsets (k,)) of :func:`ff_polygons`, cached (fixed feet)."""
-    return [(normals, offsets) for _, normals, offsets in _ff_cached(win, j, config)]
-
-
 def ff_key(win: Window, j: int, config: WalkingConfig) -> tuple:
     """Return what the F-F polygons of sample j depend on (mode, margins, both feet)."""
     a, b = int(win.step_a[j]), int(win.step_b[j])
@@ -202,6 +197,6 @@ def hull_facets(positions: np.ndarray, yaws: np.ndarray, rectangle: Rectangle) -
     return halfplanes(convex_hull(rectangle.corners_many(positions, yaws)))
 
 
-__all__ = ['support_polygons', 'ff_polygons', 'ff_halfplanes', 'ff_facets', 'ff_key',
+__all__ = ['support_polygons', 'ff_polygons', 'ff_facets', 'ff_key',
            'sample_bounds', 'rectangles', 'clip_into_samples', 'capture_point_margin',
            'capture_point_outside', 'distance_outside', 'hull_facets']
