@@ -231,10 +231,6 @@ class WalkingMpc(TickSolving):
         """
         return self._plans.state_at(t)
 
-    def _plan_at(self, t: float) -> Plan | None:
-        """Return the plan in force at time ``t`` [s]: the newest one starting at or before t."""
-        return self._plans.plan_at(t)
-
     def advance_state(self, state, t0: float, t1: float) -> np.ndarray:
         """
         Integrate a state from ``t0`` to ``t1`` [s] along the jerk commanded meanwhile.

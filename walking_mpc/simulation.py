@@ -55,11 +55,6 @@ class Push:
     start: float
     duration: float
 
-    def overlap(self, t0: float, t1: float) -> tuple[float, float] | None:
-        """Sub-interval of [t0, t1] during which the push acts, or None."""
-        a, b = max(t0, self.start), min(t1, self.start + self.duration)
-        return (a, b) if b > a + 1e-12 else None
-
     def disturbance(self, mass: float) -> Disturbance:
         """Convert to the plant's push: F / m [m/s^2] over [start, start + duration)."""
         start_ns = int(round(self.start * 1e9))

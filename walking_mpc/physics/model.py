@@ -42,7 +42,6 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 
 import mujoco
-import numpy as np
 
 from ..ik.model import find_robot_file
 from ..params import ParamGroup, param
@@ -247,8 +246,3 @@ def build_spec(params: PlantParams | None = None, urdf: str | None = None) -> mu
 def build_model(params: PlantParams | None = None, urdf: str | None = None) -> mujoco.MjModel:
     """Compile :func:`build_spec`; return the ``MjModel``."""
     return build_spec(params, urdf).compile()
-
-
-def total_mass(model: mujoco.MjModel) -> float:
-    """Sum of the body masses [kg]."""
-    return float(np.sum(model.body_mass))

@@ -47,12 +47,6 @@ class DaqpBackend(Backend):
         self._no_rows = {}         # n -> (0, n) empty A
         self._shape = None
 
-    @property
-    def _model(self):
-        """The workspace of the last shape solved (None after a reset)."""
-        entry = self._models.get(self._shape)
-        return None if entry is None else entry[0]
-
     def reset(self) -> None:
         """Drop the workspaces (next solve sets up from scratch: a cold start)."""
         self._models = {}
@@ -80,7 +74,7 @@ class DaqpBackend(Backend):
         if m:
             np.minimum(qp.hi, FINITE_INF, out=bu[n:])
             np.maximum(qp.lo, -FINITE_INF, out=bl[n:])
-        sense = None if warm is None else _SENSE[warm.state + 1]
+        sense = None if warm is None else sense_flags(warm)
         t0 = time.perf_counter()
         if entry is None:
             self._models.pop(shape, None)
