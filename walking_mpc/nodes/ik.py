@@ -66,7 +66,7 @@ from walking_mpc.ik.model import load_robot, ROBOTS
 from walking_mpc.ik.solver import IkParams, STATUS_CONVERGED, STATUS_SOLVER_FAILED, WholeBodyIk
 from walking_mpc.ik.swing import SoleScheduler
 from walking_mpc.nodes import ros_params, spin_node
-from walking_mpc.nodes.input_gate import InputGate
+from walking_mpc.nodes.input_gate import InputGate, WARN_PERIOD
 from walking_mpc.nodes.msgs import com as com_msgs
 from walking_mpc.nodes.msgs import footsteps as footstep_msgs
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
@@ -74,7 +74,6 @@ from walking_mpc.nodes.msgs.time import fill_stamp
 from walking_mpc.params import ParamGroup, param
 
 NODE_NAME = 'whole_body_ik'
-WARN_PERIOD = 1.0          # [s] throttle of warnings
 DIAGNOSTICS_PERIOD = 0.1   # [s]
 SIDES = footstep_msgs.SIDES_OF
 MAX_SOLE_POSES_GAP = 1.0   # [s] a longer gap between sole_poses restarts without velocity bounds

@@ -27,7 +27,7 @@ from typing import Iterable
 from walking_mpc.exceptions import StateError
 from walking_mpc.nodes.msgs.time import checked_stamp_ns, seconds_to_ns
 
-WARN_PERIOD = 1.0   # [s] throttle of the drop warnings
+WARN_PERIOD = 1.0   # [s] throttle of the nodes' warnings (drops and the others)
 _GATE_DEFAULT = object()   # accept(future_tolerance=...) not given: the gate's own bound
 
 

@@ -59,7 +59,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from walking_mpc.exceptions import ConfigError, WalkingMpcError
 from walking_mpc.nodes import ros_params, spin_node
-from walking_mpc.nodes.input_gate import InputGate
+from walking_mpc.nodes.input_gate import InputGate, WARN_PERIOD
 from walking_mpc.nodes.msgs.com import (com_plan_from_msg, fill_com_odometry, fill_point,
                                         jerk_plan_from_msg)
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK
@@ -71,7 +71,6 @@ from walking_mpc.physics.model import PlantParams
 from walking_mpc.physics.runner import PlantRunner
 
 NODE_NAME = 'mujoco_simulator'
-WARN_PERIOD = 1.0   # [s]
 
 
 @dataclass(frozen=True)

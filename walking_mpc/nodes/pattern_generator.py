@@ -113,7 +113,7 @@ from walking_mpc.footsteps import load_plan
 from walking_mpc.lipm import check_state
 from walking_mpc.mpc import MpcResult, WalkingMpc
 from walking_mpc.nodes import ros_params, spin_node
-from walking_mpc.nodes.input_gate import InputGate
+from walking_mpc.nodes.input_gate import InputGate, WARN_PERIOD
 from walking_mpc.nodes.msgs import com as com_msgs
 from walking_mpc.nodes.msgs import footsteps as footstep_msgs
 from walking_mpc.nodes.msgs import markers as marker_msgs
@@ -122,7 +122,6 @@ from walking_mpc.nodes.msgs.time import ns_to_stamp, stamp_to_ns
 from walking_mpc.params import ParamGroup, find_config, param, WalkingConfig
 
 NODE_NAME = 'walking_pattern_generator'
-WARN_PERIOD = 1.0  # [s] throttle of the warnings
 INPUTS = ('com_state', 'zmp_measured', 'cmd_vel', 'footsteps')
 #: Output topics and their types (``PatternGenerator.outputs`` maps them to the publishers).
 OUTPUTS = {'zmp': PointStamped, 'zmp_preview': Path, 'com': Odometry,

@@ -63,7 +63,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from walking_mpc.exceptions import ConfigError, StateError
 from walking_mpc.lipm import zmp_from_state
 from walking_mpc.nodes import ros_params, spin_node
-from walking_mpc.nodes.input_gate import InputGate
+from walking_mpc.nodes.input_gate import InputGate, WARN_PERIOD
 from walking_mpc.nodes.msgs import com as com_msgs
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK
 from walking_mpc.nodes.msgs.time import seconds_to_ns
@@ -76,7 +76,6 @@ from walking_mpc.plant import (advance, capture_point_distance, Disturbance,  # 
 plan_from_msg = com_msgs.jerk_plan_from_msg
 
 NODE_NAME = 'lipm_simulator'
-WARN_PERIOD = 1.0  # [s] throttle of the dropped-message warnings
 HISTORY_DURATION = 1.0  # [s] past tick states kept to apply a plan stamped before the last tick
 
 
