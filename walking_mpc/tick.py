@@ -25,7 +25,7 @@ from .supports import capture_point_outside, clip_into_samples, distance_outside
 from .window import Window
 
 REPORT_AHEAD = 8    # steps reported beyond the window
-_SHIFTS: dict = {}  # (N, samples since the last plan) -> index of the shifted active set
+_SHIFTS: dict = {}  # (N, samples since the last plan, <= N) -> index of the shifted active set
 
 
 class TickSolving:
@@ -94,12 +94,12 @@ class TickSolving:
         if active is None or qp.has_rows or len(active.state) != qp.n or \
                 not self.config.mpc.warm_start or last is None:
             return None
-        gap = self.tick - last.tick
-        index = _SHIFTS.get((self.N, gap))
+        N = self.N
+        gap = min(self.tick - last.tick, N)      # every gap >= N shifts to the last sample
+        index = _SHIFTS.get((N, gap))
         if index is None:
-            N = self.N
             shift = np.minimum(np.arange(N) + gap, N - 1)
-            index = _SHIFTS[self.N, gap] = np.concatenate([shift, N + shift])
+            index = _SHIFTS[N, gap] = np.concatenate([shift, N + shift])
         return ActiveSet(active.state[index])
 
     def _rollout(self, state, jerk) -> np.ndarray:
