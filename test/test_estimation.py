@@ -5,14 +5,14 @@ import numpy as np
 import pytest
 
 from helpers.core import C_Z, G
-from walking_mpc.estimation import ACCEPT, BLEND, Estimator, EstimatorParams, REINITIALISE, \
+from walking_mpc.estimation import ACCEPT, BLEND, Estimator, EstimateGateParams, REINITIALISE, \
     REJECT
 
 W2 = G / C_Z
 
 
 def make(**changes):
-    return Estimator(EstimatorParams().replace(**changes) if changes else EstimatorParams(),
+    return Estimator(EstimateGateParams().replace(**changes) if changes else EstimateGateParams(),
                      C_Z, G, state_timeout=0.3)
 
 
@@ -63,7 +63,7 @@ def test_the_newest_unused_estimate_at_or_before_the_sample_is_chosen_once():
 
 
 def test_gate_accepts_blends_rejects_and_believes_a_lasting_disagreement():
-    p = EstimatorParams()
+    p = EstimateGateParams()
     est = make()
 
     def predicted(s):
@@ -110,10 +110,10 @@ def test_a_position_error_moves_the_paired_acceleration_by_g_over_cz():
     est.add_zmp(0.0, np.array([0.0, 0.0]))
     est.add_com(0.0, com(0.0, 0.009))
     e = est.estimate(0.0, 0.0, lambda s: np.zeros((3, 2)))
-    ratio = max(0.009 / EstimatorParams().innovation_position,
-                W2 * 0.009 / EstimatorParams().innovation_acceleration)
+    ratio = max(0.009 / EstimateGateParams().innovation_position,
+                W2 * 0.009 / EstimateGateParams().innovation_acceleration)
     assert e.verdict == BLEND and e.innovation[0] == pytest.approx(0.009)
-    np.testing.assert_allclose(e.state[2, 1], EstimatorParams().innovation_blend / ratio
+    np.testing.assert_allclose(e.state[2, 1], EstimateGateParams().innovation_blend / ratio
                                * W2 * 0.009)
 
 

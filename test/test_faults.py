@@ -189,15 +189,15 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
     node = make_generator(ros_context)
     try:
         tick(node)
-        node.open_loop_ticks = 0
+        node.core.open_loop_ticks = 0
         for _ in range(3):
             node._on_com_state(estimate(node))
             tick(node)
-        assert node.open_loop_ticks == 0
+        assert node.core.open_loop_ticks == 0
         # the estimator stops: open loop on the prediction, counted, still solved
         for _ in range(5):
             tick(node)
-        assert node.open_loop_ticks == 5 and node.last_result.found
+        assert node.core.open_loop_ticks == 5 and node.last_result.found
         status, values = diagnostics(node)
         assert values['open_loop_ticks'] == '5'
         # one estimate 10 cm off: beyond the innovation gate, rejected, the tick runs open
@@ -205,7 +205,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
         predicted = node.mpc.predicted_state()
         node._on_com_state(estimate(node, offset=(0.1, 0.0)))
         tick(node)
-        assert node.open_loop_ticks == 6 and node.estimator.rejected == 1
+        assert node.core.open_loop_ticks == 6 and node.core.estimator.rejected == 1
         assert node.dropped['com_state'] == 0
         np.testing.assert_allclose(node.last_result.com[0], predicted, atol=1e-12)
         status, values = diagnostics(node)
@@ -216,10 +216,10 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
             node._on_com_state(estimate(node))
             tick(node)
             assert node.last_result.found and not node.last_result.diverging
-        assert node.open_loop_ticks == 6
+        assert node.core.open_loop_ticks == 6
         # the same 10 cm jump, but it stays (the plant was reset): after innovation_timeout
         # it is believed; beyond reinit_distance the generator restarts standing there
-        timeout = node.estimator.params.innovation_timeout
+        timeout = node.core.estimator.params.innovation_timeout
         jumped = None
         for _ in range(int(round(timeout / node.mpc.T)) + 2):
             msg = estimate(node)
@@ -229,7 +229,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
             msg.twist.twist.linear.x = msg.twist.twist.linear.y = 0.0
             node._on_com_state(msg)
             tick(node)
-        assert node.reinitialisations == 1
+        assert node.core.reinitialisations == 1
         feet = [s.actual for s in node.mpc.timeline.steps]
         np.testing.assert_allclose(0.5 * (feet[-1] + feet[-2]), jumped, atol=1e-6)
         assert node.last_result.found and not node.last_result.diverging
@@ -252,7 +252,7 @@ def test_runaway_estimate_and_prediction_publish_a_standstill_plan_and_an_error(
         node._on_com_state(msg)
         tick(node)                                # never silent: a stand-still plan, ERROR
         assert node.dropped['com_state'] == 1
-        assert node.skipped_ticks == 1
+        assert node.core.skipped_ticks == 1
         res = node.last_result
         assert res is not before and res.found and res.tick == before.tick + 1
         # the plan stands over the supports the robot is on: at rest, the ZMP stays in place
@@ -277,7 +277,7 @@ def test_generator_restarted_mid_walk_starts_under_the_robot(ros_context, execut
     try:
         clock.advance(2.5)
         walked = gen.mpc.tick
-        assert walked >= 20 and gen.open_loop_ticks < 5
+        assert walked >= 20 and gen.core.open_loop_ticks < 5
         executor.remove_node(gen)
         gen.destroy_node()
         clock.nodes = [sim]
@@ -291,8 +291,8 @@ def test_generator_restarted_mid_walk_starts_under_the_robot(ros_context, execut
         # the robot walked away from the origin: the new node's first estimate puts the
         # feet under it (not at the origin) and it closes the loop from there
         far = np.linalg.norm(sim.state[0]) > 0.05
-        assert far and gen.reinitialisations == 1
-        assert gen.open_loop_ticks <= 3, gen.open_loop_ticks
+        assert far and gen.core.reinitialisations == 1
+        assert gen.core.open_loop_ticks <= 3, gen.core.open_loop_ticks
         res = gen.last_result
         assert res.found and not res.diverging and not res.fallen
         feet = [s.actual for s in gen.mpc.timeline.steps]

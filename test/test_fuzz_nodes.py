@@ -139,14 +139,14 @@ def test_generator_refuses_bad_estimates(ros_context, topic):
         assert node.dropped[topic] >= n
         n = node.dropped[topic]
         # the next good estimate is used (closed loop, position within the latency advance)
-        open_loop = node.open_loop_ticks
+        open_loop = node.core.open_loop_ticks
         predicted = node.mpc.predicted_state()
         callback(good_estimate(node, topic))
         if topic == 'zmp_measured':
             node._on_com_state(good_estimate(node, 'com_state'))
         tick(node)
         assert node.dropped[topic] == n
-        assert node.open_loop_ticks == open_loop
+        assert node.core.open_loop_ticks == open_loop
         np.testing.assert_allclose(node.last_result.com[0], predicted, atol=2e-3)
     finally:
         node.destroy_node()

@@ -139,7 +139,7 @@ def test_output_equals_direct_core_call(ros_context):
         set_time(node, t)
         node._on_tick()
         assert_outputs_equal_result(caps, core.step(None), config)
-        assert node.open_loop_ticks == 3
+        assert node.core.open_loop_ticks == 3
         assert sum(node.dropped.values()) == 0
         # the stamps are the tick times
         assert _stamp_ns(caps['zmp'].last) == t
@@ -158,16 +158,16 @@ def test_time_jump_back_resets_the_input_stamps(ros_context):
         set_time(node, t)
         node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
         node._on_tick()
-        assert node.open_loop_ticks == 0
+        assert node.core.open_loop_ticks == 0
         set_time(node, 10 ** 9)                # the simulation restarted
         plans = len(caps['com_trajectory'].msgs)
         node._on_tick()                        # no estimate yet: no plan, WARN
-        assert len(caps['com_trajectory'].msgs) == plans and node.time_jumps == 1
+        assert len(caps['com_trajectory'].msgs) == plans and node.core.time_jumps == 1
         assert 'jumped back' in caps['/diagnostics'].last.status[0].message
         node._on_com_state(odometry(node, (0.001, 0.0), (0.0, 0.0)))
         assert node.dropped['com_state'] == 0, node.drop_reasons
         node._on_tick()                        # the estimate re-initialises, standing there
-        assert node.reinitialisations == 1 and node.open_loop_ticks == 0
+        assert node.core.reinitialisations == 1 and node.core.open_loop_ticks == 0
         assert node.last_result.found
         np.testing.assert_allclose(node.last_result.com[0][0], (0.001, 0.0), atol=1e-12)
         status = caps['/diagnostics'].last.status[0]
@@ -191,25 +191,25 @@ def test_time_jump_forward_waits_for_an_estimate_and_reinitialises(ros_context):
         t += T_ns
         set_time(node, t)
         node._on_tick()                        # one period: no jump
-        assert node.time_jumps == 0
+        assert node.core.time_jumps == 0
         t += 11 * T_ns                         # 1.1 s > time_jump 1.0 s
         set_time(node, t)
         plans = len(caps['com_trajectory'].msgs)
         node._on_tick()
-        assert node.time_jumps == 1 and len(caps['com_trajectory'].msgs) == plans
+        assert node.core.time_jumps == 1 and len(caps['com_trajectory'].msgs) == plans
         node._on_com_state(odometry(node, (0.02, 0.01), (0.3, 0.0)))    # still moving
         t += T_ns
         set_time(node, t)
         node._on_tick()
-        assert node.reinitialisations == 0 and len(caps['com_trajectory'].msgs) == plans
+        assert node.core.reinitialisations == 0 and len(caps['com_trajectory'].msgs) == plans
         node._on_com_state(odometry(node, (0.02, 0.01), (0.04, 0.0)))   # at rest
         t += T_ns
         set_time(node, t)
         node._on_tick()
-        assert node.reinitialisations == 1 and len(caps['com_trajectory'].msgs) == plans + 1
+        assert node.core.reinitialisations == 1 and len(caps['com_trajectory'].msgs) == plans + 1
         com = node.last_result.com[0]          # from the estimate advanced to the sample
         assert abs(com[0][0] - (0.02 + 0.04 * 0.1)) < 1e-9 and abs(com[1][0] - 0.04) < 1e-9, (
-            node.drop_reasons, node._state_source, com)
+            node.drop_reasons, node.core.state, com)
     finally:
         node.destroy_node()
 
@@ -387,7 +387,7 @@ def test_bad_input_is_refused_and_the_node_keeps_ticking(ros_context, topic, cor
             tick(node)
         before = snapshot(node)
         next_tick = node.mpc.tick
-        open_loop = node.open_loop_ticks
+        open_loop = node.core.open_loop_ticks
         corrupt(node, caps)
         for _ in range(2):
             tick(node)
@@ -397,7 +397,7 @@ def test_bad_input_is_refused_and_the_node_keeps_ticking(ros_context, topic, cor
         # the node kept ticking, on its own prediction, with the previous plan
         assert node.mpc.tick >= next_tick + 2
         assert node.last_result.found and not node.last_result.fallback
-        assert node.open_loop_ticks >= open_loop + 1
+        assert node.core.open_loop_ticks >= open_loop + 1
         assert snapshot(node) == before
         status, values = diag_values(caps['/diagnostics'].last)
         assert values[f'dropped.{topic}'] == str(node.dropped[topic])
@@ -506,8 +506,9 @@ def test_node_parameter_file(ros_context, tmp_path):
     from pathlib import Path
 
     import yaml
-    from walking_mpc.estimation import EstimatorParams
-    from walking_mpc.nodes.pattern_generator import GeneratorParams, PatternGenerator
+    from walking_mpc.estimation import EstimateGateParams
+    from walking_mpc.generator_params import GeneratorParams
+    from walking_mpc.nodes.pattern_generator import PatternGenerator
     from walking_mpc.params import find_config
     from walking_mpc.plausibility import PlanLimits
 
@@ -516,14 +517,14 @@ def test_node_parameter_file(ros_context, tmp_path):
     values = data['walking_pattern_generator']['ros__parameters']
     groups = {'estimator', 'plausibility'}
     assert set(values) - groups == set(GeneratorParams().to_dict())
-    assert values['estimator'] == EstimatorParams().to_dict()
+    assert values['estimator'] == EstimateGateParams().to_dict()
     assert values['plausibility'] == PlanLimits().to_dict()
     node = PatternGenerator(context=ros_context, cli_args=[
         '--ros-args', '--params-file', find_config(), '--params-file', path])
     try:
         assert node.params.to_dict() == {k: v for k, v in values.items() if k not in groups}
-        assert node.estimator.params == EstimatorParams()
-        assert node._limits == PlanLimits()
+        assert node.core.estimator.params == EstimateGateParams()
+        assert node.core.limits == PlanLimits()
     finally:
         node.destroy_node()
     # a file overriding them is applied (the plan is walked from start-up)
@@ -613,7 +614,7 @@ def test_closed_loop_with_the_lipm_simulator(ros_context, executor):
         assert node.mpc.tick >= 29
         assert states
         # the loop was closed: estimates were used, nothing was dropped, nothing failed
-        assert node.open_loop_ticks <= node.mpc.tick // 3, node.open_loop_ticks
+        assert node.core.open_loop_ticks <= node.mpc.tick // 3, node.core.open_loop_ticks
         assert sum(node.dropped.values()) == 0, node.drop_reasons
         assert node.mpc.fallbacks == 0
         assert not node.last_result.diverging
@@ -814,7 +815,7 @@ def test_non_normalised_and_future_stamps_are_refused(ros_context):
         msg.header.stamp.nanosec = 1_500_000_000          # not normalised
         node._on_com_state(msg)
         assert 'not normalised' in node.drop_reasons['com_state']
-        tol = node.estimator.params.future_tolerance
+        tol = node.core.estimator.params.future_tolerance
         node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0),
                                     stamp=now_ns(node) + int(1.5 * tol * 1e9)))
         assert 'in the future' in node.drop_reasons['com_state']
@@ -843,7 +844,7 @@ def test_waits_for_the_first_estimate_before_walking(ros_context):
         node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
         tick(node)
         # sample 0 is the first tick with an estimate: the plan starts from there
-        assert node.last_result.tick == 0 and node.open_loop_ticks == 0
+        assert node.last_result.tick == 0 and node.core.open_loop_ticks == 0
         assert node.epoch_ns == now_ns(node)
     finally:
         node.destroy_node()
@@ -886,9 +887,9 @@ def test_an_implausible_plan_is_replaced_and_the_stand_still_plan_held(ros_conte
         caps = capture(node)
         for _ in range(12):                     # walking: the CoM moves
             tick(node)
-        assert not node._implausible and node.implausible_plans == 0
+        assert not node.core.implausible and node.core.implausible_plans == 0
         bad = node.set_parameters([Parameter('plausibility.max_com_velocity', value=-1.0)])
-        assert not bad[0].successful and node._limits.max_com_velocity == 2.0
+        assert not bad[0].successful and node.core.limits.max_com_velocity == 2.0
         assert node.set_parameters([Parameter('plausibility.max_com_velocity',
                                               value=0.01)])[0].successful
         tick(node)
@@ -929,6 +930,6 @@ def test_an_implausible_plan_is_replaced_and_the_stand_still_plan_held(ros_conte
         for _ in range(3):
             tick(node)
         assert any(not s.landed for s in node.last_result.footsteps)
-        assert node.implausible_plans == 1
+        assert node.core.implausible_plans == 1
     finally:
         node.destroy_node()

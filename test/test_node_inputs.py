@@ -15,6 +15,8 @@ import sys
 import numpy as np
 import pytest
 
+from walking_mpc.verdicts import CommandStatus
+
 from helpers.ros import (capture, diag_values, estimate, make_generator as make_node, now_ns,
                          odometry, set_time, tick, twist, wait_queued, zmp_point)
 
@@ -91,7 +93,7 @@ def test_a_cmd_vel_queued_during_a_stall_counts_from_the_tick_that_takes_it(ros_
         assert wait_queued(node, 'cmd_vel')
         tick(node)
         assert node.taken['cmd_vel'] == 1
-        assert node._cmd_vel_status == 'fresh'
+        assert node.core.command.kind is CommandStatus.FRESH
         assert np.any(node.mpc.velocity_goal)          # still walking: no timeout
         level, message, values = _level(caps)
         assert values['cmd_vel'] == 'fresh'
@@ -115,7 +117,7 @@ def test_the_epoch_is_the_nominal_time_of_the_first_timer_call(ros_context):
             for k, late in enumerate(lateness):
                 set_time(node, grid0 + k * T_NS + late)
                 node._on_tick(nominal_ns=grid0 + k * T_NS if nominal else None)
-            results[nominal] = (node.late_ticks, node.epoch_ns - grid0, node.max_lateness_ns)
+            results[nominal] = (node.core.late_ticks, node.epoch_ns - grid0, node.core.max_lateness_ns)
         finally:
             node.destroy_node()
     assert results[True][:2] == (0, 0)

@@ -61,7 +61,7 @@ MAX_SAMPLES = 512       # per stream, whatever the rate (the history is also cut
 
 
 @dataclass(frozen=True)
-class EstimatorParams(ParamGroup):
+class EstimateGateParams(ParamGroup):
     """Pairing, selection and gating of the CoM estimates (``estimator.*`` parameters)."""
 
     history: float = param(0.5, 'Estimates kept for pairing and late ticks', 's', 0.01, 10.0,
@@ -112,7 +112,7 @@ class Estimator:
     :param state_timeout: CoM estimates older than this [s] are not used.
     """
 
-    def __init__(self, params: EstimatorParams, com_height: float, gravity: float,
+    def __init__(self, params: EstimateGateParams, com_height: float, gravity: float,
                  state_timeout: float = 0.3):
         self.params = params
         self.state_timeout = state_timeout

@@ -212,6 +212,12 @@ class WalkingMpc:
         self.velocity_goal = goal
         self.stopping = False
 
+    def achievable_goal(self, goal) -> tuple:
+        """The velocity goal (v_x, v_y, w_z) the steps follow for ``goal`` (step limits)."""
+        if self._planner is None:
+            return tuple(goal)
+        return self._planner.achievable_goal(goal)
+
     def update_config(self, config: WalkingConfig) -> None:
         """
         Apply runtime parameter changes (formulation, gains, margins, solver).

@@ -82,6 +82,26 @@ class InputGate:
         if self._on_drop is not None:
             self._on_drop(topic, reason)
 
+    def log(self, events) -> None:
+        """
+        Log a core's events (:class:`walking_mpc.verdicts.Event`) and count its drops.
+
+        An event with a key is logged at most once per ``WARN_PERIOD`` (per key).
+        """
+        for event in events:
+            if event.drop is not None:
+                self.drop(event.drop, event.text)
+                continue
+            if event.key:
+                now, last = time.monotonic(), self._warned.get('event.' + event.key)
+                if last is not None and now - last < WARN_PERIOD:
+                    continue
+                self._warned['event.' + event.key] = now
+            if event.level.name == 'ERROR':     # rclpy: one severity per call site
+                self._logger.error(event.text)
+            else:
+                self._logger.warning(event.text)
+
     def accept(self, topic: str, header, now: int, zero_is_now: bool = False,
                aged: bool = True, future_tolerance: float | None | object = _GATE_DEFAULT,
                framed: bool = True) -> int | None:

@@ -161,12 +161,12 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
         out = {'delay_max_ms': 1e3 * delay_max, 'skip': skip, 'push': push, 'seed': seed,
                'steps': taken, 'fallen': sim.fallen, 'diverged': diverged, 'ticks': ran,
                'skipped': skipped,
-               'skipped_samples': gen.skipped_samples, 'open_loop_ticks': gen.open_loop_ticks,
-               'rejected_estimates': gen.estimator.rejected,
-               'reinitialisations': gen.reinitialisations,
+               'skipped_samples': gen.core.skipped_samples, 'open_loop_ticks': gen.core.open_loop_ticks,
+               'rejected_estimates': gen.core.estimator.rejected,
+               'reinitialisations': gen.core.reinitialisations,
                'max_lateness_ms': 1e-6 * max(lateness, default=0)}
         out['walked'] = bool(taken >= steps and not sim.fallen and not diverged
-                             and gen.reinitialisations == 0)
+                             and gen.core.reinitialisations == 0)
         return out
     finally:
         gen.destroy_node()

@@ -171,6 +171,55 @@ def trajectory_sizes(data: bytes, max_names: int) -> tuple[int, int | None]:
     return n_names, n_points
 
 
+#: Serialized bytes allowed per plan step (a step with a transform, a velocity and an
+#: acceleration and its name takes about 200), plus a fixed allowance for the header.
+PLAN_BYTES_PER_STEP, PLAN_BYTES_FIXED = 1024, 4096
+
+
+def trajectory_from_cdr(data: bytes, max_steps: int) -> MultiDOFJointTrajectory:
+    """
+    Deserialise a footstep plan once its sizes are checked on its CDR bytes.
+
+    :param max_steps: Most entries of ``joint_names`` and ``points``; at most
+        ``PLAN_BYTES_FIXED + PLAN_BYTES_PER_STEP * max_steps`` bytes.
+    :raises PlanError: With the refusal (rule ``size``), before deserialisation when it can.
+    """
+    from rclpy.serialization import deserialize_message
+    max_bytes = PLAN_BYTES_FIXED + PLAN_BYTES_PER_STEP * max_steps
+    try:
+        n_names, n_points = trajectory_sizes(data, max_steps)
+    except PlanError as exc:
+        raise PlanError(f'plan refused (rule size): {exc}', rule='size') from None
+    too_many = [f'{field} has {n} entries > max_plan_steps {max_steps}'
+                for field, n in (('joint_names', n_names), ('points', n_points))
+                if n is not None and n > max_steps]
+    if len(data) > max_bytes:
+        too_many.append(f'{len(data)} bytes serialized > {max_bytes} '
+                        f'({PLAN_BYTES_PER_STEP} per step of max_plan_steps)')
+    if too_many:
+        raise PlanError('plan refused before deserialisation (rule size): '
+                        + '; '.join(too_many), rule='size')
+    try:
+        msg = deserialize_message(data, MultiDOFJointTrajectory)
+    except Exception as exc:            # noqa: B902 -- rclpy's errors are not typed
+        raise PlanError(f'plan refused (rule size): not a serialized MultiDOFJointTrajectory: '
+                        f'{type(exc).__name__}: {exc}', rule='size') from None
+    return msg
+
+
+def check_trajectory_size(msg: MultiDOFJointTrajectory, max_steps: int) -> None:
+    """
+    Refuse a plan message with more than ``max_steps`` names or points.
+
+    :raises PlanError: With the refusal (rule ``size``).
+    """
+    too_many = [f'{field} has {n} entries > max_plan_steps {max_steps}'
+                for field, n in (('joint_names', len(msg.joint_names)),
+                                 ('points', len(msg.points))) if n > max_steps]
+    if too_many:
+        raise PlanError('plan refused (rule size): ' + '; '.join(too_many), rule='size')
+
+
 def plan_from_msg(msg: MultiDOFJointTrajectory, gait: GaitParams,
                   now_ns: int | None = None, sampling_period: float | None = None
                   ) -> FootstepPlan:
