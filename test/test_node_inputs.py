@@ -117,7 +117,8 @@ def test_the_epoch_is_the_nominal_time_of_the_first_timer_call(ros_context):
             for k, late in enumerate(lateness):
                 set_time(node, grid0 + k * T_NS + late)
                 node._on_tick(nominal_ns=grid0 + k * T_NS if nominal else None)
-            results[nominal] = (node.core.late_ticks, node.epoch_ns - grid0, node.core.max_lateness_ns)
+            results[nominal] = (node.core.late_ticks, node.epoch_ns - grid0,
+                                node.core.max_lateness_ns)
         finally:
             node.destroy_node()
     assert results[True][:2] == (0, 0)
