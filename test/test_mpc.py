@@ -6,6 +6,8 @@ WalkingMpc checked against independent computations.
 * the Section V-E exact-penalty bound predicts when the feet move;
 * the divergence flag agrees with scipy's hull of the window's feet.
 """
+import dataclasses
+
 import numpy as np
 import pytest
 
@@ -136,3 +138,16 @@ def test_steady_ff_rows_give_the_plans_of_rows_rebuilt_every_tick(ff_mode):
     for ident, f in kept:
         shared.setdefault(ident, set()).add(f)
     assert any(len(fs) > 1 for fs in shared.values())   # one A served several F-F ticks
+
+
+def test_the_formulation_names_are_listed_once_and_each_is_made():
+    """params.FORMULATIONS is the one registry: every name builds that formulation, no other."""
+    from walking_mpc.params import FORMULATIONS
+    from walking_mpc.qp.formulations import make_formulation
+    for name in FORMULATIONS:
+        config = WalkingConfig()
+        config = dataclasses.replace(config, mpc=dataclasses.replace(config.mpc,
+                                                                     formulation=name))
+        assert WalkingMpc(config).formulation.name == name
+    with pytest.raises(ValueError, match='not one of'):
+        make_formulation('l3', None, WalkingConfig())

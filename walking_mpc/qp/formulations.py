@@ -14,15 +14,17 @@ The LMPC formulations: each one builds its QP from a window and decodes the solu
   variable step) and, for linf, w; constraints D [I -T] [Z; dV] + d >= 0 (rows (9), (12)),
   safety zones (13), and dV >= 0 (20) or -w 1 <= dV <= w 1 (21).
 
-A new formulation is one class with ``build``, ``decode`` and ``jerk_variable`` registered in
-:data:`FORMULATIONS`. Symbols are listed in :mod:`walking_mpc.qp.objective`.
+A new formulation is one class with ``build``, ``decode`` and ``jerk_variable``, its name
+added to :data:`walking_mpc.params.FORMULATIONS` (the one list of names, which configurations
+are validated against) and made by :func:`make_formulation`. Symbols are listed in
+:mod:`walking_mpc.qp.objective`.
 """
 from __future__ import annotations
 
 import numpy as np
 
 from ..memo import Memo
-from ..params import WalkingConfig
+from ..params import FORMULATIONS, WalkingConfig
 from ..supports import rectangles
 from ..window import SINGLE, Window
 from .objective import LmpcObjective
@@ -367,21 +369,21 @@ class FootAdaptation(Formulation):
         return Affine(M, m)
 
 
-FORMULATIONS = {
-    'bounded': Bounded,
-    'jerk': Jerk,
-    'l2': lambda objective, config, cache=None: FootAdaptation(objective, config, 'l2', cache),
-    'l1': lambda objective, config, cache=None: FootAdaptation(objective, config, 'l1', cache),
-    'linf': lambda objective, config, cache=None: FootAdaptation(objective, config, 'linf',
-                                                                 cache),
-}
-
-
 def make_formulation(name: str, objective: LmpcObjective, config: WalkingConfig,
                      cache: RowCache | None = None) -> Formulation:
-    """Create the formulation ``name`` (one of :data:`FORMULATIONS`) on the MPC's ``cache``."""
-    return FORMULATIONS[name](objective, config, cache)
+    """
+    Create the formulation ``name`` on the MPC's ``cache``.
+
+    :param name: One of :data:`walking_mpc.params.FORMULATIONS`, the one list of the names
+        (each class carries its own: ``Bounded.name``, ``Jerk.name``, ``FootAdaptation.NORMS``).
+    :raises ValueError: For another name.
+    """
+    if name in FootAdaptation.NORMS:
+        return FootAdaptation(objective, config, name, cache)
+    for cls in (Bounded, Jerk):
+        if name == cls.name:
+            return cls(objective, config, cache)
+    raise ValueError(f'formulation {name!r} is not one of {FORMULATIONS}')
 
 
-__all__ = ['Formulation', 'Bounded', 'Jerk', 'FootAdaptation', 'FORMULATIONS',
-           'make_formulation']
+__all__ = ['Formulation', 'Bounded', 'Jerk', 'FootAdaptation', 'make_formulation']
