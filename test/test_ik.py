@@ -16,7 +16,7 @@ import quadprog
 
 from walking_mpc.exceptions import StateError
 from walking_mpc.geometry import signed_distance
-from walking_mpc.ik.demo import run_mpc_walk, run_walk, walk_figures
+from walking_mpc.tools.ik_demo import run_mpc_walk, run_walk, walk_figures
 from walking_mpc.ik.model import load_robot
 from walking_mpc.ik.solver import (compute_task_jacobians, IkParams, IkTargets,
                                    STATUS_CONVERGED, STATUS_LIMITED, WholeBodyIk)
@@ -448,7 +448,7 @@ def test_core_ik_does_not_import_rclpy():
     import subprocess
     import sys
     code = ('import sys, walking_mpc.ik.model, walking_mpc.ik.solver, walking_mpc.ik.swing, '
-            'walking_mpc.ik.zmp, walking_mpc.ik.com_plan, walking_mpc.ik.demo; '
+            'walking_mpc.ik.zmp, walking_mpc.ik.com_plan, walking_mpc.tools.ik_demo; '
             'assert "rclpy" not in sys.modules')
     subprocess.run([sys.executable, '-c', code], check=True)
 

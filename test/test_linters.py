@@ -56,7 +56,7 @@ def test_core_module_list_is_walked_from_the_package():
     core = core_modules()
     assert {'walking_mpc', 'walking_mpc.lipm', 'walking_mpc.mpc', 'walking_mpc.qp.objective',
             'walking_mpc.qp.solvers', 'walking_mpc.geometry', 'walking_mpc.ik.com_plan',
-            'walking_mpc.ik.demo', 'walking_mpc.physics.walk', 'walking_mpc.cli'} <= set(core)
+            'walking_mpc.generator', 'walking_mpc.physics.walk', 'walking_mpc.cli'} <= set(core)
     assert not [m for m in core if m.startswith(ROS_LAYERS)]
     every = package_modules()
     assert 'walking_mpc.nodes.ros_params' in every and 'walking_mpc.tools.recorder' in every

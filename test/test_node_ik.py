@@ -21,7 +21,9 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectory
 
 from walking_mpc.ik.model import load_robot
 from walking_mpc.ik.solver import WholeBodyIk
-from walking_mpc.nodes.ik import com_plan_from_msg, steps_from_msg, WholeBodyIkNode
+from walking_mpc.nodes.ik import WholeBodyIkNode
+from walking_mpc.nodes.msgs.com import com_plan_from_msg
+from walking_mpc.nodes.msgs.footsteps import steps_from_msg
 
 COM_HEIGHT = 0.26
 

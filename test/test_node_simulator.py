@@ -219,7 +219,7 @@ def test_plan_arriving_after_its_stamp_applies_from_its_stamp(harness):
 
 def test_splice_plans_is_piecewise():
     """Old jerk before the new stamp (zero past the old end), new jerk from the stamp on."""
-    from walking_mpc.plant import JerkPlan, splice_plans
+    from walking_mpc.lipm_plant import JerkPlan, splice_plans
     ns = 1_000_000_000
     old = JerkPlan(np.array([0, ns, 2 * ns]), np.array([[1.0, 2.0], [3.0, 4.0]]), 0)
     new = JerkPlan(np.array([3 * ns, 4 * ns]), np.array([[5.0, 6.0]]), int(2.5 * ns))
@@ -528,7 +528,7 @@ def test_stale_plan_safe_stop_is_reported_and_leaves_the_plant_standing(ros_cont
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.parameter import Parameter
     from walking_mpc.safe_stop import stop_plan
-    from walking_mpc.plant import advance as plant_advance
+    from walking_mpc.lipm_plant import advance as plant_advance
     h = Harness(ros_context, executor, [Parameter('plan_timeout', value=0.5)])
     diags = []
     h.driver.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 50)

@@ -15,7 +15,7 @@ import numpy as np
 import pytest
 
 from helpers.core import C_Z, G
-from walking_mpc.plant import Disturbance, JerkPlan, LipmPlant
+from walking_mpc.lipm_plant import Disturbance, JerkPlan, LipmPlant
 
 NS = 1_000_000_000
 T0 = 100 * NS

@@ -15,7 +15,7 @@ import pytest
 from helpers.core import C_Z, G
 from walking_mpc.mpc import WalkingMpc
 from walking_mpc.params import load_config
-from walking_mpc.plant import JerkPlan, LipmPlant, advance
+from walking_mpc.lipm_plant import JerkPlan, LipmPlant, advance
 from walking_mpc.safe_stop import project_to_hull, stop_plan, stop_soles, support_polygon
 
 NS = 1_000_000_000

@@ -211,7 +211,7 @@ class Generator:
         return sum(1 for s in self.last_result.plan.footsteps if not s.landed)
 
     def plan_refusal(self, now: int) -> str | None:
-        """The reason to refuse a footstep plan arriving at ``now`` (None: accept it)."""
+        """Give the reason to refuse a footstep plan arriving at ``now`` (None: accept it)."""
         return self.commands.plan_refusal(now)
 
     def set_plan(self, plan: FootstepPlan) -> None:
@@ -303,7 +303,7 @@ class Generator:
         self.restart(why)
 
     def _solve(self, state: np.ndarray | None, k: int, replace: bool) -> MpcResult:
-        """The three levels: the state given, else open loop, else the stand-still plan."""
+        """Solve in three levels: the state given, else open loop, else the stand-still plan."""
         try:
             return self.mpc.step(state, tick=k, replace=replace)
         except StateError as exc:
@@ -452,7 +452,7 @@ class Generator:
     # ------------------------------------------------------------------ diagnostics
     def diagnosis(self, now: int, tick: Tick, degraded: str = '') -> Diagnosis:
         """
-        The /diagnostics level, message and values of a tick (module docstring, policy 4).
+        Give the /diagnostics level, message and values of a tick (module docstring, policy 4).
 
         :param degraded: A degraded mode of the caller (appended, WARN), '' when none.
         """
@@ -480,7 +480,7 @@ class Generator:
         return Diagnosis(level, message, self._values(plan, rep, notices))
 
     def _level(self, formulation: str, rep) -> tuple[Level, str]:
-        """The level and message of the tick's own decisions (highest first)."""
+        """Give the level and message of the tick's own decisions (highest first)."""
         source = self.state.kind
         if self.implausible:
             tail = '' if self._nothing_published else '; stand-still plan published'

@@ -213,7 +213,7 @@ class WalkingMpc:
         self.stopping = False
 
     def achievable_goal(self, goal) -> tuple:
-        """The velocity goal (v_x, v_y, w_z) the steps follow for ``goal`` (step limits)."""
+        """Clamp a velocity goal (v_x, v_y, w_z) to what the step limits let the steps follow."""
         if self._planner is None:
             return tuple(goal)
         return self._planner.achievable_goal(goal)

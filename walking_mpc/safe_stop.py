@@ -103,7 +103,7 @@ def stop_plan(state: np.ndarray, t_ns: int, com_height: float, gravity: float,
     :param support: (k, 2) vertices of the support polygon (:func:`support_polygon` of the
         stance foot and the swing target), or None (hold the capture point where it is).
     :param params: Gains and lengths.
-    :return: A :class:`walking_mpc.plant.JerkPlan` of ``duration / step`` pieces.
+    :return: A :class:`walking_mpc.lipm_plant.JerkPlan` of ``duration / step`` pieces.
     """
     w = omega(com_height, gravity)
     k = params.zmp_gain

@@ -23,7 +23,7 @@ from .footsteps import FootstepPlan, straight_plan
 from .lipm import zmp_from_state
 from .mpc import WalkingMpc
 from .params import WalkingConfig
-from .plant import advance, Disturbance, JerkPlan
+from .lipm_plant import advance, Disturbance, JerkPlan
 
 
 INITIAL_FEET = 2      # timeline steps 0 and 1: the stance feet at the start, down before t = 0

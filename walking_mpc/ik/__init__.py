@@ -10,7 +10,9 @@ Whole-body inverse kinematics for walking: robot models, swing feet, the IK QP, 
 - :mod:`.solver`: :class:`WholeBodyIk`, a Gauss-Newton IK whose steps are ProxQP box QPs;
   :mod:`.tasks` linearises its tasks, :mod:`.box_qp` builds and polishes its box QP.
 - :mod:`.zmp`: multibody ZMP (RNEA or centroidal), LIPM comparison, support polygons.
-- :mod:`.demo`: a 10-step walk with a push and its figures (``python3 -m walking_mpc.ik.demo``).
+
+The 10-step walk with a push and its figures is a tool: :mod:`walking_mpc.tools.ik_demo`
+(``python3 -m walking_mpc.tools.ik_demo``).
 """
 from .com_plan import CubicComPlan
 from .model import load_robot, RobotModel, ROBOTS

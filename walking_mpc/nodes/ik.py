@@ -159,12 +159,6 @@ def split_values(values: dict[str, Any]) -> tuple[IkNodeParams, IkParams]:
     return node, ik
 
 
-#: Former homes of the readers (now :mod:`walking_mpc.nodes.msgs`), kept for importers.
-com_plan_from_msg = com_msgs.com_plan_from_msg
-steps_from_msg = footstep_msgs.steps_from_msg
-sole_poses_from_msg = footstep_msgs.sole_poses_from_msg
-
-
 class WholeBodyIkNode(Node):
     """Whole-body IK in the loop: CoM plan and footsteps in, joint targets out."""
 

@@ -3,7 +3,7 @@
 """
 ROS 2 node ``lipm_simulator``: closes the walking loop on the LIPM, without a robot.
 
-Plant: :class:`walking_mpc.plant.LipmPlant` (the maths, no ROS); per axis the state
+Plant: :class:`walking_mpc.lipm_plant.LipmPlant` (the maths, no ROS); per axis the state
 (c, c', c'') of eq. (1), integrated exactly with the piecewise-constant jerk of the latest
 plan. The node gates the inputs (:class:`~walking_mpc.nodes.input_gate.InputGate`), reads them
 (:mod:`walking_mpc.nodes.msgs.com`), calls the plant once per callback and publishes.
@@ -12,7 +12,7 @@ Input ``com_trajectory`` (trajectory_msgs/MultiDOFJointTrajectory, joint ``com``
 ``frame_id``): point j at ``header.stamp + time_from_start_j`` holds the planned CoM position,
 velocity and acceleration a_j; on [t_j, t_{j+1}) the jerk is (a_{j+1} - a_j) / (t_{j+1} - t_j).
 A new plan applies from its ``header.stamp`` on: before that stamp the previous plan's jerk
-still acts (:func:`walking_mpc.plant.splice_plans`), so a plan stamped between two ticks does
+still acts (:func:`walking_mpc.lipm_plant.splice_plans`), so a plan stamped between two ticks does
 not zero the jerk of the stretch from the last tick to the stamp. Outside the (spliced) plan
 the jerk is zero. A plan that arrives after the simulator has already integrated past its stamp
 (the generator's computation and the delivery take a few milliseconds, more than a 10 ms tick
@@ -55,7 +55,7 @@ Falls: when the capture point xi = c + c'/omega is more than ``fall_distance`` f
 z = c - c_z / g c'' (the LIPM diverges from there: xi' = omega (xi - z), and no ZMP inside the
 feet brings it back), the robot has fallen: the integration stops, the fall is logged once,
 ``/diagnostics`` says ERROR, and the node keeps publishing the state it fell in. The plant
-(:meth:`walking_mpc.plant.LipmPlant.check_fall`) then ignores every plan and push (counted in
+(:meth:`walking_mpc.lipm_plant.LipmPlant.check_fall`) then ignores every plan and push (counted in
 ``ignored_while_fallen``): nothing is replayed past the fall. A message on ``reset``
 (std_msgs/Empty) restarts it standing at rest at ``initial_com``.
 """
@@ -88,13 +88,8 @@ from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WAR
 from walking_mpc.nodes.msgs.footsteps import quaternion_to_yaw
 from walking_mpc.nodes.msgs.time import duration_to_ns, seconds_to_ns
 from walking_mpc.params import ParamGroup, param, WalkingConfig
-from walking_mpc.plant import (advance, capture_point_distance, Disturbance,  # noqa: F401
-                               JerkPlan, LipmPlant, splice_plans)
+from walking_mpc.lipm_plant import Disturbance, JerkPlan, LipmPlant
 from walking_mpc.safe_stop import stop_soles, support_polygon
-
-#: Former names, kept for importers: the plant is :mod:`walking_mpc.plant`, the reader
-#: :func:`walking_mpc.nodes.msgs.com.jerk_plan_from_msg`.
-plan_from_msg = com_msgs.jerk_plan_from_msg
 
 NODE_NAME = 'lipm_simulator'
 HISTORY_DURATION = 1.0  # [s] past tick states kept to apply a plan stamped before the last tick

@@ -437,7 +437,7 @@ def bench_node(formulation: str = 'bounded', ticks: int = 200, log=print,
 def bench_ik(steps: int = 3, log=print) -> dict:
     """Wall time of ``WholeBodyIk.solve`` per 100 Hz tick along a short walk with a push."""
     try:
-        from walking_mpc.ik.demo import run_walk
+        from walking_mpc.tools.ik_demo import run_walk
     except ImportError as exc:
         return {'available': False, 'reason': str(exc)}
     walk = run_walk(n_steps=steps, push_time=1.55, settle=0.2)

@@ -33,7 +33,7 @@ from rclpy.serialization import deserialize_message
 from trajectory_msgs.msg import MultiDOFJointTrajectory, MultiDOFJointTrajectoryPoint
 
 from walking_mpc.exceptions import StateError, WalkingMpcError
-from walking_mpc.plant import JerkPlan
+from walking_mpc.lipm_plant import JerkPlan
 
 from .serialized import SerializedImage
 from .time import duration_to_ns, fill_stamp, NS, seconds_to_ns, stamp_to_ns

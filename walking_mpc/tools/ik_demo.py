@@ -19,7 +19,7 @@ plan and checked against the support polygon of the NAO foot rectangle.
 
 Both walks share one loop (:func:`_walk`) over a CoM source: the least-squares plan above
 (:func:`run_walk`) or the MPC on a LIPM plant (:func:`run_mpc_walk`). Run
-``python3 -m walking_mpc.ik.demo`` to print the figures.
+``python3 -m walking_mpc.tools.ik_demo`` to print the figures.
 """
 from __future__ import annotations
 
@@ -28,15 +28,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..exceptions import StateError
-from ..footsteps import straight_plan
-from ..geometry import mean_angle, signed_distance
-from ..lipm import build_preview, integrate
-from ..params import LipmParams, WalkingConfig
-from .model import load_robot
-from .solver import IkParams, WholeBodyIk
-from .swing import SoleScheduler, StepTarget, xyzyaw_to_pose
-from .zmp import compare_zmp, lipm_zmp, multibody_zmp, support_polygon
+from walking_mpc.exceptions import StateError
+from walking_mpc.footsteps import straight_plan
+from walking_mpc.geometry import mean_angle, signed_distance
+from walking_mpc.lipm import build_preview, integrate
+from walking_mpc.params import LipmParams, WalkingConfig
+from walking_mpc.ik.model import load_robot
+from walking_mpc.ik.solver import IkParams, WholeBodyIk
+from walking_mpc.ik.swing import SoleScheduler, StepTarget, xyzyaw_to_pose
+from walking_mpc.ik.zmp import compare_zmp, lipm_zmp, multibody_zmp, support_polygon
 
 
 @dataclass
@@ -179,7 +179,7 @@ class _MpcCom:
     def __init__(self, config: WalkingConfig, n_steps: int, step_length: float,
                  push_time: float | None, push_acceleration, push_duration: float,
                  settle: float, dt: float, sched: SoleScheduler):
-        from ..mpc import WalkingMpc
+        from walking_mpc.mpc import WalkingMpc
         plan = straight_plan(n_steps, step_length, config.gait)
         self.mpc = WalkingMpc(config, plan)
         self.ratio = int(round(config.mpc.sampling_period / dt))
