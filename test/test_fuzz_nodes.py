@@ -365,7 +365,7 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
         sim._on_tick()
         sim._on_com_trajectory(com_trajectory(now_ns(sim)))
         assert sim.dropped['com_trajectory'] == 0
-        plan = sim._plan
+        plan = sim.plant.plan
 
         def body(case):
             kind, j, value = case
@@ -375,13 +375,13 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
             if kind == 'one':   # the simulator needs 2 points (one is refused too)
                 pass
             assert sim.dropped['com_trajectory'] == count + 1, case
-            assert sim._plan is plan
+            assert sim.plant.plan is plan
             assert np.all(np.isfinite(sim.state))
 
         cases = st.tuples(st.sampled_from(TRAJ_KINDS), st.integers(0, 20), NON_FINITE)
         n = run_examples(cases, body)
         assert sim.dropped['com_trajectory'] == n
-        pushes = list(sim._pushes)
+        pushes = list(sim.plant.pushes)
 
         def push_body(case):
             kind, value = case
@@ -396,7 +396,7 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
             sim._on_push(msg)
             sim._on_tick()
             assert sim.dropped['push'] == count + 1
-            assert sim._pushes == pushes or len(sim._pushes) <= len(pushes)
+            assert sim.plant.pushes == pushes or len(sim.plant.pushes) <= len(pushes)
             assert np.all(np.isfinite(sim.state))
 
         m = run_examples(st.tuples(st.sampled_from(['x', 'y', 'z', 'frame']), NON_FINITE),
@@ -404,13 +404,13 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
         assert sim.dropped['push'] == m
         # good messages are used
         sim._on_com_trajectory(com_trajectory(now_ns(sim), jerk=(0.2, 0.1)))
-        assert sim._plan is not plan and sim.dropped['com_trajectory'] == n
+        assert sim.plant.plan is not plan and sim.dropped['com_trajectory'] == n
         good = WrenchStamped()
         good.header.frame_id = 'world'
         good.header.stamp = stamp(now_ns(sim))
         good.wrench.force.x = 1.0
         sim._on_push(good)
-        assert len(sim._pushes) == 1 + len([p for p in sim._pushes[:-1]])
+        assert len(sim.plant.pushes) == 1 + len([p for p in sim.plant.pushes[:-1]])
         assert sim.dropped['push'] == m
         sim._on_tick()
         assert sim.outputs['com_state'].count > 0 and np.all(np.isfinite(sim.state))
@@ -481,7 +481,7 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
         node._on_tick()
         assert node.dropped == {'com_trajectory': 0, 'footsteps/actual': 0}
         assert node.outputs['joint_targets'].count == 1
-        plan, steps = node._com_plan, list(node.scheduler.steps)
+        plan, steps = node.com_plan, list(node.scheduler.steps)
 
         def com_body(case):
             kind, j, value = case
@@ -491,7 +491,7 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
             # a single point is a valid constant plan for the IK node
             assert node.dropped['com_trajectory'] == count + (kind != 'one'), case
             if kind != 'one':
-                assert node._com_plan is plan
+                assert node.com_plan is plan
             assert node.failures == 0
             assert np.all(np.isfinite(node.outputs['joint_targets'].last.position))
 
@@ -512,7 +512,7 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
         assert node.dropped == {'com_trajectory': n, 'footsteps/actual': m}
         # good messages are used
         node._on_com_trajectory(com_trajectory(now_ns(node), n=20, jerk=(0.05, 0.0)))
-        assert node._com_plan is not plan
+        assert node.com_plan is not plan
         node._on_footsteps(ik_steps(t0=now_ns(node) / NS))
         assert node.scheduler.steps != steps
         published = node.outputs['joint_targets'].count

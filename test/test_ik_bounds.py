@@ -131,9 +131,9 @@ def test_implausible_com_trajectory_dropped_and_ik_keeps_publishing(node, kwargs
     node._on_com_trajectory(_com_msg())
     node._on_footsteps(steps_msg(STANDING))
     node._on_tick()
-    plan = node._com_plan
+    plan = node.com_plan
     node._on_com_trajectory(_com_msg(**kwargs))
-    assert node.dropped['com_trajectory'] == 1 and node._com_plan is plan
+    assert node.dropped['com_trajectory'] == 1 and node.com_plan is plan
     for _ in range(3):
         node._on_tick()
     assert len(published) == 4 and node.failures == 0

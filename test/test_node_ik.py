@@ -166,7 +166,7 @@ def test_bad_com_trajectory_dropped(node, label, mutate):
     mutate(msg)
     node._on_com_trajectory(msg)
     assert node.dropped['com_trajectory'] == 1
-    assert node._com_plan is None
+    assert node.com_plan is None
 
 
 @pytest.mark.parametrize('label, mutate', BAD_STEPS, ids=[b[0] for b in BAD_STEPS])
@@ -253,7 +253,7 @@ def test_wiring_publishes_joint_targets_at_control_rate(ros_context, executor, s
         steps = steps_msg(STANDING, stamp=now)
 
         def inputs_arrived():
-            if node._com_plan is None or not node._have_steps:
+            if node.com_plan is None or not node._have_steps:
                 com_pub.publish(com)
                 steps_pub.publish(steps)
                 return False
@@ -461,7 +461,7 @@ def test_stale_plan_safe_stop_and_a_stall_caught_up_from_rest(ros_context):
         for k in range(1, 200):
             set_time(n, t0 + 7 * 10 ** 8 + k * 10 ** 7)
             n._on_tick()
-        com = n._com_plan.sample(1000.7 + 1.99)
+        com = n.com_plan.sample(1000.7 + 1.99)
         assert np.max(np.abs(com.velocity)) < 1e-3
         feet = support_polygon([(0.0, 0.05, 0.0), (0.0, -0.05, 0.0)])
         assert signed_distance(com.position[:2], feet) > 0.0       # over the feet

@@ -147,7 +147,7 @@ def harness(ros_context, executor):
 def test_constant_jerk_matches_closed_form(harness):
     jerk = np.array([0.8, -0.4])
     harness.plan_pub.publish(make_plan(T0, jerk))
-    assert spin_until(harness.executor, lambda: harness.sim._plan is not None, 5.0)
+    assert spin_until(harness.executor, lambda: harness.sim.plant.plan is not None, 5.0)
     for k in range(1, 13):
         t = T0 + 0.05 * k
         msg = harness.set_clock(t)
@@ -175,11 +175,11 @@ def test_plan_between_ticks_keeps_old_jerk_until_its_stamp(harness):
     j_old, j_new = np.array([0.8, -0.4]), np.array([-1.5, 2.0])
     t_new = T0 + 0.07                   # between the ticks at T0 + 0.05 and T0 + 0.1
     harness.plan_pub.publish(make_plan(T0, j_old))
-    assert spin_until(harness.executor, lambda: harness.sim._plan is not None, 5.0)
+    assert spin_until(harness.executor, lambda: harness.sim.plant.plan is not None, 5.0)
     harness.set_clock(T0 + 0.05)
-    old_plan = harness.sim._plan
+    old_plan = harness.sim.plant.plan
     harness.plan_pub.publish(make_plan(t_new, j_new))
-    assert spin_until(harness.executor, lambda: harness.sim._plan is not old_plan, 5.0)
+    assert spin_until(harness.executor, lambda: harness.sim.plant.plan is not old_plan, 5.0)
     msg = harness.set_clock(T0 + 0.1)
     # Independent closed form: constant j_old on [T0, t_new], then constant j_new.
     p, v, a = closed_form(INITIAL, (0, 0), (0, 0), j_old, t_new - T0)
@@ -201,12 +201,12 @@ def test_plan_arriving_after_its_stamp_applies_from_its_stamp(harness):
     j_old, j_new = np.array([0.8, -0.4]), np.array([-1.5, 2.0])
     t_new = T0 + 0.07                   # between the ticks at T0 + 0.05 and T0 + 0.1
     harness.plan_pub.publish(make_plan(T0, j_old))
-    assert spin_until(harness.executor, lambda: harness.sim._plan is not None, 5.0)
+    assert spin_until(harness.executor, lambda: harness.sim.plant.plan is not None, 5.0)
     harness.set_clock(T0 + 0.05)
     harness.set_clock(T0 + 0.1)         # integrated past t_new with j_old
-    old_plan = harness.sim._plan
+    old_plan = harness.sim.plant.plan
     harness.plan_pub.publish(make_plan(t_new, j_new))
-    assert spin_until(harness.executor, lambda: harness.sim._plan is not old_plan, 5.0)
+    assert spin_until(harness.executor, lambda: harness.sim.plant.plan is not old_plan, 5.0)
     assert harness.sim.replayed_plans == 1
     msg = harness.set_clock(T0 + 0.15)
     p, v, a = closed_form(INITIAL, (0, 0), (0, 0), j_old, t_new - T0)
@@ -235,7 +235,7 @@ def test_push_changes_velocity_by_impulse(harness):
     force = np.array([2.0, -1.0])
     duration = 0.1          # the default push_duration
     harness.push_pub.publish(make_push(T0, force))
-    assert spin_until(harness.executor, lambda: len(harness.sim._pushes) == 1, 5.0)
+    assert spin_until(harness.executor, lambda: len(harness.sim.plant.pushes) == 1, 5.0)
     for k in range(1, 5):
         msg = harness.set_clock(T0 + 0.05 * k)
     lin = msg.twist.twist.linear
@@ -270,7 +270,7 @@ def test_bad_inputs_dropped_and_node_keeps_publishing(harness):
     harness.push_pub.publish(make_push(T0, (1.0, 0.0), frame='base_link'))
     assert spin_until(harness.executor, lambda: harness.sim.dropped == {
         'com_trajectory': len(bad), 'push': 2, 'footsteps/actual': 0}, 5.0), harness.sim.dropped
-    assert harness.sim._plan is None and not harness.sim._pushes
+    assert harness.sim.plant.plan is None and not harness.sim.plant.pushes
     n_before = len(harness.states)
     for k in range(1, 4):
         msg = harness.set_clock(T0 + 0.05 * k)
@@ -357,7 +357,7 @@ def test_fall_stops_the_integration_reports_error_and_reset_restarts(harness):
     force = np.array([0.0, 40.0])
     harness.sim.set_parameters([Parameter('push_duration', value=0.3)])
     harness.push_pub.publish(make_push(T0, force))
-    assert spin_until(harness.executor, lambda: len(harness.sim._pushes) == 1, 5.0)
+    assert spin_until(harness.executor, lambda: len(harness.sim.plant.pushes) == 1, 5.0)
     omega = math.sqrt(G / C_Z)
     # independent: without a plan c'' = 0, so the ZMP is the CoM and xi - z = c' / omega,
     # with c' = F / m t under the push
@@ -422,7 +422,7 @@ def test_implausible_push_refused_with_reason(harness, msg, reason):
     sim = harness.sim
     harness.push_pub.publish(msg())
     assert spin_until(harness.executor, lambda: sim.dropped['push'] == 1, 5.0)
-    assert not sim._pushes
+    assert not sim.plant.pushes
     # the reason reaches the log and the diagnostics; the parser says it on its own
     assert reason in sim.inputs.reasons['push'], sim.inputs.reasons['push']
     from walking_mpc.exceptions import StateError
@@ -438,9 +438,9 @@ def test_implausible_push_refused_with_reason(harness, msg, reason):
 def test_push_at_the_bounds_is_accepted_and_applied(harness):
     force = np.array([100.0, 0.0])                # exactly push_max_force
     harness.push_pub.publish(make_wrench(T0 + 2.0, force=(100.0, 0.0, 0.0)))   # at tolerance
-    assert spin_until(harness.executor, lambda: len(harness.sim._pushes) == 1, 5.0)
+    assert spin_until(harness.executor, lambda: len(harness.sim.plant.pushes) == 1, 5.0)
     assert harness.sim.dropped['push'] == 0
-    start, end, acc = harness.sim._pushes[0]
+    start, end, acc = harness.sim.plant.pushes[0]
     assert start == int(round((T0 + 2.0) * 1e9)) and end - start == int(0.1 * 1e9)
     np.testing.assert_allclose(acc, force / MASS)
 
@@ -453,14 +453,14 @@ def test_pending_pushes_are_bounded_and_expire(ros_context, executor):
         for k in range(8):                            # pending: stamped 1 s ahead
             harness.push_pub.publish(make_wrench(T0 + 1.0 + 0.01 * k))
             assert spin_until(harness.executor,
-                              lambda: len(sim._pushes) + sim.dropped['push'] == k + 1, 5.0)
-        assert len(sim._pushes) == 5 and sim.dropped['push'] == 3
+                              lambda: len(sim.plant.pushes) + sim.dropped['push'] == k + 1, 5.0)
+        assert len(sim.plant.pushes) == 5 and sim.dropped['push'] == 3
         # they act, end at T0 + 1.17 at the latest and are forgotten HISTORY_DURATION later
         for k in range(1, 50):
             harness.set_clock(T0 + 0.05 * k)
-        assert not sim._pushes
+        assert not sim.plant.pushes
         harness.push_pub.publish(make_wrench(T0 + 2.5))  # room again
-        assert spin_until(harness.executor, lambda: len(sim._pushes) == 1, 5.0)
+        assert spin_until(harness.executor, lambda: len(sim.plant.pushes) == 1, 5.0)
         assert sim.dropped['push'] == 3
     finally:
         harness.close()
@@ -535,7 +535,7 @@ def test_stale_plan_safe_stop_is_reported_and_leaves_the_plant_standing(ros_cont
     try:
         jerk = np.array([0.8, -0.4])
         h.plan_pub.publish(make_plan(T0, jerk))
-        assert spin_until(h.executor, lambda: h.sim._plan is not None, 5.0)
+        assert spin_until(h.executor, lambda: h.sim.plant.plan is not None, 5.0)
         for k in range(1, 41):
             h.set_clock(T0 + 0.05 * k)
         assert h.sim.plant.stopping and h.sim.plant.stop_ns == int(round((T0 + 0.5) * 1e9))

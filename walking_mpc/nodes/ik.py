@@ -227,6 +227,11 @@ class WholeBodyIkNode(Node):
         self._timer = self.create_timer(self.dt, self._on_tick)
 
     @property
+    def com_plan(self) -> CubicComPlan | None:
+        """The CoM plan in force (None before the first ``com_trajectory``; a test seam)."""
+        return self._com_plan
+
+    @property
     def dropped(self) -> dict[str, int]:
         """Dropped messages of the walking inputs (``com_trajectory``, ``footsteps/actual``)."""
         return self.inputs.dropped

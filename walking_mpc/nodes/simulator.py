@@ -88,7 +88,7 @@ from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WAR
 from walking_mpc.nodes.msgs.footsteps import quaternion_to_yaw
 from walking_mpc.nodes.msgs.time import duration_to_ns, seconds_to_ns
 from walking_mpc.params import ParamGroup, param, WalkingConfig
-from walking_mpc.lipm_plant import Disturbance, JerkPlan, LipmPlant
+from walking_mpc.lipm_plant import Disturbance, LipmPlant
 from walking_mpc.safe_stop import stop_soles, support_polygon
 
 NODE_NAME = 'lipm_simulator'
@@ -281,14 +281,6 @@ class LipmSimulator(Node):
     def dropped(self) -> dict[str, int]:
         """Dropped messages per input topic."""
         return self.inputs.dropped
-
-    @property
-    def _plan(self) -> JerkPlan | None:
-        return self.plant.plan
-
-    @property
-    def _pushes(self) -> list:
-        return self.plant.pushes
 
     @property
     def fallen(self) -> bool:
