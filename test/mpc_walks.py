@@ -22,19 +22,19 @@ def walk_windows(cfg, plan, ticks, push=None):
         out.append((mpc, state.copy(), res))
         e = np.array([0.0, push[0] / cfg.lipm.mass]) if push and push[1] <= k < push[2] \
             else None
-        state = integrate(state, res.jerk[0], cfg.mpc.sampling_period, e)
+        state = integrate(state, res.plan.jerk[0], cfg.mpc.sampling_period, e)
     return out
 
 
 def check_window_solution(cfg, mpc, res):
     """Every sample of the predicted ZMP is in its (adapted) support: independent geometry."""
-    win = res.window
+    win = res.plan.window
     d = np.array(cfg.mpc.zmp_bounds)
     ds = d - cfg.mpc.ds_margin
     steps = mpc.timeline.steps
-    pos = {s: win.nominal[s] + res.foot_displacement.get(s, 0.0) for s in win.nominal}
+    pos = {s: win.nominal[s] + res.plan.foot_displacement.get(s, 0.0) for s in win.nominal}
     for j in range(win.N):
-        z = res.zmp[j]
+        z = res.plan.zmp[j]
         a, b = int(win.step_a[j]), int(win.step_b[j])
         if win.ff[j]:
             if cfg.mpc.ff_mode == 'hull':
@@ -50,7 +50,7 @@ def check_window_solution(cfg, mpc, res):
             t = win.theta[j]
             p = (1 - t) * pos[a] + t * pos[b]
             assert in_rectangle(z, *p, steps[a].yaw, ds), (j, z, p)
-    for s in res.foot_displacement:        # safety zones (13)
+    for s in res.plan.foot_displacement:        # safety zones (13)
         prev = s - 1
         lo, hi = safety_zone_box(cfg.gait, steps[prev].side)
         c, sn = math.cos(steps[prev].yaw), math.sin(steps[prev].yaw)

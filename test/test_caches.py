@@ -154,7 +154,7 @@ def run_pair(formulation: str, seed: int, n_ops: int = 90, cached=None) -> float
         push = None
         if rng.random() < 0.2:
             push = rng.normal(0.0, 0.3, 2)           # [m/s^2]: about 1.6 N on NAO
-        state = integrate(res.com[0], res.jerk[0], T, push)
+        state = integrate(res.plan.com[0], res.plan.jerk[0], T, push)
     return worst
 
 
@@ -190,7 +190,7 @@ def test_the_harness_fails_a_phase_table_keyed_without_the_timing():
                 worst = max(worst, _compare(*results, f'tick {k}'))
             except AssertionError:
                 worst = np.inf
-            state = integrate(results[0].com[0], results[0].jerk[0], 0.1)
+            state = integrate(results[0].plan.com[0], results[0].plan.jerk[0], 0.1)
         assert (worst > 1e-3) if caching_mutant else (worst <= TOL), (caching_mutant, worst)
 
 

@@ -155,19 +155,19 @@ def test_footsteps_to_msg_starts_at_stance_feet_and_reads_back(config):
     for _ in range(9):    # step 2 has landed at tick 8 (0.4 s initial DS + 0.4 s SS)
         res = mpc.step(None)
     stamp = 7 * conv.NS
-    origin = stamp - conv.seconds_to_ns(res.time)
-    msg = conv.FootstepsBuffer(use_actual=True).fill(res.footsteps, stamp, origin, 'world')
-    assert msg == oracle.footsteps_to_msg(res.footsteps, stamp, origin, 'world', True)
-    landed = [r.index for r in res.footsteps if r.landed]
+    origin = stamp - conv.seconds_to_ns(res.plan.time)
+    msg = conv.FootstepsBuffer(use_actual=True).fill(res.plan.footsteps, stamp, origin, 'world')
+    assert msg == oracle.footsteps_to_msg(res.plan.footsteps, stamp, origin, 'world', True)
+    landed = [r.index for r in res.plan.footsteps if r.landed]
     first = landed[-1] - 1
-    assert len(msg.points) == len(res.footsteps) - first
-    assert msg.joint_names[0] == conv.SOLE_NAMES[res.footsteps[first].side]
+    assert len(msg.points) == len(res.plan.footsteps) - first
+    assert msg.joint_names[0] == conv.SOLE_NAMES[res.plan.footsteps[first].side]
     p0 = msg.points[0].transforms[0].translation
-    assert (p0.x, p0.y) == pytest.approx(tuple(res.footsteps[first].actual[:2]))
+    assert (p0.x, p0.y) == pytest.approx(tuple(res.plan.footsteps[first].actual[:2]))
     # step 1 of the message is the begin of its double support; later ones the touch-downs
     t = [conv.duration_to_ns(p.time_from_start) * 1e-9 for p in msg.points]
-    assert t[1] == pytest.approx(res.footsteps[first + 1].touchdown_time - res.time)
-    assert t[2] == pytest.approx(res.footsteps[first + 2].touchdown_time - res.time)
+    assert t[1] == pytest.approx(res.plan.footsteps[first + 1].touchdown_time - res.plan.time)
+    assert t[2] == pytest.approx(res.plan.footsteps[first + 2].touchdown_time - res.plan.time)
     # the message is a valid plan connecting to the current feet
     plan = conv.plan_from_msg(msg, config.gait, stamp, config.mpc.sampling_period)
     before = [s.ref.copy() for s in mpc.timeline.steps]
@@ -186,12 +186,13 @@ def test_com_trajectory_read_by_the_plant_gives_the_core_jerks(config):
     mpc.set_velocity_goal(0.05, 0.0, 0.0)
     res = mpc.step(None)
     res = mpc.step(None)
-    msg = conv.ComTrajectoryBuffer(len(res.com)).fill(res.com, 10 * conv.NS, 'world', 0.1, 0.26)
-    assert msg == oracle.com_trajectory_msg(res.com, 10 * conv.NS, 'world', 0.1, 0.26)
+    com = res.plan.com
+    msg = conv.ComTrajectoryBuffer(len(com)).fill(com, 10 * conv.NS, 'world', 0.1, 0.26)
+    assert msg == oracle.com_trajectory_msg(res.plan.com, 10 * conv.NS, 'world', 0.1, 0.26)
     assert len(msg.points) == config.mpc.horizon_steps + 1
     assert msg.points[3].transforms[0].translation.z == 0.26
     jp = conv.jerk_plan_from_msg(msg, 'world')
-    np.testing.assert_allclose(jp.jerks, res.jerk, atol=1e-6)
+    np.testing.assert_allclose(jp.jerks, res.plan.jerk, atol=1e-6)
     np.testing.assert_array_equal(jp.times_ns, 10 * conv.NS + np.arange(16) * 100_000_000)
 
 
@@ -291,13 +292,14 @@ def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
         now = 3 * conv.NS + k * 100_000_000
         T, c_z = (0.1, 0.26) if k < 30 else (0.2, 0.3)     # period and height changes apply
         frame = 'world' if k < 35 else 'odom'
-        origin = now - conv.seconds_to_ns(res.time)
-        assert preview.fill(res.zmp, now, frame, T) == oracle.path_msg(res.zmp, now, frame, T)
-        assert (trajectory.fill(res.com, now, frame, T, c_z)
-                == oracle.com_trajectory_msg(res.com, now, frame, T, c_z))
+        origin = now - conv.seconds_to_ns(res.plan.time)
+        zmp = res.plan.zmp
+        assert preview.fill(zmp, now, frame, T) == oracle.path_msg(zmp, now, frame, T)
+        assert (trajectory.fill(res.plan.com, now, frame, T, c_z)
+                == oracle.com_trajectory_msg(res.plan.com, now, frame, T, c_z))
         for buf, use_actual in ((ref, False), (actual, True)):
-            assert (buf.fill(res.footsteps, now, origin, frame)
-                    == oracle.footsteps_to_msg(res.footsteps, now, origin, frame, use_actual))
+            assert (buf.fill(res.plan.footsteps, now, origin, frame)
+                    == oracle.footsteps_to_msg(res.plan.footsteps, now, origin, frame, use_actual))
         # the serialized images (published without conversion) read back as the same messages
         for buf, msg_type in ((preview, Path), (trajectory, MultiDOFJointTrajectory),
                               (ref, MultiDOFJointTrajectory), (actual, MultiDOFJointTrajectory)):
@@ -313,9 +315,9 @@ def test_reused_output_buffers_equal_the_builders_every_tick(config, mode):
         assert trajectory.msg.points[0] is objects[2]
     assert 1 <= actual.rebuilds < 40 and 1 <= ref.rebuilds < 40
     with pytest.raises(ValueError):
-        trajectory.fill(res.com[:-1], 0, 'world', 0.1, 0.26)
+        trajectory.fill(res.plan.com[:-1], 0, 'world', 0.1, 0.26)
     with pytest.raises(ValueError):
-        preview.fill(res.zmp[:-1], 0, 'world', 0.1)
+        preview.fill(res.plan.zmp[:-1], 0, 'world', 0.1)
 
 
 def test_fill_stamp_normalises_like_the_builders():
@@ -395,7 +397,8 @@ def test_readers_agree_with_the_independent_reader(config):
     for k in range(25):
         res = mpc.step(None)
         stamp = 40 * conv.NS + k * 100_000_000
-        msg = buf.fill(res.footsteps, stamp, stamp - conv.seconds_to_ns(res.time), 'world')
+        msg = buf.fill(res.plan.footsteps, stamp, stamp - conv.seconds_to_ns(res.plan.time),
+                       'world')
         rows = oracle.read_footsteps(msg)
         plan = conv.plan_from_msg(msg, config.gait)
         targets = conv.steps_from_msg(msg, 'world')
@@ -405,7 +408,7 @@ def test_readers_agree_with_the_independent_reader(config):
             assert m.cos(step.yaw - yaw) == pytest.approx(1.0, abs=1e-12)
             np.testing.assert_allclose(target.pose.translation[:2], [x, y], atol=1e-12)
             assert target.touchdown == pytest.approx(t_ns * 1e-9, abs=1e-9)
-        com = oracle.read_com_trajectory(trajectory.fill(res.com, stamp, 'world', 0.1, 0.26))
+        com = oracle.read_com_trajectory(trajectory.fill(res.plan.com, stamp, 'world', 0.1, 0.26))
         jerks = conv.jerk_plan_from_msg(trajectory.msg, 'world')
         cubic = conv.com_plan_from_msg(trajectory.msg, 'world')
         for j, ((t0, _, _, a0), (t1, _, _, a1)) in enumerate(zip(com[:-1], com[1:])):
@@ -452,7 +455,7 @@ def test_markers_draw_the_ff_region_the_qp_uses(config, ff_mode):
     seen = 0
     for _ in range(30):
         res = mpc.step(None)
-        win = res.window
+        win = res.plan.window
         markers = conv.markers_msg(res, cfg, 0)
         drawn = {m.id: np.array([[p.x, p.y] for p in m.points[:-1]])
                  for m in markers.markers if m.ns == 'ff_polygon'}
@@ -518,7 +521,7 @@ def test_markers_ff_region_is_the_region_the_qp_rows_allow(config, ff_mode):
     for _ in range(60):
         solved.clear()
         res = mpc.step(None)
-        win = res.window
+        win = res.plan.window
         N = win.N
         drawn = {}
         for m in conv.markers_msg(res, cfg, 0).markers:

@@ -62,7 +62,7 @@ for name, kwargs in [('l1', dict(push=Push(0.0, 1.0, 0.4, 0.4), duration=4.0)),
     log = simulate(cfg, **kwargs)
     out['mpc ' + name] = {
         'samples': hexes([s['com'] + s['com_vel'] + s['zmp'] + s['jerk'] for s in log.samples]),
-        'zmp_plans': hexes([r.zmp for r in log.results]),
+        'zmp_plans': hexes([r.plan.zmp for r in log.results]),
         'feet': hexes([f['actual'] for f in log.footsteps]),
         'status': [t['status'] for t in log.ticks]}
 json.dump(out, sys.stdout)

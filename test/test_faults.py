@@ -34,13 +34,14 @@ TOL = 1e-6
 
 
 def assert_zmp_in_reported_support(res, bounds):
-    """Each z_{k+1+j} of ``res.zmp`` lies in the hull of the feet of window sample j."""
-    feet = {r.index: r for r in res.footsteps}
-    win = res.window
-    for j in range(len(res.zmp)):
+    """Each z_{k+1+j} of ``res.plan.zmp`` lies in the hull of the feet of window sample j."""
+    feet = {r.index: r for r in res.plan.footsteps}
+    win = res.plan.window
+    for j in range(len(res.plan.zmp)):
         polys = [corners(feet[s].actual[0], feet[s].actual[1], feet[s].actual[2], bounds)
                  for s in sorted({int(win.step_a[j]), int(win.step_b[j])})]
-        assert in_hull(res.zmp[j], polys, tol=TOL), (res.tick, j, res.zmp[j], res.status)
+        assert in_hull(res.plan.zmp[j], polys, tol=TOL), (res.plan.tick, j, res.plan.zmp[j],
+                                                          res.report.status)
 
 
 @pytest.mark.parametrize('formulation', ['bounded', 'l1', 'linf'])
@@ -63,26 +64,26 @@ def test_push_too_strong_reports_divergence_keeps_zmp_in_support_and_resumes(for
             except StateError:     # the pushed CoM left the plausible range: refused
                 flagged += 5
                 break
-            nominal = plant_step(nominal, twin.step(nominal).jerk[0], k * T, T, None, mass)
-            assert np.all(np.isfinite(res.zmp)) and np.all(np.isfinite(res.jerk))
+            nominal = plant_step(nominal, twin.step(nominal).plan.jerk[0], k * T, T, None, mass)
+            assert np.all(np.isfinite(res.plan.zmp)) and np.all(np.isfinite(res.plan.jerk))
             assert_zmp_in_reported_support(res, config.mpc.zmp_bounds)
-            flagged += res.diverging or res.fallback
-            state = plant_step(state, res.jerk[0], k * T, T, STRONG_PUSH, mass)
+            flagged += res.report.diverging or res.report.fallback
+            state = plant_step(state, res.plan.jerk[0], k * T, T, STRONG_PUSH, mass)
     assert flagged >= 5, 'a push no step can absorb must be reported'
-    assert res.diverging or res.fallback
+    assert res.report.diverging or res.report.fallback
     # feasible again: the plant reset to where the unpushed twin is at this tick (fixed
     # feet), or to rest over the current stance foot (adapted feet moved away from the twin's)
     if formulation == 'bounded':
         state = nominal
     else:
-        stance = [r for r in res.footsteps if r.landed][-1]
+        stance = [r for r in res.plan.footsteps if r.landed][-1]
         state = np.zeros((3, 2))
         state[0] = stance.actual[:2]
     resumed = []
     for k in range(30, 40):
         res = mpc.step(state)
-        resumed.append(res.found and not res.fallback and not res.diverging)
-        state = plant_step(state, res.jerk[0], k * T, T, None, mass)
+        resumed.append(res.report.found and not res.report.fallback and not res.report.diverging)
+        state = plant_step(state, res.plan.jerk[0], k * T, T, None, mass)
     assert any(resumed), 'the generator must resume once the state is feasible again'
 
 
@@ -90,13 +91,13 @@ def test_fallback_zmp_preview_stays_in_the_reported_support():
     config = WalkingConfig()
     T, mass = config.mpc.sampling_period, config.lipm.mass
     mpc = WalkingMpc(config, straight_plan(10, 0.04, config.gait))
-    state = mpc.step(None).com[1]
+    state = mpc.step(None).plan.com[1]
     for k in range(1, 12):
         res = mpc.step(state)
-        state = plant_step(state, res.jerk[0], k * T, T, STRONG_PUSH, mass)
+        state = plant_step(state, res.plan.jerk[0], k * T, T, STRONG_PUSH, mass)
     mpc.use_backends(_Failing())
     res = mpc.step(state)
-    assert res.fallback
+    assert res.report.fallback
     assert_zmp_in_reported_support(res, config.mpc.zmp_bounds)
 
 
@@ -117,13 +118,13 @@ def test_core_solver_failure_falls_back_counts_and_recovers():
     real = mpc.backends
     mpc.use_backends(_Failing())
     results = [mpc.step(None) for _ in range(3)]
-    assert all(r.fallback and not r.found for r in results)
-    assert 'max_iter' in results[0].status
-    np.testing.assert_allclose(results[0].jerk[:-1], last.jerk[1:], atol=1e-12)
+    assert all(r.report.fallback and not r.report.found for r in results)
+    assert 'max_iter' in results[0].report.status
+    np.testing.assert_allclose(results[0].plan.jerk[:-1], last.plan.jerk[1:], atol=1e-12)
     assert mpc.fallbacks == 3 and mpc.failures == 3
     mpc.use_backends(*real)
     res = mpc.step(None)
-    assert res.found and mpc.failures == 0 and mpc.fallbacks == 3
+    assert res.report.found and mpc.failures == 0 and mpc.fallbacks == 3
 
 
 # ============================================================================ nodes
@@ -169,15 +170,15 @@ def test_node_solver_failure_is_a_counted_reported_fallback(ros_context):
             tick(node)
         res = node.last_result
         status, values = diagnostics(node)
-        assert res.fallback and not res.found
+        assert res.report.fallback and not res.report.found
         assert status.level == DiagnosticStatus.ERROR and 'fallback' in status.message
         assert int(values['fallbacks']) >= 3 and int(values['consecutive_failures']) >= 3
-        assert np.all(np.isfinite(res.zmp))
-        assert previous.found
+        assert np.all(np.isfinite(res.plan.zmp))
+        assert previous.report.found
         node.mpc.use_backends(*real)
         tick(node)
         status, values = diagnostics(node)
-        assert node.last_result.found and status.level != DiagnosticStatus.ERROR
+        assert node.last_result.report.found and status.level != DiagnosticStatus.ERROR
         assert values['consecutive_failures'] == '0'
     finally:
         node.destroy_node()
@@ -197,7 +198,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
         # the estimator stops: open loop on the prediction, counted, still solved
         for _ in range(5):
             tick(node)
-        assert node.core.open_loop_ticks == 5 and node.last_result.found
+        assert node.core.open_loop_ticks == 5 and node.last_result.report.found
         status, values = diagnostics(node)
         assert values['open_loop_ticks'] == '5'
         # one estimate 10 cm off: beyond the innovation gate, rejected, the tick runs open
@@ -207,7 +208,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
         tick(node)
         assert node.core.open_loop_ticks == 6 and node.core.estimator.rejected == 1
         assert node.dropped['com_state'] == 0
-        np.testing.assert_allclose(node.last_result.com[0], predicted, atol=1e-12)
+        np.testing.assert_allclose(node.last_result.plan.com[0], predicted, atol=1e-12)
         status, values = diagnostics(node)
         assert status.level == DiagnosticStatus.WARN and 'rejected' in status.message
         assert float(values['estimate.innovation_position']) == pytest.approx(0.1, abs=1e-6)
@@ -215,7 +216,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
         for _ in range(3):
             node._on_com_state(estimate(node))
             tick(node)
-            assert node.last_result.found and not node.last_result.diverging
+            assert node.last_result.report.found and not node.last_result.report.diverging
         assert node.core.open_loop_ticks == 6
         # the same 10 cm jump, but it stays (the plant was reset): after innovation_timeout
         # it is believed; beyond reinit_distance the generator restarts standing there
@@ -232,7 +233,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
         assert node.core.reinitialisations == 1
         feet = [s.actual for s in node.mpc.timeline.steps]
         np.testing.assert_allclose(0.5 * (feet[-1] + feet[-2]), jumped, atol=1e-6)
-        assert node.last_result.found and not node.last_result.diverging
+        assert node.last_result.report.found and not node.last_result.report.diverging
     finally:
         node.destroy_node()
 
@@ -254,9 +255,9 @@ def test_runaway_estimate_and_prediction_publish_a_standstill_plan_and_an_error(
         assert node.dropped['com_state'] == 1
         assert node.core.skipped_ticks == 1
         res = node.last_result
-        assert res is not before and res.found and res.tick == before.tick + 1
+        assert res is not before and res.report.found and res.plan.tick == before.plan.tick + 1
         # the plan stands over the supports the robot is on: at rest, the ZMP stays in place
-        np.testing.assert_allclose(res.com[0, 1], 0.0, atol=1e-12)
+        np.testing.assert_allclose(res.plan.com[0, 1], 0.0, atol=1e-12)
         status, values = diagnostics(node)
         assert status.level == DiagnosticStatus.ERROR and 'lost' in status.message
         assert values['state_lost_ticks'] == '1'
@@ -294,7 +295,7 @@ def test_generator_restarted_mid_walk_starts_under_the_robot(ros_context, execut
         assert far and gen.core.reinitialisations == 1
         assert gen.core.open_loop_ticks <= 3, gen.core.open_loop_ticks
         res = gen.last_result
-        assert res.found and not res.diverging and not res.fallen
+        assert res.report.found and not res.report.diverging and not res.report.fallen
         feet = [s.actual for s in gen.mpc.timeline.steps]
         assert np.linalg.norm(0.5 * (feet[-1] + feet[-2]) - sim.state[0]) < 0.05
     finally:
@@ -312,13 +313,13 @@ def test_consecutive_failures_stop_the_walk_within_one_step():
     state = None
     for _ in range(12):                       # walk into the second single support
         res = mpc.step(state)
-        state = res.com[1]
+        state = res.plan.com[1]
     n_before = len(mpc.timeline.steps)
     mpc.use_backends(_Failing())
     results = [mpc.step(None) for _ in range(3)]
-    assert all(r.fallback for r in results)
-    assert mpc.stopping and 'stopping' in results[-1].message
-    assert 'stopping' not in results[-2].message
+    assert all(r.report.fallback for r in results)
+    assert mpc.stopping and 'stopping' in results[-1].report.message
+    assert 'stopping' not in results[-2].report.message
     target = mpc.timeline.swing_target(mpc.tick)
     steps = mpc.timeline.steps
     assert len(steps) <= target + 2 < n_before     # swing target + one final step

@@ -65,9 +65,9 @@ def assert_same_next_step(core: WalkingMpc, twin: WalkingMpc, state=GOOD_STATE):
     """The next good tick of ``core`` equals the twin's to 1e-12 (open loop, then closed)."""
     for s in (None, state):
         a, b = core.step(s), twin.step(s)
-        assert a.found and b.found
-        np.testing.assert_allclose(a.zmp, b.zmp, atol=TOL, rtol=0)
-        np.testing.assert_allclose(a.jerk, b.jerk, atol=TOL, rtol=0)
+        assert a.report.found and b.report.found
+        np.testing.assert_allclose(a.plan.zmp, b.plan.zmp, atol=TOL, rtol=0)
+        np.testing.assert_allclose(a.plan.jerk, b.plan.jerk, atol=TOL, rtol=0)
 
 
 def assert_refused(exc_type, call):
@@ -244,7 +244,7 @@ def test_huge_velocity_goal_is_clamped_to_reachable_steps(goal):
     core.set_velocity_goal(*goal)
     for _ in range(25):
         res = core.step(None)
-        assert res.found and np.all(np.isfinite(res.zmp))
+        assert res.report.found and np.all(np.isfinite(res.plan.zmp))
     steps = core.timeline.steps
     plan = FootstepPlan(tuple(s.footstep() for s in steps), 0.0)
     validate_plan(plan, CONFIG.gait, 0.1, max_relative_yaw=math.radians(30.0))

@@ -129,8 +129,8 @@ def test_generator_refuses_bad_estimates(ros_context, topic):
             tick(node)   # may also drop the kept zmp_measured once it is stale
             assert any(r in reason for r in ESTIMATE_REASONS[case[0]]), (case, reason)
             assert node.mpc.tick == ticks + 1
-            assert node.last_result.found and not node.last_result.fallback
-            assert np.all(np.isfinite(node.last_result.com))
+            assert node.last_result.report.found and not node.last_result.report.fallback
+            assert np.all(np.isfinite(node.last_result.plan.com))
             assert plan_snapshot(node) == before
 
         n = run_examples(estimate_cases, body)
@@ -147,7 +147,7 @@ def test_generator_refuses_bad_estimates(ros_context, topic):
         tick(node)
         assert node.dropped[topic] == n
         assert node.core.open_loop_ticks == open_loop
-        np.testing.assert_allclose(node.last_result.com[0], predicted, atol=2e-3)
+        np.testing.assert_allclose(node.last_result.plan.com[0], predicted, atol=2e-3)
     finally:
         node.destroy_node()
 
@@ -166,7 +166,7 @@ def test_generator_refuses_bad_cmd_vel(ros_context):
             tick(node)
             assert node.dropped['cmd_vel'] == count + 1
             assert 'not finite' in node.drop_reasons['cmd_vel']
-            assert node.last_result.found
+            assert node.last_result.report.found
             assert plan_snapshot(node) == before
 
         goals = st.lists(st.one_of(st.floats(-1.0, 1.0), NON_FINITE), min_size=3,
@@ -178,7 +178,7 @@ def test_generator_refuses_bad_cmd_vel(ros_context):
         node._on_cmd_vel(msg)
         tick(node)
         assert node.mpc.velocity_goal is not None and node.mpc.velocity_goal[0] == 0.05
-        assert node.dropped['cmd_vel'] == n and node.last_result.found
+        assert node.dropped['cmd_vel'] == n and node.last_result.report.found
     finally:
         node.destroy_node()
 
@@ -248,7 +248,7 @@ def test_generator_refuses_bad_footsteps(ros_context):
             node._on_footsteps(_bad_footsteps(node, good, kind, i, value))
             tick(node)
             assert node.dropped['footsteps'] == count + 1, (case, node.drop_reasons)
-            assert node.last_result.found and not node.last_result.fallback
+            assert node.last_result.report.found and not node.last_result.report.fallback
             assert plan_snapshot(node) == before, case
 
         cases = st.tuples(st.sampled_from(FOOTSTEP_KINDS), st.integers(0, 20),
@@ -267,7 +267,7 @@ def test_generator_refuses_bad_footsteps(ros_context):
         assert node.dropped['footsteps'] == n, node.drop_reasons
         assert len(node.mpc.timeline.steps) == steps - cut
         assert node.inputs.last_stamp['footsteps'] == stamp_ns(msg)
-        assert node.last_result.found
+        assert node.last_result.report.found
     finally:
         node.destroy_node()
 
@@ -282,7 +282,7 @@ def test_generator_refuses_a_huge_com_state(ros_context):
             tick(node)
             tick(node)
         assert node.dropped['com_state'] == 1
-        assert np.max(np.abs(node.last_result.com)) < 10.0
+        assert np.max(np.abs(node.last_result.plan.com)) < 10.0
     finally:
         node.destroy_node()
 
@@ -585,6 +585,6 @@ def test_parameters_out_of_range_or_wrong_type_are_refused(ros_context, which):
         assert len(set(refused)) >= 5
         if which == 'generator':
             tick(node)
-            assert node.last_result.found
+            assert node.last_result.report.found
     finally:
         node.destroy_node()

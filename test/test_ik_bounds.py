@@ -167,7 +167,7 @@ def test_huge_sole_poses_dropped_and_interop_keeps_answering(node):
     good = sole_poses_msg(left, right)
     node._on_sole_poses(good)
     assert len(published) == 1
-    from walking_mpc.nodes.ik import sole_poses_from_msg
+    from walking_mpc.nodes.msgs.footsteps import sole_poses_from_msg
     twin = WholeBodyIk(load_robot('nao'))
     res = twin.solve_in_base(*sole_poses_from_msg(good), None)    # the same decoded poses
     assert list(published[0].position) == [float(v) for v in res.q[7:]]

@@ -27,16 +27,16 @@ def test_exact_penalty_bound_predicts_foot_motion():
     states = [state for _, state, _ in runs]
     seen = 0
     for _, _, res in runs:
-        if not res.window.variable or not 10 < res.xi_bound_l1 < 1e7:
+        if not res.plan.window.variable or not 10 < res.report.xi_bound_l1 < 1e7:
             continue
         for factor, moves in ((1.05, False), (0.9, True)):
             probe = WalkingMpc(base, plan)
-            for k in range(res.tick):
+            for k in range(res.plan.tick):
                 probe.step(states[k])
-            probe.update_config(base.replace(penalty={'l1_xi': factor * res.xi_bound_l1}))
-            r = probe.step(states[res.tick])
-            moved = max((np.abs(v).max() for v in r.foot_displacement.values()), default=0.0)
-            assert (moved > 1e-7) == moves, (res.tick, factor, res.xi_bound_l1, moved)
+            probe.update_config(base.replace(penalty={'l1_xi': factor * res.report.xi_bound_l1}))
+            r = probe.step(states[res.plan.tick])
+            moved = max((np.abs(v).max() for v in r.plan.foot_displacement.values()), default=0.0)
+            assert (moved > 1e-7) == moves, (res.plan.tick, factor, res.report.xi_bound_l1, moved)
         seen += 1
     assert seen >= 3
 
@@ -55,19 +55,20 @@ def test_divergence_flag_matches_an_independent_hull_test(formulation, force):
     seen = {True: 0, False: 0}
     moved = 0
     for mpc, state, res in walk_windows(cfg, plan, 18, push=(force, 4, 8)):
-        moved += any(np.linalg.norm(d) > 1e-4 for d in res.foot_displacement.values())
-        win = res.window
-        feet = {r.index: r.actual for r in res.footsteps}
+        moved += any(np.linalg.norm(d) > 1e-4 for d in res.plan.foot_displacement.values())
+        win = res.plan.window
+        feet = {r.index: r.actual for r in res.plan.footsteps}
         polys = [corners(*feet[s], cfg.mpc.zmp_bounds)
                  for s in range(int(win.step_a[0]), int(win.step_b[-1]) + 1)]
         cp = capture_point(state, cfg.lipm.com_height, cfg.lipm.gravity)
         inside = in_hull(cp, polys, tol=0.0)
-        assert (res.capture_point_error == 0.0) == inside or res.capture_point_error < 1e-9
+        error = res.report.capture_point_error
+        assert (error == 0.0) == inside or error < 1e-9
         if not inside:
             from scipy.spatial import ConvexHull
             h = ConvexHull(np.vstack(polys))
             dist = np.max(h.equations[:, :2] @ cp + h.equations[:, 2])
-            assert res.capture_point_error == pytest.approx(dist, abs=1e-9)
+            assert res.report.capture_point_error == pytest.approx(dist, abs=1e-9)
         seen[inside] += 1
     assert seen[True] > 5 and seen[False] > 5      # both cases met along this walk
     assert moved > 3 if formulation == 'l1' else moved == 0
@@ -94,7 +95,7 @@ def test_backend_factory_injects_the_solver_of_every_qp():
     a, b = WalkingMpc(cfg, plan, backend_factory=factory), WalkingMpc(cfg, plan)
     for _ in range(12):
         ra, rb = a.step(), b.step()
-        np.testing.assert_array_equal(ra.zmp, rb.zmp)
+        np.testing.assert_array_equal(ra.plan.zmp, rb.plan.zmp)
     assert len(made) == 2 and made[0][0] == 'daqp'
     assert len(solved) == 24              # l1: the fixed-feet (16) for V-E, then (20)
 
@@ -110,9 +111,9 @@ def test_restore_continues_from_a_recorded_timeline():
         recorded = live.timeline.copy()
         res = live.step(state)
         replay.restore(recorded, k, cold=k % 2 == 1)
-        again = replay.step(res.com[0])
-        np.testing.assert_allclose(again.zmp, res.zmp, atol=1e-9)
-        state = res.com[1]
+        again = replay.step(res.plan.com[0])
+        np.testing.assert_allclose(again.plan.zmp, res.plan.zmp, atol=1e-9)
+        state = res.plan.com[1]
     assert replay.tick == live.tick
 
 
@@ -128,12 +129,12 @@ def test_steady_ff_rows_give_the_plans_of_rows_rebuilt_every_tick(ff_mode):
     state = np.zeros((3, 2))
     for k in range(40):
         a, b = steady.step(state), plain.step(state)
-        np.testing.assert_allclose(a.zmp, b.zmp, atol=1e-9, rtol=0)
+        np.testing.assert_allclose(a.plan.zmp, b.plan.zmp, atol=1e-9, rtol=0)
         ff = steady.fixed_feet._ff
-        if a.window.ff.any() and ff is not None:
-            kept.add((id(ff[2]), int(a.window.ff.sum())))
+        if a.plan.window.ff.any() and ff is not None:
+            kept.add((id(ff[2]), int(a.plan.window.ff.sum())))
         push = np.array([0.0, 0.6 / cfg.lipm.mass]) if 12 <= k < 16 else None
-        state = integrate(state, a.jerk[0], cfg.mpc.sampling_period, push)
+        state = integrate(state, a.plan.jerk[0], cfg.mpc.sampling_period, push)
     shared = {}
     for ident, f in kept:
         shared.setdefault(ident, set()).add(f)

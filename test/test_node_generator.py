@@ -42,27 +42,27 @@ def assert_outputs_equal_result(caps, res, config):
     tol = 1e-9
     z = caps['zmp'].last
     assert z.header.frame_id == 'world'
-    np.testing.assert_allclose([z.point.x, z.point.y], res.zmp_now, atol=tol)
+    np.testing.assert_allclose([z.point.x, z.point.y], res.plan.zmp_now, atol=tol)
     path = caps['zmp_preview'].last
     np.testing.assert_allclose([[p.pose.position.x, p.pose.position.y] for p in path.poses],
-                               res.zmp, atol=tol)
+                               res.plan.zmp, atol=tol)
     com = caps['com'].last
     np.testing.assert_allclose([com.pose.pose.position.x, com.pose.pose.position.y,
                                 com.twist.twist.linear.x, com.twist.twist.linear.y],
-                               np.concatenate([res.com[0, 0], res.com[0, 1]]), atol=tol)
+                               np.concatenate([res.plan.com[0, 0], res.plan.com[0, 1]]), atol=tol)
     traj = caps['com_trajectory'].last
     assert list(traj.joint_names) == ['com']
     got = np.array([[[p.transforms[0].translation.x, p.transforms[0].translation.y],
                      [p.velocities[0].linear.x, p.velocities[0].linear.y],
                      [p.accelerations[0].linear.x, p.accelerations[0].linear.y]]
                     for p in traj.points])
-    np.testing.assert_allclose(got, res.com, atol=tol)
+    np.testing.assert_allclose(got, res.plan.com, atol=tol)
     T_ns = conv.seconds_to_ns(config.mpc.sampling_period)
     assert [conv.duration_to_ns(p.time_from_start) for p in traj.points] == \
-        [j * T_ns for j in range(len(res.com))]
+        [j * T_ns for j in range(len(res.plan.com))]
     for topic, use_actual in (('footsteps/actual', True), ('footsteps/ref', False)):
         msg = caps[topic].last
-        reports = res.footsteps[len(res.footsteps) - len(msg.points):]
+        reports = res.plan.footsteps[len(res.plan.footsteps) - len(msg.points):]
         for point, name, r in zip(msg.points, msg.joint_names, reports):
             pose = r.actual if use_actual else r.ref
             tr = point.transforms[0]
@@ -70,9 +70,9 @@ def assert_outputs_equal_result(caps, res, config):
                                         conv.quaternion_to_yaw(tr.rotation)], pose, atol=tol)
             assert name == conv.SOLE_NAMES[r.side]
     status, values = diag_values(caps['/diagnostics'].last)
-    assert values['formulation'] == res.formulation
-    assert values['qp_status'] == res.status
-    assert int(values['iterations']) == res.iterations
+    assert values['formulation'] == res.plan.formulation
+    assert values['qp_status'] == res.report.status
+    assert int(values['iterations']) == res.report.iterations
 
 
 # ------------------------------------------------------------------------------ logic
@@ -131,7 +131,7 @@ def test_output_equals_direct_core_call(ros_context):
         t += T_ns
         set_time(node, t)
         node._on_tick()
-        state = integrate(np.array([pos, vel, core.state_at(0.26)[2]]), res.jerk[0], 0.04)
+        state = integrate(np.array([pos, vel, core.state_at(0.26)[2]]), res.plan.jerk[0], 0.04)
         res = core.step(state)
         assert_outputs_equal_result(caps, res, config)
         # no new estimate: open loop on the prediction
@@ -168,8 +168,8 @@ def test_time_jump_back_resets_the_input_stamps(ros_context):
         assert node.dropped['com_state'] == 0, node.drop_reasons
         node._on_tick()                        # the estimate re-initialises, standing there
         assert node.core.reinitialisations == 1 and node.core.open_loop_ticks == 0
-        assert node.last_result.found
-        np.testing.assert_allclose(node.last_result.com[0][0], (0.001, 0.0), atol=1e-12)
+        assert node.last_result.report.found
+        np.testing.assert_allclose(node.last_result.plan.com[0][0], (0.001, 0.0), atol=1e-12)
         status = caps['/diagnostics'].last.status[0]
         assert ord(status.level) == 1 and 'jumped back' in status.message
     finally:
@@ -207,7 +207,7 @@ def test_time_jump_forward_waits_for_an_estimate_and_reinitialises(ros_context):
         set_time(node, t)
         node._on_tick()
         assert node.core.reinitialisations == 1 and len(caps['com_trajectory'].msgs) == plans + 1
-        com = node.last_result.com[0]          # from the estimate advanced to the sample
+        com = node.last_result.plan.com[0]          # from the estimate advanced to the sample
         assert abs(com[0][0] - (0.02 + 0.04 * 0.1)) < 1e-9 and abs(com[1][0] - 0.04) < 1e-9, (
             node.drop_reasons, node.core.state, com)
     finally:
@@ -232,7 +232,7 @@ def test_footsteps_topic_sets_the_plan(ros_context):
         assert node.dropped['footsteps'] == 0
         assert len(node.mpc.timeline.steps) == n_steps - 2
         tick(node)
-        assert node.last_result.found
+        assert node.last_result.report.found
         # an unstamped plan counts as stamped now, so it is not refused as out of order
         msg = copy.deepcopy(caps['footsteps/actual'].last)
         msg.header.stamp = conv.ns_to_stamp(0)
@@ -396,7 +396,7 @@ def test_bad_input_is_refused_and_the_node_keeps_ticking(ros_context, topic, cor
         assert sum(node.dropped.values()) == node.dropped[topic]
         # the node kept ticking, on its own prediction, with the previous plan
         assert node.mpc.tick >= next_tick + 2
-        assert node.last_result.found and not node.last_result.fallback
+        assert node.last_result.report.found and not node.last_result.report.fallback
         assert node.core.open_loop_ticks >= open_loop + 1
         assert snapshot(node) == before
         status, values = diag_values(caps['/diagnostics'].last)
@@ -431,18 +431,18 @@ def test_solver_failure_publishes_the_fallback_and_says_so(ros_context):
         finally:
             node.mpc.use_backends(*real)
         res = node.last_result
-        assert res.fallback and not res.found
+        assert res.report.fallback and not res.report.found
         # the previous plan shifted by one sample is what is published
-        np.testing.assert_allclose(res.jerk[:-1], previous.jerk[1:], atol=1e-12)
+        np.testing.assert_allclose(res.plan.jerk[:-1], previous.plan.jerk[1:], atol=1e-12)
         path = caps['zmp_preview'].last
         np.testing.assert_allclose([[p.pose.position.x, p.pose.position.y]
-                                    for p in path.poses], res.zmp, atol=1e-9)
+                                    for p in path.poses], res.plan.zmp, atol=1e-9)
         status, values = diag_values(caps['/diagnostics'].last)
         assert status.level == DiagnosticStatus.ERROR
         assert 'fallback' in status.message and 'injected failure' in status.message
         assert values['fallbacks'] == '1' and values['fallback'] == 'True'
         tick(node)
-        assert node.last_result.found
+        assert node.last_result.report.found
         status, values = diag_values(caps['/diagnostics'].last)
         assert status.level != DiagnosticStatus.ERROR and values['fallbacks'] == '1'
     finally:
@@ -460,7 +460,7 @@ def test_parameter_changes_accepted_and_refused(ros_context):
         ok = node.set_parameters([Parameter('mpc.formulation', value='l1')])[0]
         assert ok.successful, ok.reason
         tick(node)
-        assert node.last_result.formulation == 'l1' and node.last_result.found
+        assert node.last_result.plan.formulation == 'l1' and node.last_result.report.found
         assert node.set_parameters([Parameter('penalty.l1_xi', value=10.0)])[0].successful
         assert node.mpc.config.penalty.l1_xi == 10.0
         refused = {
@@ -482,7 +482,7 @@ def test_parameter_changes_accepted_and_refused(ros_context):
         assert node.set_parameters([Parameter('state_timeout', value=0.5)])[0].successful
         assert node.params.state_timeout == 0.5
         tick(node)
-        assert node.last_result.found
+        assert node.last_result.report.found
     finally:
         node.destroy_node()
 
@@ -617,7 +617,7 @@ def test_closed_loop_with_the_lipm_simulator(ros_context, executor):
         assert node.core.open_loop_ticks <= node.mpc.tick // 3, node.core.open_loop_ticks
         assert sum(node.dropped.values()) == 0, node.drop_reasons
         assert node.mpc.fallbacks == 0
-        assert not node.last_result.diverging
+        assert not node.last_result.report.diverging
         # the simulated CoM follows the plan: compare with the open-loop core at the same tick
         config = node.config
         core = WalkingMpc(config, load_plan(find_config('plans/forward.yaml'), config.gait))
@@ -756,7 +756,7 @@ def test_consecutive_ticks_publish_independent_messages(ros_context, executor):
         # and each holds its own tick's values (the CoM moves between ticks)
         for (res, _), (msg, _) in zip(results, got['com_trajectory']):
             x = [p.transforms[0].translation.x for p in msg.points]
-            np.testing.assert_allclose(x, res.com[:, 0, 0], atol=1e-9)
+            np.testing.assert_allclose(x, res.plan.com[:, 0, 0], atol=1e-9)
         assert (got['com_trajectory'][0][0].points[-1].transforms[0].translation.x
                 != got['com_trajectory'][1][0].points[-1].transforms[0].translation.x)
     finally:
@@ -796,7 +796,7 @@ def test_cmd_vel_timeout_stops_the_walk(ros_context, timeout):
         left, right = ([s for s in tl.steps if s.side == side][-1] for side in ('left', 'right'))
         assert np.hypot(*(left.actual - right.actual)) == pytest.approx(
             node.config.gait.step_width, abs=1e-6)
-        assert node.last_result.found and not node.last_result.diverging
+        assert node.last_result.report.found and not node.last_result.report.diverging
         # a new goal walks again
         node._on_cmd_vel(twist(0.08))
         for _ in range(10):
@@ -844,7 +844,7 @@ def test_waits_for_the_first_estimate_before_walking(ros_context):
         node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
         tick(node)
         # sample 0 is the first tick with an estimate: the plan starts from there
-        assert node.last_result.tick == 0 and node.core.open_loop_ticks == 0
+        assert node.last_result.plan.tick == 0 and node.core.open_loop_ticks == 0
         assert node.epoch_ns == now_ns(node)
     finally:
         node.destroy_node()
@@ -868,7 +868,7 @@ def test_plans_beyond_max_plan_steps_are_refused_before_parsing(ros_context):
         assert 'rule size' in node.drop_reasons['footsteps']
         assert snapshot(node) == before
         tick(node)
-        assert node.last_result.found
+        assert node.last_result.report.found
     finally:
         node.destroy_node()
 
@@ -901,13 +901,13 @@ def test_an_implausible_plan_is_replaced_and_the_stand_still_plan_held(ros_conte
         assert 'max_com_velocity' in values['implausible.reason']
         assert values['implausible_plans'] == '1'
         # what was published is the stand-still plan: at rest above the two feet on the ground
-        feet = [s.actual[:2] for s in res.footsteps if s.landed][-2:]
-        np.testing.assert_allclose(res.com[0, 0], np.mean(feet, axis=0), atol=1e-12)
-        np.testing.assert_allclose(res.com[0, 1], 0.0, atol=1e-12)
+        feet = [s.actual[:2] for s in res.plan.footsteps if s.landed][-2:]
+        np.testing.assert_allclose(res.plan.com[0, 0], np.mean(feet, axis=0), atol=1e-12)
+        np.testing.assert_allclose(res.plan.com[0, 1], 0.0, atol=1e-12)
         first = published.points[0]
         assert (first.transforms[0].translation.x, first.transforms[0].translation.y) == \
-            pytest.approx(tuple(res.com[0, 0]), abs=1e-12)
-        assert all(s.landed for s in res.footsteps)
+            pytest.approx(tuple(res.plan.com[0, 0]), abs=1e-12)
+        assert all(s.landed for s in res.plan.footsteps)
         assert check_plan(res, PlanLimits(), node.mpc.T) == ''
         # bounds back to normal, a cmd_vel: still held
         assert node.set_parameters([Parameter('plausibility.max_com_velocity',
@@ -917,7 +917,7 @@ def test_an_implausible_plan_is_replaced_and_the_stand_still_plan_held(ros_conte
             tick(node)
         status, values = diag_values(caps['/diagnostics'].last)
         assert status.level == DiagnosticStatus.ERROR and 'holding' in status.message
-        assert all(s.landed for s in node.last_result.footsteps)
+        assert all(s.landed for s in node.last_result.plan.footsteps)
         # a new footstep plan (standing where it is) releases it; a cmd_vel walks again (the
         # stream stopped first with a zero goal: a live cmd_vel stream wins over a plan)
         node._on_cmd_vel(twist(0.0))
@@ -929,7 +929,7 @@ def test_an_implausible_plan_is_replaced_and_the_stand_still_plan_held(ros_conte
         node._on_cmd_vel(twist(0.08))
         for _ in range(3):
             tick(node)
-        assert any(not s.landed for s in node.last_result.footsteps)
+        assert any(not s.landed for s in node.last_result.plan.footsteps)
         assert node.core.implausible_plans == 1
     finally:
         node.destroy_node()

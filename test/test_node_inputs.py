@@ -194,7 +194,7 @@ def test_truncated_or_garbage_bytes_on_every_input_are_dropped_never_raised(ros_
             handlers[topic](data[:-1])      # the fields read may all be there: no raise
             handlers[topic](bytes(range(256)) * 3)       # garbage: dropped or taken, no raise
         tick(node)
-        assert node.last_result.found
+        assert node.last_result.report.found
     finally:
         node.destroy_node()
 

@@ -114,7 +114,7 @@ def test_closed_loop_walk_ten_steps(walk):
     assert s['max_tilt_deg'] < 5.0
     # closed loop: every tick started from the estimate, not from the previous prediction
     res = walk.results
-    jumps = [np.abs(b.com[0] - a.com[1]).max() for a, b in zip(res[:-1], res[1:])]
+    jumps = [np.abs(b.plan.com[0] - a.plan.com[1]).max() for a, b in zip(res[:-1], res[1:])]
     assert len(res) == int(round(walk.sim_time / CFG.mpc.sampling_period))
     assert np.median(jumps) > 1e-5
     # the estimate follows MuJoCo's CoM (it never reads it)

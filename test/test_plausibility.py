@@ -30,9 +30,9 @@ def _config(formulation):
 
 def _copy(res):
     steps = [dataclasses.replace(s, actual=np.array(s.actual, dtype=float))
-             for s in res.footsteps]
-    return SimpleNamespace(com=np.array(res.com), zmp=np.array(res.zmp),
-                           jerk=np.array(res.jerk), footsteps=steps)
+             for s in res.plan.footsteps]
+    return SimpleNamespace(com=np.array(res.plan.com), zmp=np.array(res.plan.zmp),
+                           jerk=np.array(res.plan.jerk), footsteps=steps)
 
 
 @pytest.fixture(scope='module')
@@ -112,7 +112,7 @@ def test_a_falling_walk_is_caught_before_the_mpc_says_fallen():
     assert log.fall_time is not None
     flags = [bool(check_plan(r, LIMITS, T)) for r in log.results]
     first = flags.index(True)
-    assert log.results[first].time < log.fall_time
+    assert log.results[first].plan.time < log.fall_time
     assert all(flags[first:])
 
 
@@ -124,15 +124,15 @@ def test_stand_still_replaces_the_tick_by_rest_above_the_feet():
         res = mpc.step(state, tick=k)
         state = None                           # open loop on the prediction
     standing = mpc.stand_still(23)
-    assert standing.tick == 23 and mpc.tick == 24
+    assert standing.plan.tick == 23 and mpc.tick == 24
     assert mpc.velocity_goal is None
     feet = _ground(standing)
-    np.testing.assert_allclose(standing.com[0, 0], feet.mean(axis=0), atol=1e-12)
-    np.testing.assert_allclose(standing.com[0, 1:], 0.0, atol=1e-12)
-    assert not any(not s.landed for s in standing.footsteps)  # no step planned any more
+    np.testing.assert_allclose(standing.plan.com[0, 0], feet.mean(axis=0), atol=1e-12)
+    np.testing.assert_allclose(standing.plan.com[0, 1:], 0.0, atol=1e-12)
+    assert not any(not s.landed for s in standing.plan.footsteps)  # no step planned any more
     assert check_plan(standing, LIMITS, T) == ''
     # the prediction follows the published plan, and the next ticks keep standing
-    np.testing.assert_allclose(mpc.predicted_state(24), standing.com[1], atol=1e-9)
+    np.testing.assert_allclose(mpc.predicted_state(24), standing.plan.com[1], atol=1e-9)
     nxt = mpc.step(None, tick=24)
-    assert np.hypot(*(nxt.com[-1, 0] - feet.mean(axis=0))) < 1e-3
-    assert res.tick == 23
+    assert np.hypot(*(nxt.plan.com[-1, 0] - feet.mean(axis=0))) < 1e-3
+    assert res.plan.tick == 23

@@ -33,10 +33,10 @@ def test_bounded_equals_jerk_reference(ff_mode, yaw_rate):
     state = np.zeros((3, 2))
     for k in range(60):
         ra, rb = a.step(state), b.step(state)
-        assert ra.found and rb.found, (ra.status, rb.status)
-        np.testing.assert_allclose(ra.zmp, rb.zmp, atol=1e-6)
-        np.testing.assert_allclose(ra.com[:, 0], rb.com[:, 0], atol=1e-6)
-        state = integrate(state, ra.jerk[0], 0.1)
+        assert ra.report.found and rb.report.found, (ra.report.status, rb.report.status)
+        np.testing.assert_allclose(ra.plan.zmp, rb.plan.zmp, atol=1e-6)
+        np.testing.assert_allclose(ra.plan.com[:, 0], rb.plan.com[:, 0], atol=1e-6)
+        state = integrate(state, ra.plan.jerk[0], 0.1)
 
 
 @pytest.mark.parametrize('formulation', ['bounded', 'jerk', 'l2', 'l1', 'linf'])
@@ -45,13 +45,13 @@ def test_solutions_satisfy_constraints(formulation, ff_mode):
     cfg = WalkingConfig().replace(mpc={'formulation': formulation, 'ff_mode': ff_mode})
     plan = straight_plan(8, 0.04, cfg.gait, yaw_rate=0.2)
     for mpc, state, res in walk_windows(cfg, plan, 50, push=(1.0, 4, 8)):
-        assert res.found, res.status
+        assert res.report.found, res.report.status
         check_window_solution(cfg, mpc, res)
 
 
 def lp_min_displacement(cfg, mpc, res, norm):
     """min ||dF||_1 or ||dF||_inf over feet making the QP's Z feasible (HiGHS LP)."""
-    win = res.window
+    win = res.plan.window
     var = list(win.variable)
     d = np.array(cfg.mpc.zmp_bounds)
     ds = d - cfg.mpc.ds_margin
@@ -80,7 +80,7 @@ def lp_min_displacement(cfg, mpc, res, norm):
             for s, w in weights:
                 if s in var:
                     coef[col(s):col(s) + 2] = -w * axis
-            v = axis @ (res.zmp[j] - centre)
+            v = axis @ (res.plan.zmp[j] - centre)
             rows.append(coef)
             rhs.append(hi_ - v + 1e-8)   # coef.dF <= hi - v  (solver tolerance)
             rows.append(-coef)
@@ -127,14 +127,14 @@ def test_exact_norm_minimisation_against_lp(formulation, norm):
     plan = straight_plan(8, 0.04, cfg.gait)
     checked = 0
     for mpc, state, res in walk_windows(cfg, plan, 30, push=(1.0, 4, 8)):
-        assert res.found, res.status
-        if not res.window.variable:
+        assert res.report.found, res.report.status
+        if not res.plan.window.variable:
             continue
-        assert not res.diverging, res.tick
-        dF = np.concatenate([res.foot_displacement[s] for s in res.window.variable])
+        assert not res.report.diverging, res.plan.tick
+        dF = np.concatenate([res.plan.foot_displacement[s] for s in res.plan.window.variable])
         qp_norm = np.sum(np.abs(dF)) if norm == 1 else np.max(np.abs(dF))
         lp = lp_min_displacement(cfg, mpc, res, norm)
-        assert qp_norm == pytest.approx(lp, abs=2e-6), (res.tick, qp_norm, lp)
+        assert qp_norm == pytest.approx(lp, abs=2e-6), (res.plan.tick, qp_norm, lp)
         checked += qp_norm > 1e-4
     assert checked >= 2      # the push made the feet move in several ticks
 
@@ -148,9 +148,9 @@ def test_l1_accepts_any_positively_spanning_set(directions):
     plan = straight_plan(6, 0.04, cfg.gait)
     moved = 0.0
     for mpc, state, res in walk_windows(cfg, plan, 20, push=(1.0, 4, 8)):
-        assert res.found, res.status
+        assert res.report.found, res.report.status
         check_window_solution(cfg, mpc, res)
-        moved = max([moved] + [np.linalg.norm(v) for v in res.foot_displacement.values()])
+        moved = max([moved] + [np.linalg.norm(v) for v in res.plan.foot_displacement.values()])
     assert moved > 1e-3          # the push is absorbed by moving a foot along these directions
 
 
@@ -181,14 +181,14 @@ def test_l1_decision_variables_are_non_negative_and_map_to_the_feet():
         qp = mpc.formulation.build(win, state, g)
         sol = backend.solve(qp)
         res = mpc.step(state)
-        assert sol.found and res.found
+        assert sol.report.found and res.report.found
         dv_steps, s = qp.data
         base = 2 * mpc.N
         for i, st in enumerate(dv_steps):
             dv = sol.x[base + s * i:base + s * (i + 1)]
             assert np.all(dv >= -1e-9), dv
-            np.testing.assert_allclose(S @ dv, res.foot_displacement[st], atol=1e-7)
+            np.testing.assert_allclose(S @ dv, res.plan.foot_displacement[st], atol=1e-7)
             moved += np.linalg.norm(S @ dv) > 1e-4
-        state = integrate(state, res.jerk[0], 0.1,
+        state = integrate(state, res.plan.jerk[0], 0.1,
                           np.array([0.0, 1.5 / cfg.lipm.mass]) if 4 <= k < 8 else None)
     assert moved >= 2

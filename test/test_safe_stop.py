@@ -46,11 +46,12 @@ def _walking(ticks=25):
     for k in range(ticks):
         res = mpc.step(None, tick=k)
     T_ns = int(round(mpc.T * NS))
-    times = T0 + T_ns * np.arange(len(res.jerk) + 1, dtype=np.int64)
-    plan = JerkPlan(times, np.asarray(res.jerk, dtype=float), T0)
-    steps = [(T0 * 1e-9 + s.touchdown_time - res.time if s.touchdown_time is not None else 0.0,
-              *s.actual) for s in res.footsteps]
-    return res.com[0].copy(), plan, steps
+    times = T0 + T_ns * np.arange(len(res.plan.jerk) + 1, dtype=np.int64)
+    plan = JerkPlan(times, np.asarray(res.plan.jerk, dtype=float), T0)
+    t_plan = res.plan.time
+    steps = [(T0 * 1e-9 + s.touchdown_time - t_plan if s.touchdown_time is not None else 0.0,
+              *s.actual) for s in res.plan.footsteps]
+    return res.plan.com[0].copy(), plan, steps
 
 
 @pytest.mark.parametrize('ticks', [22, 25, 27, 29])
@@ -149,15 +150,16 @@ def test_the_plant_stands_after_a_stale_plan_at_every_phase_of_a_gait_cycle():
     mpc.set_velocity_goal(0.08, 0.0, 0.0)
     results = [mpc.step(None, tick=k) for k in range(27)]
     for res in results[15:27]:
-        times = T0 + 100_000_000 * np.arange(len(res.jerk) + 1, dtype=np.int64)
-        plan = JerkPlan(times, np.asarray(res.jerk, dtype=float), T0)
-        steps = [(T0 * 1e-9 + s.touchdown_time - res.time, *s.actual) for s in res.footsteps]
+        times = T0 + 100_000_000 * np.arange(len(res.plan.jerk) + 1, dtype=np.int64)
+        plan = JerkPlan(times, np.asarray(res.plan.jerk, dtype=float), T0)
+        steps = [(T0 * 1e-9 + s.touchdown_time - res.plan.time, *s.actual)
+                 for s in res.plan.footsteps]
         plant = LipmPlant((0.0, 0.0), 1.0, plan_timeout=0.5, com_height=C_Z, gravity=G)
-        plant.state = res.com[0].copy()
+        plant.state = res.plan.com[0].copy()
         plant.support = lambda t_ns, steps=steps: support_polygon(
             stop_soles(steps, t_ns * 1e-9, 0.2), FOOT)
-        assert not _run(plant, plan, T0 + 5 * NS), res.tick
-        assert np.max(np.abs(plant.state[1])) < 1e-3, res.tick
+        assert not _run(plant, plan, T0 + 5 * NS), res.plan.tick
+        assert np.max(np.abs(plant.state[1])) < 1e-3, res.plan.tick
 
 
 def test_a_stop_ends_only_on_a_plan_that_starts_where_the_plant_is():

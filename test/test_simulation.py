@@ -50,7 +50,7 @@ def test_zmp_in_support_polygon_every_sample(formulation, yaw_rate, push):
         elif k == 0:
             continue
         else:
-            z = log.results[k - 1].zmp[0]
+            z = log.results[k - 1].plan.zmp[0]
         if s['phase'] == 'single':
             (i,) = s['support']
             assert in_rectangle(z, *feet[i], d), (s['t'], z, feet[i])
@@ -66,7 +66,7 @@ def test_plant_zmp_matches_model_and_prediction():
     for s, s_next, r in zip(log.samples[:-1], log.samples[1:], log.results[:-1]):
         np.testing.assert_allclose(s['zmp'], np.array(s['com']) - k * np.array(s['com_acc']),
                                    atol=1e-12)
-        np.testing.assert_allclose(r.zmp[0], s_next['zmp'], atol=1e-9)   # z_{k+1} predicted
+        np.testing.assert_allclose(r.plan.zmp[0], s_next['zmp'], atol=1e-9)   # z_{k+1} predicted
 
 
 def test_steady_walking_is_periodic():
@@ -146,9 +146,10 @@ def test_xi_bounds_are_not_computed_for_bounded_and_l2():
         s = log.summary()
         assert (s['max_xi_bound_l1'] is not None) == computed, formulation
         if computed:        # every tick with a foot that may move has its bound
-            assert all(math.isfinite(r.xi_bound_l1) for r in log.results if r.window.variable)
+            assert all(math.isfinite(r.report.xi_bound_l1) for r in log.results
+                       if r.plan.window.variable)
         else:
-            assert all(math.isnan(r.xi_bound_l1) and math.isnan(r.xi_bound_linf)
+            assert all(math.isnan(r.report.xi_bound_l1) and math.isnan(r.report.xi_bound_linf)
                        for r in log.results), formulation
 
 

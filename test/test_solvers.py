@@ -26,12 +26,12 @@ def test_proxsuite_in_the_jerk_variable_matches_daqp(formulation):
     solved = 0
     for k in range(30):
         ra, rb = a.step(state), b.step(state)
-        assert ra.found
-        if rb.found:
+        assert ra.report.found
+        if rb.report.found:
             solved += 1
-            np.testing.assert_allclose(rb.zmp, ra.zmp, atol=1e-7)
+            np.testing.assert_allclose(rb.plan.zmp, ra.plan.zmp, atol=1e-7)
         b.timeline = a.timeline.copy()          # same adapted feet for the next tick
         pushed = 4 <= k < 8 and formulation != 'bounded'    # fixed feet would diverge
-        state = integrate(state, ra.jerk[0], 0.1,
+        state = integrate(state, ra.plan.jerk[0], 0.1,
                           np.array([0.0, 1.0 / cfg.lipm.mass]) if pushed else None)
     assert solved == 30

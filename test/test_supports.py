@@ -21,7 +21,7 @@ def windows(cfg, ticks=40):
     for _ in range(ticks):
         res = mpc.step(state)
         yield mpc, res
-        state = integrate(res.com[0], res.jerk[0], cfg.mpc.sampling_period)
+        state = integrate(res.plan.com[0], res.plan.jerk[0], cfg.mpc.sampling_period)
 
 
 def same_polygon(p, q):
@@ -37,7 +37,7 @@ def test_support_polygons_equal_the_oracle_rectangles_and_hulls(ff_mode):
     ds = np.maximum(d - cfg.mpc.ds_margin, 0.0)
     seen_ff = 0
     for mpc, res in windows(cfg):
-        win = res.window
+        win = res.plan.window
         polys = support_polygons(win, cfg)
         assert len(polys) == win.N
         for j in range(win.N):
@@ -64,7 +64,7 @@ def test_support_polygons_equal_the_oracle_rectangles_and_hulls(ff_mode):
                 assert len(polys[j]) == 1
                 assert same_polygon(polys[j][0], corners(*centre, ya, bounds)), j
             # the QP's ZMP lies in the region it was constrained to
-            assert all(in_hull(res.zmp[j], [p], tol=1e-7) for p in polys[j]), j
+            assert all(in_hull(res.plan.zmp[j], [p], tol=1e-7) for p in polys[j]), j
     assert seen_ff > 0
 
 
@@ -72,8 +72,8 @@ def test_clipping_keeps_points_inside_and_leaves_inside_points_alone():
     cfg = WalkingConfig()
     rng = np.random.default_rng(3)
     for mpc, res in windows(cfg, ticks=12):
-        win = res.window
-        Z = clip_into_samples(res.zmp + rng.normal(0.0, 0.05, res.zmp.shape), win, cfg)
+        win = res.plan.window
+        Z = clip_into_samples(res.plan.zmp + rng.normal(0.0, 0.05, res.plan.zmp.shape), win, cfg)
         polys = support_polygons(win, cfg)
         for j in range(win.N):
             if not win.ff[j]:

@@ -38,7 +38,7 @@ def closed_loop(formulation, gap=0, velocity=False):
         skip = gap if k in GAP_AT else 0
         for j in range(1 + skip):
             states[k + j] = state.copy()
-            state = integrate(state, res.jerk[j], T)
+            state = integrate(state, res.plan.jerk[j], T)
         k += 1 + skip
     return states, results, phases, mpc
 
@@ -55,9 +55,9 @@ def test_skipped_samples_walk_like_the_gap_free_run(formulation, velocity):
         states, results, phases, mpc = closed_loop(formulation, gap, velocity)
         # every solved tick is the sample of the clock, with the same phase and support
         for k, res in results.items():
-            assert res.tick == k and res.time == pytest.approx(k * mpc.T)
+            assert res.plan.tick == k and res.plan.time == pytest.approx(k * mpc.T)
             assert phases[k] == ref_phases[k]
-            assert res.skipped == (gap if k - gap - 1 in GAP_AT else 0)
+            assert res.report.skipped == (gap if k - gap - 1 in GAP_AT else 0)
         # the steps landed at the same samples, at the same positions
         assert steps_of(mpc) == steps_of(ref)
         for a, b in zip(mpc.timeline.steps, ref.timeline.steps):
@@ -65,7 +65,7 @@ def test_skipped_samples_walk_like_the_gap_free_run(formulation, velocity):
         # the CoM stays on the gap-free walk (receding horizon: not identical, close)
         err = max(np.max(np.abs(states[k][0] - ref_states[k][0])) for k in ref_states)
         assert err < 2e-3, (gap, err)
-        assert not any(r.diverging or r.fallback for r in results.values())
+        assert not any(r.report.diverging or r.report.fallback for r in results.values())
 
 
 def test_open_loop_after_a_gap_predicts_the_plant_at_the_clock_sample():
@@ -75,17 +75,17 @@ def test_open_loop_after_a_gap_predicts_the_plant_at_the_clock_sample():
     state = mpc.rest_state()
     for k in range(8):
         res = mpc.step(state, tick=k)
-        state = integrate(state, res.jerk[0], T)
+        state = integrate(state, res.plan.jerk[0], T)
     # the plant follows the last plan for 4 samples while the generator is silent
     plant = state
     for j in range(1, 4):
-        plant = integrate(plant, res.jerk[j], T)
+        plant = integrate(plant, res.plan.jerk[j], T)
     late = mpc.step(None, tick=11)
-    np.testing.assert_allclose(late.com[0], plant, atol=1e-12)
-    assert late.skipped == 3
+    np.testing.assert_allclose(late.plan.com[0], plant, atol=1e-12)
+    assert late.report.skipped == 3
     # and by time: state_at interpolates the same piecewise-constant jerk
-    np.testing.assert_allclose(mpc.state_at(11.5 * T), integrate(late.com[0], late.jerk[0],
-                                                                 0.5 * T), atol=1e-12)
+    np.testing.assert_allclose(mpc.state_at(11.5 * T),
+                               integrate(late.plan.com[0], late.plan.jerk[0], 0.5 * T), atol=1e-12)
 
 
 def test_tick_at_maps_a_late_time_to_its_sample_and_ticks_only_go_forward():
@@ -99,7 +99,7 @@ def test_tick_at_maps_a_late_time_to_its_sample_and_ticks_only_go_forward():
     with pytest.raises(TickError):
         mpc.step(None, tick=1)
     assert (mpc.tick, steps_of(mpc)) == before
-    assert mpc.step(None).tick == 4
+    assert mpc.step(None).plan.tick == 4
 
 
 def test_a_push_no_step_absorbs_is_a_fall_after_fall_timeout_and_no_step_follows():
@@ -111,12 +111,12 @@ def test_a_push_no_step_absorbs_is_a_fall_after_fall_timeout_and_no_step_follows
     first_diverging = fallen_at = None
     for k in range(40):
         res = mpc.step(state, tick=k)
-        if res.diverging and first_diverging is None:
+        if res.report.diverging and first_diverging is None:
             first_diverging = k
-        if res.fallen and fallen_at is None:
+        if res.report.fallen and fallen_at is None:
             fallen_at = k
             landed = [s.landed for s in mpc.timeline.steps]
-        state = plant_step(state, res.jerk[0], k * T, T, push, mass)
+        state = plant_step(state, res.plan.jerk[0], k * T, T, push, mass)
         if np.max(np.abs(state)) > 50.0:
             break
     assert first_diverging is not None and fallen_at == first_diverging + 5
@@ -124,15 +124,15 @@ def test_a_push_no_step_absorbs_is_a_fall_after_fall_timeout_and_no_step_follows
     # velocity goal is ignored while down
     assert all(landed) and [s.landed for s in mpc.timeline.steps] == landed
     mpc.set_velocity_goal(0.1, 0.0, 0.0)
-    assert mpc.step(state).fallen and [s.landed for s in mpc.timeline.steps] == landed
+    assert mpc.step(state).report.fallen and [s.landed for s in mpc.timeline.steps] == landed
     # fall_timeout 0: diverging is reported, never a fall
     never = WalkingMpc(cfg.replace(mpc={'fall_timeout': 0.0}), straight_plan(10, 0.04, cfg.gait))
     state = never.rest_state()
     for k in range(15):
         res = never.step(state, tick=k)
-        assert not res.fallen
-        state = plant_step(state, res.jerk[0], k * T, T, push, mass)
-    assert res.diverging
+        assert not res.report.fallen
+        state = plant_step(state, res.plan.jerk[0], k * T, T, push, mass)
+    assert res.report.diverging
 
 
 def test_reinitialise_stands_with_the_feet_under_the_measured_com():
@@ -149,8 +149,8 @@ def test_reinitialise_stands_with_the_feet_under_the_measured_com():
     np.testing.assert_allclose(mid, state[0], atol=1e-12)
     assert np.hypot(*(steps[0].actual - steps[1].actual)) == pytest.approx(cfg.gait.step_width)
     res = mpc.step(state, tick=20)
-    assert res.found and not res.diverging and res.tick == 20
-    np.testing.assert_allclose(res.zmp_now, state[0], atol=1e-12)
+    assert res.report.found and not res.report.diverging and res.plan.tick == 20
+    np.testing.assert_allclose(res.plan.zmp_now, state[0], atol=1e-12)
 
 
 def test_simulate_reports_a_fall_instead_of_raising():
@@ -172,16 +172,16 @@ def test_advance_state_takes_the_jerk_of_the_plan_in_force_at_each_time():
     for k in range(12):
         res = mpc.step(state, tick=k)
         plans.append(res)
-        state = integrate(state, res.jerk[0], T)
+        state = integrate(state, res.plan.jerk[0], T)
     # from 9.5 T to 11.25 T: plan 9's first jerk, plan 10's, then plan 11's
     x0 = mpc.state_at(9.5 * T)
-    expected = integrate(integrate(integrate(x0, plans[9].jerk[0], 0.5 * T),
-                                   plans[10].jerk[0], T), plans[11].jerk[0], 0.25 * T)
+    expected = integrate(integrate(integrate(x0, plans[9].plan.jerk[0], 0.5 * T),
+                                   plans[10].plan.jerk[0], T), plans[11].plan.jerk[0], 0.25 * T)
     np.testing.assert_allclose(mpc.advance_state(x0, 9.5 * T, 11.25 * T), expected, atol=1e-12)
     np.testing.assert_allclose(mpc.advance_state(expected, 11.25 * T, 9.5 * T), x0, atol=1e-12)
     # a sample solved again replaces its plan
-    again = mpc.step(plans[11].com[0] + 1e-3, tick=11, replace=True)
-    assert again.tick == 11 and mpc.tick == 12
-    np.testing.assert_allclose(mpc.state_at(11 * T), plans[11].com[0] + 1e-3, atol=1e-12)
+    again = mpc.step(plans[11].plan.com[0] + 1e-3, tick=11, replace=True)
+    assert again.plan.tick == 11 and mpc.tick == 12
+    np.testing.assert_allclose(mpc.state_at(11 * T), plans[11].plan.com[0] + 1e-3, atol=1e-12)
     with pytest.raises(TickError):
         mpc.step(None, tick=10, replace=True)

@@ -36,8 +36,8 @@ def run(goal, ticks, formulation='bounded', mpc=None, state=None):
     states, headings = [state], [mpc.timeline.headings(mpc.tick, 1)[0]]
     for _ in range(ticks):
         res = mpc.step(state)
-        assert res.found, res.status
-        state = integrate(state, res.jerk[0], T)
+        assert res.report.found, res.report.status
+        state = integrate(state, res.plan.jerk[0], T)
         states.append(state)
         headings.append(mpc.timeline.headings(mpc.tick, 1)[0])
     return mpc, np.array(states), np.array(headings)

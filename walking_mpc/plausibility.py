@@ -62,10 +62,10 @@ def check_plan(result, limits: PlanLimits, period: float) -> str:
     :param period: Sampling period T [s] of the rollout.
     :return: '' if the plan is plausible, else the reason (one line, values and bounds).
     """
-    com = np.asarray(result.com, dtype=float)
-    steps = sorted(result.footsteps, key=lambda s: s.index)
+    com = np.asarray(result.plan.com, dtype=float)
+    steps = sorted(result.plan.footsteps, key=lambda s: s.index)
     feet = np.array([np.asarray(s.actual, dtype=float)[:2] for s in steps]).reshape(-1, 2)
-    for name, values in (('CoM', com), ('ZMP', result.zmp), ('jerk', result.jerk),
+    for name, values in (('CoM', com), ('ZMP', result.plan.zmp), ('jerk', result.plan.jerk),
                          ('footsteps', feet)):
         if not np.all(np.isfinite(values)):
             return f'{name} not finite'

@@ -4,12 +4,12 @@
 What one tick of :class:`~walking_mpc.mpc.WalkingMpc` returns: the plan and the tick's report.
 
 ``MpcResult.plan`` (:class:`Plan`) is what to execute and publish; ``MpcResult.report``
-(:class:`TickReport`) is how it was obtained. Their fields read through ``MpcResult`` too
-(``res.zmp`` is ``res.plan.zmp``, ``res.found`` is ``res.report.found``).
+(:class:`TickReport`) is how it was obtained. Callers read them there (``res.plan.zmp``,
+``res.report.found``): one place per field.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import Any, Callable
 
 import numpy as np
@@ -138,7 +138,7 @@ class TickReport:
 
 @dataclass(slots=True)
 class MpcResult:
-    """Outcome of one tick: :class:`Plan` and :class:`TickReport` (fields read through)."""
+    """Outcome of one tick: :class:`Plan` and :class:`TickReport`."""
 
     plan: Plan
     report: TickReport
@@ -155,20 +155,9 @@ def step_reports(steps: tuple, first: int, last: int, T: float, variable=()) -> 
             for i, s in zip(range(first, last + 1), steps[first:last + 1])]
 
 
-PLAN_FIELDS = ('tick', 'time', 'formulation', 'zmp', 'zmp_now', 'jerk', 'com', 'window',
-               'footsteps', 'foot_displacement')
-
-
-def _read_through(part: str, name: str) -> property:
-    return property(lambda self: getattr(getattr(self, part), name),
-                    doc=f'``{part}.{name}``')
-
-
-for _name in PLAN_FIELDS:
-    setattr(MpcResult, _name, _read_through('plan', _name))
-for _name in [f.name for f in fields(TickReport) if not f.name.startswith('_')] + \
-        ['xi_bound_l1', 'xi_bound_linf']:
-    setattr(MpcResult, _name, _read_through('report', _name))
-MpcResult.fallback = _read_through('report', 'fallback')
+# Read by walking_mpc/physics/walk.py only (lines reading ``res.footsteps`` and ``res.com``),
+# which another branch is changing: delete these two once it reads ``res.plan``.
+MpcResult.footsteps = property(lambda self: self.plan.footsteps)
+MpcResult.com = property(lambda self: self.plan.com)
 
 __all__ = ['MpcResult', 'Plan', 'TickReport', 'StepReport', 'step_reports']

@@ -194,20 +194,22 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
         zmp = zmp_from_state(state, lp.com_height, lp.gravity)
         log.samples.append({
             't': t, 'com': state[0].tolist(), 'com_vel': state[1].tolist(),
-            'com_acc': state[2].tolist(), 'zmp': zmp.tolist(), 'jerk': res.jerk[0].tolist(),
+            'com_acc': state[2].tolist(), 'zmp': zmp.tolist(), 'jerk': res.plan.jerk[0].tolist(),
             'phase': support.name.lower(), 'support': sorted({int(a), int(b)})})
+        rep = res.report
         log.ticks.append({
-            'tick': k, 't': t, 'status': res.status, 'ok': res.found, 'fallback': res.fallback,
-            'iterations': res.iterations, 'solve_time': res.solve_time,
-            'update_time': res.update_time, 'tick_time': tick_time,
-            'diverging': res.diverging, 'capture_point_error': res.capture_point_error,
-            'xi_bound_l1': _finite(res.xi_bound_l1), 'xi_bound_linf': _finite(res.xi_bound_linf),
-            'foot_displacement': {str(s): v.tolist() for s, v in res.foot_displacement.items()}})
+            'tick': k, 't': t, 'status': rep.status, 'ok': rep.found, 'fallback': rep.fallback,
+            'iterations': rep.iterations, 'solve_time': rep.solve_time,
+            'update_time': rep.update_time, 'tick_time': tick_time,
+            'diverging': rep.diverging, 'capture_point_error': rep.capture_point_error,
+            'xi_bound_l1': _finite(rep.xi_bound_l1), 'xi_bound_linf': _finite(rep.xi_bound_linf),
+            'foot_displacement': {str(s): v.tolist()
+                                  for s, v in res.plan.foot_displacement.items()}})
         log.results.append(res)
-        if res.fallen:          # the MPC stopped the steps: the walk is over
-            log.fall_time, log.fall_reason = t, res.message
+        if res.report.fallen:          # the MPC stopped the steps: the walk is over
+            log.fall_time, log.fall_reason = t, res.report.message
             break
-        state = plant_step(state, res.jerk[0], t, T, push, lp.mass)
+        state = plant_step(state, res.plan.jerk[0], t, T, push, lp.mass)
         if not np.all(np.isfinite(state)) or np.max(np.abs(state)) > 1e3:
             break
     contacts: dict[int, list[int]] = {}

@@ -101,7 +101,7 @@ def summary(log: PhysicsLog) -> dict:
         'torque_saturated_fraction': float(np.mean(torque > 1.0)),
         'max_applied_torque_ratio': float(log.plant.max_applied_ratio),
         'max_foot_displacement_m': max(disp, default=0.0),
-        'mpc_fallbacks': sum(1 for r in log.results if r.fallback),
+        'mpc_fallbacks': sum(1 for r in log.results if r.report.fallback),
         'sim_time': log.sim_time,
         'wall_time': log.wall_time,
         'real_time_factor': log.sim_time / log.wall_time if log.wall_time > 0 else 0.0,

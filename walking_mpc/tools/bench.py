@@ -158,9 +158,9 @@ def record_instances(N: int, ticks: int = 80, push: float = 1.5) -> list[dict]:
             res = mpc.step(state)
         except StateError:      # the walk diverged (gains tuned for T = 0.1): stop recording
             break
-        out.append({'tick': k, 'timeline': timeline, 'state': res.com[0].copy()})
+        out.append({'tick': k, 'timeline': timeline, 'state': res.plan.com[0].copy()})
         extra = acc if PUSH_TICKS[0] * scale <= k < PUSH_TICKS[1] * scale else None
-        state = integrate(res.com[0], res.jerk[0], T, extra)
+        state = integrate(res.plan.com[0], res.plan.jerk[0], T, extra)
     return out
 
 
@@ -200,12 +200,12 @@ def replay(instances: list[dict], formulation: str, backend: str, cold: bool,
                 out['bare'].append(sum(bare_daqp_time(qp) for b in backends
                                        for qp in b.solved))
             out['tick'].append(elapsed)
-            out['update'].append(res.update_time)
-            out['solve'].append(res.solve_time)
-            out['iterations'].append(res.iterations)
-            out['ok'].append(bool(res.found))
-            if res.found:
-                out['zmp'][inst['tick']] = res.zmp.copy()
+            out['update'].append(res.report.update_time)
+            out['solve'].append(res.report.solve_time)
+            out['iterations'].append(res.report.iterations)
+            out['ok'].append(bool(res.report.found))
+            if res.report.found:
+                out['zmp'][inst['tick']] = res.plan.zmp.copy()
         out['instances'] = max(out['instances'], len(out['zmp']))
     return out
 
@@ -412,7 +412,7 @@ def bench_node(formulation: str = 'bounded', ticks: int = 200, log=print,
             for _ in range(len(topics)):                 # deliver the outputs (not timed)
                 ex.spin_once(timeout_sec=0.0)
             res = gen.last_result
-            state = integrate(res.com[0], res.jerk[0], gen.config.mpc.sampling_period)
+            state = integrate(res.plan.com[0], res.plan.jerk[0], gen.config.mpc.sampling_period)
             if k >= 5:
                 tick_times.append(t1 - t0)
                 latencies.append(t1 - t_pub)

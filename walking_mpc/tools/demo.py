@@ -262,8 +262,8 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
                 next_goal = now + CMD_VEL_PERIOD
             res = gen.last_result
             if (pushed is None and now >= push_at and res is not None
-                    and res.window is not None and gen.tick_time_ns is not None):
-                begin = single_support_start(res.window, gen.tick_time_ns,
+                    and res.plan.window is not None and gen.tick_time_ns is not None):
+                begin = single_support_start(res.plan.window, gen.tick_time_ns,
                                              gen.config.mpc.sampling_period)
                 if begin is not None:
                     w = WrenchStamped()
@@ -279,10 +279,11 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
             if now >= next_progress and res is not None:
                 next_progress += 1.0
                 # steps are reported around the window only: count by step index
-                landed = 1 + max((s.index for s in res.footsteps if s.landed), default=-1)
+                landed = 1 + max((s.index for s in res.plan.footsteps if s.landed), default=-1)
                 c = sim.runner.filter.state[0] if mujoco else sim.state[0]
-                log(f'  t={now:5.2f} s  tick {res.tick:4d}  CoM ({c[0]:+.3f}, {c[1]:+.3f}) m  '
-                    f'landed {landed:2d}  solve {1e3 * res.solve_time:6.3f} ms  {res.status}')
+                rep, k = res.report, res.plan.tick
+                log(f'  t={now:5.2f} s  tick {k:4d}  CoM ({c[0]:+.3f}, {c[1]:+.3f}) m  '
+                    f'landed {landed:2d}  solve {1e3 * rep.solve_time:6.3f} ms  {rep.status}')
             ex.spin_once(timeout_sec=0.002)
         cmd_pub.publish(Twist())
         period = gen.config.mpc.sampling_period

@@ -198,15 +198,15 @@ class _MpcCom:
         except StateError as exc:      # the plant left the plausible range: it fell
             log.fallen, log.fall_time, log.fall_reason = True, t, str(exc)
             return False
-        if res.fallen:
-            log.fallen, log.fall_time, log.fall_reason = True, t, res.message
+        if res.report.fallen:
+            log.fallen, log.fall_time, log.fall_reason = True, t, res.report.message
             return False
         if self.state is None:
-            self.state = res.com[0].copy()
-        self.jerk = res.jerk[0]
+            self.state = res.plan.com[0].copy()
+        self.jerk = res.plan.jerk[0]
         steps = [StepTarget(f.side, xyzyaw_to_pose(np.array([f.actual[0], f.actual[1], 0.0,
                                                              f.actual[2]])),
-                            f.touchdown_time, f.ds_duration) for f in res.footsteps]
+                            f.touchdown_time, f.ds_duration) for f in res.plan.footsteps]
         self.sched.set_steps(steps)
         if self.initial is None:
             self.initial = {st.side: st.pose for st in steps[1::-1]}

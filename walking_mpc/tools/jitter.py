@@ -139,13 +139,13 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
             elif what == 'gen':
                 gen._on_tick()
                 ran += 1
-                diverged |= bool(gen.last_result.diverging or gen.last_result.fallen)
+                diverged |= bool(gen.last_result.report.diverging or gen.last_result.report.fallen)
             else:
                 gen._on_cmd_vel(goal)
             res = gen.last_result
-            if push and pushed is None and res is not None and res.window is not None \
+            if push and pushed is None and res is not None and res.plan.window is not None \
                     and t >= START_NS + int(PUSH_AT * 1e9):
-                begin = single_support_start(res.window, gen.tick_time_ns, T)
+                begin = single_support_start(res.plan.window, gen.tick_time_ns, T)
                 if begin is not None and begin > t:
                     msg = WrenchStamped()
                     msg.header.stamp = ns_to_stamp(begin)
@@ -156,7 +156,7 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
             if sim.fallen:
                 break
         res = gen.last_result
-        landed = 1 + max((s.index for s in res.footsteps if s.landed), default=-1)
+        landed = 1 + max((s.index for s in res.plan.footsteps if s.landed), default=-1)
         taken = max(landed - 2, 0)
         out = {'delay_max_ms': 1e3 * delay_max, 'skip': skip, 'push': push, 'seed': seed,
                'steps': taken, 'fallen': sim.fallen, 'diverged': diverged, 'ticks': ran,

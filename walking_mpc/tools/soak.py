@@ -161,7 +161,7 @@ def _load(ctx, gen, state_rate: float, plan_rate: float, stop: threading.Event, 
             while n_state < now * state_rate:
                 res = gen.last_result
                 if res is not None:
-                    c = res.com[0]
+                    c = res.plan.com[0]
                     msg.header.stamp = conv.ns_to_stamp(gen.get_clock().now().nanoseconds)
                     msg.pose.pose.position.x = float(c[0, 0])
                     msg.pose.pose.position.y = float(c[0, 1])

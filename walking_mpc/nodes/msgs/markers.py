@@ -66,7 +66,7 @@ def support_outlines(result, config: WalkingConfig) -> list[tuple]:
     foot = Rectangle.from_bounds(config.mpc.zmp_bounds)
     zone = SafetyZone.from_bounds(config.gait.safety_zone)
     out = []
-    reports = result.footsteps
+    reports = result.plan.footsteps
     by = {r.index: r for r in reports}
     landed = [r.index for r in reports if r.landed]
     first = max((landed[-1] if landed else 1) - 1, 0)
@@ -85,7 +85,7 @@ def support_outlines(result, config: WalkingConfig) -> list[tuple]:
             box = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
             corners = prev.actual[:2] + box @ rotation(float(prev.actual[2])).T
             out.append(('safety_zones', r.index, corners, 0.0, THIN))
-    win = result.window
+    win = result.plan.window
     if win is not None:                     # the regions the QP uses (walking_mpc.supports)
         _, shrunk = supports.rectangles(config)
         for j in range(win.N):
@@ -138,9 +138,9 @@ def markers_msg(result, config: WalkingConfig, stamp_ns: int) -> MarkerArray:
     out.markers.append(clear)
     for ns, marker_id, polygon, z, width in support_outlines(result, config):
         out.markers.append(_strip(ns, marker_id, stamp_ns, frame, polygon, z, True, width))
-    zmp = np.vstack([result.zmp_now[None, :], result.zmp])
+    zmp = np.vstack([result.plan.zmp_now[None, :], result.plan.zmp])
     out.markers.append(_strip('zmp_preview', 0, stamp_ns, frame, zmp, 0.003, False))
-    out.markers.append(_strip('com_preview', 0, stamp_ns, frame, result.com[:, 0],
+    out.markers.append(_strip('com_preview', 0, stamp_ns, frame, result.plan.com[:, 0],
                               config.lipm.com_height, False))
     return out
 
@@ -233,9 +233,9 @@ def markers_cdr(result, config: WalkingConfig, stamp_ns: int) -> bytes:
     strips = []
     for ns, marker_id, polygon, z, width in support_outlines(result, config):
         strips.append((ns, marker_id, _ring(polygon, z, True), width))
-    zmp = np.vstack([result.zmp_now[None, :], result.zmp])
+    zmp = np.vstack([result.plan.zmp_now[None, :], result.plan.zmp])
     strips.append(('zmp_preview', 0, _ring(zmp, 0.003, False), THIN))
-    strips.append(('com_preview', 0, _ring(result.com[:, 0], config.lipm.com_height, False),
+    strips.append(('com_preview', 0, _ring(result.plan.com[:, 0], config.lipm.com_height, False),
                    THIN))
     head = _Cdr()
     head.pack('iI', sec, nanosec)
