@@ -908,7 +908,7 @@ def test_an_implausible_plan_is_replaced_and_the_stand_still_plan_held(ros_conte
         assert (first.transforms[0].translation.x, first.transforms[0].translation.y) == \
             pytest.approx(tuple(res.plan.com[0, 0]), abs=1e-12)
         assert all(s.landed for s in res.plan.footsteps)
-        assert check_plan(res, PlanLimits(), node.mpc.T) == ''
+        assert check_plan(res.plan, PlanLimits(), node.mpc.T) == ''
         # bounds back to normal, a cmd_vel: still held
         assert node.set_parameters([Parameter('plausibility.max_com_velocity',
                                               value=2.0)])[0].successful

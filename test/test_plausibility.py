@@ -51,7 +51,7 @@ def test_the_defaults_are_documented():
 def test_plans_of_walks_that_do_not_fall_are_plausible(formulation, push):
     log = simulate(_config(formulation), push=push)
     assert log.fall_time is None
-    assert all(check_plan(r, LIMITS, T) == '' for r in log.results)
+    assert all(check_plan(r.plan, LIMITS, T) == '' for r in log.results)
 
 
 def _ground(plan):
@@ -110,7 +110,7 @@ def test_the_tail_of_the_rollout_is_not_bounded(walk):
 def test_a_falling_walk_is_caught_before_the_mpc_says_fallen():
     log = simulate(_config('l1'), push=Push(0.0, 3.0, 2.0, 0.4))
     assert log.fall_time is not None
-    flags = [bool(check_plan(r, LIMITS, T)) for r in log.results]
+    flags = [bool(check_plan(r.plan, LIMITS, T)) for r in log.results]
     first = flags.index(True)
     assert log.results[first].plan.time < log.fall_time
     assert all(flags[first:])
@@ -126,11 +126,11 @@ def test_stand_still_replaces_the_tick_by_rest_above_the_feet():
     standing = mpc.stand_still(23)
     assert standing.plan.tick == 23 and mpc.tick == 24
     assert mpc.velocity_goal is None
-    feet = _ground(standing)
+    feet = _ground(standing.plan)
     np.testing.assert_allclose(standing.plan.com[0, 0], feet.mean(axis=0), atol=1e-12)
     np.testing.assert_allclose(standing.plan.com[0, 1:], 0.0, atol=1e-12)
     assert not any(not s.landed for s in standing.plan.footsteps)  # no step planned any more
-    assert check_plan(standing, LIMITS, T) == ''
+    assert check_plan(standing.plan, LIMITS, T) == ''
     # the prediction follows the published plan, and the next ticks keep standing
     np.testing.assert_allclose(mpc.predicted_state(24), standing.plan.com[1], atol=1e-9)
     nxt = mpc.step(None, tick=24)

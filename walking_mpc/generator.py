@@ -429,7 +429,7 @@ class Generator:
         """
         period = self.config.mpc.sampling_period
         tick = result.plan.tick
-        reason = check_plan(result, self.limits, period)
+        reason = check_plan(result.plan, self.limits, period)
         self._replaced = result if reason or self.holding else None
         self._nothing_published = False
         if reason:
@@ -443,7 +443,7 @@ class Generator:
             return result
         self.implausible = reason or f'holding the stand-still plan {self.holding}'
         standing = self.mpc.stand_still(k)
-        again = check_plan(standing, self.limits, period)
+        again = check_plan(standing.plan, self.limits, period)
         if again:
             self._nothing_published = True
             self.implausible = f'{reason}; the stand-still plan too ({again}): no plan published'

@@ -51,21 +51,21 @@ class PlanLimits(ParamGroup):
         'm', 0.01, 1000.0, positive=True)
 
 
-def check_plan(result, limits: PlanLimits, period: float) -> str:
+def check_plan(plan, limits: PlanLimits, period: float) -> str:
     """
     Tell what makes a plan implausible.
 
-    :param result: The :class:`~walking_mpc.result.MpcResult` (or its ``Plan``): ``com``
+    :param plan: The :class:`~walking_mpc.result.Plan` (``MpcResult.plan``): ``com``
         (N + 1, 3, 2), ``zmp``, ``jerk`` and ``footsteps`` (StepReport with ``actual``,
         ``landed``, ``index``).
     :param limits: The bounds.
     :param period: Sampling period T [s] of the rollout.
     :return: '' if the plan is plausible, else the reason (one line, values and bounds).
     """
-    com = np.asarray(result.plan.com, dtype=float)
-    steps = sorted(result.plan.footsteps, key=lambda s: s.index)
+    com = np.asarray(plan.com, dtype=float)
+    steps = sorted(plan.footsteps, key=lambda s: s.index)
     feet = np.array([np.asarray(s.actual, dtype=float)[:2] for s in steps]).reshape(-1, 2)
-    for name, values in (('CoM', com), ('ZMP', result.plan.zmp), ('jerk', result.plan.jerk),
+    for name, values in (('CoM', com), ('ZMP', plan.zmp), ('jerk', plan.jerk),
                          ('footsteps', feet)):
         if not np.all(np.isfinite(values)):
             return f'{name} not finite'
