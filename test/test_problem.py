@@ -181,7 +181,7 @@ def test_l1_decision_variables_are_non_negative_and_map_to_the_feet():
         qp = mpc.formulation.build(win, state, g)
         sol = backend.solve(qp)
         res = mpc.step(state)
-        assert sol.report.found and res.report.found
+        assert sol.found and res.report.found
         dv_steps, s = qp.data
         base = 2 * mpc.N
         for i, st in enumerate(dv_steps):
