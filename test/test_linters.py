@@ -143,3 +143,33 @@ def test_ros_params_imports_no_node_module_even_lazily():
     assert walking == {'walking_mpc.exceptions', 'walking_mpc.exceptions.ConfigError',
                        'walking_mpc.params', 'walking_mpc.params.field_metadata',
                        'walking_mpc.params.WalkingConfig'}, walking
+
+
+def _code_lines(path) -> int:
+    """Lines of code: not blank, not a comment, not inside a docstring (found by ast)."""
+    text = path.read_text(encoding='utf-8')
+    docs = set()
+    for node in ast.walk(ast.parse(text)):
+        if isinstance(node, (ast.Module, ast.ClassDef, ast.FunctionDef, ast.AsyncFunctionDef)):
+            first = node.body[0] if node.body else None
+            if (isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant)
+                    and isinstance(first.value.value, str)):
+                docs.update(range(first.lineno, first.end_lineno + 1))
+    return sum(1 for i, line in enumerate(text.splitlines(), 1)
+               if line.strip() and not line.strip().startswith('#') and i not in docs)
+
+
+def test_code_lines_skip_docstrings_comments_and_blank_lines(tmp_path):
+    path = tmp_path / 'm.py'
+    path.write_text('"""Doc\n\nmore."""\nx = 1  # a\n\n# c\ndef f():\n    """D."""\n'
+                    '    return """not a docstring"""\n', encoding='utf-8')
+    assert _code_lines(path) == 3
+
+
+@pytest.mark.linter
+def test_the_generator_node_is_wiring_and_its_core_is_sized():
+    """Issue 22: the generator node <= 300 lines of code, the modules it drives <= 400."""
+    package = ROOT / 'walking_mpc'
+    assert _code_lines(package / 'nodes' / 'pattern_generator.py') <= 300
+    for name in ('generator.py', 'generator_params.py', 'verdicts.py', 'commands.py'):
+        assert _code_lines(package / name) <= 400, name
