@@ -23,6 +23,11 @@
   <exec_depend>diagnostic_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>ament_index_python</exec_depend>
+  <!-- the NAO's interfaces (ros-sports); without them `walking-mpc interfaces build` builds
+       the same types from interfaces/ into the user cache -->
+  <exec_depend>nao_lola_sensor_msgs</exec_depend>
+  <exec_depend>nao_lola_command_msgs</exec_depend>
+  <exec_depend>biped_interfaces</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>

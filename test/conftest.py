@@ -58,3 +58,15 @@ def executor(ros_context):
 def spin_until_fixture():
     """Return :func:`spin_until`, for tests that prefer a fixture to an import."""
     return spin_until
+
+
+@pytest.fixture(scope='session')
+def nao_types():
+    """
+    The nao_lola and biped_interfaces message types (installed, or built into the user cache).
+
+    The first run on a machine builds them with colcon (about 95 s on a loaded 2 vCPU machine,
+    ``walking-mpc interfaces build``); later runs find the cache.
+    """
+    from walking_mpc.nodes.msgs.nao import types
+    return types(build_missing=True)

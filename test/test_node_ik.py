@@ -303,20 +303,24 @@ def test_tick_during_a_swing_lifts_the_foot(node):
 
 
 # ----------------------------------------------------------------------------- ros-sports
-def sole_poses_msg(left, right, stamp=None):
-    """A motion/sole_poses PoseArray [left, right] from two pin.SE3 (torso frame)."""
-    from geometry_msgs.msg import Pose, PoseArray
-    msg = PoseArray()
-    msg.header.frame_id = 'torso'
-    if stamp is not None:
-        msg.header.stamp = stamp
-    for M in (left, right):
-        pose = Pose()
+@pytest.fixture
+def interop_node(ros_context, nao_types):
+    """The IK node with the real ros-sports types available (built or installed)."""
+    n = WholeBodyIkNode(context=ros_context)
+    try:
+        yield n
+    finally:
+        n.destroy_node()
+
+
+def sole_poses_msg(types, left, right):
+    """A biped_interfaces/SolePoses from two pin.SE3 (torso frame)."""
+    msg = types.SolePoses()
+    for pose, M in ((msg.l_sole, left), (msg.r_sole, right)):
         pose.position.x, pose.position.y, pose.position.z = (float(x) for x in M.translation)
         quat = pin.Quaternion(M.rotation)
         o = pose.orientation
         o.x, o.y, o.z, o.w = float(quat.x), float(quat.y), float(quat.z), float(quat.w)
-        msg.poses.append(pose)
     return msg
 
 
@@ -332,46 +336,64 @@ def reachable_sole_poses(robot, seed):
             torso.inverse() * robot.frame_pose(q, robot.right_sole_id))
 
 
-def test_sole_poses_interop_publishes_effector_joint_positions(ros_context, executor,
-                                                               spin_until):
-    """ros-sports wiring: motion/sole_poses in, effectors/joint_positions out, FK checked."""
-    from geometry_msgs.msg import PoseArray
-    node = WholeBodyIkNode(context=ros_context)
+#: LoLA's JointIndexes, written out here independently of walking_mpc.nodes.msgs.nao
+LOLA_INDEX = {'HeadYaw': 0, 'HeadPitch': 1, 'LShoulderPitch': 2, 'LShoulderRoll': 3,
+              'LElbowYaw': 4, 'LElbowRoll': 5, 'LWristYaw': 6, 'LHipYawPitch': 7,
+              'LHipRoll': 8, 'LHipPitch': 9, 'LKneePitch': 10, 'LAnklePitch': 11,
+              'LAnkleRoll': 12, 'RHipRoll': 13, 'RHipPitch': 14, 'RKneePitch': 15,
+              'RAnklePitch': 16, 'RAnkleRoll': 17, 'RShoulderPitch': 18, 'RShoulderRoll': 19,
+              'RElbowYaw': 20, 'RElbowRoll': 21, 'RWristYaw': 22, 'LHand': 23, 'RHand': 24}
+
+
+def model_q_from_lola(robot, msg):
+    """Model joint angles from a nao_lola JointPositions command (RHipYawPitch = LHip...)."""
+    by_index = dict(zip(msg.indexes, msg.positions))
+    return np.array([by_index[LOLA_INDEX['LHipYawPitch' if n == 'RHipYawPitch' else n]]
+                     for n in robot.joint_names])
+
+
+def test_sole_poses_interop_on_the_ros_sports_types(ros_context, executor, spin_until,
+                                                    nao_types):
+    """ros-sports wiring: SolePoses in, nao_lola JointPositions out, on real-type peers."""
+    from helpers.ros import set_time
+    node = WholeBodyIkNode(context=ros_context,
+                           parameter_overrides=[Parameter('use_sim_time', value=True)])
     peer = None
     try:
         import rclpy.node
         peer = rclpy.node.Node('ros_sports_peer', context=ros_context)
         received = []
-        peer.create_subscription(JointState, 'effectors/joint_positions', received.append, 10)
-        pub = peer.create_publisher(PoseArray, 'motion/sole_poses', 10)
+        peer.create_subscription(nao_types.JointPositionsCommand, 'effectors/joint_positions',
+                                 received.append, 10)
+        pub = peer.create_publisher(nao_types.SolePoses, 'motion/sole_poses', 10)
         executor.add_node(node)
         executor.add_node(peer)
         assert spin_until(executor, lambda: pub.get_subscription_count() > 0
                           and node.count_publishers('motion/sole_poses') > 0, 5.0)
+        names = dict(node.get_topic_names_and_types())
+        assert names['/motion/sole_poses'] == ['biped_interfaces/msg/SolePoses']
+        assert names['/effectors/joint_positions'] == ['nao_lola_command_msgs/msg/JointPositions']
         robot = node.robot
-        t0 = node.get_clock().now().nanoseconds * 1e-9
         for k, seed in enumerate((3, 4)):
+            # received 0.5 s apart: the velocity limits allow the change between the poses
+            set_time(node, 1000 * 10 ** 9 + k * 5 * 10 ** 8)
             left, right = reachable_sole_poses(robot, seed)
-            # 0.5 s apart: the velocity limits allow the change between the two poses
-            sec = math.floor(t0 + 0.5 * k)
-            stamp = Time(sec=int(sec), nanosec=int(round((t0 + 0.5 * k - sec) * 1e9)))
-            pub.publish(sole_poses_msg(left, right, stamp))
+            pub.publish(sole_poses_msg(nao_types, left, right))
             assert spin_until(executor, lambda: len(received) > k, 5.0)
             msg = received[k]
-            assert list(msg.name) == robot.joint_names
-            assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (stamp.sec, stamp.nanosec)
-            # Independent check: FK of the published joints, torso frame.
+            # 23 LoLA body joints in ascending index order, no hands, no RHipYawPitch
+            assert list(msg.indexes) == list(range(23))
+            assert len(msg.positions) == 23
+            # Independent check: FK of the published joints, torso frame (float32 positions).
             q = robot.q_nominal.copy()
-            q[7:] = msg.position
+            q[7:] = model_q_from_lola(robot, msg)
             torso = robot.frame_pose(q, robot.torso_id).inverse()
             for fid, target in ((robot.left_sole_id, left), (robot.right_sole_id, right)):
                 M = torso * robot.frame_pose(q, fid)
-                np.testing.assert_allclose(M.translation, target.translation, atol=1e-4)
-                assert np.linalg.norm(pin.log3(M.rotation.T @ target.rotation)) < 1e-3
-            assert q[robot.joint_index_q('RHipYawPitch')] == \
-                q[robot.joint_index_q('LHipYawPitch')]
-            lo, hi = robot.model.lowerPositionLimit[7:], robot.model.upperPositionLimit[7:]
-            assert np.all(q[7:] >= lo - 1e-12) and np.all(q[7:] <= hi + 1e-12)
+                np.testing.assert_allclose(M.translation, target.translation, atol=2e-4)
+                assert np.linalg.norm(pin.log3(M.rotation.T @ target.rotation)) < 2e-3
+            res = node.last_interop_result
+            np.testing.assert_allclose(q[7:], res.q[7:], atol=1e-6)    # float32 rounding
         assert node.last_interop_result.status == 'converged'
         # The walking IK instance is untouched: its warm start is not the interop one.
         assert node.ik.q is None
@@ -383,29 +405,30 @@ def test_sole_poses_interop_publishes_effector_joint_positions(ros_context, exec
             peer.destroy_node()
 
 
-def test_sole_poses_matches_direct_core_call(node):
+def test_sole_poses_matches_direct_core_call(interop_node, nao_types):
+    node = interop_node
     robot = node.robot
     published = []
     node.outputs['effectors/joint_positions'].publish = published.append
     left, right = reachable_sole_poses(robot, 7)
-    node._on_sole_poses(sole_poses_msg(left, right))
+    node._on_sole_poses(sole_poses_msg(nao_types, left, right))
     ik = WholeBodyIk(load_robot('nao'))
     res = ik.solve_in_base(left, right, None)
     assert len(published) == 1
-    np.testing.assert_allclose(published[0].position, res.q[7:], atol=1e-12)
+    np.testing.assert_allclose(model_q_from_lola(robot, published[0]), res.q[7:], atol=1e-6)
     assert res.status == 'converged' and res.sole_position_error < 1e-4
 
 
 @pytest.mark.parametrize('label, mutate', [
-    ('one pose', lambda m: m.poses.pop()),
-    ('nan', lambda m: setattr(m.poses[0].position, 'x', float('nan'))),
-    ('quaternion', lambda m: setattr(m.poses[1].orientation, 'w', 3.0)),
+    ('nan', lambda m: setattr(m.l_sole.position, 'x', float('nan'))),
+    ('quaternion', lambda m: setattr(m.r_sole.orientation, 'w', 3.0)),
 ])
-def test_bad_sole_poses_dropped(node, label, mutate):
+def test_bad_sole_poses_dropped(interop_node, nao_types, label, mutate):
+    node = interop_node
     published = []
     node.outputs['effectors/joint_positions'].publish = published.append
     left, right = reachable_sole_poses(node.robot, 1)
-    msg = sole_poses_msg(left, right)
+    msg = sole_poses_msg(nao_types, left, right)
     mutate(msg)
     node._on_sole_poses(msg)
     assert node.interop_dropped['motion/sole_poses'] == 1

@@ -52,7 +52,7 @@ def _type(msg_type):
 @pytest.mark.parametrize('name, options', [
     ('walking_pattern_generator', ()), ('lipm_simulator', ()), ('whole_body_ik', ()),
     ('mujoco_simulator', ()), ('mujoco_simulator', ('controller',))])
-def test_readme_topic_table_matches_node(name, options, ros_context):
+def test_readme_topic_table_matches_node(name, options, ros_context, nao_types):
     from rclpy.parameter import Parameter
     if name == 'walking_pattern_generator':
         from walking_mpc.nodes.pattern_generator import PatternGenerator as Cls

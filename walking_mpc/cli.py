@@ -107,6 +107,8 @@ SUBCOMMANDS = {
     'physics': ('walking_mpc.physics.report', 'closed-loop walk of NAO in MuJoCo (no ROS)'),
     'campaign': ('walking_mpc.campaign.report',
                  'many physics walks with random pushes (dask.distributed)'),
+    'interfaces': ('walking_mpc.tools.interfaces',
+                   'build the nao_lola / biped_interfaces message packages (pip-only machines)'),
     'config': ('walking_mpc.tools.config_path',
                'print the path of an installed configuration file (for --params-file)'),
 }

@@ -21,19 +21,20 @@ pseudo-joints are not commanded; positions [rad], velocities [rad/s]) and, at 10
 ``/diagnostics``
 (diagnostic_msgs/DiagnosticArray: tracking errors, active limits, IK status and timing).
 
-Sole-pose interface (parameter ``interop_sole_poses``, default true) on the topic names of the
-ros-sports walk engine and ``nao_ik``, but not their types (ros-sports uses
-``biped_interfaces/SolePoses`` in and ``nao_lola_command_msgs/JointPositions`` out; DDS
-matches name and type, so those nodes do not connect to this one): input ``motion/sole_poses``
-(geometry_msgs/PoseArray, ``poses = [left_sole, right_sole]``, each the sole pose relative to
-the torso frame of the robot, the free-flyer root; ``header.frame_id`` is not checked),
-output ``effectors/joint_positions`` (sensor_msgs/JointState, the same 24 joints and order as
-``joint_targets``, positions [rad], stamped with the input stamp), one per input message. It
-is the same QP (:meth:`walking_mpc.ik.solver.WholeBodyIk.solve_in_base`) with the base pinned
-at the torso frame and no CoM task, on its own solver instance (its own warm start). The first
-message, or one more than ``MAX_SOLE_POSES_GAP`` after the previous stamp, is solved without
-velocity bounds; later ones bound the joint motion by the velocity limits over the stamp
-difference (1 / ``control_rate`` when the stamps do not increase).
+Sole-pose interface (parameter ``interop_sole_poses``, default true), the ros-sports walk
+engine's and ``nao_ik``'s topics and types: input ``motion/sole_poses``
+(biped_interfaces/SolePoses: ``l_sole``, ``r_sole``, each the sole pose relative to the torso
+frame of the robot, the free-flyer root; no header: its time is its reception), output
+``effectors/joint_positions`` (nao_lola_command_msgs/JointPositions: ``indexes`` in LoLA order,
+``positions`` [rad] of the 23 LoLA body joints, RHipYawPitch folded into LHipYawPitch, no
+hands; :mod:`walking_mpc.nodes.msgs.nao`), one per input message. It is the same QP
+(:meth:`walking_mpc.ik.solver.WholeBodyIk.solve_in_base`) with the base pinned at the torso
+frame and no CoM task, on its own solver instance (its own warm start). The first message, or
+one more than ``MAX_SOLE_POSES_GAP`` after the previous one, is solved without velocity
+bounds; later ones bound the joint motion by the velocity limits over the time between them
+(1 / ``control_rate`` when it does not increase). The types come from the installed
+ros-sports packages or from ``walking-mpc interfaces build``; without either the interface is
+off, and ``/diagnostics`` says so (WARN, ``interop``).
 
 Bad messages (non-finite values, wrong frame, empty or inconsistent, more than ``max_points``
 points, beyond the plausibility bounds of :func:`walking_mpc.lipm.check_state`: positions
@@ -52,7 +53,6 @@ from dataclasses import dataclass
 from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseArray
 import numpy as np
 import pinocchio as pin
 from rcl_interfaces.msg import SetParametersResult
@@ -72,6 +72,7 @@ from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.nodes.input_gate import InputGate, WARN_PERIOD
 from walking_mpc.nodes.msgs import com as com_msgs
 from walking_mpc.nodes.msgs import footsteps as footstep_msgs
+from walking_mpc.nodes.msgs import nao as nao_msgs
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
 from walking_mpc.nodes.msgs.time import fill_stamp
 from walking_mpc.params import LipmParams, ParamGroup, param
@@ -98,9 +99,10 @@ class IkNodeParams(ParamGroup):
     min_replan_duration: float = param(0.05, 'No swing re-planning closer than this to '
                                        'touch-down', 's', 0.0, 1.0)
     frame_id: str = param('world', 'World frame of the inputs', read_only=True)
-    interop_sole_poses: bool = param(True, 'motion/sole_poses (PoseArray, torso frame) -> '
-                                     'effectors/joint_positions (JointState); ros-sports '
-                                     'topic names, not its types', read_only=True)
+    interop_sole_poses: bool = param(True, 'motion/sole_poses (biped_interfaces/SolePoses, '
+                                     'torso frame) -> effectors/joint_positions '
+                                     '(nao_lola_command_msgs/JointPositions): ros-sports walk '
+                                     'and nao_lola', read_only=True)
     plan_horizon: float = param(0.3, 'com_trajectory kept, checked and executed up to this '
                                 'time after its first point (the preview\'s tail may diverge '
                                 'in walks that recover)', 's', 0.1, 10.0, positive=True,
@@ -210,15 +212,22 @@ class WholeBodyIkNode(Node):
         self._joint_msg.name = list(self.robot.joint_names)
         self._diagnostics = DiagnosticsBuffer(f'{NODE_NAME}: tracking',
                                               hardware_id=self.robot.name)
-        # ros-sports: sole poses in the torso frame, header.frame_id not checked
+        # ros-sports: sole poses in the torso frame, no header (the reception time)
         self.interop_inputs = InputGate(None, None, log, ('motion/sole_poses',), ordered=False)
+        self.interop_off = ''           # why the interop is off though asked for
         if self._params.interop_sole_poses:
-            self.interop_ik = WholeBodyIk(self.robot, ik_params)
-            self.outputs['effectors/joint_positions'] = self.create_publisher(
-                JointState, 'effectors/joint_positions', 10)
-            self.create_subscription(PoseArray, 'motion/sole_poses', self._on_sole_poses, 1)
-            self._effectors_msg = JointState()
-            self._effectors_msg.name = list(self.robot.joint_names)
+            try:
+                self._nao = nao_msgs.types()
+            except WalkingMpcError as exc:
+                self.interop_off = f'interop_sole_poses off: {exc}'
+                log.warning(self.interop_off)
+            else:
+                self.interop_ik = WholeBodyIk(self.robot, ik_params)
+                self.lola = nao_msgs.LolaJointMap(self.robot.joint_names)
+                self.outputs['effectors/joint_positions'] = self.create_publisher(
+                    self._nao.JointPositionsCommand, 'effectors/joint_positions', 10)
+                self.create_subscription(self._nao.SolePoses, 'motion/sole_poses',
+                                         self._on_sole_poses, 1)
         self.dt = 1.0 / self._params.control_rate
         v_max = np.asarray(self.robot.model.velocityLimit, dtype=float)[6:]
         self.limiter = JointRateLimiter(v_max * ik_params.velocity_scale, self.dt,
@@ -285,14 +294,11 @@ class WholeBodyIkNode(Node):
         self.scheduler.set_steps(steps)
         self._have_steps = True
 
-    def _on_sole_poses(self, msg: PoseArray) -> None:
+    def _on_sole_poses(self, msg) -> None:
         gate = self.interop_inputs
-        stamp = gate.accept('motion/sole_poses', msg.header, self.get_clock().now().nanoseconds,
-                            aged=False)
-        if stamp is None:
-            return
+        stamp = self.get_clock().now().nanoseconds     # SolePoses has no header
         try:
-            left, right = footstep_msgs.sole_poses_from_msg(msg)
+            left, right = footstep_msgs.sole_poses_from_poses((msg.l_sole, msg.r_sole))
         except StateError as exc:
             gate.drop('motion/sole_poses', str(exc))
             return
@@ -319,10 +325,9 @@ class WholeBodyIkNode(Node):
                                       throttle_duration_sec=WARN_PERIOD)
         self._last_sole_poses_stamp = stamp
         self.last_interop_result = res
-        out = self._effectors_msg
-        out.header.stamp = msg.header.stamp
-        out.position = res.q[7:].tolist()
-        self.outputs['effectors/joint_positions'].publish(out)
+        indexes, positions = self.lola.command(res.q[7:])
+        self.outputs['effectors/joint_positions'].publish(
+            self._nao.JointPositionsCommand(indexes=indexes, positions=positions))
 
     # ------------------------------------------------------------------ tick
     def _initial_soles(self) -> dict:
@@ -430,6 +435,8 @@ class WholeBodyIkNode(Node):
                   'safe_stop': bool(self._stopping), 'safe_stops': self.safe_stops}
         if self.interop_ik is not None:
             values.update(self.interop_inputs.values())
+        if self.interop_off:
+            values['interop'] = self.interop_off
         if res is None:
             level = WARN
         else:
@@ -456,6 +463,8 @@ class WholeBodyIkNode(Node):
             self._notice = ''
         elif self._stopping:
             level, message = max(level, WARN), 'plan stale: safe stop'
+        elif self.interop_off:
+            level = max(level, WARN)
         self.outputs['/diagnostics'].publish(self._diagnostics.fill(
             self.get_clock().now().nanoseconds, level, message, values))
 

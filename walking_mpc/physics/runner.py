@@ -4,8 +4,10 @@
 The MuJoCo plant with its estimator, stepped by joint targets: the core of ``mujoco_simulator``.
 
 :class:`PlantRunner` owns a :class:`~walking_mpc.physics.plant.MujocoPlant` standing on the two
-initial feet, the :class:`~walking_mpc.physics.estimator.KinematicEstimator` and the
-:class:`~walking_mpc.physics.estimator.LipmFilter`. ``advance(duration, targets, jerk,
+initial feet and the :class:`~walking_mpc.physics.state_estimator.StateEstimator` (the
+:class:`~walking_mpc.physics.estimator.KinematicEstimator` and the
+:class:`~walking_mpc.physics.estimator.LipmFilter`; the ``nao_estimator`` node runs the same
+class on a robot's samples). ``advance(duration, targets, jerk,
 force)`` ramps the servos to the joint targets over ``duration``, applies the force on the
 torso, reads the sensors and updates the estimate (predicted with the jerk of the plan the
 caller knows, zero without one). It returns what a robot publishes: joint angles and
@@ -21,9 +23,10 @@ from ..ik.model import load_robot
 from ..ik.solver import WholeBodyIk
 from ..ik.swing import xyzyaw_to_pose
 from ..params import GaitParams, LipmParams
-from .estimator import EstimatorParams, KinematicEstimator, LipmFilter
+from .estimator import EstimatorParams
 from .model import PlantParams
 from .plant import MujocoPlant, Sensors
+from .state_estimator import StateEstimator
 
 
 @dataclass
@@ -75,13 +78,11 @@ class PlantRunner:
         if settle_duration > 0.0:
             self.plant.step(settle_duration)
         est = estimator_params or EstimatorParams()
-        self.estimator = KinematicEstimator(self.robot, est, soles, 'right')
-        self.filter = LipmFilter(filter_period, self.lipm.com_height, self.lipm.gravity, est)
-        first = self.estimator.update(self.plant.sensors())
-        state = np.zeros((3, 2))
-        state[0] = first.com[:2]
-        self.filter.reset(state)
-        self._last = first
+        self.state_estimator = StateEstimator(self.robot, est, soles, 'right', filter_period,
+                                              self.lipm)
+        self.estimator = self.state_estimator.kinematics
+        self.filter = self.state_estimator.filter
+        self._last = self.state_estimator.start(self.plant.sensors())
         self._encoders = self.plant.sensors().encoders
         self.t0 = self.plant.time
 
@@ -108,9 +109,7 @@ class PlantRunner:
         self.plant.set_push(np.zeros(3) if force is None else np.asarray(force, dtype=float))
         self.plant.step(duration, targets)
         sensors = self.plant.sensors()
-        est = self.estimator.update(sensors)
-        self.filter.predict(np.zeros(2) if jerk is None else np.asarray(jerk, dtype=float))
-        self.filter.correct(est.com, est.zmp)
+        est = self.state_estimator.update(sensors, jerk)
         velocities = (sensors.encoders - self._encoders) / duration
         self._encoders = sensors.encoders
         self._last = est

@@ -24,9 +24,19 @@ WALKING_MPC_TOPICS: dict[str, str] = {
     'footsteps/actual': 'trajectory_msgs/msg/MultiDOFJointTrajectory',
     'markers': 'visualization_msgs/msg/MarkerArray',
     'joint_targets': 'sensor_msgs/msg/JointState',
-    'motion/sole_poses': 'geometry_msgs/msg/PoseArray',
-    'effectors/joint_positions': 'sensor_msgs/msg/JointState',
     '/diagnostics': 'diagnostic_msgs/msg/DiagnosticArray',
+}
+
+#: The NAO topics (nao_lola, ros-sports walk): not in rosbags' type store, so not recorded.
+NAO_TOPICS: dict[str, str] = {
+    'motion/sole_poses': 'biped_interfaces/msg/SolePoses',
+    'effectors/joint_positions': 'nao_lola_command_msgs/msg/JointPositions',
+    'effectors/joint_stiffnesses': 'nao_lola_command_msgs/msg/JointStiffnesses',
+    'sensors/joint_positions': 'nao_lola_sensor_msgs/msg/JointPositions',
+    'sensors/accelerometer': 'nao_lola_sensor_msgs/msg/Accelerometer',
+    'sensors/gyroscope': 'nao_lola_sensor_msgs/msg/Gyroscope',
+    'sensors/angle': 'nao_lola_sensor_msgs/msg/Angle',
+    'sensors/fsr': 'nao_lola_sensor_msgs/msg/FSR',
 }
 
 #: What ``walking-mpc demo`` records: the loop's signals, without markers and interop topics.
@@ -34,4 +44,4 @@ DEMO_TOPICS: dict[str, str] = {name: WALKING_MPC_TOPICS[name] for name in (
     'cmd_vel', 'push', 'com_state', 'zmp_measured', 'zmp', 'zmp_preview', 'com',
     'com_trajectory', 'footsteps/ref', 'footsteps/actual', 'joint_targets', '/diagnostics')}
 
-__all__ = ['DEMO_TOPICS', 'WALKING_MPC_TOPICS']
+__all__ = ['DEMO_TOPICS', 'NAO_TOPICS', 'WALKING_MPC_TOPICS']

@@ -445,20 +445,28 @@ def footsteps_msg(steps: Sequence[Footstep], stamp_ns: int, start_time: float,
     return _rows_msg(rows, stamp_ns, frame_id)
 
 
-def sole_poses_from_msg(msg) -> tuple:
+def sole_poses_from_poses(poses) -> tuple:
     """
-    Check a ``motion/sole_poses`` message (ros-sports): (left, right) sole poses, torso frame.
+    Check the two sole poses of a ``motion/sole_poses`` message (ros-sports), torso frame.
 
-    :param msg: geometry_msgs/PoseArray, ``poses = [left_sole, right_sole]``.
+    :param poses: (left, right) geometry_msgs/Pose (biped_interfaces/SolePoses ``l_sole``,
+        ``r_sole``; a PoseArray's ``poses``).
     :return: (left, right) ``pinocchio.SE3``.
     :raises StateError: If it does not hold exactly two finite poses with unit quaternions.
     """
-    if len(msg.poses) != 2:
-        raise StateError(f'needs 2 poses [left_sole, right_sole], got {len(msg.poses)}')
+    if len(poses) != 2:
+        raise StateError(f'needs 2 poses [left_sole, right_sole], got {len(poses)}')
     out = []
-    for name, pose in zip(('left_sole', 'right_sole'), msg.poses):
+    for name, pose in zip(('left_sole', 'right_sole'), poses):
         try:
             out.append(pose_from_msg(pose))
         except StateError as exc:
             raise StateError(f'{name}: {exc}') from None
     return out[0], out[1]
+
+
+def sole_poses_from_msg(msg) -> tuple:
+    """:func:`sole_poses_from_poses` of a biped_interfaces/SolePoses or a PoseArray."""
+    if hasattr(msg, 'l_sole'):
+        return sole_poses_from_poses((msg.l_sole, msg.r_sole))
+    return sole_poses_from_poses(msg.poses)

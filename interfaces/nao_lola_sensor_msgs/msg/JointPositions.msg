@@ -1,0 +1,2 @@
+# Measured angle of every joint [rad], indexed by JointIndexes.
+float32[25] positions
