@@ -121,6 +121,8 @@ setup(
             'lipm_simulator = walking_mpc.nodes.simulator:main',
             'mujoco_simulator = walking_mpc.nodes.mujoco_simulator:main',
             'whole_body_ik = walking_mpc.nodes.ik:main',
+            'nao_estimator = walking_mpc.nodes.nao_estimator:main',
+            'nao_controller = walking_mpc.nodes.nao_controller:main',
             'bag_recorder = walking_mpc.tools.recorder:main',
         ],
     },

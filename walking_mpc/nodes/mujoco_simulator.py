@@ -29,6 +29,23 @@ at their measured poses, whole-body IK) on ``com_trajectory`` and ``footsteps/ac
 (``whole_body_ik`` is then not needed; its ``joint_targets`` are ignored). Before the first
 plan the robot stands on its initial posture.
 
+NAO interface (``interface: nao_lola``): the simulator is a drop-in NAO for the robot graph
+(``nao_estimator``, ``walking_pattern_generator``, ``nao_controller``): it speaks the topics and
+types of ``nao_lola_client`` instead. Outputs, every period after the plant step:
+``sensors/accelerometer``, ``sensors/angle`` (the board's roll and pitch), ``sensors/fsr``
+(four cells per foot), ``sensors/gyroscope``, ``sensors/joint_stiffnesses``, then
+``sensors/joint_positions`` (nao_lola_sensor_msgs, in nao_lola_client's order, which completes
+a sample), all read through NAO's sensor models (:class:`walking_mpc.physics.sensors.
+SensorModel`: ``sensor_noise`` true, seeded by ``seed``; exact sensors otherwise; the
+model's delays are not applied), and ``joint_states``; no ``com_state``/``zmp_measured``
+(``nao_estimator`` estimates). Inputs: ``effectors/joint_positions`` (nao_lola_command_msgs/
+JointPositions: the servo targets of the given LoLA indexes; LHipYawPitch drives both hip
+yaw-pitch joints, the hands are ignored) and ``effectors/joint_stiffnesses``: a joint's
+position command is applied once its stiffness is above 0 (MuJoCo's servos keep their gains:
+the stiffness only gates the commands, a released joint's servo holds its last target). In
+lockstep the plant advances once an ``effectors/joint_positions`` arrived since the last
+period (free-running until the first one).
+
 Lockstep (``lockstep: true``): the plant advances from t to t + dt only after a
 ``joint_targets`` stamped at t or later has arrived (the controller has answered the clock
 t); with ``controller: true``, only while a ``com_trajectory`` stamped later than
@@ -61,6 +78,7 @@ from trajectory_msgs.msg import MultiDOFJointTrajectory
 from walking_mpc.exceptions import ConfigError, WalkingMpcError
 from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.nodes.input_gate import InputGate, WARN_PERIOD
+from walking_mpc.nodes.msgs import nao as nao_msgs
 from walking_mpc.nodes.msgs.com import (com_plan_from_msg, fill_com_odometry, fill_point,
                                         jerk_plan_from_msg)
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK
@@ -72,6 +90,7 @@ from walking_mpc.physics.model import PlantParams
 from walking_mpc.physics.runner import PlantRunner
 
 NODE_NAME = 'mujoco_simulator'
+INTERFACES = ('walking_mpc', 'nao_lola')
 
 
 @dataclass(frozen=True)
@@ -108,8 +127,19 @@ class MujocoSimulatorParams(ParamGroup):
                                -1000.0, 1000.0, read_only=True)
     frame_id: str = param('world', 'World frame of push, com_trajectory and the outputs',
                           read_only=True)
+    interface: str = param('walking_mpc', 'Topics and types: walking_mpc (joint_targets in, '
+                           'com_state out) or nao_lola (a drop-in NAO: effectors/* in, '
+                           'sensors/* out)', '', choices=INTERFACES, read_only=True)
+    sensor_noise: bool = param(False, 'nao_lola: NAO\'s sensor models (noise, biases, '
+                               'quantisation, FSR cells) on every reading; false: exact',
+                               '', read_only=True)
+    seed: int = param(0, 'nao_lola + sensor_noise: seed of the sensor model', '', 0,
+                      2 ** 31 - 1, read_only=True)
 
     def _validate_cross(self) -> None:
+        if self.interface == 'nao_lola' and self.controller:
+            raise ConfigError('controller', self.controller, 'the nao_lola interface takes '
+                              'its joint commands from outside (nao_controller)')
         if len(self.initial_com) != 2:
             raise ConfigError('initial_com', self.initial_com, 'needs exactly (x, y)')
 
@@ -169,18 +199,23 @@ class MujocoSimulator(Node):
         self.outputs = {
             '/clock': self.create_publisher(ClockMsg, '/clock', 10),
             'joint_states': self.create_publisher(JointState, 'joint_states', 10),
-            'imu': self.create_publisher(Imu, 'imu', 10),
-            'com_state': self.create_publisher(Odometry, 'com_state', 10),
-            'zmp_measured': self.create_publisher(PointStamped, 'zmp_measured', 10),
             '/diagnostics': self.create_publisher(DiagnosticArray, '/diagnostics', 10),
         }
         self._diagnostics = DiagnosticsBuffer(f'{NODE_NAME}: plant', hardware_id='mujoco')
+        self.nao = None
+        if p.interface == 'nao_lola':
+            self.nao = NaoLolaPlant(self, self.runner, p)
+        else:
+            self.outputs.update({
+                'imu': self.create_publisher(Imu, 'imu', 10),
+                'com_state': self.create_publisher(Odometry, 'com_state', 10),
+                'zmp_measured': self.create_publisher(PointStamped, 'zmp_measured', 10)})
         if p.controller:
             self.outputs['joint_targets'] = self.create_publisher(JointState, 'joint_targets',
                                                                   10)
             self.create_subscription(MultiDOFJointTrajectory, 'footsteps/actual',
                                      self._on_footsteps, 1)
-        else:
+        elif self.nao is None:
             self.create_subscription(JointState, 'joint_targets', self._on_joint_targets, 10)
         self.create_subscription(WrenchStamped, 'push', self._on_push, 10)
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
@@ -249,7 +284,7 @@ class MujocoSimulator(Node):
             if self.follower is not None:
                 self.follower.set_plan(com_plan=com_plan_from_msg(
                     msg, horizon=self.params.plan_horizon))
-                self._plan_ns = stamp
+            self._plan_ns = stamp
             self._plan = plan
         except WalkingMpcError as exc:
             self.inputs.drop('com_trajectory', str(exc))
@@ -264,6 +299,10 @@ class MujocoSimulator(Node):
 
     def _waiting(self) -> bool:
         """Lockstep: the input for the current time has not arrived."""
+        plan_late = self._plan_ns is not None and \
+            self._plan_ns + int(round(self.params.plan_period * 1e9)) <= self._t_ns
+        if self.nao is not None:        # the controller and the generator have answered
+            return self.nao.waiting() or plan_late
         if self.follower is None:
             return self._targets_ns < self._t_ns
         if self._plan_ns is None:
@@ -296,12 +335,13 @@ class MujocoSimulator(Node):
             self._t_ns = t1
             self._pushes = []
             self.steps_after_fall += 1
-            self._publish(self._fallen_out)
-            self._publish_clock()
+            self._publish_outputs(self._fallen_out)
             return
         mid = 0.5 * (t0 + t1)
         force = sum((acc for s, e, acc in self._pushes if s <= mid < e), np.zeros(3))
         jerk = None if self._plan is None else self._plan.jerk_at(mid)
+        if self.nao is not None:
+            self._targets = self.nao.targets(self._targets)
         if self.follower is not None and self.follower.ready and not self.runner.plant.fallen:
             try:
                 self._targets, jerk = self.follower.command(t0 * 1e-9)
@@ -321,8 +361,17 @@ class MujocoSimulator(Node):
         self.steps += 1
         if out.fallen:
             self._fallen_out = out      # the state it fell in, published from now on
-        self._publish(out)
-        self._publish_clock()
+        self._publish_outputs(out)
+
+    def _publish_outputs(self, out) -> None:
+        """The period's outputs and the new /clock (nao_lola: the clock first, as a robot's
+        readings arrive at their time; they carry no stamp)."""
+        if self.nao is not None:
+            self._publish_clock()
+            self._publish(out)
+        else:
+            self._publish(out)
+            self._publish_clock()
 
     def _publish_clock(self) -> None:
         msg = ClockMsg()
@@ -336,6 +385,10 @@ class MujocoSimulator(Node):
         js.position = [float(v) for v in out.sensors.encoders]
         js.velocity = [float(v) for v in out.joint_velocities]
         self.outputs['joint_states'].publish(js)
+        if self.nao is not None:
+            self.nao.publish(out)
+            self._publish_diagnostics(out)
+            return
         imu = self._imu
         fill_stamp(imu.header.stamp, t)
         imu.header.frame_id = 'torso'
@@ -352,6 +405,10 @@ class MujocoSimulator(Node):
                                                             self._lipm.com_height))
         if out.zmp is not None:
             self.outputs['zmp_measured'].publish(fill_point(self._zmp, t, frame, out.zmp))
+        self._publish_diagnostics(out)
+
+    def _publish_diagnostics(self, out) -> None:
+        t = self._t_ns
         fall = self.runner.plant.fall_time
         if out.fallen:
             level, message = ERROR, f'fallen at t = {fall - self.runner.t0:.3f} s'
@@ -360,8 +417,108 @@ class MujocoSimulator(Node):
         values = {'time': f'{out.time:.3f}', 'steps': self.steps,
                   'steps_after_fall': self.steps_after_fall,
                   'lockstep_timeouts': self.lockstep_timeouts, 'ik_failures': self.ik_failures,
-                  **self.inputs.values()}
+                  **self.inputs.values(), **({} if self.nao is None else self.nao.values())}
         self.outputs['/diagnostics'].publish(self._diagnostics.fill(t, level, message, values))
+
+
+class NaoLolaPlant:
+    """
+    The nao_lola side of :class:`MujocoSimulator` (``interface: nao_lola``; module docstring).
+
+    :param node: The simulator node (its publishers, subscriptions, input gate).
+    :param runner: The plant runner.
+    :param params: :class:`MujocoSimulatorParams`.
+    """
+
+    def __init__(self, node: MujocoSimulator, runner: PlantRunner, params):
+        from walking_mpc.physics.sensors import SensorModel, SensorParams
+        self.node = node
+        self.types = t = nao_msgs.types()
+        self.map = nao_msgs.LolaJointMap(runner.joint_names)
+        sensors = SensorParams() if params.sensor_noise else SensorParams.ideal()
+        self.sensor_model = SensorModel(sensors, np.random.default_rng(params.seed),
+                                        len(runner.joint_names))
+        self.stiffness = np.zeros(nao_msgs.NUM_JOINTS)
+        self._command = None                # (indexes, positions) of the last command
+        self.commands = 0
+        self._commands_at_step = 0
+        self.outputs = {topic: node.create_publisher(kind, topic, 10) for topic, kind in (
+            ('sensors/accelerometer', t.Accelerometer), ('sensors/angle', t.Angle),
+            ('sensors/fsr', t.FSR), ('sensors/gyroscope', t.Gyroscope),
+            ('sensors/joint_stiffnesses', t.JointStiffnesses),
+            ('sensors/joint_positions', t.JointPositions))}
+        node.inputs.dropped.setdefault('effectors/joint_positions', 0)
+        node.inputs.dropped.setdefault('effectors/joint_stiffnesses', 0)
+        node.create_subscription(t.JointPositionsCommand, 'effectors/joint_positions',
+                                 self._on_positions, 10)
+        node.create_subscription(t.JointStiffnessesCommand, 'effectors/joint_stiffnesses',
+                                 self._on_stiffnesses, 10)
+
+    def _indexed(self, topic: str, indexes, values) -> tuple | None:
+        idx, val = np.asarray(indexes, dtype=int), np.asarray(values, dtype=float)
+        if idx.shape != val.shape or np.any(idx >= nao_msgs.NUM_JOINTS) \
+                or not np.all(np.isfinite(val)):
+            self.node.inputs.drop(topic, 'indexes and values differ in size, an index is '
+                                  'beyond 24 or a value is not finite')
+            return None
+        return idx, val
+
+    def _on_positions(self, msg) -> None:
+        got = self._indexed('effectors/joint_positions', msg.indexes, msg.positions)
+        if got is not None:
+            self._command = got
+            self.commands += 1
+
+    def _on_stiffnesses(self, msg) -> None:
+        got = self._indexed('effectors/joint_stiffnesses', msg.indexes, msg.stiffnesses)
+        if got is not None:
+            self.stiffness[got[0]] = np.clip(got[1], 0.0, 1.0)
+
+    def waiting(self) -> bool:
+        """Lockstep: no command since the last period (free-running before the first)."""
+        return self.commands > 0 and self.commands == self._commands_at_step
+
+    def targets(self, current: np.ndarray) -> np.ndarray:
+        """Servo targets: the last command on the joints with stiffness, else ``current``."""
+        self._commands_at_step = self.commands
+        if self._command is None:
+            return current
+        lola = self.map.lola(current)
+        idx, val = self._command
+        on = self.stiffness[idx] > 0.0
+        lola[idx[on]] = val[on]
+        out = self.map.model(lola)
+        keep = np.array([self.stiffness[i] <= 0.0 for i in self.map.lola_of])
+        out[keep] = current[keep]
+        return out
+
+    def publish(self, out) -> None:
+        """Publish one period's readings through the sensor model."""
+        from walking_mpc.physics.sensors import fsr_cells, FSR_POSITIONS, quat_to_rpy
+        t = self.types
+        m = self.sensor_model.measure(out.sensors)
+        roll, pitch, _ = quat_to_rpy(m.imu_quat)
+        self.outputs['sensors/accelerometer'].publish(t.Accelerometer(
+            x=float(m.accelerometer[0]), y=float(m.accelerometer[1]), z=float(m.accelerometer[2])))
+        self.outputs['sensors/angle'].publish(t.Angle(x=float(roll), y=float(pitch)))
+        cells = m.cells or {s: fsr_cells(m.feet[s].force, m.feet[s].cop, FSR_POSITIONS[s])
+                            for s in ('left', 'right')}
+        fsr = t.FSR()
+        for side, names in nao_msgs.FSR_FIELDS.items():
+            for name, value in zip(names, cells[side]):
+                setattr(fsr, name, float(value))
+        self.outputs['sensors/fsr'].publish(fsr)
+        self.outputs['sensors/gyroscope'].publish(t.Gyroscope(
+            x=float(m.gyro[0]), y=float(m.gyro[1]), z=float(m.gyro[2])))
+        self.outputs['sensors/joint_stiffnesses'].publish(t.JointStiffnesses(
+            stiffnesses=[float(v) for v in self.stiffness]))
+        self.outputs['sensors/joint_positions'].publish(t.JointPositions(
+            positions=[float(v) for v in self.map.lola(m.encoders)]))
+
+    def values(self) -> dict:
+        """Diagnostics of the nao_lola side."""
+        return {'nao_lola.commands': self.commands,
+                'nao_lola.stiff_joints': int(np.sum(self.stiffness > 0.0))}
 
 
 def main(args: list[str] | None = None) -> None:

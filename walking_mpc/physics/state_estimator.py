@@ -115,4 +115,35 @@ class StateEstimator:
         return self.filter.force
 
 
-__all__ = ['StateEstimator']
+class EstimatedRobot:
+    """
+    What :class:`~walking_mpc.physics.controller.PlanFollower` reads of a plant, from estimates.
+
+    The follower works on a :class:`~walking_mpc.physics.runner.PlantRunner` (``ik``, ``soles``,
+    ``lipm``, ``estimator.anchor``, ``filter``, ``last_estimate``); on a robot these come from a
+    :class:`StateEstimator` fed with the robot's samples (``nao_controller``).
+
+    :param robot: The model.
+    :param ik: The :class:`~walking_mpc.ik.solver.WholeBodyIk` the follower solves with.
+    :param estimator: The :class:`StateEstimator` (started).
+    :param soles: Initial sole poses {side: pin.SE3}, world (the scheduler's start).
+    :param lipm: c_z, g.
+    """
+
+    def __init__(self, robot: RobotModel, ik, estimator: StateEstimator, soles: dict,
+                 lipm: LipmParams):
+        self.robot = robot
+        self.ik = ik
+        self.state_estimator = estimator
+        self.estimator = estimator.kinematics
+        self.filter = estimator.filter
+        self.soles = soles
+        self.lipm = lipm
+
+    @property
+    def last_estimate(self) -> KinematicEstimate | None:
+        """Return the last kinematic estimate."""
+        return self.state_estimator.last
+
+
+__all__ = ['EstimatedRobot', 'StateEstimator']

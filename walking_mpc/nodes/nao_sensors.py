@@ -1,0 +1,89 @@
+# Copyright 2026 walking_mpc developers
+# SPDX-License-Identifier: BSD-3-Clause
+"""
+A NAO's sensor samples from the nao_lola topics, for ``nao_estimator`` and ``nao_controller``.
+
+``nao_lola_client`` publishes, once per LoLA cycle, ``sensors/accelerometer``, ``sensors/angle``,
+``sensors/fsr``, ``sensors/gyroscope`` and then ``sensors/joint_positions`` (nao_lola_sensor_msgs,
+no header). :class:`LolaSampler` keeps the latest of the first four with their reception time;
+each ``sensors/joint_positions`` completes a sample (:func:`walking_mpc.nodes.msgs.nao.
+sensors_from_lola`), stamped with its reception time on the node's clock (simulated time under
+``use_sim_time``), and hands it to the caller. A reading older than ``max_age`` or missing, a
+non-finite value, or joint positions of the wrong size drop the sample with the reason
+(counted on the node's ``InputGate``).
+"""
+from __future__ import annotations
+
+import math
+
+from walking_mpc.nodes.msgs import nao as nao_msgs
+
+#: The readings a sample needs besides the joint positions, and their message fields.
+READINGS = {
+    'sensors/accelerometer': ('Accelerometer', ('x', 'y', 'z')),
+    'sensors/angle': ('Angle', ('x', 'y')),
+    'sensors/gyroscope': ('Gyroscope', ('x', 'y', 'z')),
+    'sensors/fsr': ('FSR', nao_msgs.FSR_FIELDS['left'] + nao_msgs.FSR_FIELDS['right']),
+}
+JOINTS = 'sensors/joint_positions'
+
+
+class LolaSampler:
+    """
+    Samples of the nao_lola sensor topics (see the module docstring).
+
+    :param node: The node (its clock, subscriptions).
+    :param types: :func:`walking_mpc.nodes.msgs.nao.types`.
+    :param joint_map: :class:`walking_mpc.nodes.msgs.nao.LolaJointMap` of the model.
+    :param gate: The node's ``InputGate`` (drops are counted there).
+    :param on_sample: Called with (:class:`~walking_mpc.physics.plant.Sensors`, t [ns]).
+    :param max_age: Largest age [s] of a reading at the joint positions' arrival.
+    """
+
+    def __init__(self, node, types, joint_map, gate, on_sample, max_age: float):
+        self.node = node
+        self.joint_map = joint_map
+        self.gate = gate
+        self.on_sample = on_sample
+        self.max_age = max_age
+        self.latest: dict[str, tuple] = {}
+        self.samples = 0
+        for topic, (kind, _) in READINGS.items():
+            node.create_subscription(getattr(types, kind), topic,
+                                     lambda msg, topic=topic: self._store(topic, msg), 10)
+        node.create_subscription(types.JointPositions, JOINTS, self._on_joints, 10)
+
+    def _now(self) -> int:
+        return self.node.get_clock().now().nanoseconds
+
+    def _store(self, topic: str, msg) -> None:
+        fields = READINGS[topic][1]
+        if not all(math.isfinite(getattr(msg, f)) for f in fields):
+            self.gate.drop(topic, 'non-finite value')
+            return
+        self.latest[topic] = (msg, self._now())
+
+    def _on_joints(self, msg) -> None:
+        now = self._now()
+        stale = [t for t in READINGS if t not in self.latest
+                 or (now - self.latest[t][1]) * 1e-9 > self.max_age]
+        if stale:
+            self.gate.drop(JOINTS, f'no {", ".join(stale)} within max_age {self.max_age} s')
+            return
+        try:
+            q = self.joint_map.model(msg.positions)
+        except ValueError as exc:
+            self.gate.drop(JOINTS, str(exc))
+            return
+        if not all(math.isfinite(v) for v in q):
+            self.gate.drop(JOINTS, 'non-finite joint position')
+            return
+        r = {t: self.latest[t][0] for t in READINGS}
+        sample = nao_msgs.sensors_from_lola(now * 1e-9, q, r['sensors/angle'],
+                                            r['sensors/gyroscope'], r['sensors/accelerometer'],
+                                            r['sensors/fsr'])
+        self.samples += 1
+        self.on_sample(sample, now)
+
+
+__all__ = ['JOINTS', 'LolaSampler', 'READINGS']
