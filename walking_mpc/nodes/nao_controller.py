@@ -18,10 +18,13 @@ of ``com_state``, so the node runs its own instance of the estimator ``nao_estim
 nao_lola sensor samples (``sensors/*``, :class:`walking_mpc.nodes.nao_sensors.LolaSampler`).
 
 Outputs: ``effectors/joint_positions`` (nao_lola_command_msgs/JointPositions, the 23 LoLA body
-joints in LoLA order, RHipYawPitch folded into LHipYawPitch) every 1 / ``control_rate`` of
-ROS time; ``effectors/joint_stiffnesses`` (nao_lola_command_msgs/JointStiffnesses):
-``stiffness`` on every commanded joint once the first sensor sample has arrived (activation),
-0 when the node is destroyed (shutdown: the servos released); ``/diagnostics`` at 10 Hz.
+joints in LoLA order, RHipYawPitch folded into LHipYawPitch), one per sensor sample, computed
+from it: the LoLA cycle (100 Hz in ``mujoco_simulator``, 83 Hz on a NAO V6), as a LoLA client
+answers each sensor packet; a timer would act on the sample before the last one whenever it
+fires before the sample is taken; ``effectors/joint_stiffnesses``
+(nao_lola_command_msgs/JointStiffnesses): ``stiffness`` on every commanded joint once the
+first sensor sample has arrived (activation), 0 when the node is destroyed (shutdown: the
+servos released); ``/diagnostics`` at 10 Hz.
 
 Before the first plan the robot holds the initial posture of the IK (standing on the initial
 feet; the robot is expected to stand there, as after a stand motion). A ``com_trajectory``
@@ -54,7 +57,7 @@ from walking_mpc.nodes.msgs.com import com_plan_from_msg
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, OK, WARN
 from walking_mpc.nodes.msgs.footsteps import steps_from_msg
 from walking_mpc.nodes.nao_estimator import initial_soles
-from walking_mpc.nodes.nao_sensors import JOINTS, LolaSampler, READINGS
+from walking_mpc.nodes.nao_sensors import JOINTS, LOLA_SIGMA_COP, LolaSampler, READINGS
 from walking_mpc.params import GaitParams, ParamGroup, param, WalkingConfig
 from walking_mpc.physics.controller import PlanFollower
 from walking_mpc.physics.estimator import EstimatorParams
@@ -69,8 +72,6 @@ DIAGNOSTICS_PERIOD = 0.1    # [s]
 class NaoControllerParams(ParamGroup):
     """Parameters of ``nao_controller``; the stabilizer's and estimator's are groups."""
 
-    control_rate: float = param(100.0, 'Rate of effectors/joint_positions', 'Hz', 1.0, 1000.0,
-                                read_only=True, positive=True)
     stiffness: float = param(1.0, 'Stiffness of every commanded joint from activation', '',
                              0.0, 1.0, read_only=True)
     plan_horizon: float = param(0.3, 'com_trajectory kept, checked and executed up to this '
@@ -86,8 +87,10 @@ class NaoControllerParams(ParamGroup):
                                            read_only=True)
     step_height: float = param(0.02, 'Swing foot apex height (gait.step_height)', 'm', 0.0,
                                0.2, read_only=True)
-    sample_period: float = param(0.01, 'Period of the sensor samples (the filters\' dt)', 's',
-                                 0.001, 0.1, read_only=True, positive=True)
+    sample_period: float = param(0.01, 'Period of the sensor samples: the filters\' and the '
+                                 'controller\'s dt (LoLA: 0.012 s on a NAO V6, 0.01 s in '
+                                 'mujoco_simulator)', 's', 0.001, 0.1, read_only=True,
+                                 positive=True)
     max_age: float = param(0.05, 'A sample needs every reading received within this before '
                            'its joint positions', 's', 0.001, 10.0, positive=True)
     initial_com: tuple = param((0.0, 0.0), 'Midpoint (x, y) of the initial feet, world', 'm',
@@ -106,11 +109,11 @@ class NaoControllerParams(ParamGroup):
 
 def specs() -> list[ros_params.Spec]:
     """Parameter specifications: node, ``stabilizer.*``, ``estimator.*``, ``lipm``."""
-    groups = [('', NaoControllerParams), ('stabilizer.', StabilizerParams),
-              ('estimator.', EstimatorParams)]
+    groups = [('', NaoControllerParams()), ('stabilizer.', StabilizerParams()),
+              ('estimator.', EstimatorParams(sigma_cop=LOLA_SIGMA_COP))]
     out = []
-    for prefix, cls in groups:
-        d = cls()
+    for prefix, d in groups:
+        cls = type(d)
         out += [(prefix + f.name, getattr(d, f.name), dict(f.metadata))
                 for f in dataclasses.fields(cls)]
     return out + ros_params.group_specs('lipm')
@@ -159,7 +162,7 @@ class NaoController(Node):
         self.ik = WholeBodyIk(self.robot)
         self.q0 = self.ik.initialize(np.array([*p.initial_com, self.lipm.com_height]),
                                      soles['left'], soles['right'], 0.0).q
-        self.dt = 1.0 / p.control_rate
+        self.dt = p.sample_period
         gait = GaitParams().replace(double_support_duration=p.double_support_duration,
                                     step_height=p.step_height)
         self.follower = PlanFollower(EstimatedRobot(self.robot, self.ik, self.core, soles,
@@ -192,7 +195,6 @@ class NaoController(Node):
         self._notice = ''
         self._last_diagnostics = -math.inf
         self._diagnostics = DiagnosticsBuffer(f'{NODE_NAME}: follower', hardware_id='nao')
-        self._timer = self.create_timer(self.dt, self._on_tick)
 
     def _on_set_parameters(self, parameters) -> SetParametersResult:
         try:
@@ -237,6 +239,7 @@ class NaoController(Node):
             self.follower.set_plan(steps=steps)
 
     def _on_sample(self, sample, t_ns: int) -> None:
+        """One LoLA cycle: estimate from the sample, then answer it with the joint command."""
         if not self.core.started:
             self.core.start(sample)
         else:
@@ -249,12 +252,9 @@ class NaoController(Node):
         if not self.active:
             self._set_stiffness(self.params.stiffness)
             self.active = True
+        self._command(t_ns * 1e-9)
 
-    # ---------------------------------------------------------------- tick
-    def _on_tick(self) -> None:
-        if not self.active:
-            return
-        now = self.get_clock().now().nanoseconds * 1e-9
+    def _command(self, now: float) -> None:
         if self.follower.ready:
             self._check_stale(now)
             try:

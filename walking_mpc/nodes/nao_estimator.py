@@ -50,7 +50,7 @@ from walking_mpc.nodes.msgs import nao as nao_msgs
 from walking_mpc.nodes.msgs.com import (com_plan_from_msg, fill_com_odometry, fill_point,
                                         jerk_plan_from_msg)
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, OK, WARN
-from walking_mpc.nodes.nao_sensors import JOINTS, LolaSampler, READINGS
+from walking_mpc.nodes.nao_sensors import JOINTS, LOLA_SIGMA_COP, LolaSampler, READINGS
 from walking_mpc.params import ParamGroup, param, WalkingConfig
 from walking_mpc.physics.estimator import EstimatorParams
 from walking_mpc.physics.state_estimator import StateEstimator
@@ -91,7 +91,7 @@ class NaoEstimatorParams(ParamGroup):
 
 def specs() -> list[ros_params.Spec]:
     """Parameter specifications: the node's fields, ``estimator.*``, then the ``lipm`` group."""
-    node, est = NaoEstimatorParams(), EstimatorParams()
+    node, est = NaoEstimatorParams(), EstimatorParams(sigma_cop=LOLA_SIGMA_COP)
     return ([(f.name, getattr(node, f.name), dict(f.metadata))
              for f in dataclasses.fields(NaoEstimatorParams)]
             + [(f'estimator.{f.name}', getattr(est, f.name), dict(f.metadata))

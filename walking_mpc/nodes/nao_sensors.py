@@ -26,6 +26,12 @@ READINGS = {
     'sensors/fsr': ('FSR', nao_msgs.FSR_FIELDS['left'] + nao_msgs.FSR_FIELDS['right']),
 }
 JOINTS = 'sensors/joint_positions'
+#: ``estimator.sigma_cop`` of the nao nodes [m]: the ZMP of four FSR cells (a CoP outside the
+#: cells' hull is reported on its border) is trusted less than an exact CoP (0.01 m, the
+#: physics default). Measured on the robot graph against ``mujoco_simulator`` (nao_lola,
+#: exact readings through the cells, cmd_vel 0.08 m/s): 0.01 fell at 1.4-3.0 s in 5 of 5
+#: runs, 0.05 walked 12 s (19 steps, a 0.3 rad/s turn) without a fall.
+LOLA_SIGMA_COP = 0.05
 
 
 class LolaSampler:
