@@ -364,8 +364,11 @@ class MujocoSimulator(Node):
         self._publish_outputs(out)
 
     def _publish_outputs(self, out) -> None:
-        """The period's outputs and the new /clock (nao_lola: the clock first, as a robot's
-        readings arrive at their time; they carry no stamp)."""
+        """
+        Publish the period's outputs and the new /clock.
+
+        nao_lola: the clock first, as a robot's readings arrive at their time (no stamp).
+        """
         if self.nao is not None:
             self._publish_clock()
             self._publish(out)

@@ -114,7 +114,7 @@ def split_values(values: dict[str, Any]):
 
 
 def initial_soles(center, step_width: float) -> dict:
-    """The two initial sole poses {side: pin.SE3} around ``center`` (x, y), yaw 0."""
+    """Return the two initial sole poses {side: pin.SE3} around ``center`` (x, y), yaw 0."""
     x, y, w = float(center[0]), float(center[1]), 0.5 * step_width
     return {'left': xyzyaw_to_pose(np.array([x, y + w, 0.0, 0.0])),
             'right': xyzyaw_to_pose(np.array([x, y - w, 0.0, 0.0]))}
