@@ -27,7 +27,8 @@ pytestmark = [pytest.mark.slow, pytest.mark.ros]
 REPO = Path(__file__).resolve().parents[1]
 PACKAGE = 'walking_mpc'
 CONSOLE_SCRIPTS = ['walking-mpc', 'walking_pattern_generator', 'lipm_simulator',
-                   'whole_body_ik', 'bag_recorder', 'mujoco_simulator']
+                   'whole_body_ik', 'bag_recorder', 'mujoco_simulator', 'nao_estimator',
+                   'nao_controller']
 IGNORE = shutil.ignore_patterns('.git', 'build', 'install', 'log', '__pycache__', '*.egg-info',
                                 '.pytest_cache', '.hypothesis')
 

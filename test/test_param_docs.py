@@ -57,16 +57,19 @@ def test_generator_table_lists_node_and_core_parameters():
 
 
 @pytest.mark.ros
-def test_node_tables_render_what_each_node_declares(ros_context, tmp_path):
+def test_node_tables_render_what_each_node_declares(ros_context, tmp_path, nao_types):
     """Each README table lists exactly the parameters its node declares, once each."""
     from walking_mpc.nodes.ik import WholeBodyIkNode
     from walking_mpc.nodes.mujoco_simulator import MujocoSimulator
+    from walking_mpc.nodes.nao_controller import NaoController
+    from walking_mpc.nodes.nao_estimator import NaoEstimator
     from walking_mpc.nodes.pattern_generator import PatternGenerator
     from walking_mpc.nodes.simulator import LipmSimulator
     from walking_mpc.tools import param_docs
     from walking_mpc.tools.recorder import BagRecorder
 
     factories = [PatternGenerator, LipmSimulator, WholeBodyIkNode, MujocoSimulator,
+                 NaoEstimator, NaoController,
                  lambda context: BagRecorder(tmp_path / 'bag', {}, context=context)]
     names = set()
     for factory in factories:

@@ -23,7 +23,8 @@ from typing import Sequence
 
 from rcl_interfaces.msg import ParameterType
 
-from walking_mpc.nodes import ik, mujoco_simulator, pattern_generator, simulator
+from walking_mpc.nodes import (ik, mujoco_simulator, nao_controller, nao_estimator,
+                               pattern_generator, simulator)
 from walking_mpc.nodes.ros_params import config_specs, format_value, parameter_type, Spec
 from walking_mpc.params import WalkingConfig
 from walking_mpc.tools import recorder
@@ -35,6 +36,8 @@ NODE_SPECS: dict[str, list[Spec]] = {
     ik.NODE_NAME: ik.SPECS,
     recorder.NODE_NAME: recorder.RECORDER_SPECS,
     mujoco_simulator.NODE_NAME: mujoco_simulator.SPECS,
+    nao_estimator.NODE_NAME: nao_estimator.SPECS,
+    nao_controller.NODE_NAME: nao_controller.SPECS,
 }
 
 README_BEGIN = '<!-- BEGIN PARAMETERS {node} -->'
