@@ -155,20 +155,22 @@ def test_implausible_footsteps_dropped(node, where):
     assert node.dropped['footsteps/actual'] == 1 and node.scheduler.steps == kept
 
 
-def test_huge_sole_poses_dropped_and_interop_keeps_answering(node):
-    from test_node_ik import reachable_sole_poses, sole_poses_msg
+def test_huge_sole_poses_dropped_and_interop_keeps_answering(nao_types, node):
+    from test_node_ik import model_q_from_lola, reachable_sole_poses, sole_poses_msg
     published = []
     node.outputs['effectors/joint_positions'].publish = published.append
     left, right = reachable_sole_poses(node.robot, 3)
     for x in (1e300, 20.0):
-        node._on_sole_poses(sole_poses_msg(pin.SE3(left.rotation, np.array([x, 0.0, -0.3])),
-                                           right))
+        node._on_sole_poses(sole_poses_msg(
+            nao_types, pin.SE3(left.rotation, np.array([x, 0.0, -0.3])), right))
     assert node.interop_dropped['motion/sole_poses'] == 2 and not published
-    good = sole_poses_msg(left, right)
+    good = sole_poses_msg(nao_types, left, right)
     node._on_sole_poses(good)
     assert len(published) == 1
     from walking_mpc.nodes.ik import sole_poses_from_msg
     twin = WholeBodyIk(load_robot('nao'))
     res = twin.solve_in_base(*sole_poses_from_msg(good), None)    # the same decoded poses
-    assert list(published[0].position) == [float(v) for v in res.q[7:]]
+    # float32 on the wire (nao_lola_command_msgs/JointPositions)
+    np.testing.assert_array_equal(model_q_from_lola(node.robot, published[0]),
+                                  np.float32(res.q[7:]))
     assert math.isfinite(node.last_interop_result.sole_position_error)

@@ -152,6 +152,7 @@ class NaoEstimator(Node):
         self._last_sample_ns = None
         self.irregular = 0              # samples whose gap differs from sample_period by > 50 %
         self._last_diagnostics = -math.inf
+        self._drops_reported = 0
         self.outputs = {
             'com_state': self.create_publisher(Odometry, 'com_state', 10),
             'zmp_measured': self.create_publisher(PointStamped, 'zmp_measured', 10),
@@ -228,8 +229,11 @@ class NaoEstimator(Node):
                            'contact.right': bool(est.contacts['right']),
                            'stance_switches': self.core.kinematics.switches,
                            'external_force': float(np.hypot(force[0], force[1]))})
-        if any(self.inputs.dropped.values()):
+        drops = sum(self.inputs.dropped.values())
+        if drops > self._drops_reported:        # drops since the last diagnostics
             level = max(level, WARN)
+            message = f'{message}; dropped {drops - self._drops_reported} input(s)'
+        self._drops_reported = drops
         self.outputs['/diagnostics'].publish(self._diagnostics.fill(t_ns, level, message,
                                                                     values))
 
