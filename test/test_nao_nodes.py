@@ -279,3 +279,52 @@ def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
         ex.shutdown(timeout_sec=1.0)
         for n in nodes:
             n.destroy_node()
+
+
+def test_controller_safe_stop_of_a_stale_plan(ros_context, nao_types):
+    """plan_timeout: the CoM plan is replaced by the stop (at rest over the feet), WARN."""
+    from builtin_interfaces.msg import Time
+    from helpers.ros import set_time
+    from test_node_ik import com_msg, steps_msg
+    from walking_mpc.nodes.nao_controller import NaoController
+    node = NaoController(context=ros_context,
+                         parameter_overrides=[Parameter('use_sim_time', value=True),
+                                              Parameter('plan_timeout', value=0.5)])
+    try:
+        sent, diags = [], []
+        node.outputs['effectors/joint_positions'].publish = sent.append
+        node.outputs['effectors/joint_stiffnesses'].publish = lambda m: None
+        node.outputs['/diagnostics'].publish = diags.append
+        handlers = {sub.topic_name.lstrip('/'): sub.callback for sub in node.subscriptions}
+        msgs = lola_sample_msgs(nao_types, node.q0[7:], node.joint_map)
+        t0 = 1000 * 10 ** 9
+
+        def cycle(t_ns):
+            set_time(node, t_ns)
+            for topic in ('sensors/accelerometer', 'sensors/angle', 'sensors/gyroscope',
+                          'sensors/fsr', 'sensors/joint_positions'):
+                handlers[topic](msgs[topic])
+
+        set_time(node, t0)
+        moving = [((0.01 * j * 0.1, 0.0, 0.26), (0.01, 0, 0), (0, 0, 0)) for j in range(16)]
+        handlers['com_trajectory'](com_msg(moving, stamp=Time(sec=1000)))
+        handlers['footsteps/actual'](steps_msg([('left_sole', 0.0, 0.05, 0.0, -1.0),
+                                                ('right_sole', 0.0, -0.05, 0.0, -0.5)],
+                                               stamp=Time(sec=1000)))
+        for k in range(40):                  # 0.4 s: the plan is fresh
+            cycle(t0 + k * 10 ** 7)
+        assert not node._stopping and node.follower.ready
+        for k in range(40, 80):              # from 0.5 s old: the safe stop
+            cycle(t0 + k * 10 ** 7)
+        assert node.safe_stops == 1 and node._stopping.startswith('plan stale')
+        assert any(ord(d.status[0].level) == 1 and 'plan stale' in d.status[0].message
+                   for d in diags)
+        # independent: the stopping plan ends at rest, its CoM over the support of the feet
+        plan = node.follower.com_plan
+        end = plan.sample(plan.times[-1] + 1.0)
+        assert np.linalg.norm(end.velocity[:2]) < 1e-6
+        # the hull of the two feet's ZMP rectangles (front 0.04, back 0.02, sides 0.015 m)
+        assert -0.02 <= end.position[0] <= 0.04 and abs(end.position[1]) <= 0.065
+        assert len(sent) == 80 and node.ik_failures == 0
+    finally:
+        node.destroy_node()
