@@ -207,7 +207,7 @@ def test_plan_arriving_after_its_stamp_applies_from_its_stamp(harness):
     old_plan = harness.sim.plant.plan
     harness.plan_pub.publish(make_plan(t_new, j_new))
     assert spin_until(harness.executor, lambda: harness.sim.plant.plan is not old_plan, 5.0)
-    assert harness.sim.replayed_plans == 1
+    assert harness.sim.loop.replayed_plans == 1
     msg = harness.set_clock(T0 + 0.15)
     p, v, a = closed_form(INITIAL, (0, 0), (0, 0), j_old, t_new - T0)
     p, v, a = closed_form(p, v, a, j_new, T0 + 0.15 - t_new)
@@ -288,7 +288,7 @@ def test_parameters_declared_and_validated(harness):
     bad = sim.set_parameters([Parameter('push_duration', value=0.0)])[0]
     assert not bad.successful and 'push_duration' in bad.reason
     ok = sim.set_parameters([Parameter('lipm.mass', value=10.0)])[0]
-    assert ok.successful and sim._lipm.mass == 10.0
+    assert ok.successful and sim.loop.lipm.mass == 10.0
     assert not sim.set_parameters([Parameter('lipm.com_height', value=0.3)])[0].successful
 
 
@@ -381,7 +381,7 @@ def test_fall_stops_the_integration_reports_error_and_reset_restarts(harness):
               msg.twist.twist.linear.x, msg.twist.twist.linear.y]
     harness.plan_pub.publish(make_plan(T0, (3.0, 40.0)))
     harness.push_pub.publish(make_push(fall_t + 0.05, (0.0, 30.0)))
-    assert spin_until(harness.executor, lambda: harness.sim.ignored_while_fallen == 2, 5.0)
+    assert spin_until(harness.executor, lambda: harness.sim.loop.ignored_while_fallen == 2, 5.0)
     for k in range(7, 40):
         msg = harness.set_clock(T0 + 0.05 * k)
         assert [msg.pose.pose.position.x, msg.pose.pose.position.y, msg.twist.twist.linear.x,
@@ -390,7 +390,7 @@ def test_fall_stops_the_integration_reports_error_and_reset_restarts(harness):
     # reset: standing again at initial_com, integrating
     assert spin_until(harness.executor, lambda: reset_pub.get_subscription_count() > 0, 5.0)
     reset_pub.publish(Empty())
-    assert spin_until(harness.executor, lambda: harness.sim.resets == 1, 5.0)
+    assert spin_until(harness.executor, lambda: harness.sim.loop.resets == 1, 5.0)
     msg = harness.set_clock(T0 + 2.5)
     assert not harness.sim.fallen
     pos, lin = msg.pose.pose.position, msg.twist.twist.linear
@@ -429,7 +429,7 @@ def test_implausible_push_refused_with_reason(harness, msg, reason):
     from walking_mpc.nodes.msgs import push_from_msg
     if reason not in ('in the future', 'not normalised'):   # the input gate's (header)
         with pytest.raises(StateError, match=reason):
-            push_from_msg(msg(), MASS, sim._sim.push_max_force)
+            push_from_msg(msg(), MASS, sim.loop.params.push_max_force)
     msg = harness.set_clock(T0 + 0.05)
     lin = msg.twist.twist.linear
     assert (lin.x, lin.y) == (0.0, 0.0)          # nothing was applied
@@ -475,7 +475,8 @@ def test_clock_and_lockstep_wait_for_the_plan_of_the_current_time(ros_context, e
     from nav_msgs.msg import Odometry
     from trajectory_msgs.msg import MultiDOFJointTrajectory
     from walking_mpc.exceptions import ConfigError
-    from walking_mpc.nodes.simulator import LipmSimulator, SimulatorParams
+    from walking_mpc.lipm_loop import SimulatorParams
+    from walking_mpc.nodes.simulator import LipmSimulator
 
     with pytest.raises(ConfigError, match='needs clock'):
         SimulatorParams.from_dict({'lockstep': True})
@@ -515,7 +516,7 @@ def test_clock_and_lockstep_wait_for_the_plan_of_the_current_time(ros_context, e
         assert spin_until(executor, lambda: sim.time >= t_plan + 0.2 - 1e-9, 10.0)
         spin_until(executor, lambda: False, 0.4)
         assert sim.time == pytest.approx(t_plan + 0.2, abs=1e-9)
-        assert sim.lockstep_timeouts == 0
+        assert sim.loop.lockstep_timeouts == 0
     finally:
         executor.remove_node(sim)
         executor.remove_node(driver)
