@@ -132,3 +132,30 @@ def test_the_stop_support_uses_the_newest_footsteps_stamped_before_the_time():
     for t, x in ((T0 + 500 * MS, 0.0), (T0 + 2 * NS, 0.5), (T0 - NS, 0.5)):   # last: back
         xs = np.asarray(sim.stop_support(t))[:, 0]
         assert xs.min() == pytest.approx(x - back) and xs.max() == pytest.approx(x + front)
+
+
+def test_lockstep_wait_holds_until_the_wall_time_bound_and_counts_the_cut():
+    from walking_mpc.lockstep import LockstepWait, plan_late
+    wait = LockstepWait(2.0)
+    assert not wait.hold(False, 0.0)                    # the input is in: advance
+    assert wait.hold(True, 10.0) and wait.hold(True, 11.99)     # waits from 10 s on
+    assert not wait.hold(True, 12.0) and wait.timeouts == 1     # 2 s later: advance anyway
+    assert wait.hold(True, 12.5)                        # a new wait starts from there
+    assert not wait.hold(False, 12.6) and wait.timeouts == 1
+    assert not plan_late(None, 100, 10 ** 9)            # before the first plan: free
+    assert plan_late(900, 100, 1000) and not plan_late(901, 100, 1000)
+
+
+def test_push_schedule_starts_no_earlier_than_now_and_sums_the_acting_forces():
+    from walking_mpc.physics.push_schedule import PushSchedule
+    pushes = PushSchedule()
+    pushes.add(0, 10 * MS, 0.1, (1.0, 0.0, 0.0))            # stamp 0: from now (10 ms)
+    pushes.add(50 * MS, 10 * MS, 0.1, (0.0, 2.0, 0.0))      # stamped ahead: from 50 ms
+    np.testing.assert_array_equal(pushes.force(5 * MS), 0.0)
+    np.testing.assert_array_equal(pushes.force(20 * MS), (1.0, 0.0, 0.0))
+    np.testing.assert_array_equal(pushes.force(60 * MS), (1.0, 2.0, 0.0))
+    np.testing.assert_array_equal(pushes.force(110 * MS), (0.0, 2.0, 0.0))   # [10, 110) over
+    pushes.expire(110 * MS)
+    assert len(pushes.pushes) == 1
+    pushes.clear()
+    np.testing.assert_array_equal(pushes.force(60 * MS), 0.0)

@@ -24,6 +24,7 @@ from .exceptions import ConfigError
 from .jerk_plan import JerkPlan, NS
 from .lipm import zmp_from_state
 from .lipm_plant import Disturbance, LipmPlant
+from .lockstep import LockstepWait, plan_late
 from .params import LipmParams, param, ParamGroup
 from .safe_stop import stop_soles, support_polygon
 from .verdicts import Level
@@ -144,12 +145,11 @@ class LipmLoop:
         self.late_pushes = 0            # pushes that arrived after their stamp (start shifted)
         self.last_push_delay = 0.0      # [s] how much later than its stamp the last one began
         self.resets = 0
-        self.lockstep_timeouts = 0
+        self.lockstep = LockstepWait(params.lockstep_timeout)
         self.notice = ''                # a WARN to say once on /diagnostics
         self._last_tick_ns: int | None = None
         self._deferred: tuple | None = None    # (plant time [ns], wall time) of a stall
         self._plan_ns: int | None = None       # stamp of the newest plan
-        self._wait_since: float | None = None  # lockstep: wall time the wait began
         self.t_ns = _ns(params.start_time)     # clock: the simulated time
         self._dt_ns = _ns(params.period / params.substeps)
 
@@ -218,11 +218,14 @@ class LipmLoop:
         self._log(Level.OK, f'reset: standing at {list(self.params.initial_com)}', False)
 
     # ------------------------------------------------------------------ ticks
+    @property
+    def lockstep_timeouts(self) -> int:
+        """Lockstep waits cut short by ``lockstep_timeout``."""
+        return self.lockstep.timeouts
+
     def waiting(self) -> bool:
         """Lockstep: the plan for the current time has not arrived (free before the first)."""
-        if self._plan_ns is None:
-            return False
-        return self._plan_ns + _ns(self.params.plan_period) <= self.t_ns
+        return plan_late(self._plan_ns, _ns(self.params.plan_period), self.t_ns)
 
     def clock_step(self, wall: float) -> bool:
         """
@@ -232,15 +235,12 @@ class LipmLoop:
         :return: Whether the time advanced (False: lockstep waits for the plan).
         """
         sim = self.params
-        if sim.lockstep and self.waiting():
-            if self._wait_since is None:
-                self._wait_since = wall
-            if wall - self._wait_since < sim.lockstep_timeout:
-                return False
-            self.lockstep_timeouts += 1
+        timeouts = self.lockstep.timeouts
+        if self.lockstep.hold(sim.lockstep and self.waiting(), wall):
+            return False
+        if self.lockstep.timeouts > timeouts:
             self._log(Level.WARN, f'lockstep: no plan for {sim.lockstep_timeout} s of wall '
                       'time, advancing anyway', True)
-        self._wait_since = None
         self.t_ns += self._dt_ns
         self.advance(self.t_ns)
         return True

@@ -66,7 +66,6 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PointStamped, WrenchStamped
 from nav_msgs.msg import Odometry
-import numpy as np
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
@@ -76,17 +75,20 @@ from sensor_msgs.msg import Imu, JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from walking_mpc.exceptions import ConfigError, WalkingMpcError
+from walking_mpc.lockstep import LockstepWait, plan_late
 from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.nodes.input_gate import InputGate, WARN_PERIOD
-from walking_mpc.nodes.msgs import nao as nao_msgs
 from walking_mpc.nodes.msgs.com import (com_plan_from_msg, fill_com_odometry, fill_point,
                                         jerk_plan_from_msg)
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK
 from walking_mpc.nodes.msgs.footsteps import steps_from_msg
+from walking_mpc.nodes.msgs.sensors import fill_imu, fill_joint_state
 from walking_mpc.nodes.msgs.time import fill_stamp
+from walking_mpc.nodes.nao_lola_plant import NaoLolaPlant
 from walking_mpc.params import ParamGroup, param, WalkingConfig
 from walking_mpc.physics.controller import PlanFollower
 from walking_mpc.physics.model import PlantParams
+from walking_mpc.physics.push_schedule import PushSchedule
 from walking_mpc.physics.runner import PlantRunner
 
 NODE_NAME = 'mujoco_simulator'
@@ -181,7 +183,7 @@ class MujocoSimulator(Node):
         self._targets = self.runner.initial_targets
         self._targets_ns = -1
         self._plan = None
-        self._pushes: list[tuple[int, int, np.ndarray]] = []
+        self.pushes = PushSchedule()
         self._dt_ns = int(round(p.control_period * 1e9))
         self._t_ns = int(round(p.start_time * 1e9))
         topics = ('joint_targets', 'push', 'com_trajectory', 'footsteps/actual')
@@ -190,8 +192,7 @@ class MujocoSimulator(Node):
         self._lipm = lipm
         self.follower = PlanFollower(self.runner, dt=p.control_period) if p.controller else None
         self._plan_ns = None        # stamp of the last com_trajectory
-        self._wait_since = None     # wall time the lockstep wait began
-        self.lockstep_timeouts = 0
+        self.lockstep = LockstepWait(p.lockstep_timeout)
         self.ik_failures = 0
         self._fallen_out = None     # the outputs of the fall instant: the plant stopped there
         self.steps_after_fall = 0   # periods the clock went on with the plant stopped
@@ -204,7 +205,7 @@ class MujocoSimulator(Node):
         self._diagnostics = DiagnosticsBuffer(f'{NODE_NAME}: plant', hardware_id='mujoco')
         self.nao = None
         if p.interface == 'nao_lola':
-            self.nao = NaoLolaPlant(self, self.runner, p)
+            self.nao = NaoLolaPlant(self, self.runner, p)   # nodes/nao_lola_plant.py
         else:
             self.outputs.update({
                 'imu': self.create_publisher(Imu, 'imu', 10),
@@ -271,9 +272,7 @@ class MujocoSimulator(Node):
         if not all(math.isfinite(v) for v in (f.x, f.y, f.z)):
             self.inputs.drop('push', 'non-finite force')
             return
-        start = max(stamp, self._t_ns)
-        end = start + int(round(self.params.push_duration * 1e9))
-        self._pushes.append((start, end, np.array([f.x, f.y, f.z])))
+        self.pushes.add(stamp, self._t_ns, self.params.push_duration, (f.x, f.y, f.z))
 
     def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
         stamp = self.inputs.accept('com_trajectory', msg.header, self._t_ns, aged=False)
@@ -299,27 +298,18 @@ class MujocoSimulator(Node):
 
     def _waiting(self) -> bool:
         """Lockstep: the input for the current time has not arrived."""
-        plan_late = self._plan_ns is not None and \
-            self._plan_ns + int(round(self.params.plan_period * 1e9)) <= self._t_ns
+        late = plan_late(self._plan_ns, int(round(self.params.plan_period * 1e9)), self._t_ns)
         if self.nao is not None:        # the controller and the generator have answered
-            return self.nao.waiting() or plan_late
+            return self.nao.waiting() or late
         if self.follower is None:
             return self._targets_ns < self._t_ns
-        if self._plan_ns is None:
-            return False                     # stand until the generator starts
-        return self._plan_ns + int(round(self.params.plan_period * 1e9)) <= self._t_ns
+        return late                     # stand until the generator starts
 
     def _on_tick(self) -> None:
         """Advance one period (in lockstep only once the input for now arrived)."""
-        if self.params.lockstep and self._waiting():
-            now = time.monotonic()
-            if self._wait_since is None:
-                self._wait_since = now
-            if now - self._wait_since < self.params.lockstep_timeout:
-                self._publish_clock()        # ask again: the controller may have missed it
-                return
-            self.lockstep_timeouts += 1
-        self._wait_since = None
+        if self.lockstep.hold(self.params.lockstep and self._waiting(), time.monotonic()):
+            self._publish_clock()        # ask again: the controller may have missed it
+            return
         self.step()
 
     def step(self) -> None:
@@ -333,12 +323,12 @@ class MujocoSimulator(Node):
         t0, t1 = self._t_ns, self._t_ns + self._dt_ns
         if self.runner.plant.fallen and self._fallen_out is not None:
             self._t_ns = t1
-            self._pushes = []
+            self.pushes.clear()
             self.steps_after_fall += 1
             self._publish_outputs(self._fallen_out)
             return
         mid = 0.5 * (t0 + t1)
-        force = sum((acc for s, e, acc in self._pushes if s <= mid < e), np.zeros(3))
+        force = self.pushes.force(mid)
         jerk = None if self._plan is None else self._plan.jerk_at(mid)
         if self.nao is not None:
             self._targets = self.nao.targets(self._targets)
@@ -357,7 +347,7 @@ class MujocoSimulator(Node):
         if self.follower is not None and self.follower.ready:
             self.follower.after_step()
         self._t_ns = t1
-        self._pushes = [p for p in self._pushes if p[1] > t1]
+        self.pushes.expire(t1)
         self.steps += 1
         if out.fallen:
             self._fallen_out = out      # the state it fell in, published from now on
@@ -383,27 +373,15 @@ class MujocoSimulator(Node):
 
     def _publish(self, out) -> None:
         t, frame = self._t_ns, self.params.frame_id
-        js = self._joints
-        fill_stamp(js.header.stamp, t)
-        js.position = [float(v) for v in out.sensors.encoders]
-        js.velocity = [float(v) for v in out.joint_velocities]
-        self.outputs['joint_states'].publish(js)
+        self.outputs['joint_states'].publish(fill_joint_state(
+            self._joints, t, out.sensors.encoders, out.joint_velocities))
         if self.nao is not None:
             self.nao.publish(out)
             self._publish_diagnostics(out)
             return
-        imu = self._imu
-        fill_stamp(imu.header.stamp, t)
-        imu.header.frame_id = 'torso'
-        q = out.sensors.imu_quat
-        imu.orientation.x, imu.orientation.y, imu.orientation.z, imu.orientation.w = \
-            (float(v) for v in q)
-        g, a = out.sensors.gyro, out.sensors.accelerometer
-        imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = \
-            (float(v) for v in g)
-        imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = \
-            (float(v) for v in a)
-        self.outputs['imu'].publish(imu)
+        r = out.sensors
+        self.outputs['imu'].publish(fill_imu(self._imu, t, 'torso', r.imu_quat, r.gyro,
+                                             r.accelerometer))
         self.outputs['com_state'].publish(fill_com_odometry(self._odom, t, frame, out.com_state,
                                                             self._lipm.com_height))
         if out.zmp is not None:
@@ -419,109 +397,9 @@ class MujocoSimulator(Node):
             level, message = OK, 'standing'
         values = {'time': f'{out.time:.3f}', 'steps': self.steps,
                   'steps_after_fall': self.steps_after_fall,
-                  'lockstep_timeouts': self.lockstep_timeouts, 'ik_failures': self.ik_failures,
+                  'lockstep_timeouts': self.lockstep.timeouts, 'ik_failures': self.ik_failures,
                   **self.inputs.values(), **({} if self.nao is None else self.nao.values())}
         self.outputs['/diagnostics'].publish(self._diagnostics.fill(t, level, message, values))
-
-
-class NaoLolaPlant:
-    """
-    The nao_lola side of :class:`MujocoSimulator` (``interface: nao_lola``; module docstring).
-
-    :param node: The simulator node (its publishers, subscriptions, input gate).
-    :param runner: The plant runner.
-    :param params: :class:`MujocoSimulatorParams`.
-    """
-
-    def __init__(self, node: MujocoSimulator, runner: PlantRunner, params):
-        from walking_mpc.physics.sensors import SensorModel, SensorParams
-        self.node = node
-        self.types = t = nao_msgs.types()
-        self.map = nao_msgs.LolaJointMap(runner.joint_names)
-        sensors = SensorParams() if params.sensor_noise else SensorParams.ideal()
-        self.sensor_model = SensorModel(sensors, np.random.default_rng(params.seed),
-                                        len(runner.joint_names))
-        self.stiffness = np.zeros(nao_msgs.NUM_JOINTS)
-        self._command = None                # (indexes, positions) of the last command
-        self.commands = 0
-        self._commands_at_step = 0
-        self.outputs = {topic: node.create_publisher(kind, topic, 10) for topic, kind in (
-            ('sensors/accelerometer', t.Accelerometer), ('sensors/angle', t.Angle),
-            ('sensors/fsr', t.FSR), ('sensors/gyroscope', t.Gyroscope),
-            ('sensors/joint_stiffnesses', t.JointStiffnesses),
-            ('sensors/joint_positions', t.JointPositions))}
-        node.inputs.dropped.setdefault('effectors/joint_positions', 0)
-        node.inputs.dropped.setdefault('effectors/joint_stiffnesses', 0)
-        node.create_subscription(t.JointPositionsCommand, 'effectors/joint_positions',
-                                 self._on_positions, 10)
-        node.create_subscription(t.JointStiffnessesCommand, 'effectors/joint_stiffnesses',
-                                 self._on_stiffnesses, 10)
-
-    def _indexed(self, topic: str, indexes, values) -> tuple | None:
-        idx, val = np.asarray(indexes, dtype=int), np.asarray(values, dtype=float)
-        if idx.shape != val.shape or np.any(idx >= nao_msgs.NUM_JOINTS) \
-                or not np.all(np.isfinite(val)):
-            self.node.inputs.drop(topic, 'indexes and values differ in size, an index is '
-                                  'beyond 24 or a value is not finite')
-            return None
-        return idx, val
-
-    def _on_positions(self, msg) -> None:
-        got = self._indexed('effectors/joint_positions', msg.indexes, msg.positions)
-        if got is not None:
-            self._command = got
-            self.commands += 1
-
-    def _on_stiffnesses(self, msg) -> None:
-        got = self._indexed('effectors/joint_stiffnesses', msg.indexes, msg.stiffnesses)
-        if got is not None:
-            self.stiffness[got[0]] = np.clip(got[1], 0.0, 1.0)
-
-    def waiting(self) -> bool:
-        """Lockstep: no command since the last period (free-running before the first)."""
-        return self.commands > 0 and self.commands == self._commands_at_step
-
-    def targets(self, current: np.ndarray) -> np.ndarray:
-        """Servo targets: the last command on the joints with stiffness, else ``current``."""
-        self._commands_at_step = self.commands
-        if self._command is None:
-            return current
-        lola = self.map.lola(current)
-        idx, val = self._command
-        on = self.stiffness[idx] > 0.0
-        lola[idx[on]] = val[on]
-        out = self.map.model(lola)
-        keep = np.array([self.stiffness[i] <= 0.0 for i in self.map.lola_of])
-        out[keep] = current[keep]
-        return out
-
-    def publish(self, out) -> None:
-        """Publish one period's readings through the sensor model."""
-        from walking_mpc.physics.sensors import fsr_cells, FSR_POSITIONS, quat_to_rpy
-        t = self.types
-        m = self.sensor_model.measure(out.sensors)
-        roll, pitch, _ = quat_to_rpy(m.imu_quat)
-        self.outputs['sensors/accelerometer'].publish(t.Accelerometer(
-            x=float(m.accelerometer[0]), y=float(m.accelerometer[1]), z=float(m.accelerometer[2])))
-        self.outputs['sensors/angle'].publish(t.Angle(x=float(roll), y=float(pitch)))
-        cells = m.cells or {s: fsr_cells(m.feet[s].force, m.feet[s].cop, FSR_POSITIONS[s])
-                            for s in ('left', 'right')}
-        fsr = t.FSR()
-        for side, names in nao_msgs.FSR_FIELDS.items():
-            for name, value in zip(names, cells[side]):
-                setattr(fsr, name, float(value))
-        self.outputs['sensors/fsr'].publish(fsr)
-        self.outputs['sensors/gyroscope'].publish(t.Gyroscope(
-            x=float(m.gyro[0]), y=float(m.gyro[1]), z=float(m.gyro[2])))
-        self.outputs['sensors/joint_stiffnesses'].publish(t.JointStiffnesses(
-            stiffnesses=[float(v) for v in self.stiffness]))
-        self.outputs['sensors/joint_positions'].publish(t.JointPositions(
-            positions=[float(v) for v in self.map.lola(m.encoders)]))
-
-    def values(self) -> dict:
-        """Diagnostics of the nao_lola side."""
-        return {'nao_lola.commands': self.commands,
-                'nao_lola.stiff_joints': int(np.sum(self.stiffness > 0.0))}
 
 
 def main(args: list[str] | None = None) -> None:
