@@ -173,3 +173,23 @@ def test_the_generator_node_is_wiring_and_its_core_is_sized():
     assert _code_lines(package / 'nodes' / 'pattern_generator.py') <= 300
     for name in ('generator.py', 'generator_params.py', 'verdicts.py', 'commands.py'):
         assert _code_lines(package / name) <= 400, name
+
+
+@pytest.mark.linter
+def test_every_node_is_wiring_and_every_other_module_is_sized():
+    """Issue 22: no module of walking_mpc/nodes above 300 lines of code, no other above 400."""
+    package = ROOT / 'walking_mpc'
+    nodes = sorted((package / 'nodes').rglob('*.py'))
+    assert len(nodes) > 10      # the walk found them
+    over = {str(p.relative_to(package)): n for p in nodes if (n := _code_lines(p)) > 300}
+    assert not over, over
+    others = [p for p in package.rglob('*.py') if p not in set(nodes)]
+    over = {str(p.relative_to(package)): n for p in others if (n := _code_lines(p)) > 400
+            and str(p.relative_to(package)) not in OVERSIZED}
+    assert not over, over
+    # the allow-list shrinks: an entry that fits now must go
+    assert all(_code_lines(package / name) > 400 for name in OVERSIZED), OVERSIZED
+
+
+#: Modules still above 400 lines of code (issue 22, item 3: split, then remove from here).
+OVERSIZED = {'tools/bench.py', 'tools/blackbox.py'}

@@ -29,12 +29,12 @@ frame of the robot, the free-flyer root; no header: its time is its reception), 
 ``positions`` [rad] of the 23 LoLA body joints, RHipYawPitch folded into LHipYawPitch, no
 hands; :mod:`walking_mpc.nodes.msgs.nao`), one per input message. It is the same QP
 (:meth:`walking_mpc.ik.solver.WholeBodyIk.solve_in_base`) with the base pinned at the torso
-frame and no CoM task, on its own solver instance (its own warm start). The first message, or
-one more than ``MAX_SOLE_POSES_GAP`` after the previous one, is solved without velocity
-bounds; later ones bound the joint motion by the velocity limits over the time between them
-(1 / ``control_rate`` when it does not increase). The types come from the installed
-ros-sports packages or from ``walking-mpc interfaces build``; without either the interface is
-off, and ``/diagnostics`` says so (WARN, ``interop``).
+frame and no CoM task, on its own solver instance (its own warm start). The first message,
+or one more than ``MAX_SOLE_POSES_GAP`` (:mod:`walking_mpc.ik.tracking`) after the previous one,
+is solved without velocity bounds; later ones bound the joint motion by the velocity limits
+over the time between them (1 / ``control_rate`` when it does not increase). The types come
+from the installed ros-sports packages or from ``walking-mpc interfaces build``; without either
+the interface is off, and ``/diagnostics`` says so (WARN, ``interop``).
 
 Bad messages (non-finite values, wrong frame, empty or inconsistent, more than ``max_points``
 points, beyond the plausibility bounds of :func:`walking_mpc.lipm.check_state`: positions
@@ -54,7 +54,6 @@ from typing import Any
 
 from diagnostic_msgs.msg import DiagnosticArray
 import numpy as np
-import pinocchio as pin
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -62,19 +61,20 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 
 from walking_mpc.exceptions import ConfigError, StateError, WalkingMpcError
-from walking_mpc.geometry import mean_angle
 from walking_mpc.ik.com_plan import CubicComPlan
 from walking_mpc.ik.model import load_robot, ROBOTS
 from walking_mpc.ik.rate_limit import JointRateLimiter
 from walking_mpc.ik.stale_plan import stop_following
-from walking_mpc.ik.solver import IkParams, STATUS_CONVERGED, STATUS_SOLVER_FAILED, WholeBodyIk
+from walking_mpc.ik.solver import IkParams, STATUS_SOLVER_FAILED, WholeBodyIk
 from walking_mpc.ik.swing import SoleScheduler
+from walking_mpc.ik.tracking import (diagnose, initial_soles, joint_targets, result_values,
+                                     sole_poses_dt, stall_notice, torso_yaw)
 from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.nodes.input_gate import InputGate, WARN_PERIOD
 from walking_mpc.nodes.msgs import com as com_msgs
 from walking_mpc.nodes.msgs import footsteps as footstep_msgs
 from walking_mpc.nodes.msgs import nao as nao_msgs
-from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
+from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer
 from walking_mpc.nodes.msgs.time import fill_stamp
 from walking_mpc.params import LipmParams, ParamGroup, param
 
@@ -82,7 +82,6 @@ GRAVITY = LipmParams().gravity     # [m/s^2] of the safe stop's LIPM
 NODE_NAME = 'whole_body_ik'
 DIAGNOSTICS_PERIOD = 0.1   # [s]
 SIDES = footstep_msgs.SIDES_OF
-MAX_SOLE_POSES_GAP = 1.0   # [s] a longer gap between sole_poses restarts without velocity bounds
 
 
 @dataclass(frozen=True)
@@ -259,9 +258,8 @@ class WholeBodyIkNode(Node):
         self.ik.set_params(ik_params)
         if self.interop_ik is not None:
             self.interop_ik.set_params(ik_params)
-        self.scheduler.double_support_duration = node_params.double_support_duration
-        self.scheduler.step_height = node_params.step_height
-        self.scheduler.min_replan_duration = node_params.min_replan_duration
+        for name in ('double_support_duration', 'step_height', 'min_replan_duration'):
+            setattr(self.scheduler, name, getattr(node_params, name))   # the swing's timing
         self._params = node_params
         return SetParametersResult(successful=True)
 
@@ -300,13 +298,7 @@ class WholeBodyIkNode(Node):
         except StateError as exc:
             gate.drop('motion/sole_poses', str(exc))
             return
-        last = self._last_sole_poses_stamp
-        if last is None or (stamp - last) * 1e-9 > MAX_SOLE_POSES_GAP:
-            dt = None
-        elif stamp > last:
-            dt = (stamp - last) * 1e-9
-        else:
-            dt = self.dt
+        dt = sole_poses_dt(self._last_sole_poses_stamp, stamp, self.dt)
         try:
             res = self.interop_ik.solve_in_base(left, right, dt)
         except StateError as exc:          # refused input (plausibility bounds)
@@ -328,33 +320,19 @@ class WholeBodyIkNode(Node):
             self._nao.JointPositionsCommand(indexes=indexes, positions=positions))
 
     # ------------------------------------------------------------------ tick
-    def _initial_soles(self) -> dict:
-        if self.ik.q is not None:
-            d = self.robot.data
-            pin.framesForwardKinematics(self.robot.model, d, self.ik.q)
-            return {'left': pin.SE3(d.oMf[self.robot.left_sole_id]),
-                    'right': pin.SE3(d.oMf[self.robot.right_sole_id])}
-        out = {}
-        for step in self.scheduler.steps:
-            out.setdefault(step.side, step.pose)
-        return out
-
     def _on_tick(self) -> None:
         now = self.get_clock().now().nanoseconds * 1e-9
         gap = 0.0 if self._last_tick is None else now - self._last_tick
         self._last_tick = now
-        if gap > self._params.stall_warning or gap < 0.0:
-            self.stalls += 1
-            self.last_stall = gap
+        notice = stall_notice(gap, self._params.stall_warning)
+        if notice:
+            self.stalls, self.last_stall, self._notice = self.stalls + 1, gap, notice
             self.limiter.stop()         # the servos held the last target: from rest again
-            self._notice = (f'stalled {gap:.3f} s (> stall_warning '
-                            f'{self._params.stall_warning} s): joint targets caught up '
-                            'within the velocity and acceleration limits')
-            self.get_logger().warning(self._notice)
+            self.get_logger().warning(notice)
         if self._com_plan is None or not self._have_steps:
             self._publish_diagnostics(now, None, 'waiting for com_trajectory and footsteps')
             return
-        initial = self._initial_soles()
+        initial = initial_soles(self.robot, self.ik.q, self.scheduler.steps)
         if set(initial) != {'left', 'right'}:
             self._publish_diagnostics(now, None, 'footsteps name only one side')
             return
@@ -362,7 +340,7 @@ class WholeBodyIkNode(Node):
         com = self._com_plan.sample(now)
         soles = self.scheduler.sample(now, initial)
         left, right = soles['left'][0], soles['right'][0]
-        yaw = mean_angle(_yaw(left), _yaw(right))
+        yaw = torso_yaw(left, right)
         try:
             res = self.ik.solve(com.position, left, right, yaw, self.dt)
         except WalkingMpcError as exc:
@@ -377,10 +355,8 @@ class WholeBodyIkNode(Node):
         self.last_result = res
         msg = self._joint_msg
         fill_stamp(msg.header.stamp, self.get_clock().now().nanoseconds)
-        q = self.limiter(res.q[7:]) if len(self.limiter.v_max) == len(res.q) - 7 else res.q[7:]
-        msg.position = q.tolist()
-        msg.velocity = (self.limiter.v.tolist() if self.limiter.v is not None
-                        and len(self.limiter.v) == len(q) else res.velocity[6:].tolist())
+        q, v = joint_targets(self.limiter, res)
+        msg.position, msg.velocity = q.tolist(), v.tolist()
         self.outputs['joint_targets'].publish(msg)
         self._publish_diagnostics(now, res, 'stale CoM plan' if com.stale else res.status)
 
@@ -414,41 +390,13 @@ class WholeBodyIkNode(Node):
             values.update(self.interop_inputs.values())
         if self.interop_off:
             values['interop'] = self.interop_off
-        if res is None:
-            level = WARN
-        else:
-            ok = res.status == STATUS_CONVERGED and message == res.status
-            level = OK if ok else WARN
-            if res.status == STATUS_SOLVER_FAILED:
-                level = ERROR
-            values.update({
-                'status': res.status,
-                'com_error': float(np.linalg.norm(res.com_error)),
-                'left_sole.position_error': float(np.linalg.norm(res.left_sole_error[:3])),
-                'left_sole.orientation_error': float(np.linalg.norm(res.left_sole_error[3:])),
-                'right_sole.position_error': float(np.linalg.norm(res.right_sole_error[:3])),
-                'right_sole.orientation_error': float(np.linalg.norm(
-                    res.right_sole_error[3:])),
-                'torso_error': float(np.linalg.norm(res.torso_error)),
-                'limits_active': ','.join(res.limits_active),
-                'limits_active_count': len(res.limits_active),
-                'iterations': res.iterations,
-                'solve_time': res.solve_time,
-            })
-        if self._notice:
-            level, message = max(level, WARN), self._notice
-            self._notice = ''
-        elif self._stopping:
-            level, message = max(level, WARN), 'plan stale: safe stop'
-        elif self.interop_off:
-            level = max(level, WARN)
+        if res is not None:
+            values.update(result_values(res))
+        level, message = diagnose(res, message, self._notice, bool(self._stopping),
+                                  bool(self.interop_off))
+        self._notice = ''
         self.outputs['/diagnostics'].publish(self._diagnostics.fill(
-            self.get_clock().now().nanoseconds, level, message, values))
-
-
-def _yaw(pose: pin.SE3) -> float:
-    """Yaw [rad] of a pose's rotation about z."""
-    return math.atan2(pose.rotation[1, 0], pose.rotation[0, 0])
+            self.get_clock().now().nanoseconds, bytes([level]), message, values))
 
 
 def main(args: list[str] | None = None) -> None:
