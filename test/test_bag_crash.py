@@ -111,7 +111,7 @@ def test_write_error_mid_checkpoint_keeps_the_last_checkpoint_and_stops(ros_cont
     executor.add_node(recorder)
     executor.add_node(talker)
     try:
-        recorder.destroy_timer(recorder._flush_timer)   # checkpoints only when called here
+        recorder.destroy_timer(recorder.flush_timer)   # checkpoints only when called here
         assert spin_until(executor, lambda: pub.get_subscription_count() > 0, 10.0)
         for k in range(10):
             pub.publish(point(float(k)))

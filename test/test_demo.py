@@ -48,14 +48,14 @@ def test_demo_short_run(tmp_path):
 def _plans(data):
     """(stamp, positions (K, 2), velocities (K, 2), times from the stamp (K,)) per plan."""
     from walking_mpc.tools import plot
-    for _, msg in plot._topic(data, 'com_trajectory'):
+    for _, msg in plot.topic_messages(data, 'com_trajectory'):
         pos = np.array([(p.transforms[0].translation.x, p.transforms[0].translation.y)
                         for p in msg.points])
         vel = np.array([(p.velocities[0].linear.x, p.velocities[0].linear.y)
                         for p in msg.points])
         times = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec
                           for p in msg.points])
-        yield plot._stamp(msg.header), pos, vel, times
+        yield plot.header_seconds(msg.header), pos, vel, times
 
 
 def test_demo_6n_push_the_plant_stops_and_no_implausible_plan_is_published(tmp_path):
@@ -77,18 +77,19 @@ def test_demo_6n_push_the_plant_stops_and_no_implausible_plan_is_published(tmp_p
     data = read_bag(out / 'bag')
     fall = plot.fall_time(data)
     assert summary['plant_fallen'] is True and fall is not None, summary
-    t, com = plot.extract_points(plot._topic(data, 'com_state'), True)
+    t, com = plot.extract_points(plot.topic_messages(data, 'com_state'), True)
     after = com[t >= fall]
     assert len(after) > 50                           # the plant kept publishing
     assert np.all(after == after[0])                 # unchanged (no reset in the demo)
     assert np.abs(com).max() < 1.0
     # the plans: independent of plausibility.check_plan, from the messages
     feet = {}
-    for _, msg in plot._topic(data, 'footsteps/actual'):
-        feet[plot._stamp(msg.header)] = np.array(
+    for _, msg in plot.topic_messages(data, 'footsteps/actual'):
+        feet[plot.header_seconds(msg.header)] = np.array(
             [(p.transforms[0].translation.x, p.transforms[0].translation.y)
              for p in msg.points[:2]])
-    errors = [(plot._stamp(msg.header), st) for _, msg in plot._topic(data, 'diagnostics')
+    errors = [(plot.header_seconds(msg.header), st)
+              for _, msg in plot.topic_messages(data, 'diagnostics')
               for st in msg.status if 'pattern' in st.name and 'implausible plan' in st.message]
     assert errors
     held = errors[0][0]

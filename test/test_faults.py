@@ -192,7 +192,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
         tick(node)
         node.core.open_loop_ticks = 0
         for _ in range(3):
-            node._on_com_state(estimate(node))
+            node.on_com_state(estimate(node))
             tick(node)
         assert node.core.open_loop_ticks == 0
         # the estimator stops: open loop on the prediction, counted, still solved
@@ -204,7 +204,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
         # one estimate 10 cm off: beyond the innovation gate, rejected, the tick runs open
         # loop on the prediction and says so
         predicted = node.mpc.predicted_state()
-        node._on_com_state(estimate(node, offset=(0.1, 0.0)))
+        node.on_com_state(estimate(node, offset=(0.1, 0.0)))
         tick(node)
         assert node.core.open_loop_ticks == 6 and node.core.estimator.rejected == 1
         assert node.dropped['com_state'] == 0
@@ -214,7 +214,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
         assert float(values['estimate.innovation_position']) == pytest.approx(0.1, abs=1e-6)
         # back to consistent estimates: closed loop on each
         for _ in range(3):
-            node._on_com_state(estimate(node))
+            node.on_com_state(estimate(node))
             tick(node)
             assert node.last_result.report.found and not node.last_result.report.diverging
         assert node.core.open_loop_ticks == 6
@@ -228,7 +228,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
                 jumped = (msg.pose.pose.position.x + 0.1, msg.pose.pose.position.y)
             msg.pose.pose.position.x, msg.pose.pose.position.y = jumped
             msg.twist.twist.linear.x = msg.twist.twist.linear.y = 0.0
-            node._on_com_state(msg)
+            node.on_com_state(msg)
             tick(node)
         assert node.core.reinitialisations == 1
         feet = [s.actual for s in node.mpc.timeline.steps]
@@ -250,7 +250,7 @@ def test_runaway_estimate_and_prediction_publish_a_standstill_plan_and_an_error(
         msg = estimate(node)
         msg.twist.twist.linear.y = 200.0          # [m/s] beyond the core's plausible range
         node.mpc._last.com[1, 1, 1] = 200.0       # and so is the open-loop prediction
-        node._on_com_state(msg)
+        node.on_com_state(msg)
         tick(node)                                # never silent: a stand-still plan, ERROR
         assert node.dropped['com_state'] == 1
         assert node.core.skipped_ticks == 1
@@ -286,7 +286,7 @@ def test_generator_restarted_mid_walk_starts_under_the_robot(ros_context, execut
         gen = make_generator(ros_context, plan='', capture=False, clock=True)
         executor.add_node(gen)
         clock.nodes = [sim, gen]
-        assert spin_until(executor, lambda: clock._pub.get_subscription_count() >= 2, 10.0)
+        assert spin_until(executor, lambda: clock.publisher.get_subscription_count() >= 2, 10.0)
         clock.advance(1.0)
         assert gen.mpc.tick >= 8
         # the robot walked away from the origin: the new node's first estimate puts the

@@ -114,7 +114,7 @@ def _bad_estimate(topic, node, case, last_ns):
 def test_generator_refuses_bad_estimates(ros_context, topic):
     node, pubs = make_generator(ros_context)
     try:
-        callback = getattr(node, f'_on_{topic}')
+        callback = getattr(node, f'on_{topic}')
         callback(good_estimate(node, topic))
         assert node.dropped[topic] == 0
         tick(node)
@@ -143,7 +143,7 @@ def test_generator_refuses_bad_estimates(ros_context, topic):
         predicted = node.mpc.predicted_state()
         callback(good_estimate(node, topic))
         if topic == 'zmp_measured':
-            node._on_com_state(good_estimate(node, 'com_state'))
+            node.on_com_state(good_estimate(node, 'com_state'))
         tick(node)
         assert node.dropped[topic] == n
         assert node.core.open_loop_ticks == open_loop
@@ -162,7 +162,7 @@ def test_generator_refuses_bad_cmd_vel(ros_context):
             count = node.dropped['cmd_vel']
             msg = Twist()
             msg.linear.x, msg.linear.y, msg.angular.z = values
-            node._on_cmd_vel(msg)
+            node.on_cmd_vel(msg)
             tick(node)
             assert node.dropped['cmd_vel'] == count + 1
             assert 'not finite' in node.drop_reasons['cmd_vel']
@@ -175,7 +175,7 @@ def test_generator_refuses_bad_cmd_vel(ros_context):
         assert node.dropped['cmd_vel'] == n
         msg = Twist()
         msg.linear.x = 0.05
-        node._on_cmd_vel(msg)
+        node.on_cmd_vel(msg)
         tick(node)
         assert node.mpc.velocity_goal is not None and node.mpc.velocity_goal[0] == 0.05
         assert node.dropped['cmd_vel'] == n and node.last_result.report.found
@@ -238,14 +238,14 @@ def test_generator_refuses_bad_footsteps(ros_context):
     try:
         good = copy.deepcopy(pubs['_actual_pub'].last)
         good.header.stamp = stamp(now_ns(node))
-        node._on_footsteps(copy.deepcopy(good))
+        node.on_footsteps(copy.deepcopy(good))
         assert node.dropped['footsteps'] == 0, node.drop_reasons
         before = plan_snapshot(node)
 
         def body(case):
             kind, i, value = case
             count = node.dropped['footsteps']
-            node._on_footsteps(_bad_footsteps(node, good, kind, i, value))
+            node.on_footsteps(_bad_footsteps(node, good, kind, i, value))
             tick(node)
             assert node.dropped['footsteps'] == count + 1, (case, node.drop_reasons)
             assert node.last_result.report.found and not node.last_result.report.fallback
@@ -262,7 +262,7 @@ def test_generator_refuses_bad_footsteps(ros_context):
         cut = 2 if len(msg.points) >= 4 else 0   # the walk may be over: then only the feet
         del msg.points[len(msg.points) - cut:]
         del msg.joint_names[len(msg.joint_names) - cut:]
-        node._on_footsteps(msg)
+        node.on_footsteps(msg)
         tick(node)
         assert node.dropped['footsteps'] == n, node.drop_reasons
         assert len(node.mpc.timeline.steps) == steps - cut
@@ -278,7 +278,7 @@ def test_generator_refuses_a_huge_com_state(ros_context):
     try:
         with warnings.catch_warnings():
             warnings.simplefilter('ignore', RuntimeWarning)
-            node._on_com_state(odometry((1e200, 0.0), (0.0, 0.0), now_ns(node)))
+            node.on_com_state(odometry((1e200, 0.0), (0.0, 0.0), now_ns(node)))
             tick(node)
             tick(node)
         assert node.dropped['com_state'] == 1
@@ -362,16 +362,16 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
     try:
         sim.outputs.update({'com_state': Last(1), 'zmp_measured': Last(1),
                             '/diagnostics': Last(1)})
-        sim._on_tick()
-        sim._on_com_trajectory(com_trajectory(now_ns(sim)))
+        sim.on_tick()
+        sim.on_com_trajectory(com_trajectory(now_ns(sim)))
         assert sim.dropped['com_trajectory'] == 0
         plan = sim.plant.plan
 
         def body(case):
             kind, j, value = case
             count = sim.dropped['com_trajectory']
-            sim._on_com_trajectory(_bad_trajectory(now_ns(sim), kind, j, value))
-            sim._on_tick()
+            sim.on_com_trajectory(_bad_trajectory(now_ns(sim), kind, j, value))
+            sim.on_tick()
             if kind == 'one':   # the simulator needs 2 points (one is refused too)
                 pass
             assert sim.dropped['com_trajectory'] == count + 1, case
@@ -393,8 +393,8 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
                 msg.header.frame_id = 'odom'
             else:
                 setattr(msg.wrench.force, kind, value)
-            sim._on_push(msg)
-            sim._on_tick()
+            sim.on_push(msg)
+            sim.on_tick()
             assert sim.dropped['push'] == count + 1
             assert sim.plant.pushes == pushes or len(sim.plant.pushes) <= len(pushes)
             assert np.all(np.isfinite(sim.state))
@@ -403,16 +403,16 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
                          push_body)
         assert sim.dropped['push'] == m
         # good messages are used
-        sim._on_com_trajectory(com_trajectory(now_ns(sim), jerk=(0.2, 0.1)))
+        sim.on_com_trajectory(com_trajectory(now_ns(sim), jerk=(0.2, 0.1)))
         assert sim.plant.plan is not plan and sim.dropped['com_trajectory'] == n
         good = WrenchStamped()
         good.header.frame_id = 'world'
         good.header.stamp = stamp(now_ns(sim))
         good.wrench.force.x = 1.0
-        sim._on_push(good)
+        sim.on_push(good)
         assert len(sim.plant.pushes) == 1 + len([p for p in sim.plant.pushes[:-1]])
         assert sim.dropped['push'] == m
-        sim._on_tick()
+        sim.on_tick()
         assert sim.outputs['com_state'].count > 0 and np.all(np.isfinite(sim.state))
     finally:
         sim.destroy_node()
@@ -476,9 +476,9 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
     try:
         node.outputs.update({'joint_targets': Last(1), '/diagnostics': Last(1)})
         t = now_ns(node)
-        node._on_com_trajectory(com_trajectory(t, n=20, jerk=(0.0, 0.0)))
-        node._on_footsteps(ik_steps(t0=t / NS))
-        node._on_tick()
+        node.on_com_trajectory(com_trajectory(t, n=20, jerk=(0.0, 0.0)))
+        node.on_footsteps(ik_steps(t0=t / NS))
+        node.on_tick()
         assert node.dropped == {'com_trajectory': 0, 'footsteps/actual': 0}
         assert node.outputs['joint_targets'].count == 1
         plan, steps = node.com_plan, list(node.scheduler.steps)
@@ -486,8 +486,8 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
         def com_body(case):
             kind, j, value = case
             count = node.dropped['com_trajectory']
-            node._on_com_trajectory(_bad_trajectory(now_ns(node), kind, j, value))
-            node._on_tick()
+            node.on_com_trajectory(_bad_trajectory(now_ns(node), kind, j, value))
+            node.on_tick()
             # a single point is a valid constant plan for the IK node
             assert node.dropped['com_trajectory'] == count + (kind != 'one'), case
             if kind != 'one':
@@ -498,8 +498,8 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
         def steps_body(case):
             kind, i, value = case
             count = node.dropped['footsteps/actual']
-            node._on_footsteps(_bad_ik_steps(kind, i, value))
-            node._on_tick()
+            node.on_footsteps(_bad_ik_steps(kind, i, value))
+            node.on_tick()
             assert node.dropped['footsteps/actual'] == count + 1, case
             assert node.scheduler.steps == steps
             assert np.all(np.isfinite(node.outputs['joint_targets'].last.position))
@@ -511,12 +511,12 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
                                    NON_FINITE), steps_body)
         assert node.dropped == {'com_trajectory': n, 'footsteps/actual': m}
         # good messages are used
-        node._on_com_trajectory(com_trajectory(now_ns(node), n=20, jerk=(0.05, 0.0)))
+        node.on_com_trajectory(com_trajectory(now_ns(node), n=20, jerk=(0.05, 0.0)))
         assert node.com_plan is not plan
-        node._on_footsteps(ik_steps(t0=now_ns(node) / NS))
+        node.on_footsteps(ik_steps(t0=now_ns(node) / NS))
         assert node.scheduler.steps != steps
         published = node.outputs['joint_targets'].count
-        node._on_tick()
+        node.on_tick()
         assert node.outputs['joint_targets'].count == published + 1
         assert node.dropped == {'com_trajectory': n, 'footsteps/actual': m}
     finally:
@@ -563,7 +563,7 @@ def test_parameters_out_of_range_or_wrong_type_are_refused(ros_context, which):
         from walking_mpc.nodes.ik import WholeBodyIkNode
         node = WholeBodyIkNode(context=ros_context)
     try:
-        names = [n for n in node._parameters if n != 'use_sim_time']
+        names = [n for n in node.list_parameters([], 0).names if n != 'use_sim_time']
         cases = _bad_parameter_values(node, names)
         assert len(cases) > 10
         refused = []

@@ -128,14 +128,14 @@ def test_implausible_com_trajectory_dropped_and_ik_keeps_publishing(node, kwargs
     from test_node_ik import STANDING, steps_msg
     published = []
     node.outputs['joint_targets'].publish = published.append
-    node._on_com_trajectory(_com_msg())
-    node._on_footsteps(steps_msg(STANDING))
-    node._on_tick()
+    node.on_com_trajectory(_com_msg())
+    node.on_footsteps(steps_msg(STANDING))
+    node.on_tick()
     plan = node.com_plan
-    node._on_com_trajectory(_com_msg(**kwargs))
+    node.on_com_trajectory(_com_msg(**kwargs))
     assert node.dropped['com_trajectory'] == 1 and node.com_plan is plan
     for _ in range(3):
-        node._on_tick()
+        node.on_tick()
     assert len(published) == 4 and node.failures == 0
     assert all(np.all(np.isfinite(m.position)) for m in published)
     assert np.linalg.norm(node.last_result.com_error) < 1e-3
@@ -145,13 +145,13 @@ def test_implausible_com_trajectory_dropped_and_ik_keeps_publishing(node, kwargs
 def test_implausible_footsteps_dropped(node, where):
     from test_node_ik import steps_msg
     good = [('left_sole', 0.0, 0.05, 0.0, 0.0), ('right_sole', 0.0, -0.05, 0.0, 0.5)]
-    node._on_footsteps(steps_msg(good))
+    node.on_footsteps(steps_msg(good))
     kept = list(node.scheduler.steps)
     if where == 'size':
         bad = steps_msg(good * 5001)               # 10002 points > max_points 10000
     else:
         bad = steps_msg([('left_sole', 1e300, 0.05, 0.0, 0.0), good[1]])
-    node._on_footsteps(bad)
+    node.on_footsteps(bad)
     assert node.dropped['footsteps/actual'] == 1 and node.scheduler.steps == kept
 
 
@@ -161,11 +161,11 @@ def test_huge_sole_poses_dropped_and_interop_keeps_answering(nao_types, node):
     node.outputs['effectors/joint_positions'].publish = published.append
     left, right = reachable_sole_poses(node.robot, 3)
     for x in (1e300, 20.0):
-        node._on_sole_poses(sole_poses_msg(
+        node.on_sole_poses(sole_poses_msg(
             nao_types, pin.SE3(left.rotation, np.array([x, 0.0, -0.3])), right))
     assert node.interop_dropped['motion/sole_poses'] == 2 and not published
     good = sole_poses_msg(nao_types, left, right)
-    node._on_sole_poses(good)
+    node.on_sole_poses(good)
     assert len(published) == 1
     from walking_mpc.nodes.msgs.footsteps import sole_poses_from_msg
     twin = WholeBodyIk(load_robot('nao'))

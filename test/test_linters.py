@@ -193,3 +193,62 @@ def test_every_node_is_wiring_and_every_other_module_is_sized():
 
 #: Modules still above 400 lines of code (issue 22, item 3: split, then remove from here).
 OVERSIZED = {'tools/bench.py', 'tools/blackbox.py'}
+
+
+def _private_accesses(path) -> list[tuple[str, int]]:
+    """``x._name`` in a test file: (name, line), ``x`` not ``self``/``cls``, not dunder."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding='utf-8'))):
+        if (isinstance(node, ast.Attribute) and node.attr.startswith('_')
+                and not node.attr.startswith('__')
+                and not (isinstance(node.value, ast.Name) and node.value.id in ('self', 'cls'))):
+            found.append((node.attr, node.lineno))
+    return found
+
+
+#: Private state tests still reach, each with why no public seam fits (issue 22: shrink it).
+#: ``(file under test/, attribute)``.
+PRIVATE_ACCESS_ALLOWED = {
+    # the mutant harness plants a wrong cache key / checks the caches are empty after a reset:
+    # the caches are private by design (their invariant is the public behaviour)
+    ('test_caches.py', '_windows'), ('test_caches.py', '_supports'),
+    ('test_caches.py', '_hulls'), ('test_caches.py', '_keys'), ('test_caches.py', '_steps'),
+    ('test_caches.py', '_objectives'), ('test_caches.py', '_boxes'),
+    ('test_mpc.py', '_ff'),
+    # a fault injection corrupts the open-loop prediction the generator keeps
+    ('test_faults.py', '_last'),
+    # the check of the box QP's answer, a module-private function, against a fake solver
+    ('test_ik.py', '_check_box_qp'),
+    # the IK node's safe-stop reason and its steps flag (nodes/ik.py is at its size limit)
+    ('test_node_ik.py', '_stopping'), ('test_node_ik.py', '_have_steps'),
+    ('test_nao_nodes.py', '_stopping'),
+    # the input gate's logger is the test's own recording double, passed in
+    ('test_node_input_gate.py', '_logger'),
+    # the polled subscriptions of a node (helpers: feed a message to one)
+    ('helpers/ros.py', '_polled'),
+    # a crashing child process exits without cleanup on purpose
+    ('helpers/campaign_episodes.py', '_exit'),
+}
+
+
+@pytest.mark.linter
+def test_tests_reach_no_private_state_beyond_the_allow_list():
+    """Tests use the nodes' declared seams (``on_<topic>`` callbacks, ``tick_timer``, ...)."""
+    tests = ROOT / 'test'
+    seen, unexpected = set(), []
+    for path in sorted(tests.rglob('*.py')):
+        name = str(path.relative_to(tests))
+        for attr, line in _private_accesses(path):
+            if (name, attr) in PRIVATE_ACCESS_ALLOWED:
+                seen.add((name, attr))
+            else:
+                unexpected.append(f'{name}:{line} ._{attr[1:]}')
+    assert not unexpected, unexpected
+    assert seen == PRIVATE_ACCESS_ALLOWED, PRIVATE_ACCESS_ALLOWED - seen   # stale entries go
+
+
+def test_private_access_finder_sees_through_chains_and_spares_self(tmp_path):
+    path = tmp_path / 't.py'
+    path.write_text('node.mpc._last.x = 1\nself._a = 2\nos._exit(3)\nx.__class__\n',
+                    encoding='utf-8')
+    assert _private_accesses(path) == [('_last', 1), ('_exit', 3)]

@@ -4,7 +4,7 @@
 Tests of the ``walking_pattern_generator`` node, in-process on a private context.
 
 The node is built from the installed parameter file (``--params-file walking_mpc.yaml``) as in
-production. Logic tests call ``_on_tick()`` and the input callbacks directly and capture the
+production. Logic tests call ``on_tick()`` and the input callbacks directly and capture the
 publishers; the outputs must equal a direct call of the core (:class:`WalkingMpc` with the same
 configuration and inputs) to 1e-9. Wiring tests spin the real timer: a Twist in, ``zmp``,
 ``com``, ``footsteps/actual`` and ``/diagnostics`` out at 10 Hz; the loop closed with the
@@ -95,7 +95,7 @@ def test_output_equals_direct_core_call(ros_context):
         t = 100 * T_ns
         set_time(node, t)
         # open loop at rest
-        node._on_tick()
+        node.on_tick()
         res = core.step(None)
         assert_outputs_equal_result(caps, res, config)
         # the byte path is what the captures saw: these outputs were published as CDR bytes
@@ -105,20 +105,20 @@ def test_output_equals_direct_core_call(ros_context):
         values = {kv.key: kv.value for kv in caps['/diagnostics'].last.status[0].values}
         assert values['wire'] == 'checked CDR writers'
         # velocity goal
-        node._on_cmd_vel(twist(0.05))
+        node.on_cmd_vel(twist(0.05))
         core.set_velocity_goal(0.05, 0.0, 0.0)
         t += T_ns
         set_time(node, t)
-        node._on_tick()
+        node.on_tick()
         res = core.step(None)
         assert_outputs_equal_result(caps, res, config)
         # CoM estimate and measured ZMP at the tick time: c'' = g / c_z (c - z)
         t += T_ns
         set_time(node, t)
         pos, vel, zmp = (0.004, -0.003), (0.02, -0.01), (0.001, 0.002)
-        node._on_com_state(odometry(node, pos, vel))
-        node._on_zmp_measured(zmp_point(node, zmp))
-        node._on_tick()
+        node.on_com_state(odometry(node, pos, vel))
+        node.on_zmp_measured(zmp_point(node, zmp))
+        node.on_tick()
         state = np.array([pos, vel, G / C_Z * (np.array(pos) - np.array(zmp))])
         res = core.step(state)
         assert_outputs_equal_result(caps, res, config)
@@ -127,17 +127,17 @@ def test_output_equals_direct_core_call(ros_context):
         # (the last ZMP is 60 ms older than the estimate: never paired with it)
         pos, vel = (0.006, -0.002), (0.03, -0.012)
         set_time(node, t + 60_000_000)
-        node._on_com_state(odometry(node, pos, vel, stamp=t + 60_000_000))
+        node.on_com_state(odometry(node, pos, vel, stamp=t + 60_000_000))
         t += T_ns
         set_time(node, t)
-        node._on_tick()
+        node.on_tick()
         state = integrate(np.array([pos, vel, core.state_at(0.26)[2]]), res.plan.jerk[0], 0.04)
         res = core.step(state)
         assert_outputs_equal_result(caps, res, config)
         # no new estimate: open loop on the prediction
         t += T_ns
         set_time(node, t)
-        node._on_tick()
+        node.on_tick()
         assert_outputs_equal_result(caps, core.step(None), config)
         assert node.core.open_loop_ticks == 3
         assert sum(node.dropped.values()) == 0
@@ -156,17 +156,17 @@ def test_time_jump_back_resets_the_input_stamps(ros_context):
         caps = capture(node)
         t = 1000 * 10 ** 9
         set_time(node, t)
-        node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
-        node._on_tick()
+        node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
+        node.on_tick()
         assert node.core.open_loop_ticks == 0
         set_time(node, 10 ** 9)                # the simulation restarted
         plans = len(caps['com_trajectory'].msgs)
-        node._on_tick()                        # no estimate yet: no plan, WARN
+        node.on_tick()                        # no estimate yet: no plan, WARN
         assert len(caps['com_trajectory'].msgs) == plans and node.core.time_jumps == 1
         assert 'jumped back' in caps['/diagnostics'].last.status[0].message
-        node._on_com_state(odometry(node, (0.001, 0.0), (0.0, 0.0)))
+        node.on_com_state(odometry(node, (0.001, 0.0), (0.0, 0.0)))
         assert node.dropped['com_state'] == 0, node.drop_reasons
-        node._on_tick()                        # the estimate re-initialises, standing there
+        node.on_tick()                        # the estimate re-initialises, standing there
         assert node.core.reinitialisations == 1 and node.core.open_loop_ticks == 0
         assert node.last_result.report.found
         np.testing.assert_allclose(node.last_result.plan.com[0][0], (0.001, 0.0), atol=1e-12)
@@ -186,26 +186,26 @@ def test_time_jump_forward_waits_for_an_estimate_and_reinitialises(ros_context):
         caps = capture(node)
         t = 1000 * 10 ** 9
         set_time(node, t)
-        node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
-        node._on_tick()
+        node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
+        node.on_tick()
         t += T_ns
         set_time(node, t)
-        node._on_tick()                        # one period: no jump
+        node.on_tick()                        # one period: no jump
         assert node.core.time_jumps == 0
         t += 11 * T_ns                         # 1.1 s > time_jump 1.0 s
         set_time(node, t)
         plans = len(caps['com_trajectory'].msgs)
-        node._on_tick()
+        node.on_tick()
         assert node.core.time_jumps == 1 and len(caps['com_trajectory'].msgs) == plans
-        node._on_com_state(odometry(node, (0.02, 0.01), (0.3, 0.0)))    # still moving
+        node.on_com_state(odometry(node, (0.02, 0.01), (0.3, 0.0)))    # still moving
         t += T_ns
         set_time(node, t)
-        node._on_tick()
+        node.on_tick()
         assert node.core.reinitialisations == 0 and len(caps['com_trajectory'].msgs) == plans
-        node._on_com_state(odometry(node, (0.02, 0.01), (0.04, 0.0)))   # at rest
+        node.on_com_state(odometry(node, (0.02, 0.01), (0.04, 0.0)))   # at rest
         t += T_ns
         set_time(node, t)
-        node._on_tick()
+        node.on_tick()
         assert node.core.reinitialisations == 1 and len(caps['com_trajectory'].msgs) == plans + 1
         com = node.last_result.plan.com[0]          # from the estimate advanced to the sample
         assert abs(com[0][0] - (0.02 + 0.04 * 0.1)) < 1e-9 and abs(com[1][0] - 0.04) < 1e-9, (
@@ -228,7 +228,7 @@ def test_footsteps_topic_sets_the_plan(ros_context):
         msg.header.stamp = conv.ns_to_stamp(now_ns(node))
         del msg.points[-2:]
         del msg.joint_names[-2:]
-        node._on_footsteps(msg)
+        node.on_footsteps(msg)
         assert node.dropped['footsteps'] == 0
         assert len(node.mpc.timeline.steps) == n_steps - 2
         tick(node)
@@ -236,7 +236,7 @@ def test_footsteps_topic_sets_the_plan(ros_context):
         # an unstamped plan counts as stamped now, so it is not refused as out of order
         msg = copy.deepcopy(caps['footsteps/actual'].last)
         msg.header.stamp = conv.ns_to_stamp(0)
-        node._on_footsteps(msg)
+        node.on_footsteps(msg)
         assert node.dropped['footsteps'] == 0, node.drop_reasons
     finally:
         node.destroy_node()
@@ -258,100 +258,100 @@ def _footsteps(node, caps, stamp=None):
 
 
 def bad_com_nan(node, caps):
-    node._on_com_state(odometry(node, (float('nan'), 0.0), (0.0, 0.0)))
+    node.on_com_state(odometry(node, (float('nan'), 0.0), (0.0, 0.0)))
 
 
 def bad_com_inf_velocity(node, caps):
-    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, float('inf'))))
+    node.on_com_state(odometry(node, (0.0, 0.0), (0.0, float('inf'))))
 
 
 def bad_com_frame(node, caps):
-    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), frame='odom'))
+    node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), frame='odom'))
 
 
 def bad_com_out_of_order(node, caps):
     t = now_ns(node)
-    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=t))
+    node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=t))
     tick(node)
-    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=t - 50_000_000))
+    node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=t - 50_000_000))
 
 
 def bad_com_stale_on_arrival(node, caps):
-    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=now_ns(node) - 10 ** 9))
+    node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=now_ns(node) - 10 ** 9))
 
 
 def bad_com_stale_at_tick(node, caps):
-    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0),
-                                stamp=now_ns(node) - 280_000_000))
+    node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0),
+                               stamp=now_ns(node) - 280_000_000))
     time.sleep(0.05)
 
 
 def bad_com_future(node, caps):
-    node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=now_ns(node) + 3600 * 10 ** 9))
+    node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=now_ns(node) + 3600 * 10 ** 9))
 
 
 def bad_zmp_nan(node, caps):
-    node._on_zmp_measured(zmp_point(node, (0.0, float('nan'))))
+    node.on_zmp_measured(zmp_point(node, (0.0, float('nan'))))
 
 
 def bad_zmp_frame(node, caps):
-    node._on_zmp_measured(zmp_point(node, (0.0, 0.0), frame=''))
+    node.on_zmp_measured(zmp_point(node, (0.0, 0.0), frame=''))
 
 
 def bad_cmd_vel_nan(node, caps):
-    node._on_cmd_vel(twist(float('nan')))
+    node.on_cmd_vel(twist(float('nan')))
 
 
 def bad_cmd_vel_inf(node, caps):
-    node._on_cmd_vel(twist(0.0, 0.0, float('-inf')))
+    node.on_cmd_vel(twist(0.0, 0.0, float('-inf')))
 
 
 def bad_footsteps_frame(node, caps):
     msg = _footsteps(node, caps)
     msg.header.frame_id = 'map'
-    node._on_footsteps(msg)
+    node.on_footsteps(msg)
 
 
 def bad_footsteps_side(node, caps):
     msg = _footsteps(node, caps)
     msg.joint_names[2] = 'left_hand'
-    node._on_footsteps(msg)
+    node.on_footsteps(msg)
 
 
 def bad_footsteps_nan(node, caps):
     msg = _footsteps(node, caps)
     msg.points[3].transforms[0].translation.y = float('nan')
-    node._on_footsteps(msg)
+    node.on_footsteps(msg)
 
 
 def bad_footsteps_reach(node, caps):
     msg = _footsteps(node, caps)
     msg.points[3].transforms[0].translation.x += 0.5
-    node._on_footsteps(msg)
+    node.on_footsteps(msg)
 
 
 def bad_footsteps_connect(node, caps):
     msg = _footsteps(node, caps)
     for point in msg.points:
         point.transforms[0].translation.y += 0.05
-    node._on_footsteps(msg)
+    node.on_footsteps(msg)
 
 
 def bad_footsteps_alternate(node, caps):
     msg = _footsteps(node, caps)
     msg.joint_names[3] = msg.joint_names[2]
-    node._on_footsteps(msg)
+    node.on_footsteps(msg)
 
 
 def bad_footsteps_future(node, caps):
-    node._on_footsteps(_footsteps(node, caps, stamp=now_ns(node) + 3600 * 10 ** 9))
+    node.on_footsteps(_footsteps(node, caps, stamp=now_ns(node) + 3600 * 10 ** 9))
 
 
 def bad_footsteps_out_of_order(node, caps):
     t = now_ns(node)
-    node._on_footsteps(_footsteps(node, caps, stamp=t))
+    node.on_footsteps(_footsteps(node, caps, stamp=t))
     assert node.dropped['footsteps'] == 0
-    node._on_footsteps(_footsteps(node, caps, stamp=t - 10 ** 8))
+    node.on_footsteps(_footsteps(node, caps, stamp=t - 10 ** 8))
 
 
 BAD_INPUTS = [
@@ -738,7 +738,7 @@ def test_consecutive_ticks_publish_independent_messages(ros_context, executor):
     executor.add_node(node)
     executor.add_node(probe)
     try:
-        node.destroy_timer(node._timer)          # only the explicit ticks publish
+        node.destroy_timer(node.tick_timer)          # only the explicit ticks publish
         node.mpc.set_velocity_goal(0.08, 0.0, 0.0)
         assert spin_until(executor, lambda: all(node.outputs[t].get_subscription_count() > 0
                                                 for t in topics), 5.0)
@@ -775,7 +775,7 @@ def test_cmd_vel_timeout_stops_the_walk(ros_context, timeout):
     try:
         caps = capture(node)
         tick(node)
-        node._on_cmd_vel(twist(0.08))
+        node.on_cmd_vel(twist(0.08))
         sent = now_ns(node)
         stopped_at = None
         for _ in range(40):                        # 4 s of simulated time, no more cmd_vel
@@ -798,7 +798,7 @@ def test_cmd_vel_timeout_stops_the_walk(ros_context, timeout):
             node.config.gait.step_width, abs=1e-6)
         assert node.last_result.report.found and not node.last_result.report.diverging
         # a new goal walks again
-        node._on_cmd_vel(twist(0.08))
+        node.on_cmd_vel(twist(0.08))
         for _ in range(10):
             tick(node)
         assert node.mpc.timeline.swing_target(node.mpc.tick) is not None
@@ -813,16 +813,16 @@ def test_non_normalised_and_future_stamps_are_refused(ros_context):
         tick(node)
         msg = odometry(node, (0.0, 0.0), (0.0, 0.0))
         msg.header.stamp.nanosec = 1_500_000_000          # not normalised
-        node._on_com_state(msg)
+        node.on_com_state(msg)
         assert 'not normalised' in node.drop_reasons['com_state']
         tol = node.core.estimator.params.future_tolerance
-        node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0),
-                                    stamp=now_ns(node) + int(1.5 * tol * 1e9)))
+        node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0),
+                                   stamp=now_ns(node) + int(1.5 * tol * 1e9)))
         assert 'in the future' in node.drop_reasons['com_state']
         assert node.dropped['com_state'] == 2
         # within the tolerance: taken
-        node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0),
-                                    stamp=now_ns(node) + int(0.5 * tol * 1e9)))
+        node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0),
+                                   stamp=now_ns(node) + int(0.5 * tol * 1e9)))
         assert node.dropped['com_state'] == 2
     finally:
         node.destroy_node()
@@ -841,7 +841,7 @@ def test_waits_for_the_first_estimate_before_walking(ros_context):
         assert node.mpc.tick == 0 and node.last_result is None and not caps['zmp'].msgs
         status, values = diag_values(caps['/diagnostics'].last)
         assert status.level == DiagnosticStatus.WARN and 'waiting' in status.message
-        node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
+        node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
         tick(node)
         # sample 0 is the first tick with an estimate: the plan starts from there
         assert node.last_result.plan.tick == 0 and node.core.open_loop_ticks == 0
@@ -863,7 +863,7 @@ def test_plans_beyond_max_plan_steps_are_refused_before_parsing(ros_context):
         while len(msg.points) <= 20:                 # a valid-looking plan, too long
             msg.points.append(copy.deepcopy(msg.points[-1]))
             msg.joint_names.append(msg.joint_names[-2])
-        node._on_footsteps(msg)
+        node.on_footsteps(msg)
         assert node.dropped['footsteps'] == 1
         assert 'rule size' in node.drop_reasons['footsteps']
         assert snapshot(node) == before
@@ -912,7 +912,7 @@ def test_an_implausible_plan_is_replaced_and_the_stand_still_plan_held(ros_conte
         # bounds back to normal, a cmd_vel: still held
         assert node.set_parameters([Parameter('plausibility.max_com_velocity',
                                               value=2.0)])[0].successful
-        node._on_cmd_vel(twist(0.08))
+        node.on_cmd_vel(twist(0.08))
         for _ in range(3):
             tick(node)
         status, values = diag_values(caps['/diagnostics'].last)
@@ -920,13 +920,13 @@ def test_an_implausible_plan_is_replaced_and_the_stand_still_plan_held(ros_conte
         assert all(s.landed for s in node.last_result.plan.footsteps)
         # a new footstep plan (standing where it is) releases it; a cmd_vel walks again (the
         # stream stopped first with a zero goal: a live cmd_vel stream wins over a plan)
-        node._on_cmd_vel(twist(0.0))
-        node._on_footsteps(_footsteps(node, caps))
+        node.on_cmd_vel(twist(0.0))
+        node.on_footsteps(_footsteps(node, caps))
         tick(node)
         status, values = diag_values(caps['/diagnostics'].last)
         assert status.level != DiagnosticStatus.ERROR, status.message
         assert values['implausible.holding'] == ''
-        node._on_cmd_vel(twist(0.08))
+        node.on_cmd_vel(twist(0.08))
         for _ in range(3):
             tick(node)
         assert any(not s.landed for s in node.last_result.plan.footsteps)

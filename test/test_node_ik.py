@@ -164,7 +164,7 @@ def node(ros_context):
 def test_bad_com_trajectory_dropped(node, label, mutate):
     msg = com_msg(STILL * 2)
     mutate(msg)
-    node._on_com_trajectory(msg)
+    node.on_com_trajectory(msg)
     assert node.dropped['com_trajectory'] == 1
     assert node.com_plan is None
 
@@ -172,12 +172,12 @@ def test_bad_com_trajectory_dropped(node, label, mutate):
 @pytest.mark.parametrize('label, mutate', BAD_STEPS, ids=[b[0] for b in BAD_STEPS])
 def test_bad_footsteps_dropped(node, label, mutate):
     good = steps_msg([('left_sole', 0.0, 0.05, 0.0, 0.0), ('right_sole', 0.0, -0.05, 0.0, 0.5)])
-    node._on_footsteps(good)
+    node.on_footsteps(good)
     assert node.dropped['footsteps/actual'] == 0
     kept = list(node.scheduler.steps)
     msg = steps_msg([('left_sole', 0.0, 0.05, 0.0, 0.0), ('right_sole', 0.0, -0.05, 0.0, 0.5)])
     mutate(msg)
-    node._on_footsteps(msg)
+    node.on_footsteps(msg)
     assert node.dropped['footsteps/actual'] == 1
     assert node.scheduler.steps == kept          # the last good message stays
 
@@ -185,11 +185,11 @@ def test_bad_footsteps_dropped(node, label, mutate):
 def test_tick_matches_direct_core_call(node):
     published = []
     node.outputs['joint_targets'].publish = published.append
-    node._on_tick()                                   # no inputs yet: nothing published
+    node.on_tick()                                   # no inputs yet: nothing published
     assert not published
-    node._on_com_trajectory(com_msg(STILL))
-    node._on_footsteps(steps_msg(STANDING))
-    node._on_tick()
+    node.on_com_trajectory(com_msg(STILL))
+    node.on_footsteps(steps_msg(STANDING))
+    node.on_tick()
     assert len(published) == 1
     robot = load_robot('nao')
     ik = WholeBodyIk(robot)
@@ -201,7 +201,7 @@ def test_tick_matches_direct_core_call(node):
     np.testing.assert_allclose(msg.position, res.q[7:], atol=1e-12)
     assert node.last_result.status == 'converged'
     # Second tick, standing still: joint velocities ~ 0.
-    node._on_tick()
+    node.on_tick()
     assert np.max(np.abs(published[-1].velocity)) < 1e-3
 
 
@@ -218,7 +218,7 @@ def test_parameters(ros_context):
         assert not res[0].successful
         res = n.set_parameters([Parameter('control_rate', value=10.0)])
         assert not res[0].successful                      # read-only
-        direct = n._on_set_parameters([Parameter('ik.max_iterations', value=0)])
+        direct = n.on_set_parameters([Parameter('ik.max_iterations', value=0)])
         assert not direct.successful and 'max_iterations' in direct.reason
         res = n.set_parameters([Parameter('ik.posture_weight', value=1e-4),
                                 Parameter('step_height', value=0.03)])
@@ -288,13 +288,13 @@ def test_wiring_publishes_joint_targets_at_control_rate(ros_context, executor, s
 def test_tick_during_a_swing_lifts_the_foot(node):
     now = node.get_clock().now()
     stamp = now.to_msg()
-    node._on_com_trajectory(com_msg(STILL, stamp=stamp))
+    node.on_com_trajectory(com_msg(STILL, stamp=stamp))
     # Right landed 0.3 s ago, its double support ended 0.1 s ago: the left foot swings
     # towards x = 0.04 until its touch-down 0.3 s from now.
-    node._on_footsteps(steps_msg([('left_sole', 0.0, 0.05, 0.0, -1.0),
-                                  ('right_sole', 0.0, -0.05, 0.0, -0.3),
-                                  ('left_sole', 0.04, 0.05, 0.0, 0.3)], stamp=stamp))
-    node._on_tick()
+    node.on_footsteps(steps_msg([('left_sole', 0.0, 0.05, 0.0, -1.0),
+                                 ('right_sole', 0.0, -0.05, 0.0, -0.3),
+                                 ('left_sole', 0.04, 0.05, 0.0, 0.3)], stamp=stamp))
+    node.on_tick()
     robot = node.robot
     q = node.last_result.q
     left = robot.frame_pose(q, robot.left_sole_id).translation
@@ -413,7 +413,7 @@ def test_sole_poses_matches_direct_core_call(interop_node, nao_types):
     published = []
     node.outputs['effectors/joint_positions'].publish = published.append
     left, right = reachable_sole_poses(robot, 7)
-    node._on_sole_poses(sole_poses_msg(nao_types, left, right))
+    node.on_sole_poses(sole_poses_msg(nao_types, left, right))
     ik = WholeBodyIk(load_robot('nao'))
     res = ik.solve_in_base(left, right, None)
     assert len(published) == 1
@@ -432,7 +432,7 @@ def test_bad_sole_poses_dropped(interop_node, nao_types, label, mutate):
     left, right = reachable_sole_poses(node.robot, 1)
     msg = sole_poses_msg(nao_types, left, right)
     mutate(msg)
-    node._on_sole_poses(msg)
+    node.on_sole_poses(msg)
     assert node.interop_dropped['motion/sole_poses'] == 1
     assert node.dropped == {'com_trajectory': 0, 'footsteps/actual': 0}
     assert not published and node.last_interop_result is None
@@ -467,14 +467,14 @@ def test_stale_plan_safe_stop_and_a_stall_caught_up_from_rest(ros_context):
         moving = [((0.01 + 0.02 * j * 0.1, 0.0, COM_HEIGHT), (0.02, 0, 0), (0, 0, 0))
                   for j in range(16)]
         stamp = Time(sec=1000)
-        n._on_com_trajectory(com_msg(moving, stamp=stamp))
-        n._on_footsteps(steps_msg(STANDING, stamp=stamp))
+        n.on_com_trajectory(com_msg(moving, stamp=stamp))
+        n.on_footsteps(steps_msg(STANDING, stamp=stamp))
         for k in range(1, 11):
             set_time(n, t0 + k * 10 ** 7)
-            n._on_tick()
+            n.on_tick()
         q_before = np.array(published[-1].position)
         set_time(n, t0 + 7 * 10 ** 8)         # 0.6 s later: the plan is stale, a stall too
-        n._on_tick()
+        n.on_tick()
         assert n._stopping.startswith('plan stale') and n.stalls == 1
         status = diags[-1].status[0]
         assert ord(status.level) == 1 and 'plan stale' in status.message
@@ -483,7 +483,7 @@ def test_stale_plan_safe_stop_and_a_stall_caught_up_from_rest(ros_context):
         assert np.all(step <= v_max / 0.03 * 0.01 ** 2 + 1e-12)   # from rest: a_max dt^2
         for k in range(1, 200):
             set_time(n, t0 + 7 * 10 ** 8 + k * 10 ** 7)
-            n._on_tick()
+            n.on_tick()
         com = n.com_plan.sample(1000.7 + 1.99)
         assert np.max(np.abs(com.velocity)) < 1e-3
         feet = support_polygon([(0.0, 0.05, 0.0), (0.0, -0.05, 0.0)])

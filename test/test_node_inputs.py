@@ -4,7 +4,7 @@
 The generator's inputs (issue 21): taken at the tick, bounded, sized before deserialisation,
 never silent; the epoch on the timer's grid; safety parameters reported; safe network defaults.
 
-Simulated ROS time throughout (``tick``, ``_on_tick(nominal_ns=...)``); messages that go over
+Simulated ROS time throughout (``tick``, ``on_tick(nominal_ns=...)``); messages that go over
 DDS are waited for with :func:`helpers.ros.wait_queued` (no sleep, bounded).
 """
 import copy
@@ -46,7 +46,7 @@ def test_inputs_are_taken_at_the_tick_at_most_input_depth_per_topic(ros_context)
         peer = rclpy.create_node('peer', context=ros_context)
         pub = peer.create_publisher(Odometry, 'com_state',
                                     QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE))
-        node.destroy_timer(node._timer)         # only the ticks below take inputs
+        node.destroy_timer(node.tick_timer)         # only the ticks below take inputs
         tick(node)
         ex.add_node(node)
         ex.add_node(peer)
@@ -83,7 +83,7 @@ def test_a_cmd_vel_queued_during_a_stall_counts_from_the_tick_that_takes_it(ros_
         caps = capture(node)
         pub = peer.create_publisher(Twist, 'cmd_vel', 10)
         tick(node)
-        node._on_cmd_vel(twist(0.05))
+        node.on_cmd_vel(twist(0.05))
         for _ in range(3):
             tick(node)
         # the generator stalls 0.9 s (> cmd_vel_timeout 0.5 s, < time_jump 1 s: a stall, not
@@ -116,7 +116,7 @@ def test_the_epoch_is_the_nominal_time_of_the_first_timer_call(ros_context):
             grid0 = now_ns(node) + T_NS
             for k, late in enumerate(lateness):
                 set_time(node, grid0 + k * T_NS + late)
-                node._on_tick(nominal_ns=grid0 + k * T_NS if nominal else None)
+                node.on_tick(nominal_ns=grid0 + k * T_NS if nominal else None)
             results[nominal] = (node.core.late_ticks, node.epoch_ns - grid0,
                                 node.core.max_lateness_ns)
         finally:
@@ -154,7 +154,7 @@ def test_oversized_plans_are_refused_before_deserialisation_naming_the_field(ros
         else:
             msg.joint_names = ['x' * 600_000]          # 1 name, 0.6 MB > 4096 + 500 KiB
         data = serialize_message(msg)
-        node._on_footsteps(data)
+        node.on_footsteps(data)
         reason = node.drop_reasons['footsteps']
         assert 'before deserialisation' in reason and node.dropped['footsteps'] == 1
         if field == 'bytes':
@@ -166,7 +166,7 @@ def test_oversized_plans_are_refused_before_deserialisation_naming_the_field(ros
         level, message, values = _level(caps)
         assert level == 1 and values['notices.dropped.footsteps'] == '1'
         # a good plan (the node's own) still parses from its bytes
-        node._on_footsteps(serialize_message(_plan_msg(node, caps)))
+        node.on_footsteps(serialize_message(_plan_msg(node, caps)))
         assert node.dropped['footsteps'] == 1
     finally:
         node.destroy_node()
@@ -184,8 +184,8 @@ def test_truncated_or_garbage_bytes_on_every_input_are_dropped_never_raised(ros_
                 'zmp_measured': serialize_message(zmp_point(node, (0.0, 0.0))),
                 'cmd_vel': serialize_message(twist(0.05)),
                 'footsteps': serialize_message(_plan_msg(node, caps))}
-        handlers = {'com_state': node._on_com_state, 'zmp_measured': node._on_zmp_measured,
-                    'cmd_vel': node._on_cmd_vel, 'footsteps': node._on_footsteps}
+        handlers = {'com_state': node.on_com_state, 'zmp_measured': node.on_zmp_measured,
+                    'cmd_vel': node.on_cmd_vel, 'footsteps': node.on_footsteps}
         for topic, data in good.items():
             for cut in sorted({0, 1, 2, 4, 8, 12, 16, 20, len(data) // 2}):
                 before = node.dropped[topic]
@@ -204,7 +204,7 @@ def test_implausible_cmd_vel_is_refused_and_a_clamp_reported(ros_context):
     try:
         caps = capture(node)
         tick(node)
-        node._on_cmd_vel(twist(1e3, 0.0, 1e3))
+        node.on_cmd_vel(twist(1e3, 0.0, 1e3))
         assert node.dropped['cmd_vel'] == 1
         assert 'cmd_vel_max_linear' in node.drop_reasons['cmd_vel']
         assert node.mpc.velocity_goal is None            # nothing applied
@@ -212,15 +212,15 @@ def test_implausible_cmd_vel_is_refused_and_a_clamp_reported(ros_context):
         level, message, _ = _level(caps)
         assert level == 1 and 'dropped.cmd_vel' in message and '1000 m/s' in message
         # within the bound, beyond the step limits: followed clamped, and said so
-        node._on_cmd_vel(twist(0.5))
+        node.on_cmd_vel(twist(0.5))
         tick(node)
         level, message, _ = _level(caps)
         assert level == 1 and 'cmd_vel clamped to the step limits: linear.x 0.5 ->' in message
         assert node.dropped['cmd_vel'] == 1
         # the notices clear after notice_hold (2 s) of good input (closed loop)
         for _ in range(25):
-            node._on_cmd_vel(twist(0.05))
-            node._on_com_state(estimate(node))
+            node.on_cmd_vel(twist(0.05))
+            node.on_com_state(estimate(node))
             tick(node)
         level, message, values = _level(caps)
         assert level == 0, message
@@ -237,14 +237,14 @@ def test_a_plan_is_refused_while_cmd_vel_streams_and_cmd_vel_overrides_a_plan(ro
             tick(node)
         plan = _plan_msg(node, caps)
         # walking the plan: a cmd_vel takes over, reported
-        node._on_cmd_vel(twist(0.05))
+        node.on_cmd_vel(twist(0.05))
         tick(node)
         level, message, values = _level(caps)
         assert level == 1 and 'cmd_vel overrides the footstep plan' in message
         assert values['command_source'] == 'cmd_vel'
         # while it streams, a plan is refused with the reason
         plan.header.stamp = caps['footsteps/actual'].last.header.stamp
-        node._on_footsteps(plan)
+        node.on_footsteps(plan)
         assert node.dropped['footsteps'] == 1
         assert 'rule source' in node.drop_reasons['footsteps']
         assert 'cmd_vel is streaming' in node.drop_reasons['footsteps']
@@ -260,9 +260,9 @@ def test_stale_and_out_of_order_estimates_raise_the_diagnostics(ros_context, kin
         caps = capture(node)
         tick(node)
         if kind == 'out of order':
-            node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
+            node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0)))
             tick(node)
-        node._on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=now_ns(node) - 2 * NS))
+        node.on_com_state(odometry(node, (0.0, 0.0), (0.0, 0.0), stamp=now_ns(node) - 2 * NS))
         tick(node)
         level, message, values = _level(caps)
         assert level == 1 and 'dropped.com_state: ' in message and kind in message

@@ -98,7 +98,7 @@ def test_push_makes_it_fall_and_diagnostics_say_error(ros_context, executor):
         push = WrenchStamped()
         push.header.frame_id = 'world'
         push.wrench.force.y = 20.0
-        sim._on_push(push)
+        sim.on_push(push)
         for _ in range(150):
             sim.step()
         assert sim.runner.plant.fallen

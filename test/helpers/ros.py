@@ -80,15 +80,15 @@ def tick(node, periods: int = 1) -> None:
     if not clock.ros_time_is_active:
         use_sim_time(node)
     mpc = getattr(node, 'mpc', None)
-    period_ns = (int(round(mpc.T * 1e9)) if mpc is not None else node._timer.timer_period_ns)
+    period_ns = (int(round(mpc.T * 1e9)) if mpc is not None else node.tick_timer.timer_period_ns)
     t = clock.now().nanoseconds + periods * period_ns
     clock.set_ros_time_override(Time(nanoseconds=t))
-    node._on_tick()
+    node.on_tick()
 
 
 class SimClock:
     """
-    A ``/clock`` publisher: simulated ROS time that the test advances, never the wall clock.
+    A ``/clock`` publisher (:attr:`publisher`): simulated ROS time that the test advances.
 
     The nodes must run with ``use_sim_time``. :meth:`advance` publishes each step of time,
     waits (spinning, bounded) until every node's clock has it, then spins a few more times
@@ -103,11 +103,12 @@ class SimClock:
         self.executor = executor
         self.nodes = list(nodes)
         self.node = Node('sim_clock', context=ctx)
-        self._pub = self.node.create_publisher(Clock, '/clock', 10)
+        self.publisher = self.node.create_publisher(Clock, '/clock', 10)
         self._msg = Clock()
         executor.add_node(self.node)
         self.now_ns = int(t0_ns)
-        assert spin_until(executor, lambda: self._pub.get_subscription_count() >= len(self.nodes),
+        pub = self.publisher
+        assert spin_until(executor, lambda: pub.get_subscription_count() >= len(self.nodes),
                           10.0), 'the nodes do not subscribe to /clock (use_sim_time?)'
         self._publish_until_seen(self.now_ns)
 
@@ -115,7 +116,7 @@ class SimClock:
         self._msg.clock.sec, self._msg.clock.nanosec = divmod(t_ns, NS)
 
         def seen():
-            self._pub.publish(self._msg)
+            self.publisher.publish(self._msg)
             return all(n.get_clock().now().nanoseconds >= t_ns for n in self.nodes)
 
         assert spin_until(self.executor, seen, 10.0), f'/clock {t_ns} ns not received'

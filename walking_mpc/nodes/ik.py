@@ -179,7 +179,7 @@ class WholeBodyIkNode(Node):
         self.scheduler = SoleScheduler(self._params.double_support_duration,
                                        self._params.step_height,
                                        self._params.min_replan_duration)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         self._com_plan: CubicComPlan | None = None
         self._have_steps = False
         self.last_result = None
@@ -197,9 +197,9 @@ class WholeBodyIkNode(Node):
             '/diagnostics': self.create_publisher(DiagnosticArray, '/diagnostics', 10),
         }
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
-                                 self._on_com_trajectory, 1)
+                                 self.on_com_trajectory, 1)
         self.create_subscription(MultiDOFJointTrajectory, 'footsteps/actual',
-                                 self._on_footsteps, 1)
+                                 self.on_footsteps, 1)
         self._joint_msg = JointState()
         self._joint_msg.name = list(self.robot.joint_names)
         self._diagnostics = DiagnosticsBuffer(f'{NODE_NAME}: tracking',
@@ -219,7 +219,7 @@ class WholeBodyIkNode(Node):
                 self.outputs['effectors/joint_positions'] = self.create_publisher(
                     self._nao.JointPositionsCommand, 'effectors/joint_positions', 10)
                 self.create_subscription(self._nao.SolePoses, 'motion/sole_poses',
-                                         self._on_sole_poses, 1)
+                                         self.on_sole_poses, 1)
         self.dt = 1.0 / self._params.control_rate
         v_max = np.asarray(self.robot.model.velocityLimit, dtype=float)[6:]
         self.limiter = JointRateLimiter(v_max * ik_params.velocity_scale, self.dt,
@@ -231,7 +231,7 @@ class WholeBodyIkNode(Node):
         self.safe_stops = 0
         self._last_tick: float | None = None
         self._notice = ''
-        self._timer = self.create_timer(self.dt, self._on_tick)
+        self.tick_timer = self.create_timer(self.dt, self.on_tick)
 
     @property
     def com_plan(self) -> CubicComPlan | None:
@@ -249,7 +249,7 @@ class WholeBodyIkNode(Node):
         return self.interop_inputs.dropped
 
     # ------------------------------------------------------------------ parameters
-    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+    def on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         try:
             values = ros_params.proposed_values(self, self._specs, parameters)
             node_params, ik_params = split_values(values)
@@ -264,7 +264,7 @@ class WholeBodyIkNode(Node):
         return SetParametersResult(successful=True)
 
     # ------------------------------------------------------------------ inputs
-    def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+    def on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
         now = self.get_clock().now().nanoseconds
         if self.inputs.accept('com_trajectory', msg.header, now, aged=False) is None:
             return
@@ -278,7 +278,7 @@ class WholeBodyIkNode(Node):
             msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
         self._stopping = ''             # a fresh plan ends the safe stop
 
-    def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
+    def on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
         now = self.get_clock().now().nanoseconds
         if self.inputs.accept('footsteps/actual', msg.header, now, aged=False) is None:
             return
@@ -290,7 +290,7 @@ class WholeBodyIkNode(Node):
         self.scheduler.set_steps(steps)
         self._have_steps = True
 
-    def _on_sole_poses(self, msg) -> None:
+    def on_sole_poses(self, msg) -> None:
         gate = self.interop_inputs
         stamp = self.get_clock().now().nanoseconds     # SolePoses has no header
         try:
@@ -320,7 +320,7 @@ class WholeBodyIkNode(Node):
             self._nao.JointPositionsCommand(indexes=indexes, positions=positions))
 
     # ------------------------------------------------------------------ tick
-    def _on_tick(self) -> None:
+    def on_tick(self) -> None:
         now = self.get_clock().now().nanoseconds * 1e-9
         gap = 0.0 if self._last_tick is None else now - self._last_tick
         self._last_tick = now

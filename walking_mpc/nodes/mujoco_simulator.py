@@ -174,7 +174,7 @@ class MujocoSimulator(Node):
             {k: v for k, v in values.items() if '.' not in k})
         lipm = WalkingConfig.from_flat(
             {k: v for k, v in values.items() if k.startswith('lipm.')}).lipm
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         p = self.params
         self.runner = PlantRunner(lipm, plant_params=PlantParams(leg_kp=p.leg_kp),
                                   filter_period=p.control_period, initial_com=p.initial_com,
@@ -215,24 +215,24 @@ class MujocoSimulator(Node):
             self.outputs['joint_targets'] = self.create_publisher(JointState, 'joint_targets',
                                                                   10)
             self.create_subscription(MultiDOFJointTrajectory, 'footsteps/actual',
-                                     self._on_footsteps, 1)
+                                     self.on_footsteps, 1)
         elif self.nao is None:
-            self.create_subscription(JointState, 'joint_targets', self._on_joint_targets, 10)
-        self.create_subscription(WrenchStamped, 'push', self._on_push, 10)
+            self.create_subscription(JointState, 'joint_targets', self.on_joint_targets, 10)
+        self.create_subscription(WrenchStamped, 'push', self.on_push, 10)
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
-                                 self._on_com_trajectory, 1)
+                                 self.on_com_trajectory, 1)
         self._odom, self._zmp, self._imu = Odometry(), PointStamped(), Imu()
         self._joints = JointState(name=list(self.runner.joint_names))
         self._publish_clock()
-        self._timer = self.create_timer(p.control_period / p.real_time_factor, self._on_tick,
-                                        clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.tick_timer = self.create_timer(p.control_period / p.real_time_factor, self.on_tick,
+                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     @property
     def time(self) -> float:
         """Simulated time [s] of the last /clock."""
         return self._t_ns * 1e-9
 
-    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+    def on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         """Validate a change (push_duration is the only dynamic one) and apply it."""
         try:
             values = ros_params.proposed_values(self, self._specs, parameters)
@@ -248,7 +248,7 @@ class MujocoSimulator(Node):
         """Dropped messages per input topic."""
         return self.inputs.dropped
 
-    def _on_joint_targets(self, msg: JointState) -> None:
+    def on_joint_targets(self, msg: JointState) -> None:
         stamp = self.inputs.accept('joint_targets', msg.header, self._t_ns, aged=False,
                                    framed=False)        # joint targets carry no frame
         if stamp is None:
@@ -264,7 +264,7 @@ class MujocoSimulator(Node):
         self._targets = targets
         self._targets_ns = max(self._targets_ns, stamp)
 
-    def _on_push(self, msg: WrenchStamped) -> None:
+    def on_push(self, msg: WrenchStamped) -> None:
         stamp = self.inputs.accept('push', msg.header, self._t_ns, aged=False)
         if stamp is None:
             return
@@ -274,7 +274,7 @@ class MujocoSimulator(Node):
             return
         self.pushes.add(stamp, self._t_ns, self.params.push_duration, (f.x, f.y, f.z))
 
-    def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+    def on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
         stamp = self.inputs.accept('com_trajectory', msg.header, self._t_ns, aged=False)
         if stamp is None:
             return
@@ -288,7 +288,7 @@ class MujocoSimulator(Node):
         except WalkingMpcError as exc:
             self.inputs.drop('com_trajectory', str(exc))
 
-    def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
+    def on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
         if self.inputs.accept('footsteps/actual', msg.header, self._t_ns, aged=False) is None:
             return
         try:
@@ -305,7 +305,7 @@ class MujocoSimulator(Node):
             return self._targets_ns < self._t_ns
         return late                     # stand until the generator starts
 
-    def _on_tick(self) -> None:
+    def on_tick(self) -> None:
         """Advance one period (in lockstep only once the input for now arrived)."""
         if self.lockstep.hold(self.params.lockstep and self._waiting(), time.monotonic()):
             self._publish_clock()        # ask again: the controller may have missed it

@@ -152,7 +152,7 @@ class NaoController(Node):
         ros_params.declare_specs(self, self._specs)
         self.params, stab, est, self.lipm = split_values(ros_params.read_values(self,
                                                                                 self._specs))
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         p = self.params
         self.types = types = nao_msgs.types()
         self.robot = load_robot('nao')
@@ -170,7 +170,7 @@ class NaoController(Node):
         self.inputs = InputGate(p.frame_id, None, self.get_logger(),
                                 (JOINTS, *READINGS, 'com_trajectory', 'footsteps/actual'),
                                 ordered=False)
-        self.sampler = LolaSampler(self, types, self.joint_map, self.inputs, self._on_sample,
+        self.sampler = LolaSampler(self, types, self.joint_map, self.inputs, self.on_sample,
                                    p.max_age)
         self.outputs = {
             'effectors/joint_positions': self.create_publisher(
@@ -180,9 +180,9 @@ class NaoController(Node):
             '/diagnostics': self.create_publisher(DiagnosticArray, '/diagnostics', 10),
         }
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
-                                 self._on_com_trajectory, 1)
+                                 self.on_com_trajectory, 1)
         self.create_subscription(MultiDOFJointTrajectory, 'footsteps/actual',
-                                 self._on_footsteps, 1)
+                                 self.on_footsteps, 1)
         self.active = False
         self.targets = self.q0[7:].copy()
         self.commands = 0
@@ -196,7 +196,7 @@ class NaoController(Node):
         self._last_diagnostics = -math.inf
         self._diagnostics = DiagnosticsBuffer(f'{NODE_NAME}: follower', hardware_id='nao')
 
-    def _on_set_parameters(self, parameters) -> SetParametersResult:
+    def on_set_parameters(self, parameters) -> SetParametersResult:
         try:
             node, _, _, _ = split_values(ros_params.proposed_values(self, self._specs,
                                                                     parameters))
@@ -212,7 +212,7 @@ class NaoController(Node):
         return self.inputs.dropped
 
     # ---------------------------------------------------------------- inputs
-    def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+    def on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
         now = self.get_clock().now().nanoseconds
         stamp = self.inputs.accept('com_trajectory', msg.header, now, aged=False)
         if stamp is None:
@@ -226,7 +226,7 @@ class NaoController(Node):
         self._plan_stamp = stamp * 1e-9
         self._stopping = ''             # a fresh plan ends the safe stop
 
-    def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
+    def on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
         now = self.get_clock().now().nanoseconds
         if self.inputs.accept('footsteps/actual', msg.header, now, aged=False) is None:
             return
@@ -238,7 +238,7 @@ class NaoController(Node):
         if not self._stopping:          # the safe stop takes no new step
             self.follower.set_plan(steps=steps)
 
-    def _on_sample(self, sample, t_ns: int) -> None:
+    def on_sample(self, sample, t_ns: int) -> None:
         """One LoLA cycle: estimate from the sample, then answer it with the joint command."""
         if not self.core.started:
             self.core.start(sample)

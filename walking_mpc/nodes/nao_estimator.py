@@ -136,7 +136,7 @@ class NaoEstimator(Node):
         self._specs = specs()
         ros_params.declare_specs(self, self._specs)
         self.params, est, self.lipm = split_values(ros_params.read_values(self, self._specs))
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         types = nao_msgs.types()
         p = self.params
         self.robot = load_robot('nao')
@@ -145,7 +145,7 @@ class NaoEstimator(Node):
         self.inputs = InputGate(p.frame_id, None, self.get_logger(),
                                 (JOINTS, *READINGS, 'com_trajectory'), ordered=False)
         self.sampler = LolaSampler(self, types, nao_msgs.LolaJointMap(self.robot.joint_names),
-                                   self.inputs, self._on_sample, p.max_age)
+                                   self.inputs, self.on_sample, p.max_age)
         self._calibration = [] if self.core.attitude is not None else None
         self._jerk_plan = None
         self._com_plan = None
@@ -159,11 +159,11 @@ class NaoEstimator(Node):
             '/diagnostics': self.create_publisher(DiagnosticArray, '/diagnostics', 10),
         }
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
-                                 self._on_com_trajectory, 1)
+                                 self.on_com_trajectory, 1)
         self._odom, self._zmp = Odometry(), PointStamped()
         self._diagnostics = DiagnosticsBuffer(f'{NODE_NAME}: estimate', hardware_id='nao')
 
-    def _on_set_parameters(self, parameters) -> SetParametersResult:
+    def on_set_parameters(self, parameters) -> SetParametersResult:
         try:
             values = ros_params.proposed_values(self, self._specs, parameters)
             node, _, _ = split_values(values)
@@ -178,7 +178,7 @@ class NaoEstimator(Node):
         """Dropped messages per input topic."""
         return self.inputs.dropped
 
-    def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+    def on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
         now = self.get_clock().now().nanoseconds
         if self.inputs.accept('com_trajectory', msg.header, now, aged=False) is None:
             return
@@ -190,7 +190,7 @@ class NaoEstimator(Node):
             return
         self._jerk_plan, self._com_plan = jerk, com
 
-    def _on_sample(self, sample, t_ns: int) -> None:
+    def on_sample(self, sample, t_ns: int) -> None:
         last, self._last_sample_ns = self._last_sample_ns, t_ns
         if last is not None and abs((t_ns - last) * 1e-9 - self.params.sample_period) > \
                 0.5 * self.params.sample_period:

@@ -45,9 +45,9 @@ class NaoLolaPlant:
         node.inputs.dropped.setdefault('effectors/joint_positions', 0)
         node.inputs.dropped.setdefault('effectors/joint_stiffnesses', 0)
         node.create_subscription(t.JointPositionsCommand, 'effectors/joint_positions',
-                                 self._on_positions, 10)
+                                 self.on_positions, 10)
         node.create_subscription(t.JointStiffnessesCommand, 'effectors/joint_stiffnesses',
-                                 self._on_stiffnesses, 10)
+                                 self.on_stiffnesses, 10)
 
     def _indexed(self, topic: str, indexes, values) -> tuple | None:
         idx, val = np.asarray(indexes, dtype=int), np.asarray(values, dtype=float)
@@ -58,13 +58,13 @@ class NaoLolaPlant:
             return None
         return idx, val
 
-    def _on_positions(self, msg) -> None:
+    def on_positions(self, msg) -> None:
         got = self._indexed('effectors/joint_positions', msg.indexes, msg.positions)
         if got is not None:
             self._command = got
             self.commands += 1
 
-    def _on_stiffnesses(self, msg) -> None:
+    def on_stiffnesses(self, msg) -> None:
         got = self._indexed('effectors/joint_stiffnesses', msg.indexes, msg.stiffnesses)
         if got is not None:
             self.stiffness[got[0]] = np.clip(got[1], 0.0, 1.0)

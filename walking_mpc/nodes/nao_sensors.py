@@ -57,7 +57,7 @@ class LolaSampler:
         for topic, (kind, _) in READINGS.items():
             node.create_subscription(getattr(types, kind), topic,
                                      lambda msg, topic=topic: self._store(topic, msg), 10)
-        node.create_subscription(types.JointPositions, JOINTS, self._on_joints, 10)
+        node.create_subscription(types.JointPositions, JOINTS, self.on_joints, 10)
 
     def _now(self) -> int:
         return self.node.get_clock().now().nanoseconds
@@ -69,7 +69,7 @@ class LolaSampler:
             return
         self.latest[topic] = (msg, self._now())
 
-    def _on_joints(self, msg) -> None:
+    def on_joints(self, msg) -> None:
         now = self._now()
         stale = [t for t in READINGS if t not in self.latest
                  or (now - self.latest[t][1]) * 1e-9 > self.max_age]

@@ -211,13 +211,13 @@ class PatternGenerator(Node):
         self._check_parameters = ros_params.make_on_set_parameters_callback(
             self, on_change=lambda config: setattr(self, '_staged', config),
             extra_check=lambda changes: self.core.check(*split_values(changes)[:3]))
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         self.inputs = InputGate(config.gait.frame_id, params.state_timeout,
                                 self.get_logger(), INPUTS,
                                 self.core.estimator.params.future_tolerance,
                                 timeout_name='state_timeout',
                                 future_name='estimator.future_tolerance',
-                                on_drop=self._on_drop)
+                                on_drop=self.on_drop)
         self.taken = {topic: 0 for topic in INPUTS}     # messages taken at the ticks
         self.queue_full = {topic: 0 for topic in INPUTS}    # ticks that found a full queue
 
@@ -230,10 +230,10 @@ class PatternGenerator(Node):
             (self.create_subscription(kind, topic, handler, _input_qos(n), raw=True,
                                       callback_group=group), handler, n)
             for kind, topic, handler, n in (
-                (Odometry, 'com_state', self._on_com_state, depth),
-                (PointStamped, 'zmp_measured', self._on_zmp_measured, depth),
-                (Twist, 'cmd_vel', self._on_cmd_vel, CMD_VEL_DEPTH),
-                (MultiDOFJointTrajectory, 'footsteps', self._on_footsteps, 5))]
+                (Odometry, 'com_state', self.on_com_state, depth),
+                (PointStamped, 'zmp_measured', self.on_zmp_measured, depth),
+                (Twist, 'cmd_vel', self.on_cmd_vel, CMD_VEL_DEPTH),
+                (MultiDOFJointTrajectory, 'footsteps', self.on_footsteps, 5))]
         # com_trajectory keeps 3 s of plans: a consumer that stalled gets every plan in order
         self.outputs = {topic: self.create_publisher(
             kind, topic, 30 if topic == 'com_trajectory' else 10)
@@ -251,7 +251,7 @@ class PatternGenerator(Node):
         # the two hand-written CDR writers, used once checked against rclpy (serialized.py)
         self._markers_writer = CheckedWriter(MarkerArray)
         self._diagnostics_writer = CheckedWriter(DiagnosticArray)
-        self._timer = self.create_timer(config.mpc.sampling_period, self._on_timer)
+        self.tick_timer = self.create_timer(config.mpc.sampling_period, self.on_timer)
 
     def _initial_plan(self, params: GeneratorParams, config: WalkingConfig):
         path = params.plan_file
@@ -304,7 +304,7 @@ class PatternGenerator(Node):
         return self.core.clock.epoch_ns
 
     # ------------------------------------------------------------------ parameters
-    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+    def on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         self._staged = None
         result = self._check_parameters(parameters)
         if not result.successful:
@@ -325,7 +325,7 @@ class PatternGenerator(Node):
     def _now(self) -> int:
         return self.get_clock().now().nanoseconds
 
-    def _on_drop(self, topic: str, reason: str) -> None:
+    def on_drop(self, topic: str, reason: str) -> None:
         """Every drop the input gate counts is also a notice on /diagnostics."""
         self.core.notices.note(f'dropped.{topic}', reason, self._now())
 
@@ -343,7 +343,7 @@ class PatternGenerator(Node):
                 except Exception as exc:    # noqa: B902 -- one bad message never costs a tick
                     self.inputs.drop(topic, f'unreadable: {type(exc).__name__}: {exc}')
 
-    def _on_com_state(self, msg: Odometry | bytes) -> None:
+    def on_com_state(self, msg: Odometry | bytes) -> None:
         try:
             header, com = com_msgs.odometry_fields(msg)    # raw subscription: CDR bytes
             stamp = self.inputs.accept('com_state', header, self._now())
@@ -357,7 +357,7 @@ class PatternGenerator(Node):
         self.inputs.commit('com_state', stamp)
         self.core.add_com(stamp, com)
 
-    def _on_zmp_measured(self, msg: PointStamped | bytes) -> None:
+    def on_zmp_measured(self, msg: PointStamped | bytes) -> None:
         try:
             header, zmp = com_msgs.point_fields(msg)       # raw: CDR bytes
             stamp = self.inputs.accept('zmp_measured', header, self._now())
@@ -371,14 +371,14 @@ class PatternGenerator(Node):
         self.inputs.commit('zmp_measured', stamp)
         self.core.add_zmp(stamp, zmp)
 
-    def _on_cmd_vel(self, msg: Twist | bytes) -> None:
+    def on_cmd_vel(self, msg: Twist | bytes) -> None:
         try:    # taken at the tick (or by a direct call): its arrival counts from now
             self.core.command_velocity(com_msgs.twist_fields(msg), self._now())
         except StateError as exc:
             self.inputs.drop('cmd_vel', str(exc))
         self.inputs.log(self.core.take_events())
 
-    def _on_footsteps(self, msg: MultiDOFJointTrajectory | bytes) -> None:
+    def on_footsteps(self, msg: MultiDOFJointTrajectory | bytes) -> None:
         now = self._now()
         try:    # the sizes are checked on the CDR bytes, before deserialisation
             msg = (footstep_msgs.trajectory_from_cdr(msg, self.params.max_plan_steps)
@@ -409,14 +409,14 @@ class PatternGenerator(Node):
         self.get_logger().info(f'new footstep plan of {len(plan.steps)} steps')
 
     # ------------------------------------------------------------------ the tick
-    def _on_timer(self) -> None:
+    def on_timer(self) -> None:
         """Run the tick from the timer, with the nominal time of this call (its grid)."""
         now = self._now()
-        until = self._timer.time_until_next_call()
-        self._on_tick(grid_time(now, None if until is None else now + until,
-                                self._timer.timer_period_ns))
+        until = self.tick_timer.time_until_next_call()
+        self.on_tick(grid_time(now, None if until is None else now + until,
+                               self.tick_timer.timer_period_ns))
 
-    def _on_tick(self, nominal_ns: int | None = None) -> None:
+    def on_tick(self, nominal_ns: int | None = None) -> None:
         """
         Take the queued inputs, solve the sample of this time, publish.
 

@@ -130,7 +130,7 @@ class LipmSimulator(Node):
         self._specs = simulator_specs()
         ros_params.declare_specs(self, self._specs)
         sim, lipm = _split(ros_params.read_values(self, self._specs))
-        self.add_on_set_parameters_callback(self._on_set_parameters)
+        self.add_on_set_parameters_callback(self.on_set_parameters)
         #: The plant and its policy (:class:`walking_mpc.lipm_loop.LipmLoop`); a test reads
         #: its counters (``replayed_plans``, ``resets``, ...) and ``params`` / ``lipm``.
         self.loop = LipmLoop(sim, lipm, self._log)
@@ -146,21 +146,21 @@ class LipmSimulator(Node):
         if sim.clock:
             self.outputs['/clock'] = self.create_publisher(ClockMsg, '/clock', 10)
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
-                                 self._on_com_trajectory, 30)   # every plan, in order (3 s)
+                                 self.on_com_trajectory, 30)   # every plan, in order (3 s)
         self.create_subscription(MultiDOFJointTrajectory, 'footsteps/actual',
-                                 self._on_footsteps, 10)    # the feet of the safe stop
-        self.create_subscription(WrenchStamped, 'push', self._on_push, 10)
-        self.create_subscription(Empty, 'reset', self._on_reset, 1)
+                                 self.on_footsteps, 10)    # the feet of the safe stop
+        self.create_subscription(WrenchStamped, 'push', self.on_push, 10)
+        self.create_subscription(Empty, 'reset', self.on_reset, 1)
         self._odom, self._zmp = Odometry(), PointStamped()
         self._diagnostics = DiagnosticsBuffer(f'{self.get_name()}: plant')
         if sim.clock:        # the time source: a wall timer, one step of simulated time each
             self._clock_msg = ClockMsg()
             self._publish_clock()
-            self._timer = self.create_timer(sim.period / sim.substeps / sim.real_time_factor,
-                                            self._on_clock_tick,
-                                            clock=Clock(clock_type=ClockType.STEADY_TIME))
+            self.tick_timer = self.create_timer(
+                sim.period / sim.substeps / sim.real_time_factor, self.on_clock_tick,
+                clock=Clock(clock_type=ClockType.STEADY_TIME))
         else:
-            self._timer = self.create_timer(sim.period / sim.substeps, self._on_tick)
+            self.tick_timer = self.create_timer(sim.period / sim.substeps, self.on_tick)
 
     def _log(self, level: Level, text: str, throttled: bool) -> None:
         # one call site per severity and throttle: rclpy's logger keys its filters by caller
@@ -211,7 +211,7 @@ class LipmSimulator(Node):
         """Why the plant stopped ('' while standing)."""
         return self.plant.fall_reason
 
-    def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
+    def on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         try:
             sim, lipm = _split(ros_params.proposed_values(self, self._specs, parameters))
         except ConfigError as exc:
@@ -220,7 +220,7 @@ class LipmSimulator(Node):
         return SetParametersResult(successful=True)
 
     # ------------------------------------------------------------------ inputs
-    def _on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
+    def on_com_trajectory(self, msg: MultiDOFJointTrajectory) -> None:
         stamp = self.inputs.accept('com_trajectory', msg.header, self._now(), aged=False)
         if stamp is None:
             return
@@ -231,7 +231,7 @@ class LipmSimulator(Node):
             return
         self.loop.on_plan(stamp, plan)
 
-    def _on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
+    def on_footsteps(self, msg: MultiDOFJointTrajectory) -> None:
         stamp = self.inputs.accept('footsteps/actual', msg.header, self._now(), aged=False)
         if stamp is None:
             return
@@ -247,7 +247,7 @@ class LipmSimulator(Node):
             return
         self.loop.on_footsteps(stamp, steps)
 
-    def _on_push(self, msg: WrenchStamped) -> None:
+    def on_push(self, msg: WrenchStamped) -> None:
         sim = self.loop.params
         now = self._now()
         start = self.inputs.accept('push', msg.header, now, aged=False,
@@ -263,12 +263,12 @@ class LipmSimulator(Node):
         if refused:
             self.inputs.drop('push', refused)
 
-    def _on_reset(self, msg: Empty) -> None:
+    def on_reset(self, msg: Empty) -> None:
         """Restart standing at rest at ``initial_com``: no plan, no push, not fallen."""
         self.loop.reset()
 
     # ------------------------------------------------------------------ tick
-    def _on_clock_tick(self) -> None:
+    def on_clock_tick(self) -> None:
         """``clock``: advance the simulated time by one step (lockstep: once the plan is in)."""
         if self.loop.clock_step(time.monotonic()):
             self._publish()
@@ -279,7 +279,7 @@ class LipmSimulator(Node):
         clock.sec, clock.nanosec = divmod(self.loop.t_ns, 10 ** 9)
         self.outputs['/clock'].publish(self._clock_msg)
 
-    def _on_tick(self) -> None:
+    def on_tick(self) -> None:
         now = self.get_clock().now().nanoseconds
         if now == 0:
             return  # simulated time not received yet

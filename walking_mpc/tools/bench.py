@@ -23,7 +23,7 @@ reference, l2 (18), l1 (20), linf (21)) and every backend (daqp, proxsuite, quad
   bounded vs jerk on the same instance (two different QPs with the same optimum).
 
 Optionally the node latency (``walking_pattern_generator``: ``com_state`` received ->
-``_on_tick`` computed and every output published), the whole-body IK tick and the closed-loop
+``on_tick`` computed and every output published), the whole-body IK tick and the closed-loop
 MuJoCo walk (:func:`bench_physics`: CPU time per simulated second and the real-time factor of
 the nominal 10-step walk) are timed.
 Run on one core for stable figures: ``taskset -c 0 walking-mpc bench`` or ``--pin-core``.
@@ -345,9 +345,9 @@ def bench_node(formulation: str = 'bounded', ticks: int = 200, log=print,
     sample) in one process with a helper node that publishes ``com_state`` (the state the
     node planned, stamped now) and subscribes to ``NODE_SUBSCRIBERS[subscribers]``. Per tick:
     the ``com_state`` is published, the executor spins until the node has accepted it (its
-    input gate holds the stamp), then ``_on_tick`` (estimate, step, every publish) runs. The
-    latency is publish -> ``_on_tick`` returned (transport, reception callback, tick,
-    publishing of every subscribed output); ``tick_ms`` is ``_on_tick`` alone.
+    input gate holds the stamp), then ``on_tick`` (estimate, step, every publish) runs. The
+    latency is publish -> ``on_tick`` returned (transport, reception callback, tick,
+    publishing of every subscribed output); ``tick_ms`` is ``on_tick`` alone.
 
     :param subscribers: ``'loop'`` or ``'all'`` (``NODE_SUBSCRIBERS``).
     :return: ``{'available', 'latency_ms': stats, 'tick_ms': stats, 'receive_ms': stats}``
@@ -372,7 +372,7 @@ def bench_node(formulation: str = 'bounded', ticks: int = 200, log=print,
         gen = PatternGenerator(context=ctx, parameter_overrides=[
             Parameter('mpc.formulation', value=formulation),
             Parameter('use_sim_time', value=True)])
-        gen.destroy_timer(gen._timer)                    # the loop below runs the ticks
+        gen.destroy_timer(gen.tick_timer)                    # the loop below runs the ticks
         clock = gen.get_clock()
         t_ns = 100 * 1_000_000_000
         clock.set_ros_time_override(Time(nanoseconds=t_ns))
@@ -407,7 +407,7 @@ def bench_node(formulation: str = 'bounded', ticks: int = 200, log=print,
                    and time.monotonic() < deadline):
                 ex.spin_once(timeout_sec=0.01)
             t0 = time.perf_counter()
-            gen._on_tick()
+            gen.on_tick()
             t1 = time.perf_counter()
             for _ in range(len(topics)):                 # deliver the outputs (not timed)
                 ex.spin_once(timeout_sec=0.0)
@@ -430,7 +430,7 @@ def bench_node(formulation: str = 'bounded', ticks: int = 200, log=print,
            'receive_ms': {k: v * 1e3 for k, v in _stats(receive).items()}}
     log(f"node ({formulation}, {subscribers} subscribers): com_state -> outputs published "
         f"{out['latency_ms']['median']:.3f} ms median (receive "
-        f"{out['receive_ms']['median']:.3f}, _on_tick {out['tick_ms']['median']:.3f})")
+        f"{out['receive_ms']['median']:.3f}, on_tick {out['tick_ms']['median']:.3f})")
     return out
 
 
@@ -623,7 +623,7 @@ def markdown_report(data: dict) -> str:
     if node.get('available'):
         lines.append(f"Node ({node['formulation']}): com_state published -> all outputs "
                      f"published {node['latency_ms']['median']:.3f} ms median "
-                     f"(p90 {node['latency_ms']['p90']:.3f}); `_on_tick` "
+                     f"(p90 {node['latency_ms']['p90']:.3f}); `on_tick` "
                      f"{node['tick_ms']['median']:.3f} ms.")
     elif node:
         lines.append(f"Node latency: not measured ({node.get('reason')}).")

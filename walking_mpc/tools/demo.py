@@ -56,7 +56,7 @@ next to it, and a summary is printed: steps taken, the largest foot displacement
 ref| and when the feet were back on their references, whether the generator reported a
 divergence (capture point outside the supports), solve-time median and maximum, and
 deadline misses (ticks whose processing took longer than their period, measured around each
-node's ``_on_tick``).
+node's ``on_tick``).
 """
 from __future__ import annotations
 
@@ -115,13 +115,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _timed(cls):
     """
-    Subclass of a node class whose ``_on_tick`` records its duration and its start times.
+    Subclass of a node class whose ``on_tick`` records its duration and its start times.
 
     The intervals between successive starts (wall clock) show how long other callbacks (or
     other processes) kept the timer waiting: the period when nothing did.
     """
     class Timed(cls):
-        """The node, with ``tick_times`` [s] and ``starts`` [s] of every ``_on_tick``."""
+        """The node, with ``tick_times`` [s] and ``starts`` [s] of every ``on_tick``."""
 
         def __init__(self, **kwargs):
             """Create the node; ``kwargs`` go to the node class."""
@@ -129,10 +129,10 @@ def _timed(cls):
             self.starts: list[float] = []
             super().__init__(**kwargs)
 
-        def _on_tick(self, *args, **kwargs) -> None:
+        def on_tick(self, *args, **kwargs) -> None:
             t0 = time.perf_counter()
             self.starts.append(t0)
-            super()._on_tick(*args, **kwargs)       # the generator's takes its nominal time
+            super().on_tick(*args, **kwargs)       # the generator's takes its nominal time
             self.tick_times.append(time.perf_counter() - t0)
     Timed.__name__ = f'Timed{cls.__name__}'
     return Timed

@@ -97,19 +97,19 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
         Parameter('replay_late_plans', value=False)])
     try:
         for node in (gen, sim):
-            node.destroy_timer(node._timer)          # ticks are run by the event loop below
+            node.destroy_timer(node.tick_timer)          # ticks are run by the event loop below
             node.outputs.update({topic: _Wire() for topic in node.outputs})
-        gen.outputs['com_trajectory'] = _Wire(sim._on_com_trajectory,
+        gen.outputs['com_trajectory'] = _Wire(sim.on_com_trajectory,
                                               GENERATOR_OUTPUTS['com_trajectory'])
         if corrupt is None:
-            sim.outputs['com_state'] = _Wire(gen._on_com_state)
+            sim.outputs['com_state'] = _Wire(gen.on_com_state)
         else:
             def faulty(msg):
                 msg = corrupt(gen.get_clock().now().nanoseconds - START_NS, msg)
                 if msg is not None:
-                    gen._on_com_state(msg)
+                    gen.on_com_state(msg)
             sim.outputs['com_state'] = _Wire(faulty)
-        sim.outputs['zmp_measured'] = _Wire(gen._on_zmp_measured)
+        sim.outputs['zmp_measured'] = _Wire(gen.on_zmp_measured)
         rng = random.Random(seed)
         end = START_NS + int(duration * 1e9)
         n_sim = (end - START_NS) // SIM_STEP_NS + 1
@@ -135,13 +135,13 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
             for node in (gen, sim):
                 _set_time(node, t)
             if what == 'sim':
-                sim._on_tick()
+                sim.on_tick()
             elif what == 'gen':
-                gen._on_tick()
+                gen.on_tick()
                 ran += 1
                 diverged |= bool(gen.last_result.report.diverging or gen.last_result.report.fallen)
             else:
-                gen._on_cmd_vel(goal)
+                gen.on_cmd_vel(goal)
             res = gen.last_result
             if push and pushed is None and res is not None and res.plan.window is not None \
                     and t >= START_NS + int(PUSH_AT * 1e9):
@@ -151,7 +151,7 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
                     msg.header.stamp = ns_to_stamp(begin)
                     msg.header.frame_id = 'world'
                     msg.wrench.force.y = PUSH_FORCE
-                    sim._on_push(msg)
+                    sim.on_push(msg)
                     pushed = begin
             if sim.fallen:
                 break

@@ -53,7 +53,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='double support after each touch-down [s]')
 
 
-def _topic(data: dict, *names: str) -> list:
+def topic_messages(data: dict, *names: str) -> list:
+    """Messages ``[(t, msg)]`` of the first of ``names`` (with or without a leading /)."""
     for name in names:
         for key in (name, '/' + name):
             if data.get(key):
@@ -61,7 +62,8 @@ def _topic(data: dict, *names: str) -> list:
     return []
 
 
-def _stamp(header) -> float:
+def header_seconds(header) -> float:
+    """Stamp [s] of a std_msgs/Header."""
     return header.stamp.sec + 1e-9 * header.stamp.nanosec
 
 
@@ -70,7 +72,7 @@ def _yaw(q) -> float:
 
 
 def _points(msg) -> list[dict]:
-    t0 = _stamp(msg.header)
+    t0 = header_seconds(msg.header)
     out = []
     for name, point in zip(msg.joint_names, msg.points):
         if not point.transforms:
@@ -95,7 +97,7 @@ def extract_steps(messages: list) -> list[dict]:
     """
     landed: dict = {}
     for k, (_, msg) in enumerate(messages):
-        stamp = _stamp(msg.header)
+        stamp = header_seconds(msg.header)
         for p in _points(msg)[:2]:
             key = (p['side'], round(p['x'], 3), round(p['y'], 3))
             if key not in landed:
@@ -113,10 +115,10 @@ def paired_steps(ref_messages: list, actual_messages: list) -> list[dict]:
 
     ``footsteps/ref`` and ``footsteps/actual`` of one tick share the stamp and the step order.
     """
-    refs = {_stamp(m.header): m for _, m in ref_messages}
+    refs = {header_seconds(m.header): m for _, m in ref_messages}
     seen: dict = {}
     for _, msg in actual_messages:
-        stamp = _stamp(msg.header)
+        stamp = header_seconds(msg.header)
         ref = refs.get(stamp)
         if ref is None:
             continue
@@ -134,7 +136,7 @@ def extract_points(messages: list, odometry: bool) -> tuple[np.ndarray, np.ndarr
     for _, msg in messages:
         p = msg.pose.pose.position if odometry else msg.point
         if math.isfinite(p.x) and math.isfinite(p.y):
-            t.append(_stamp(msg.header))
+            t.append(header_seconds(msg.header))
             xy.append((p.x, p.y))
     return np.asarray(t, dtype=float), np.asarray(xy, dtype=float).reshape(-1, 2)
 
@@ -163,12 +165,12 @@ def support_bounds(steps: list[dict], times: np.ndarray, bounds, ds: float) -> n
 
 def fall_time(data) -> float | None:
     """ROS time [s] of the first ERROR of a plant (``<simulator>: plant``), None if none."""
-    for _, msg in _topic(data, 'diagnostics'):
+    for _, msg in topic_messages(data, 'diagnostics'):
         for status in msg.status:
             level = status.level
             level = ord(level) if isinstance(level, (bytes, str)) else int(level)
             if status.name.endswith(': plant') and level >= 2:
-                return _stamp(msg.header)
+                return header_seconds(msg.header)
     return None
 
 
@@ -198,16 +200,16 @@ def plot_top_view(data, out: Path, bounds) -> Path | None:
     After a plant's fall (its first ERROR on ``/diagnostics``) the CoM there is marked with a
     red cross and the view is limited to the walk's region (feet, CoM and ZMP until the fall).
     """
-    zmp_t, zmp = extract_points(_topic(data, 'zmp', 'zmp_measured'), False)
-    com_t, com = extract_points(_topic(data, 'com', 'com_state'), True)
-    ref = extract_steps(_topic(data, 'footsteps/ref'))
-    act = extract_steps(_topic(data, 'footsteps/actual'))
+    zmp_t, zmp = extract_points(topic_messages(data, 'zmp', 'zmp_measured'), False)
+    com_t, com = extract_points(topic_messages(data, 'com', 'com_state'), True)
+    ref = extract_steps(topic_messages(data, 'footsteps/ref'))
+    act = extract_steps(topic_messages(data, 'footsteps/actual'))
     if not (len(zmp) or len(com) or ref or act):
         return None
     fall = fall_time(data)
     fall_at, label, plant_com = None, 'fall', None
     if fall is not None:
-        pc_t, pc = extract_points(_topic(data, 'com_state'), True)     # the plant's CoM
+        pc_t, pc = extract_points(topic_messages(data, 'com_state'), True)     # the plant's CoM
         if not len(pc):
             pc_t, pc = com_t, com
         if len(pc):
@@ -227,11 +229,11 @@ def plot_top_view(data, out: Path, bounds) -> Path | None:
 
 def plot_time(data, out: Path, bounds, ds: float, t0: float) -> Path | None:
     """ZMP and CoM x, y against time with the support bounds."""
-    zmp_t, zmp = extract_points(_topic(data, 'zmp', 'zmp_measured'), False)
-    com_t, com = extract_points(_topic(data, 'com', 'com_state'), True)
+    zmp_t, zmp = extract_points(topic_messages(data, 'zmp', 'zmp_measured'), False)
+    com_t, com = extract_points(topic_messages(data, 'com', 'com_state'), True)
     if not (len(zmp) or len(com)):
         return None
-    steps = extract_steps(_topic(data, 'footsteps/actual'))
+    steps = extract_steps(topic_messages(data, 'footsteps/actual'))
     fig, axes = new_figure(2, None, (10, 6), sharex=True)
     grid = zmp_t if len(zmp_t) else com_t
     sb = support_bounds(steps, grid, bounds, ds)
@@ -264,7 +266,7 @@ def plot_time(data, out: Path, bounds, ds: float, t0: float) -> Path | None:
 
 def plot_joints(data, out: Path, t0: float) -> Path | None:
     """Leg joint angles of ``joint_targets``, left and right legs."""
-    msgs = _topic(data, 'joint_targets', 'effectors/joint_positions')
+    msgs = topic_messages(data, 'joint_targets', 'effectors/joint_positions')
     if not msgs:
         return None
     names = list(msgs[-1][1].name)
@@ -275,7 +277,7 @@ def plot_joints(data, out: Path, t0: float) -> Path | None:
         pos = dict(zip(msg.name, msg.position))
         if not all(n in pos for n in legs):
             continue
-        stamp = _stamp(msg.header) or t
+        stamp = header_seconds(msg.header) or t
         times.append(stamp)
         for n in legs:
             series[n].append(pos[n])
@@ -298,8 +300,8 @@ def plot_joints(data, out: Path, t0: float) -> Path | None:
 def diagnostics_series(data) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     """``{label: (t [s], value [s])}`` of the timing keys in ``/diagnostics``."""
     series: dict[str, tuple[list, list]] = {}
-    for t, msg in _topic(data, 'diagnostics'):
-        stamp = _stamp(msg.header) or t
+    for t, msg in topic_messages(data, 'diagnostics'):
+        stamp = header_seconds(msg.header) or t
         for status in msg.status:
             values = {kv.key: kv.value for kv in status.values}
             for key in ('solve_time', 'update_time'):
@@ -337,7 +339,7 @@ def start_time(data) -> float:
     candidates = []
     for topic, odo in (('zmp', False), ('zmp_measured', False), ('com', True),
                        ('com_state', True)):
-        t, _ = extract_points(_topic(data, topic), odo)
+        t, _ = extract_points(topic_messages(data, topic), odo)
         if len(t):
             candidates.append(float(t.min()))
     if not candidates:

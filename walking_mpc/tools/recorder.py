@@ -117,7 +117,7 @@ class BagRecorder(Node):
         for topic, (name, connection) in connections.items():
             self.create_subscription(classes[topic], topic, self._make_callback(name, connection),
                                      qos, raw=True)
-        self._flush_timer = self.create_timer(self.flush_period, self._on_flush)
+        self.flush_timer = self.create_timer(self.flush_period, self._on_flush)
 
     @property
     def checkpoints(self) -> int:

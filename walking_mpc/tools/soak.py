@@ -213,7 +213,7 @@ def run_phase(phase: str, duration: float, state_rate: float = 1000.0,
                                  # the load echoes the generator's own state back
                                  Parameter('wait_for_estimate', value=False)])
         nodes.append(gen)
-        probes = {'generator': TimerProbe(gen._timer, gen.config.mpc.sampling_period)}
+        probes = {'generator': TimerProbe(gen.tick_timer, gen.config.mpc.sampling_period)}
         counters = {}
         if not hasattr(gen, 'taken'):       # a generator whose inputs are callbacks
             for sub in gen.subscriptions:
@@ -223,7 +223,7 @@ def run_phase(phase: str, duration: float, state_rate: float = 1000.0,
             from walking_mpc.nodes.ik import WholeBodyIkNode
             ik = WholeBodyIkNode(context=ctx)
             nodes.append(ik)
-            probes['ik'] = TimerProbe(ik._timer, ik.dt)
+            probes['ik'] = TimerProbe(ik.tick_timer, ik.dt)
         echo = rclpy.create_node('soak_echo', context=ctx)
         nodes.append(echo)
         echo.create_subscription(MultiDOFJointTrajectory, 'footsteps/actual',
