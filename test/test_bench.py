@@ -9,7 +9,7 @@ import numpy as np
 from walking_mpc.qp.formulations import Bounded, Jerk
 from walking_mpc.qp.objective import LmpcObjective
 from walking_mpc.qp.solvers import make_backend
-from walking_mpc.tools import bench
+from walking_mpc.tools import bench, bench_loops, bench_report
 from walking_mpc.window import build_window
 
 
@@ -46,21 +46,21 @@ def test_bench_json_structure(tmp_path):
 def test_bench_physics_reports_cpu_time_per_simulated_second():
     """The MuJoCo walk figure: its fields, the ratio it reports, its target and report line."""
     lines = []
-    out = bench.bench_physics(steps=2, repeats=1, log=lines.append)
+    out = bench_loops.bench_physics(steps=2, repeats=1, log=lines.append)
     assert out['available'] and not out['fallen'] and out['formulation'] == 'bounded'
     assert out['sim_time_s'] > 1.0 and len(out['cpu_s']) == 1
     cpu = out['cpu_s'][0]
     assert out['real_time_factor'] == out['sim_time_s'] / cpu
     assert out['cpu_ms_per_sim_s'] == 1e3 * cpu / out['sim_time_s']
     assert 'ms CPU per simulated second' in lines[0]
-    targets = bench.check_targets({'results': [], 'physics': out})
+    targets = bench_report.check_targets({'results': [], 'physics': out})
     assert [t['target'] for t in targets] == ['physics walk >= 10x real time per core '
                                               '(CPU time)']
     assert targets[0]['value'] == out['real_time_factor']
     data = {'machine': bench.machine_info(), 'results': [], 'physics': out, 'targets': targets,
             'settings': {'ticks': 0, 'push': 0.0, 'push_ticks': (0, 0), 'repeats': 1,
                          'budget': 0.0}}
-    assert 'MuJoCo walk (2 steps of 0.04 m, bounded)' in bench.markdown_report(data)
+    assert 'MuJoCo walk (2 steps of 0.04 m, bounded)' in bench_report.markdown_report(data)
 
 
 def test_bounded_equals_jerk_on_recorded_instances():

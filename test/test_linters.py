@@ -184,15 +184,8 @@ def test_every_node_is_wiring_and_every_other_module_is_sized():
     over = {str(p.relative_to(package)): n for p in nodes if (n := _code_lines(p)) > 300}
     assert not over, over
     others = [p for p in package.rglob('*.py') if p not in set(nodes)]
-    over = {str(p.relative_to(package)): n for p in others if (n := _code_lines(p)) > 400
-            and str(p.relative_to(package)) not in OVERSIZED}
+    over = {str(p.relative_to(package)): n for p in others if (n := _code_lines(p)) > 400}
     assert not over, over
-    # the allow-list shrinks: an entry that fits now must go
-    assert all(_code_lines(package / name) > 400 for name in OVERSIZED), OVERSIZED
-
-
-#: Modules still above 400 lines of code (issue 22, item 3: split, then remove from here).
-OVERSIZED = {'tools/bench.py', 'tools/blackbox.py'}
 
 
 def _private_accesses(path) -> list[tuple[str, int]]:

@@ -17,7 +17,7 @@ def _com(t, x, y):
 
 
 def test_com_off_plant_compares_with_the_plant_state_of_the_same_time():
-    from walking_mpc.tools.blackbox import com_off_plant, LOST_DISTANCE
+    from walking_mpc.tools.blackbox_relay import com_off_plant, LOST_DISTANCE
     plant = [(10.00, 0.0, 0.0), (10.01, 0.001, 0.0), (10.50, 1.0, 0.0)]
     assert com_off_plant(plant, _com(10.01, 0.001 + 0.9 * LOST_DISTANCE, 0.0)) == ''
     assert com_off_plant(plant, _com(10.01, 0.001, 1.1 * LOST_DISTANCE)).startswith(
@@ -26,7 +26,7 @@ def test_com_off_plant_compares_with_the_plant_state_of_the_same_time():
 
 
 def test_status_lost_names_a_fall_and_a_divergence_only():
-    from walking_mpc.tools.blackbox import status_lost
+    from walking_mpc.tools.blackbox_relay import status_lost
     assert status_lost(NS(name='lipm_simulator: plant'), {'fallen': 'True'}) == 'the plant fell'
     assert status_lost(NS(name='walking_pattern_generator: mpc'), {'diverging': 'True'}) == \
         'generator reports diverging'

@@ -47,14 +47,15 @@ from walking_mpc.footsteps import straight_plan
 from walking_mpc.lipm import integrate
 from walking_mpc.mpc import WalkingMpc
 from walking_mpc.params import FORMULATIONS, SOLVERS, WalkingConfig
-from walking_mpc.tools.domain import ros_domain_id
 from walking_mpc.qp.solvers import make_backend
+from walking_mpc.tools.bench_loops import bench_ik, bench_node, bench_physics
+from walking_mpc.tools.bench_report import (check_targets, format_row, markdown_report,
+                                            result_row, stats)
 
 BACKENDS = SOLVERS
+
+
 PUSH_TICKS = (30, 34)         # push on [3.0, 3.4) s: the single support of step 5
-TARGETS = {'bounded_tick_ms': 0.1, 'bounded_tick_over_bare': 12.0, 'adaptive_tick_ms': 0.3,
-           'node_latency_ms': 1.0, 'ik_tick_ms': 1.0, 'bounded_growth_exponent': 1.0,
-           'physics_real_time_factor': 10.0}
 
 
 class RecordingBackend:
@@ -119,6 +120,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 # ---------------------------------------------------------------------- instances
+
+
 PREVIEW_DURATION = 1.5   # [s] N T of the paper (N = 15, T = 0.1), kept for every N
 
 
@@ -215,14 +218,6 @@ def len_of(instances: list[dict]) -> int:
     return instances[0]['N']
 
 
-def _stats(values) -> dict:
-    a = np.asarray(values, dtype=float)
-    if not a.size:
-        return {'median': float('nan'), 'p90': float('nan'), 'max': float('nan')}
-    return {'median': float(np.median(a)), 'p90': float(np.percentile(a, 90)),
-            'max': float(np.max(a))}
-
-
 def zmp_error(a: dict, b: dict) -> float:
     """Max |Z_a - Z_b| [m] over the instances both solved (nan if none)."""
     common = sorted(set(a) & set(b))
@@ -232,6 +227,8 @@ def zmp_error(a: dict, b: dict) -> float:
 
 
 # ---------------------------------------------------------------------- the runs
+
+
 def machine_info() -> dict:
     """CPU model, core count, Python and NumPy versions, affinity."""
     cpu = platform.processor() or platform.machine()
@@ -292,8 +289,8 @@ def run_bench(ns=(15, 30, 60), repeats: int = 3, ticks: int = 80, budget: float 
                            'success': float(np.mean(r['ok'])) if r['ok'] else 0.0}
                     for key in ('tick', 'update', 'solve', 'bare'):
                         if r[key]:
-                            row[key + '_ms'] = {k: v * 1e3 for k, v in _stats(r[key]).items()}
-                    row['iterations'] = {k: v for k, v in _stats(r['iterations']).items()}
+                            row[key + '_ms'] = {k: v * 1e3 for k, v in stats(r[key]).items()}
+                    row['iterations'] = {k: v for k, v in stats(r['iterations']).items()}
                     row['zmp_error_vs_quadprog'] = zmp_error(r['zmp'], reference[f])
                     row['_zmp'] = r['zmp']
                     rows.append(row)
@@ -316,262 +313,6 @@ def run_bench(ns=(15, 30, 60), repeats: int = 3, ticks: int = 80, budget: float 
             'results': rows, 'cross': cross}
 
 
-def format_row(r: dict) -> str:
-    """One terminal line of a result row."""
-    bare = f" bare {r['bare_ms']['median']:7.3f}" if 'bare_ms' in r else ''
-    return (f"N={r['N']:<3d} {r['formulation']:<8s} {r['backend']:<9s} {r['mode']:<4s} "
-            f"tick {r['tick_ms']['median']:8.3f} ms (p90 {r['tick_ms']['p90']:8.3f}) "
-            f"update {r['update_ms']['median']:7.3f} solve {r['solve_ms']['median']:8.3f}"
-            f"{bare} it {r['iterations']['median']:5.0f} ok {100 * r['success']:5.1f}% "
-            f"err {r['zmp_error_vs_quadprog']:.1e} m  n={r['instances']}")
-
-
-# ---------------------------------------------------------------------- node and IK
-#: Outputs subscribed in the node benchmark: the closed loop's consumers (plant, IK, a
-#: diagnostics monitor) or every output (a recorder of everything, RViz).
-NODE_SUBSCRIBERS = {
-    'loop': ('com_trajectory', 'footsteps/actual', '/diagnostics'),
-    'all': ('zmp', 'zmp_preview', 'com', 'com_trajectory', 'footsteps/ref', 'footsteps/actual',
-            'markers', '/diagnostics'),
-}
-
-
-def bench_node(formulation: str = 'bounded', ticks: int = 200, log=print,
-               subscribers: str = 'loop') -> dict:
-    """
-    Time the latency of ``walking_pattern_generator``: ``com_state`` in -> all outputs out.
-
-    The node runs on simulated time (one period T per tick, so every call solves a new
-    sample) in one process with a helper node that publishes ``com_state`` (the state the
-    node planned, stamped now) and subscribes to ``NODE_SUBSCRIBERS[subscribers]``. Per tick:
-    the ``com_state`` is published, the executor spins until the node has accepted it (its
-    input gate holds the stamp), then ``on_tick`` (estimate, step, every publish) runs. The
-    latency is publish -> ``on_tick`` returned (transport, reception callback, tick,
-    publishing of every subscribed output); ``tick_ms`` is ``on_tick`` alone.
-
-    :param subscribers: ``'loop'`` or ``'all'`` (``NODE_SUBSCRIBERS``).
-    :return: ``{'available', 'latency_ms': stats, 'tick_ms': stats, 'receive_ms': stats}``
-        (``available`` False with ``reason`` if the node or ROS is missing).
-    """
-    try:
-        import rclpy
-        from rclpy.executors import SingleThreadedExecutor
-        from nav_msgs.msg import Odometry
-        from rclpy.parameter import Parameter
-        from rclpy.time import Time
-        from walking_mpc.nodes.msgs.time import fill_stamp
-        from walking_mpc.nodes.pattern_generator import OUTPUTS, PatternGenerator
-    except ImportError as exc:
-        return {'available': False, 'reason': str(exc)}
-    os.environ.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx, domain_id=ros_domain_id())
-    latencies, tick_times, receive = [], [], []
-    topics = NODE_SUBSCRIBERS[subscribers]
-    try:
-        gen = PatternGenerator(context=ctx, parameter_overrides=[
-            Parameter('mpc.formulation', value=formulation),
-            Parameter('use_sim_time', value=True)])
-        gen.destroy_timer(gen.tick_timer)                    # the loop below runs the ticks
-        clock = gen.get_clock()
-        t_ns = 100 * 1_000_000_000
-        clock.set_ros_time_override(Time(nanoseconds=t_ns))
-        helper = rclpy.create_node('bench_helper', context=ctx)
-        pub = helper.create_publisher(Odometry, 'com_state', 1)
-        for topic in topics:
-            helper.create_subscription(OUTPUTS[topic], topic, lambda m: None, 10)
-        ex = SingleThreadedExecutor(context=ctx)
-        ex.add_node(gen)
-        ex.add_node(helper)
-        deadline = time.monotonic() + 5.0
-        while time.monotonic() < deadline and not (
-                pub.get_subscription_count() > 0
-                and all(gen.outputs[t].get_subscription_count() > 0 for t in topics)):
-            ex.spin_once(timeout_sec=0.01)
-        period_ns = int(round(gen.config.mpc.sampling_period * 1e9))
-        msg = Odometry()
-        msg.header.frame_id = gen.config.gait.frame_id
-        msg.pose.pose.orientation.w = 1.0
-        state = None
-        for k in range(ticks):
-            t_ns += period_ns
-            clock.set_ros_time_override(Time(nanoseconds=t_ns))
-            fill_stamp(msg.header.stamp, t_ns)
-            if state is not None:
-                msg.pose.pose.position.x, msg.pose.pose.position.y = map(float, state[0])
-                msg.twist.twist.linear.x, msg.twist.twist.linear.y = map(float, state[1])
-            t_pub = time.perf_counter()
-            pub.publish(msg)
-            deadline = time.monotonic() + 1.0
-            while (gen.inputs.last_stamp.get('com_state') != t_ns
-                   and time.monotonic() < deadline):
-                ex.spin_once(timeout_sec=0.01)
-            t0 = time.perf_counter()
-            gen.on_tick()
-            t1 = time.perf_counter()
-            for _ in range(len(topics)):                 # deliver the outputs (not timed)
-                ex.spin_once(timeout_sec=0.0)
-            res = gen.last_result
-            state = integrate(res.plan.com[0], res.plan.jerk[0], gen.config.mpc.sampling_period)
-            if k >= 5:
-                tick_times.append(t1 - t0)
-                latencies.append(t1 - t_pub)
-                receive.append(t0 - t_pub)
-        ex.shutdown(timeout_sec=1.0)
-        gen.destroy_node()
-        helper.destroy_node()
-    except Exception as exc:   # report, do not crash the solver benchmark
-        return {'available': False, 'reason': f'{type(exc).__name__}: {exc}'}
-    finally:
-        rclpy.try_shutdown(context=ctx)
-    out = {'available': True, 'formulation': formulation, 'subscribers': list(topics),
-           'latency_ms': {k: v * 1e3 for k, v in _stats(latencies).items()},
-           'tick_ms': {k: v * 1e3 for k, v in _stats(tick_times).items()},
-           'receive_ms': {k: v * 1e3 for k, v in _stats(receive).items()}}
-    log(f"node ({formulation}, {subscribers} subscribers): com_state -> outputs published "
-        f"{out['latency_ms']['median']:.3f} ms median (receive "
-        f"{out['receive_ms']['median']:.3f}, on_tick {out['tick_ms']['median']:.3f})")
-    return out
-
-
-def bench_ik(steps: int = 3, log=print) -> dict:
-    """Wall time of ``WholeBodyIk.solve`` per 100 Hz tick along a short walk with a push."""
-    try:
-        from walking_mpc.tools.ik_demo import run_walk
-    except ImportError as exc:
-        return {'available': False, 'reason': str(exc)}
-    walk = run_walk(n_steps=steps, push_time=1.55, settle=0.2)
-    times = [r.solve_time for r in walk.results[1:]]
-    iters = [r.iterations for r in walk.results[1:]]
-    out = {'available': True, 'ticks': len(times),
-           'tick_ms': {k: v * 1e3 for k, v in _stats(times).items()},
-           'iterations': _stats(iters)}
-    log(f"IK tick: {out['tick_ms']['median']:.3f} ms median, p90 {out['tick_ms']['p90']:.3f}, "
-        f"max {out['tick_ms']['max']:.3f} ({len(times)} ticks)")
-    return out
-
-
-def bench_physics(steps: int = 10, step_length: float = 0.04, repeats: int = 3,
-                  log=print) -> dict:
-    """
-    CPU time of the nominal closed-loop MuJoCo walk per simulated second.
-
-    ``run_physics`` (MPC every 0.1 s, IK + stabilizer + estimator every 10 ms, MuJoCo every
-    1 ms) on a straight plan of ``steps`` steps of ``step_length`` with the default
-    configuration (bounded formulation), timed with ``time.process_time`` (CPU time of this
-    process: what a core delivers, whatever else runs on the machine) around the whole call,
-    so the model build and the 0.3 s of standing before the MPC starts are included while
-    the simulated time counts only the walk. ``real_time_factor`` = simulated time / CPU
-    time (issue 20: at least 10). Medians over ``repeats`` runs.
-    """
-    try:
-        from walking_mpc.physics.walk import run_physics
-    except ImportError as exc:
-        return {'available': False, 'reason': str(exc)}
-    config = WalkingConfig()
-    plan = straight_plan(steps, step_length, config.gait)
-    cpu, wall, sim = [], [], []
-    for _ in range(max(1, repeats)):
-        c0, w0 = time.process_time(), time.perf_counter()
-        log_ = run_physics(config, plan)
-        cpu.append(time.process_time() - c0)
-        wall.append(time.perf_counter() - w0)
-        sim.append(log_.sim_time)
-    c, w, t = float(np.median(cpu)), float(np.median(wall)), float(np.median(sim))
-    out = {'available': True, 'steps': steps, 'step_length': step_length,
-           'formulation': config.mpc.formulation, 'repeats': len(cpu), 'sim_time_s': t,
-           'cpu_s': cpu, 'wall_s': wall, 'fallen': bool(log_.fallen),
-           'cpu_ms_per_sim_s': 1e3 * c / t, 'wall_ms_per_sim_s': 1e3 * w / t,
-           'real_time_factor': t / c, 'real_time_factor_wall': t / w}
-    log(f"physics walk ({steps} x {step_length} m, {config.mpc.formulation}): "
-        f"{out['cpu_ms_per_sim_s']:.1f} ms CPU per simulated second, real-time factor "
-        f"{out['real_time_factor']:.1f} (CPU), {out['real_time_factor_wall']:.1f} (wall); "
-        f"median of {len(cpu)}")
-    return out
-
-
-# ---------------------------------------------------------------------- targets, profile
-def _row(rows, N, f, b, mode):
-    return next((r for r in rows if (r['N'], r['formulation'], r['backend'], r['mode'])
-                 == (N, f, b, mode)), None)
-
-
-def check_targets(data: dict) -> list[dict]:
-    """
-    Compare the measurements with the targets of issue 7.
-
-    :return: ``[{'target', 'value', 'met', 'combination'}]``.
-    """
-    rows = data['results']
-    out = []
-    ns = sorted({r['N'] for r in rows})
-    if not ns:
-        return out + _other_targets(data)
-    n0 = 15 if 15 in ns else ns[0]
-    b0 = _row(rows, n0, 'bounded', 'daqp', 'warm')
-    if b0:
-        tick = b0['tick_ms']['median']
-        out.append({'target': f'bounded tick <= 0.1 ms median (N={n0}, daqp warm)',
-                    'value': tick, 'met': tick <= TARGETS['bounded_tick_ms'],
-                    'combination': (n0, 'bounded', 'daqp', 'warm')})
-        if 'bare_ms' in b0:
-            ratio = tick / max(b0['bare_ms']['median'], 1e-12)
-            out.append({'target': f'bounded tick <= 12x a bare daqp.solve of the same QP '
-                        f'(N={n0}, same run)', 'value': ratio,
-                        'met': ratio <= TARGETS['bounded_tick_over_bare'],
-                        'combination': (n0, 'bounded', 'daqp', 'warm')})
-    for b in {r['backend'] for r in rows}:
-        for N in ns:
-            rb = _row(rows, N, 'bounded', b, 'cold')
-            rj = _row(rows, N, 'jerk', b, 'cold')
-            if rb and rj:
-                ratio = rj['tick_ms']['median'] / max(rb['tick_ms']['median'], 1e-12)
-                out.append({'target': f'bounded faster than jerk (N={N}, {b}, cold): '
-                            'jerk/bounded tick', 'value': ratio, 'met': ratio > 1.0,
-                            'combination': (N, 'bounded', b, 'cold')})
-    for f in ('l1', 'linf'):
-        r = _row(rows, n0, f, 'daqp', 'warm')
-        if r:
-            out.append({'target': f'{f} tick <= 0.3 ms median (N={n0}, daqp warm)',
-                        'value': r['tick_ms']['median'],
-                        'met': r['tick_ms']['median'] <= TARGETS['adaptive_tick_ms'],
-                        'combination': (n0, f, 'daqp', 'warm')})
-    if len(ns) >= 2:
-        for b in {r['backend'] for r in rows}:
-            mode = 'warm' if b == 'daqp' else 'cold'
-            lo, hi = _row(rows, ns[0], 'bounded', b, mode), _row(rows, ns[-1], 'bounded', b,
-                                                                 mode)
-            if lo and hi and lo['success'] > 0 and hi['success'] > 0:
-                exponent = float(np.log(hi['tick_ms']['median'] / lo['tick_ms']['median'])
-                                 / np.log(ns[-1] / ns[0]))
-                out.append({'target': f'bounded growth <= O(N) ({b} {mode}, N {ns[0]}..'
-                            f'{ns[-1]}): exponent of the median tick', 'value': exponent,
-                            'met': exponent <= TARGETS['bounded_growth_exponent'],
-                            'combination': (ns[-1], 'bounded', b, mode)})
-    return out + _other_targets(data)
-
-
-def _other_targets(data: dict) -> list[dict]:
-    """Return the targets of the node latency, the IK tick and the physics walk, if measured."""
-    out = []
-    node = data.get('node') or {}
-    if node.get('available'):
-        v = node['latency_ms']['median']
-        out.append({'target': 'node latency <= 1 ms median', 'value': v,
-                    'met': v <= TARGETS['node_latency_ms'], 'combination': None})
-    ik = data.get('ik') or {}
-    if ik.get('available'):
-        v = ik['tick_ms']['median']
-        out.append({'target': 'IK tick <= 1 ms median', 'value': v,
-                    'met': v <= TARGETS['ik_tick_ms'], 'combination': None})
-    phys = data.get('physics') or {}
-    if phys.get('available'):
-        v = phys['real_time_factor']
-        out.append({'target': 'physics walk >= 10x real time per core (CPU time)', 'value': v,
-                    'met': v >= TARGETS['physics_real_time_factor'], 'combination': None})
-    return out
-
-
 def profile_combination(instances: list[dict], formulation: str, backend: str, cold: bool,
                         top: int = 8) -> str:
     """Profile a replay with cProfile; return the ``top`` functions by own time as text."""
@@ -587,61 +328,6 @@ def profile_combination(instances: list[dict], formulation: str, backend: str, c
 
 
 # ---------------------------------------------------------------------- output
-def markdown_report(data: dict) -> str:
-    """Markdown: machine, the results table, cross-checks, node/IK, targets."""
-    m = data['machine']
-    s = data['settings']
-    lines = [f"Machine: {m['cpu']} ({m['cores']} cores, affinity {m['affinity']}), "
-             f"Python {m['python']}, NumPy {m['numpy']}.",
-             f"Instances: closed-loop walk of {s['ticks']} ticks, push {s['push']} N on ticks "
-             f"{s['push_ticks'][0]}..{s['push_ticks'][1] - 1}; {s['repeats']} replays, at most "
-             f"{s['budget']} s per combination. Times in ms (median, p90 in brackets).", '',
-             '| N | formulation | backend | start | tick | update | solve | iterations | '
-             'solved | max dZ vs quadprog [m] |',
-             '|---|---|---|---|---|---|---|---|---|---|']
-    for r in data['results']:
-        lines.append(
-            f"| {r['N']} | {r['formulation']} | {r['backend']} | {r['mode']} | "
-            f"{r['tick_ms']['median']:.3f} ({r['tick_ms']['p90']:.3f}) | "
-            f"{r['update_ms']['median']:.3f} | {r['solve_ms']['median']:.3f} | "
-            f"{r['iterations']['median']:.0f} | {100 * r['success']:.0f} % | "
-            f"{r['zmp_error_vs_quadprog']:.1e} |")
-    growth = [r for r in data['results'] if (r['formulation'], r['backend'], r['mode']) ==
-              ('bounded', 'daqp', 'warm') and 'bare_ms' in r]
-    if growth:
-        lines += ['', 'Bounded (16), daqp warm, against a bare `daqp.solve` of the same QP in the '
-                  'same run:', '', '| N | tick | bare solve | tick / bare |', '|---|---|---|---|']
-        lines += [f"| {r['N']} | {r['tick_ms']['median']:.3f} | {r['bare_ms']['median']:.3f} | "
-                  f"{r['tick_ms']['median'] / max(r['bare_ms']['median'], 1e-12):.1f} |"
-                  for r in growth]
-    if data.get('cross'):
-        lines += ['', '| N | backend | max dZ bounded vs jerk [m] |', '|---|---|---|']
-        lines += [f"| {c['N']} | {c['backend']} | {c['bounded_vs_jerk_zmp']:.1e} |"
-                  for c in data['cross']]
-    node, ik = data.get('node') or {}, data.get('ik') or {}
-    lines.append('')
-    if node.get('available'):
-        lines.append(f"Node ({node['formulation']}): com_state published -> all outputs "
-                     f"published {node['latency_ms']['median']:.3f} ms median "
-                     f"(p90 {node['latency_ms']['p90']:.3f}); `on_tick` "
-                     f"{node['tick_ms']['median']:.3f} ms.")
-    elif node:
-        lines.append(f"Node latency: not measured ({node.get('reason')}).")
-    if ik.get('available'):
-        lines.append(f"Whole-body IK tick (100 Hz, NAO): {ik['tick_ms']['median']:.3f} ms "
-                     f"median (p90 {ik['tick_ms']['p90']:.3f}, max {ik['tick_ms']['max']:.3f}).")
-    phys = data.get('physics') or {}
-    if phys.get('available'):
-        lines.append(f"MuJoCo walk ({phys['steps']} steps of {phys['step_length']} m, "
-                     f"{phys['formulation']}): {phys['cpu_ms_per_sim_s']:.1f} ms CPU per "
-                     f"simulated second, real-time factor {phys['real_time_factor']:.1f} "
-                     f"(CPU; wall {phys['real_time_factor_wall']:.1f}), median of "
-                     f"{phys['repeats']}.")
-    if data.get('targets'):
-        lines += ['', '| target | measured | met |', '|---|---|---|']
-        lines += [f"| {t['target']} | {t['value']:.3g} | {'yes' if t['met'] else 'no'} |"
-                  for t in data['targets']]
-    return '\n'.join(lines) + '\n'
 
 
 def run(args: argparse.Namespace) -> int:
@@ -670,7 +356,7 @@ def run(args: argparse.Namespace) -> int:
             continue
         profiled.add(combo)
         N, f, b, mode = combo
-        r = _row(data['results'], N, f, b, mode)
+        r = result_row(data['results'], N, f, b, mode)
         if r:
             tick, upd, sol = (r[k]['median'] for k in ('tick_ms', 'update_ms', 'solve_ms'))
             print(f'    split of the median tick {tick:.3f} ms: update (window + QP build) '

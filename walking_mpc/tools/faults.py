@@ -38,7 +38,7 @@ import subprocess
 import sys
 import time
 
-from walking_mpc.tools.blackbox import com_off_plant, status_lost
+from walking_mpc.tools.blackbox_relay import com_off_plant, status_lost
 from walking_mpc.tools.domain import ros_domain_id
 
 RUN_FOR = 10.0          # [s] observed after the first generator output
