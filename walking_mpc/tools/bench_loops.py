@@ -1,9 +1,10 @@
 # Copyright 2026 walking_mpc developers
 # SPDX-License-Identifier: BSD-3-Clause
 """
-The bench's closed-loop timings (:mod:`walking_mpc.tools.bench`): the generator node's
-latency (:func:`bench_node`), the whole-body IK tick (:func:`bench_ik`) and the MuJoCo walk
-(:func:`bench_physics`).
+The bench's closed-loop timings (:mod:`walking_mpc.tools.bench`).
+
+The generator node's latency (:func:`bench_node`), the whole-body IK tick (:func:`bench_ik`)
+and the MuJoCo walk (:func:`bench_physics`).
 """
 from __future__ import annotations
 

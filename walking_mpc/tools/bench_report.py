@@ -1,8 +1,9 @@
 # Copyright 2026 walking_mpc developers
 # SPDX-License-Identifier: BSD-3-Clause
 """
-The bench's targets and report (:mod:`walking_mpc.tools.bench`): which figure meets which
-speed target, the Markdown table of a run.
+The bench's speed targets and its report.
+
+Which figure of :mod:`walking_mpc.tools.bench` meets which target, the Markdown table of a run.
 """
 from __future__ import annotations
 
@@ -39,7 +40,7 @@ def format_row(r: dict) -> str:
 
 
 def result_row(rows, N, f, b, mode):
-    """The result of horizon N, formulation f, backend b, mode (None if not run)."""
+    """Return the result of horizon N, formulation f, backend b, mode (None if not run)."""
     return next((r for r in rows if (r['N'], r['formulation'], r['backend'], r['mode'])
                  == (N, f, b, mode)), None)
 

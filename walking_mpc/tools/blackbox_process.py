@@ -1,8 +1,9 @@
 # Copyright 2026 walking_mpc developers
 # SPDX-License-Identifier: BSD-3-Clause
 """
-The process faults of ``walking-mpc blackbox --process`` (issue 21;
-:mod:`walking_mpc.tools.blackbox`).
+The process faults of ``walking-mpc blackbox --process`` (issue 21).
+
+See :mod:`walking_mpc.tools.blackbox`.
 
 A process killed and restarted or stopped, ROS time jumping: :func:`run_process_case` runs one,
 :func:`run_process` each of :data:`PROCESS_FAULTS`.

@@ -332,12 +332,12 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
     late_pushes, push_delay = 0, 0.0    # pushes the plant applied later than stamped
     implausible, implausible_reason = 0, None   # plans the generator replaced (stand-still)
     fall_time = None        # [s from t0] first ERROR of either plant: the steps stop there
-    for _, msg in plot._topic(data, 'diagnostics'):
+    for _, msg in plot.topic_messages(data, 'diagnostics'):
         for status in msg.status:
             values = {kv.key: kv.value for kv in status.values}
             if status.name.endswith(': plant') and _level(status.level) >= 2 and \
                     fall_time is None:
-                fall_time = plot._stamp(msg.header) - t0
+                fall_time = plot.header_seconds(msg.header) - t0
             if status.name.endswith(': plant'):
                 late_pushes = max(late_pushes, int(values.get('late_pushes', 0)))
                 push_delay = max(push_delay, float(values.get('push.last_delay', 0.0)))
@@ -354,16 +354,16 @@ def summarise(data: dict, timing: dict, pushed: float | None) -> dict:
                     implausible_reason = status.message
             if 'pattern' in status.name and 'diverging' in values:
                 if values['diverging'] == 'True':
-                    diverging.append(plot._stamp(msg.header) - t0)
+                    diverging.append(plot.header_seconds(msg.header) - t0)
                 cp_error = max(cp_error, float(values.get('capture_point_error', 0.0)))
-    all_pairs = plot.paired_steps(plot._topic(data, 'footsteps/ref'),
-                                  plot._topic(data, 'footsteps/actual'))
+    all_pairs = plot.paired_steps(plot.topic_messages(data, 'footsteps/ref'),
+                                  plot.topic_messages(data, 'footsteps/actual'))
     pairs = [p for p in all_pairs if fall_time is None or p['t'] - t0 < fall_time]
     # the gait phase of the push: time since the last touch-down (a step's first tick in
     # stance) before it
     touchdowns = [p['t'] for p in all_pairs[2:] if pushed is not None and p['t'] <= pushed]
     after_touchdown = pushed - max(touchdowns) if touchdowns else None
-    com_t, _ = plot.extract_points(plot._topic(data, 'com', 'com_state'), True)
+    com_t, _ = plot.extract_points(plot.topic_messages(data, 'com', 'com_state'), True)
     t_end = float(com_t.max()) if len(com_t) else t0
     disp = [(p['t'] - t0, math.hypot(p['actual'][0] - p['ref'][0],
                                      p['actual'][1] - p['ref'][1])) for p in pairs]
