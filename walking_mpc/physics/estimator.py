@@ -60,7 +60,7 @@ from .sensors import cells_cop, FSR_POSITIONS
 
 SIDES = ('left', 'right')
 ATTITUDE_SOURCES = ('board', 'filter')
-FLOOR_HEIGHTS = ('zero', 'measured', 'down', 'pressure')
+FLOOR_HEIGHTS = ('zero', 'measured', 'down')
 # levers of the encoder noise on the kinematic CoM: sum over the joints of |dc_x/dq|^2
 # [m^2/rad^2] at the initial posture (c_z = 0.26 m, right stance), finite differences of
 # KinematicEstimator with the IMU attitude fixed (stance hip yaw-pitch 0.18, hip pitch 0.20,
@@ -148,10 +148,7 @@ class EstimatorParams(ParamGroup):
                               'zero (z = 0), measured (its estimated height: the floor\'s '
                               'height under it), down (measured when below the stance foot, '
                               'else the stance foot\'s height: a foot that touches early '
-                              'may rest on a step\'s edge), pressure (measured at the two '
-                              'feet\'s centres of pressure: the floor where each foot presses '
-                              'it, whatever the tilt of either foot)', '',
-                              choices=FLOOR_HEIGHTS)
+                              'may rest on a step\'s edge)', '', choices=FLOOR_HEIGHTS)
     floor_deadband: float = param(0.003, 'floor_height: a foot that touches down less than '
                                   'this above or below the stance foot is anchored at the '
                                   'stance foot\'s height (the same floor; the kinematic '
@@ -280,7 +277,7 @@ class KinematicEstimator:
         loaded = {s: forces[s] > p.touchdown_force for s in SIDES}
         for side in SIDES:          # a foot touching down is anchored where it landed
             if loaded[side] and not self._loaded[side] and side != self.stance:
-                self.anchor[side] = self._touchdown(soles[side], side, soles, feet)
+                self.anchor[side] = self._touchdown(soles[side])
         self._loaded = loaded
         # The kinematics of the placed q are current (_place): the CoM from them.
         com = pin.centerOfMass(model, data, pin.KinematicLevel.POSITION, False).copy()
@@ -294,33 +291,12 @@ class KinematicEstimator:
             zmp /= total
         return KinematicEstimate(com, zmp, contacts, self.stance, soles, q.copy(), loaded)
 
-    def _touchdown(self, sole: pin.SE3, side: str | None = None, soles: dict | None = None,
-                   feet: dict | None = None) -> pin.SE3:
-        """
-        Anchor of a foot touching down: flat, at the floor height (``floor_height``).
-
-        ``'pressure'``: the height difference of the two feet's centres of pressure (the
-        points of each sole where the floor pushes, from the cells, in the estimated world
-        frame) is added to the stance foot's anchor height: a foot that lands on its heel or
-        rests across an edge, and a stance foot tipped over one, have their sole origin off
-        the floor, their centre of pressure on it.
-
-        :param side: The landing foot; soles: the estimated sole poses (side -> pin.SE3);
-            feet: side -> FootPressure (the cells' force and CoP, sole frame).
-        """
+    def _touchdown(self, sole: pin.SE3) -> pin.SE3:
+        """Anchor of a foot touching down: flat, at the floor height (``floor_height``)."""
         out, p = flat(sole), self.params
         if p.floor_height != 'zero':
             z0 = self.anchor[self.stance].translation[2]
             dz = sole.translation[2] - z0
-            if p.floor_height == 'pressure' and side is not None:
-                def z_cop(side):
-                    pose, cop = soles[side], feet[side].cop
-                    return float(pose.translation[2] + pose.rotation[2, 0] * cop[0]
-                                 + pose.rotation[2, 1] * cop[1])
-                stance = self.stance
-                dz = z_cop(side) - \
-                    (z_cop(stance) if feet[stance].force > p.contact_force
-                     else soles[stance].translation[2])
             if abs(dz) < p.floor_deadband or (p.floor_height == 'down' and dz > 0.0):
                 dz = 0.0
             out.translation[2] = z0 + dz
