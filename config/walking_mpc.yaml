@@ -26,6 +26,9 @@ walking_pattern_generator:
       max_iterations: 1000
       stop_after_failures: 5
       divergence_margin: 0.01
+      step_timing: false  # true: a diverging plan may land the current swing sooner
+      min_swing_duration: 0.2
+      timing_margin: 0.1
     penalty:
       l2_mu: 2000000.0
       l1_mu: 1000.0

@@ -1,12 +1,13 @@
 # Copyright 2026 walking_mpc developers
 # SPDX-License-Identifier: BSD-3-Clause
 """
-The ``walking-mpc`` command: simulate, demo, plot, bench, physics, campaign.
+The ``walking-mpc`` command: simulate, demo, plot, bench, physics, campaign, pushmap.
 
 ``simulate`` runs the closed loop on the LIPM in plain Python (no ROS); ``demo`` runs the ROS 2
 nodes in one process; ``plot`` draws figures from a rosbag2 bag; ``bench`` times the
 formulations and solver backends; ``physics`` walks NAO closed loop in MuJoCo (no ROS);
-``campaign`` runs many such walks with random pushes on dask.distributed.
+``campaign`` runs many such walks with random pushes on dask.distributed; ``pushmap`` finds the
+largest survivable push per phase and direction by bisection on the same engine.
 ``simulate``'s options and printout are here (its loop is :mod:`walking_mpc.simulation`, its
 figures :mod:`walking_mpc.tools.figures`); every other subcommand lives in its own module and
 is imported only when used, so ``simulate`` never imports rclpy, MuJoCo or Pinocchio (nor
@@ -107,6 +108,9 @@ SUBCOMMANDS = {
     'physics': ('walking_mpc.physics.report', 'closed-loop walk of NAO in MuJoCo (no ROS)'),
     'campaign': ('walking_mpc.campaign.report',
                  'many physics walks with random pushes (dask.distributed)'),
+    'pushmap': ('walking_mpc.pushmap.report',
+                'largest survivable push per phase and direction, by bisection (LIPM or '
+                'MuJoCo, dask.distributed)'),
     'config': ('walking_mpc.tools.config_path',
                'print the path of an installed configuration file (for --params-file)'),
 }

@@ -55,6 +55,7 @@ from .result import MpcResult, Plan, StepReport, TickReport, step_reports
 from .tick import TickSolver
 from .supports import SupportCache
 from .velocity import VelocityPlanner, reference_velocity
+from . import step_timing
 from .window import WindowBuilder
 
 
@@ -315,6 +316,8 @@ class WalkingMpc:
             result = solver.solve(k, win, state, g, velocity_ref, t_start)
         except WalkingMpcError as exc:
             result = solver.fallback(k, win, state, 'error', f'{type(exc).__name__}: {exc}')
+        if cfg.mpc.step_timing and result.report.found and not self.fallen:
+            result, win = self._adapt_timing(k, state, velocity_ref, t_start, result, win)
         result.report.skipped = skipped
         if result.report.found:
             self.failures = 0
@@ -330,6 +333,60 @@ class WalkingMpc:
         self._check_fall(result, state)
         self.tick += 1
         return result
+
+    def _terminal_error(self, result: MpcResult, win, timeline: Timeline) -> float:
+        """:func:`step_timing.terminal_capture_error` of a plan over its window's feet and the next."""
+        steps = timeline.steps
+        first, last = int(win.step_a[0]), min(int(win.step_b[-1]) + 1, len(steps) - 1)
+        dF = result.plan.foot_displacement
+        pos = np.array([win.nominal[i] + dF[i] if i in dF else
+                        (win.nominal[i] if i in win.nominal else steps[i].actual)
+                        for i in range(first, last + 1)], dtype=float)
+        yaws = np.array([steps[i].ref[2] for i in range(first, last + 1)], dtype=float)
+        return step_timing.terminal_capture_error(result.plan.com, pos, yaws,
+                                                  self.config.mpc.zmp_rectangle,
+                                                  self._supports, self._omega)
+
+    def _adapt_timing(self, k: int, state, velocity_ref, t_start, result: MpcResult, win):
+        """
+        Step timing adaptation (``mpc.step_timing``, rule of :mod:`walking_mpc.step_timing`).
+
+        :return: (result, window) of the timing kept; the timeline is retimed if it changed.
+        """
+        margin = self.config.mpc.timing_margin
+        err = self._terminal_error(result, win, self.timeline)
+        if err <= margin:
+            return result, win
+        s, cands = step_timing.candidates(self.timeline, k, self.T,
+                                          self.config.mpc.min_swing_duration)
+        best = None
+        for ss in cands:
+            tl = self.timeline.copy()
+            tl.retime(s, ss)
+            w2 = self._windows.build(tl, k, adapt_feet=self.formulation.adapts_feet)
+            g2 = self.objective.gradient(state, w2.zmp_ref, velocity_ref)
+            try:
+                r2 = self._solver.solve(k, w2, state, g2, velocity_ref, t_start)
+            except WalkingMpcError:
+                continue
+            if not r2.report.found:
+                continue
+            e2 = self._terminal_error(r2, w2, tl)
+            if best is None or e2 < best[0]:
+                best = (e2, ss, tl, r2, w2)
+            if e2 <= margin:
+                break
+        if best is None or best[0] >= err:
+            return result, win
+        e2, ss, tl, r2, w2 = best
+        nominal = self.timeline.steps[s].ss_ticks
+        self.timeline = tl
+        r2.report.step_timing = (s + 1, nominal * self.T, ss * self.T)
+        r2.report.message = (f'step timing: step {s + 1} lands {(nominal - ss) * self.T:.2f} s '
+                             f'sooner (single support {ss * self.T:.2f} s instead of '
+                             f'{nominal * self.T:.2f} s; terminal capture point {1000 * err:.0f}'
+                             f' -> {1000 * e2:.0f} mm outside the feet)')
+        return r2, w2
 
     def rest_state(self) -> np.ndarray:
         """Return the CoM at rest above the midpoint of the two feet on the ground."""

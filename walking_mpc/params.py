@@ -223,6 +223,17 @@ class MpcParams(ParamGroup):
                                      1, 1000)
     divergence_margin: float = param(0.01, 'Capture point this far outside the hull of the '
                                      "window's supports reports divergence", 'm', 0.0, 1.0)
+    step_timing: bool = param(False, 'Step timing adaptation: when the plan of the paper\'s '
+                              'timing diverges, the current swing may land sooner (candidate '
+                              'durations down to min_swing_duration, the longest one whose plan '
+                              'is viable is kept); off = the paper\'s fixed timing')
+    min_swing_duration: float = param(0.2, 'Step timing: shortest swing (lift-off to touch-down) '
+                                      'a shortened step may get', 's', 0.0, 10.0)
+    # measured (walking-mpc simulate, 10-step walk, l1): the unpushed plans end at most
+    # 0.025 m outside; a plan of a lost walk 1 m to 1e3 m (exp(omega N T) = 1e4)
+    timing_margin: float = param(0.1, 'Step timing: a plan whose final capture point lies '
+                                 'farther than this outside the feet of its window diverges '
+                                 '(retiming is then tried)', 'm', 0.0, 10.0)
     fall_timeout: float = param(0.5, 'Diverging this long (capture point outside the supports) '
                                 'means fallen: no more steps, a stand-still plan over the '
                                 'current supports is held, ERROR; 0 = never', 's', 0.0, 60.0)

@@ -98,6 +98,8 @@ class TickReport:
     fallen: bool = False             # diverging for mpc.fall_timeout: stand-still plan held
     skipped: int = 0                 # samples skipped since the previous solve
     capture_point_error: float = 0.0  # [m] capture point outside the hull of the window's supports
+    # mpc.step_timing: (step, nominal, new single support [s]) when this tick retimed a step
+    step_timing: tuple | None = None
     # Section V-E bounds (l1, linf), NaN: not computed; or a function computing them when
     # first read (``xi_bound_l1``, ``xi_bound_linf``)
     _xi: Any = field(default=(float('nan'), float('nan')), repr=False, compare=False)

@@ -201,6 +201,8 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
             'iterations': res.iterations, 'solve_time': res.solve_time,
             'update_time': res.update_time, 'tick_time': tick_time,
             'diverging': res.diverging, 'capture_point_error': res.capture_point_error,
+            'step_timing': None if res.report.step_timing is None else
+            list(res.report.step_timing),
             'xi_bound_l1': _finite(res.xi_bound_l1), 'xi_bound_linf': _finite(res.xi_bound_linf),
             'foot_displacement': {str(s): v.tolist() for s, v in res.foot_displacement.items()}})
         log.results.append(res)

@@ -26,6 +26,9 @@ def add_walk_arguments(p) -> None:
     p.add_argument('--vx', type=float, help='velocity goal [m/s] (velocity mode)')
     p.add_argument('--vy', type=float, default=0.0)
     p.add_argument('--wz', type=float, default=0.0)
+    p.add_argument('--step-timing', action='store_true',
+                   help='step timing adaptation on (mpc.step_timing): a diverging plan may land '
+                   'the current swing sooner')
 
 
 def walk_from_args(args, **mpc_changes):
@@ -43,8 +46,9 @@ def walk_from_args(args, **mpc_changes):
         if value is not None and not math.isfinite(value):
             raise ConfigError('--' + name.replace('_', '-'), value, 'not a finite number')
     config = load_config(args.config)
-    changes = {k: v for k, v in {'formulation': args.formulation, **mpc_changes}.items()
-               if v}
+    changes = {k: v for k, v in {'formulation': args.formulation,
+                                 'step_timing': getattr(args, 'step_timing', False),
+                                 **mpc_changes}.items() if v}
     if changes:
         config = config.replace(mpc=changes)
     plan = None

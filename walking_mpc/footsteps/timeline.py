@@ -400,6 +400,34 @@ class Timeline:
         self._steps = steps[:index] + (s._with(actual=xy),) + steps[index + 1:]
         self.version = next(_versions)
 
+    def retime(self, index: int, ss_ticks: int) -> None:
+        """
+        Give step ``index`` a single support of ``ss_ticks``: every later touch-down shifts.
+
+        Step timing adaptation (``mpc.step_timing``): shortening the single support of the
+        stance step ``index`` makes the swing foot (step ``index + 1``) land sooner, and every
+        later step with it (the invariant touchdown_{i+1} = touchdown_i + ds_i + ss_i holds).
+
+        :param index: A step whose successor has not landed.
+        :param ss_ticks: New single support length [samples], >= 0.
+        :raises PlanError: If step ``index + 1`` has landed or does not exist, or ss_ticks < 0
+            (rule ``timeline``); the timeline is then unchanged.
+        """
+        steps = self._steps
+        if not 1 <= index < len(steps) - 1 or steps[index + 1].landed:
+            raise PlanError(f'cannot retime step {index}: its successor has landed or does '
+                            'not exist', index, 'timeline')
+        if int(ss_ticks) < 0:
+            raise PlanError(f'single support of {ss_ticks} samples', index, 'timeline')
+        delta = int(ss_ticks) - steps[index].ss_ticks
+        if delta == 0:
+            return
+        new = list(steps[:index]) + [steps[index]._with(ss_ticks=int(ss_ticks))]
+        for s in steps[index + 1:]:
+            new.append(s._with(touchdown=s.touchdown + delta,
+                               ds_start=None if s.ds_start is None else s.ds_start + delta))
+        self._commit(tuple(new), index)
+
     def replace_future(self, keep: int, footsteps: Sequence[Footstep]) -> int:
         """
         Keep steps 0 .. ``keep`` and put ``footsteps`` after them.

@@ -17,6 +17,12 @@ the straight line and the foot leaves and lands with zero velocity and accelerat
 Re-planning: when the landing target changes mid-swing (online foot adaptation), the quintic
 is rebuilt from the current state (p, p', p'') at time t to the new target over [t, t1]; the
 bump keeps its original timing, so position, velocity and acceleration stay continuous.
+
+Re-timing (step timing adaptation, ``mpc.step_timing``): when the touch-down time moves
+mid-swing to t1', every coordinate, the height with its bump included, is rebuilt as one
+quintic from its current state (p, p', p'') at t to the (new) target over [t, t1'] and the bump
+is dropped from then on (its timing belonged to the old duration): position, velocity and
+acceleration stay continuous, and the foot lands at t1' with zero velocity and acceleration.
 """
 from __future__ import annotations
 
@@ -117,6 +123,7 @@ class SwingTrajectory:
         zero = np.zeros(4)
         self._c = quintic_coefficients(self.start, zero, zero, self.target, self.t1 - self.t0)
         self.replans = 0
+        self._bump_until = math.inf     # the bump is added before this time (re-timing)
 
     def _base(self, t: float):
         tau = min(max(t, self._t_plan), self.t1) - self._t_plan
@@ -141,7 +148,7 @@ class SwingTrajectory:
             time derivatives of (x, y, z, yaw), zero outside [t0, t1].
         """
         p, v, a = self._base(t)             # fresh arrays
-        if self.t0 < t < self.t1:
+        if self.t0 < t < self.t1 and t < self._bump_until:
             b, db, ddb = self._bump(t)
             p[2] += b
             v[2] += db
@@ -155,7 +162,7 @@ class SwingTrajectory:
         """Return the pose of :meth:`evaluate` alone (velocity and acceleration not formed)."""
         tau = min(max(t, self._t_plan), self.t1) - self._t_plan
         p = (tau ** _EXPONENTS) @ self._c
-        if self.t0 < t < self.t1:
+        if self.t0 < t < self.t1 and t < self._bump_until:
             p[2] += self._bump(t)[0]
         return xyzyaw_to_pose(p)
 
@@ -184,10 +191,61 @@ class SwingTrajectory:
             return True
         if self.t1 - t < min_duration:
             return False
-        p, v, a = self._base(t)
+        p, v, a = self._state(t)
         self._c = quintic_coefficients(p, v, a, new, self.t1 - t)
         self._t_plan = float(t)
         self.target = new
+        self.replans += 1
+        return True
+
+
+    def _state(self, t: float):
+        """The base polynomial's (p, p', p'') at t: after a re-timing it includes the height."""
+        return self._base(t)
+
+    def retime(self, t: float, t1: float, target=None, min_duration: float = 0.05,
+               target_xyzyaw: np.ndarray | None = None) -> bool:
+        """
+        Land at ``t1`` instead (and at ``target`` if given), from the current state at ``t``.
+
+        See the module docstring (re-timing): continuous position, velocity and acceleration.
+
+        :param t: Current time [s], inside the swing (t0 < t < the old t1).
+        :param t1: New touch-down time [s].
+        :param min_duration: A new touch-down closer than this to ``t`` is refused [s].
+        :return: Whether the trajectory changed.
+        :raises StateError: On a non-finite t1.
+        """
+        if not math.isfinite(t1):
+            raise StateError(f'touch-down time must be finite, got {t1}')
+        if target_xyzyaw is not None:
+            new = target_xyzyaw.copy()
+        elif target is not None:
+            new = pose_to_xyzyaw(target)
+        else:
+            new = self.target.copy()
+        new[3] = self.start[3] + wrap_angle(new[3] - self.start[3])
+        if abs(t1 - self.t1) <= 1e-9:
+            return self.replan(t, None, min_duration, new)
+        if t <= self.t0:            # not lifted off yet: the same swing over the new duration
+            if not t1 > self.t0:
+                return False
+            zero = np.zeros(4)
+            self.t1, self.target, self._t_plan = float(t1), new, self.t0
+            self._c = quintic_coefficients(self.start, zero, zero, new, self.t1 - self.t0)
+            self.replans += 1
+            return True
+        if t1 - t < min_duration or t >= self.t1:
+            return False
+        p, v, a = self._base(t)
+        if t < self._bump_until:    # the height with its bump becomes the base polynomial's
+            b, db, ddb = self._bump(t)
+            p[2] += b
+            v[2] += db
+            a[2] += ddb
+            self._bump_until = float(t)
+        self._c = quintic_coefficients(p, v, a, new, t1 - t)
+        self._t_plan, self.t1, self.target = float(t), float(t1), new
         self.replans += 1
         return True
 
@@ -315,7 +373,12 @@ class SoleScheduler:
         if self.floor_height != 0.0:
             target = target.copy()
             target[2] += self.floor_height
-        if swing is None or abs(swing.t1 - t_td) > 1e-6:
+        if swing is not None and abs(swing.t1 - t_td) > 1e-6 and swing.t0 < t < swing.t1:
+            # a new touch-down time mid-swing (step timing): re-time from the current state
+            if swing.retime(t, t_td, None, self.min_replan_duration, target):
+                self.replans += 1
+                self._landed_times[side] = swing.t1
+        elif swing is None or abs(swing.t1 - t_td) > 1e-6:
             start = stance if self.start is None else self.start[side]
             swing = SwingTrajectory(start, steps[nxt].pose if self.floor_height == 0.0 else
                                     xyzyaw_to_pose(target), t_lo, t_td, self.step_height)
