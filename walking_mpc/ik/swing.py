@@ -148,11 +148,12 @@ class SwingTrajectory:
             time derivatives of (x, y, z, yaw), zero outside [t0, t1].
         """
         p, v, a = self._base(t)             # fresh arrays
-        if self.t0 < t < self.t1 and t < self._bump_until:
-            b, db, ddb = self._bump(t)
-            p[2] += b
-            v[2] += db
-            a[2] += ddb
+        if self.t0 < t < self.t1:
+            if t < self._bump_until:
+                b, db, ddb = self._bump(t)
+                p[2] += b
+                v[2] += db
+                a[2] += ddb
         else:
             v[:] = 0.0
             a[:] = 0.0
