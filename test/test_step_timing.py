@@ -104,6 +104,23 @@ def test_backward_push_lost_by_fixed_timing_is_saved_with_timing():
     assert not legs_cross(timed)
 
 
+@pytest.mark.parametrize('fy', [9.0, -9.0])
+def test_late_lateral_push_lost_by_l1_is_survived_with_timing(fy):
+    """Mid-swing (0.1 s after lift-off) towards the swing foot's side, 9 N for 0.1 s.
+
+    Measured by the LIPM push map: l1 survives at most 5.0 N there, l1 + timing 13.25 N.
+    """
+    t0 = 2.9 if fy > 0 else 2.3          # swing of the left foot (fy > 0) or of the right
+    push = Push(0.0, fy, t0, 0.1)
+    fixed = _walk('l1', False, push)
+    timed = _walk('l1', True, push)
+    assert not _survived(fixed)
+    assert _survived(timed)
+    assert any(t['step_timing'] for t in timed.ticks)
+    assert min(swing_durations(timed)) >= timed.config.mpc.min_swing_duration - 1e-9
+    assert not legs_cross(timed)
+
+
 def test_minimum_swing_time_is_respected_when_raised():
     cfg = _config('l1', True).replace(mpc={'min_swing_duration': 0.3})
     log = simulate(cfg, straight_plan(10, 0.04, cfg.gait), duration=8.0, push=BACKWARD)

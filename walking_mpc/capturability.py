@@ -109,7 +109,7 @@ def capture_bound(timeline: Timeline, config: WalkingConfig, t0: float, state: n
 
 def _axis_lp(ax, order, steps, free, last, kinds, n, n_push, dt, w, m, xi0, dax, duration,
              lo_edge, hi_edge, config) -> float:
-    """max J of one axis (see the module docstring); 0 if infeasible even at J = 0."""
+    """Solve max J on one axis (see the module docstring); 0 if infeasible even at J = 0."""
     nf = len(free)
     col = {s: n + i for i, s in enumerate(free)}
     nv = n + nf + 1
@@ -117,13 +117,13 @@ def _axis_lp(ax, order, steps, free, last, kinds, n, n_push, dt, w, m, xi0, dax,
     A, b = [], []
 
     def pos(s):
-        """(coefficient row part, constant) of F_s on this axis."""
+        """Return (coefficients, constant) of F_s on this axis."""
         if s in col:
             return {col[s]: 1.0}, 0.0
         return {}, float(steps[s].actual[ax])
 
     def row(terms: dict, const: float, upper: float):
-        """sum terms + const <= upper."""
+        """Add the row sum(terms) + const <= upper."""
         r = np.zeros(nv)
         for c, v in terms.items():
             r[c] += v
@@ -131,7 +131,7 @@ def _axis_lp(ax, order, steps, free, last, kinds, n, n_push, dt, w, m, xi0, dax,
         b.append(upper - const)
 
     def lin(*parts):
-        """Add (dict, const) parts with signs: parts are (sign, (dict, const))."""
+        """Sum (sign, (coefficients, constant)) parts."""
         terms, const = {}, 0.0
         for sign, (t, c) in parts:
             for key, v in t.items():

@@ -335,7 +335,7 @@ class WalkingMpc:
         return result
 
     def _terminal_error(self, result: MpcResult, win, timeline: Timeline) -> float:
-        """:func:`step_timing.terminal_capture_error` of a plan over its window's feet and the next."""
+        """:func:`step_timing.terminal_capture_error` of a plan: its window's feet and the next."""
         steps = timeline.steps
         first, last = int(win.step_a[0]), min(int(win.step_b[-1]) + 1, len(steps) - 1)
         dF = result.plan.foot_displacement

@@ -1,7 +1,7 @@
 # Copyright 2026 walking_mpc developers
 # SPDX-License-Identifier: BSD-3-Clause
 """
-Step timing adaptation (``mpc.step_timing``): land the current swing sooner when that saves the walk.
+Step timing adaptation (``mpc.step_timing``): land the swing sooner when that saves the walk.
 
 Formulation: the LMPC of the paper solved over a small set of candidate remaining durations of
 the swing in progress (or of the next swing, in double support). It keeps every formulation of
@@ -41,7 +41,7 @@ from .footsteps import Timeline
 
 def candidates(timeline: Timeline, tick: int, T: float, min_swing: float) -> tuple:
     """
-    The stance step and its candidate single-support lengths (longest first).
+    Return the stance step and its candidate single-support lengths (longest first).
 
     :param timeline: The timeline at ``tick`` (landed steps marked).
     :param tick: The current sample k.

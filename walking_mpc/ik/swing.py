@@ -199,9 +199,8 @@ class SwingTrajectory:
         self.replans += 1
         return True
 
-
     def _state(self, t: float):
-        """The base polynomial's (p, p', p'') at t: after a re-timing it includes the height."""
+        """Return the base polynomial's (p, p', p'') at t (the height too after a re-timing)."""
         return self._base(t)
 
     def retime(self, t: float, t1: float, target=None, min_duration: float = 0.05,

@@ -53,18 +53,18 @@ def formulation_label(name: str) -> tuple[str, bool]:
 
 
 def direction_vector(angle: float) -> tuple[float, float]:
-    """Unit vector of ``angle`` [deg] (components rounded to 1e-12: 90 deg is exactly (0, 1))."""
+    """Return the unit vector of ``angle`` [deg] (rounded to 1e-12: 90 deg is exactly (0, 1))."""
     a = math.radians(angle)
     return (round(math.cos(a), 12) + 0.0, round(math.sin(a), 12) + 0.0)
 
 
 def walk_plan(config: WalkingConfig):
-    """The push map's walk: 10 straight steps of 0.04 m."""
+    """Return the push map's walk: 10 straight steps of 0.04 m."""
     return straight_plan(WALK_STEPS, STEP_LENGTH, config.gait)
 
 
 def phases_of(config: WalkingConfig, n_phases: int) -> list[float]:
-    """The push start times [s]: ``n_phases`` evenly over the gait cycle (see module docstring)."""
+    """Return the push start times [s]: ``n_phases`` evenly over the gait cycle."""
     if n_phases < 1:
         raise ValueError(f'n_phases must be >= 1, got {n_phases}')
     tl = Timeline.from_plan(walk_plan(config), config.mpc.sampling_period, config.gait)
@@ -163,7 +163,7 @@ def unpushed_states(config: WalkingConfig, phases) -> list:
 def capture_bounds(config: WalkingConfig, phases, directions, duration: float,
                    timing: bool = False, steps_ahead: int = 3) -> np.ndarray:
     """
-    The LIPM capturability bound [N over ``duration``] of every (phase, direction).
+    Compute the LIPM capturability bound [N over ``duration``] of every (phase, direction).
 
     :func:`walking_mpc.capturability.capture_bound` from the unpushed walk's state; with
     ``timing`` the largest bound over the step-timing candidates of the swing at t0 (the
@@ -193,7 +193,7 @@ def capture_bounds(config: WalkingConfig, phases, directions, duration: float,
 
 
 def _substeps(phases, duration: float, T: float) -> int:
-    """The finest grid T / n (n <= 20) that holds every phase and the duration."""
+    """Return the coarsest n (>= 4) such that T / n holds every phase and the duration."""
     for n in range(1, 21):
         dt = T / n
         if all(abs(t / dt - round(t / dt)) < 1e-6 for t in list(phases) + [duration]):
@@ -261,8 +261,9 @@ def run_pushmap(engine, plant: str = 'lipm', formulations=FORMULATIONS, n_phases
             if plant == 'mujoco':
                 spec.update(sensors=sensors, seed=seed)
             specs.append(spec)
-        records = {r['id']: r for r in engine.map(cell_survives, specs, path=path,
-                                                   progress=progress, label='walks')}
+        records = engine.map(cell_survives, specs, path=path, progress=progress,
+                             label='walks')
+        records = {r['id']: r for r in records}
         out = []
         for spec in specs:
             rec = records[spec['id']]

@@ -59,6 +59,8 @@ def run(args) -> int:
     high = args.high if args.high is not None else 64.0
     steps = args.bisection_steps if args.bisection_steps is not None else \
         (8 if args.plant == 'lipm' else 5)
+    meta = {'command': 'walking-mpc ' + ' '.join(sys.argv[1:]) if sys.argv else '',
+            'commit': _commit()}        # the tree the walks run on (before they run)
     try:
         with Engine(args.workers) as engine:
             pm = run_pushmap(engine, args.plant, tuple(forms), args.phases,
@@ -67,8 +69,7 @@ def run(args) -> int:
     except ValueError as exc:
         print(f'walking-mpc pushmap: error: {exc}', file=sys.stderr)
         return 1
-    pm.meta = {'command': 'walking-mpc ' + ' '.join(sys.argv[1:]) if sys.argv else '',
-               'commit': _commit()}
+    pm.meta = meta
     text = table(pm)
     print(text)
     if args.json:
@@ -86,9 +87,9 @@ def run(args) -> int:
 
 
 def _commit() -> str:
-    """The git commit of the source tree (empty when not a git checkout)."""
+    """Return the git commit of the source tree (empty when not a git checkout)."""
     try:
-        return subprocess.run(['git', 'rev-parse', '--short', 'HEAD'], capture_output=True,
+        return subprocess.run(['git', 'describe', '--always', '--dirty'], capture_output=True,
                               text=True, cwd=os.path.dirname(os.path.abspath(__file__)),
                               timeout=5).stdout.strip()
     except (OSError, subprocess.SubprocessError):
@@ -114,10 +115,9 @@ def table(pm: PushMap) -> str:
     for f in pm.formulations:
         v = pm.survived[f]
         lines.append(f'| {f} | ' + ' | '.join(mmm(v[:, j]) for j in range(len(dirs))) + ' |')
-    lines.append(f'| bound (fixed timing) | ' + ' | '.join(mmm(pm.bound[:, j])
-                                                           for j in range(len(dirs))) + ' |')
-    lines.append(f'| bound (timing) | ' + ' | '.join(mmm(pm.bound_timing[:, j])
-                                                     for j in range(len(dirs))) + ' |')
+    for name, bound in (('bound (fixed timing)', pm.bound), ('bound (timing)', pm.bound_timing)):
+        lines.append(f'| {name} | ' + ' | '.join(mmm(bound[:, j]) for j in range(len(dirs)))
+                     + ' |')
     if 'bounded' in pm.formulations:
         b = pm.survived['bounded']
         lines += ['', 'Ratio to bounded, min / median over the phases (a cell of bounded at 0 '
@@ -136,8 +136,8 @@ def table(pm: PushMap) -> str:
     for f in pm.formulations:
         bound = pm.bound_timing if f.endswith('+timing') else pm.bound
         r = pm.survived[f] / np.maximum(bound, 1e-9)
-        lines.append(f'| {f} | ' + ' | '.join(f'{r[:, j].min():.2f} / {np.median(r[:, j]):.2f}'
-                                             for j in range(len(dirs))) + ' |')
+        cells = [f'{r[:, j].min():.2f} / {np.median(r[:, j]):.2f}' for j in range(len(dirs))]
+        lines.append(f'| {f} | ' + ' | '.join(cells) + ' |')
     return '\n'.join(lines)
 
 
@@ -153,12 +153,16 @@ def save_heatmaps(pm: PushMap, path: str) -> None:
     n = len(panels)
     cols = min(3, n)
     rows = (n + cols - 1) // cols
-    vmax = max(float(np.max(v)) for _, v, _ in panels)
+    # one colour scale for the formulations, one for the bounds (they reach 3x higher)
+    vmax_f = max(float(np.max(pm.survived[f])) for f in pm.formulations)
+    vmax_b = max(float(np.max(pm.bound)), float(np.max(pm.bound_timing)))
     fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.6 * rows), squeeze=False)
     dirs = [NAMES.get(a, f'{a:g}') for a in pm.directions]
     t0 = pm.phases[0]
     for ax, (name, v, bound) in zip(axes.ravel(), panels):
-        im = ax.imshow(v, aspect='auto', origin='lower', vmin=0.0, vmax=vmax, cmap='viridis')
+        vmax = vmax_b if bound is None else vmax_f
+        im = ax.imshow(v, aspect='auto', origin='lower', vmin=0.0, vmax=max(vmax, 1e-9),
+                       cmap='viridis')
         ax.set_title(name, fontsize=10)
         ax.set_xticks(range(len(dirs)))
         ax.set_xticklabels(dirs, rotation=45, ha='right', fontsize=7)
@@ -170,13 +174,14 @@ def save_heatmaps(pm: PushMap, path: str) -> None:
                 for j in range(v.shape[1]):
                     ax.text(j, i, f'{100 * v[i, j] / max(bound[i, j], 1e-9):.0f}',
                             ha='center', va='center', fontsize=5, color='w')
-            ax.contour(bound, levels=6, colors='red', linewidths=0.6, vmin=0.0, vmax=vmax)
+            if min(bound.shape) > 1:
+                ax.contour(bound, levels=6, colors='red', linewidths=0.6)
         fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04, label=f'N over {pm.duration:g} s')
     for ax in axes.ravel()[n:]:
         ax.axis('off')
     title = f'Push map ({pm.plant}' + (f', sensors {pm.sensors}' if pm.plant == 'mujoco'
                                        else '') + '): largest survived force; cell text = % ' \
-        'of the LIPM capturability bound, red contours = the bound'
+        'of the LIPM capturability bound (of its timing), red contours = the bound'
     fig.suptitle(title + (f'\n{pm.meta.get("command", "")} @ {pm.meta.get("commit", "")}'
                           if pm.meta else ''), fontsize=9)
     fig.tight_layout()
