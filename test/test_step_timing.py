@@ -218,3 +218,25 @@ def test_scheduler_retimes_a_running_swing_without_a_jump():
     assert jumps < 0.004                          # no jump back to the stance pose
     np.testing.assert_allclose(poses[50], [0.04, 0.05, 0.0], atol=1e-9)
     assert sched.replans >= 1
+
+
+def test_cached_and_cache_free_mpcs_agree_while_retiming():
+    """The window and row caches across retimed timelines equal a fresh build (test_caches)."""
+    from walking_mpc.mpc import WalkingMpc
+    from walking_mpc.simulation import plant_step
+    cfg = _config('l1', True)
+    plan = straight_plan(10, 0.04, cfg.gait)
+    mpcs = [WalkingMpc(cfg, plan), WalkingMpc(cfg, plan, caching=False)]
+    st = mpcs[0].timeline.steps
+    state = np.zeros((3, 2))
+    state[0] = 0.5 * (st[0].actual + st[1].actual)
+    retimed = 0
+    for k in range(60):
+        a, b = (m.step(state, tick=k) for m in mpcs)
+        assert (a.report.step_timing is None) == (b.report.step_timing is None), k
+        retimed += a.report.step_timing is not None
+        np.testing.assert_allclose(a.plan.zmp, b.plan.zmp, atol=1e-8, rtol=0)
+        assert [s.touchdown for s in mpcs[0].timeline.steps] == \
+            [s.touchdown for s in mpcs[1].timeline.steps], k
+        state = plant_step(state, a.jerk[0], k * 0.1, 0.1, BACKWARD, cfg.lipm.mass)
+    assert retimed > 0

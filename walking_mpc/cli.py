@@ -69,6 +69,8 @@ def run_simulate(args) -> int:
              'push)' if s['diverged'] else ''))
     if s['fallen']:
         print(f'  fallen at t = {s["fall_time"]:.1f} s: {s["fall_reason"]}')
+    if config.mpc.step_timing:
+        print(f'  step timing: {s["retimed_ticks"]} tick(s) landed a swing sooner')
     print(f'  fallbacks {s["fallbacks"]}; solve median {s["solve_ms_median"]:.3f} ms, max '
           f'{s["solve_ms_max"]:.3f} ms; tick median {s["tick_ms_median"]:.3f} ms')
     if s['max_xi_bound_l1'] is None:

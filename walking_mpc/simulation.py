@@ -109,6 +109,8 @@ class SimulationLog:
             'first_divergence_at': None if not diverged else diverged[0] *
             self.config.mpc.sampling_period,
             'fallbacks': sum(1 for t in self.ticks if t['fallback']),
+            # mpc.step_timing: ticks that landed the swing sooner
+            'retimed_ticks': sum(1 for t in self.ticks if t.get('step_timing')),
             'solve_ms_median': float(np.median(solve)) if len(solve) else 0.0,
             'solve_ms_max': float(np.max(solve)) if len(solve) else 0.0,
             'tick_ms_median': float(np.median(tick_ms)) if len(tick_ms) else 0.0,
