@@ -19,7 +19,9 @@ hull of the last two feet: the robot can then stand (Koolen et al. 2012, N-step 
 The ZMP is a free piecewise-constant signal here (the MPC's is the output of piecewise-constant
 jerks, lagging the state's acceleration), which is why this is an *upper* bound on what the
 LMPC can survive. Straight walks only (every yaw 0): the rectangles and safety zones are then
-axis-aligned, x and y decouple, and each is one linear program ``max J`` (scipy's HiGHS): the
+axis-aligned boxes; the double-support hull (and the final one) is relaxed to its bounding box
+(a larger set: the bound stays an upper bound), so x and y decouple, and each is one linear
+program ``max J`` (scipy's HiGHS): the
 capturable J of an axis form an interval [0, J_axis] (a convex set containing 0), and
 J_max = min over the axes. In x the double-support hull of two feet is [min - back, max +
 front]: the program is solved with every step forward of its predecessor and with every step
