@@ -268,7 +268,7 @@ def main(argv=None) -> int:
     p.add_argument('--t-start', type=float, default=2.0, help='[s] start of the gait cycle')
     p.add_argument('--push-duration', type=float, default=0.4, help='[s]')
     p.add_argument('--jobs', type=int, default=2)
-    p.add_argument('--figure', default='physics_push_scan.png')
+    p.add_argument('--figure', default='docs/physics_push_scan.png')
     p.add_argument('--json', help='write every run as JSON')
     p.add_argument('--ablation', action='store_true', help='run the ablation instead')
     p.add_argument('--ablation-force', type=float, default=4.0, help='[N]')
