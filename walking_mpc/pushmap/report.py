@@ -14,6 +14,7 @@ import json
 import os
 import subprocess
 import sys
+import textwrap
 
 import numpy as np
 
@@ -182,8 +183,10 @@ def save_heatmaps(pm: PushMap, path: str) -> None:
     title = f'Push map ({pm.plant}' + (f', sensors {pm.sensors}' if pm.plant == 'mujoco'
                                        else '') + '): largest survived force; cell text = % ' \
         'of the LIPM capturability bound (of its timing), red contours = the bound'
-    fig.suptitle(title + (f'\n{pm.meta.get("command", "")} @ {pm.meta.get("commit", "")}'
-                          if pm.meta else ''), fontsize=9)
+    if pm.meta:
+        title += '\n' + '\n'.join(textwrap.wrap(f'{pm.meta.get("command", "")} @ '
+                                                f'{pm.meta.get("commit", "")}', 160))
+    fig.suptitle(title, fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
