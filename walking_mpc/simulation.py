@@ -109,6 +109,8 @@ class SimulationLog:
             'first_divergence_at': None if not diverged else diverged[0] *
             self.config.mpc.sampling_period,
             'fallbacks': sum(1 for t in self.ticks if t['fallback']),
+            # mpc.step_timing: ticks that landed the swing sooner
+            'retimed_ticks': sum(1 for t in self.ticks if t.get('step_timing')),
             'solve_ms_median': float(np.median(solve)) if len(solve) else 0.0,
             'solve_ms_max': float(np.max(solve)) if len(solve) else 0.0,
             'tick_ms_median': float(np.median(tick_ms)) if len(tick_ms) else 0.0,
@@ -202,6 +204,7 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
             'iterations': rep.iterations, 'solve_time': rep.solve_time,
             'update_time': rep.update_time, 'tick_time': tick_time,
             'diverging': rep.diverging, 'capture_point_error': rep.capture_point_error,
+            'step_timing': None if rep.step_timing is None else list(rep.step_timing),
             'xi_bound_l1': _finite(rep.xi_bound_l1), 'xi_bound_linf': _finite(rep.xi_bound_linf),
             'foot_displacement': {str(s): v.tolist()
                                   for s, v in res.plan.foot_displacement.items()}})
