@@ -238,5 +238,5 @@ def test_cached_and_cache_free_mpcs_agree_while_retiming():
         np.testing.assert_allclose(a.plan.zmp, b.plan.zmp, atol=1e-8, rtol=0)
         assert [s.touchdown for s in mpcs[0].timeline.steps] == \
             [s.touchdown for s in mpcs[1].timeline.steps], k
-        state = plant_step(state, a.jerk[0], k * 0.1, 0.1, BACKWARD, cfg.lipm.mass)
+        state = plant_step(state, a.plan.jerk[0], k * 0.1, 0.1, BACKWARD, cfg.lipm.mass)
     assert retimed > 0
