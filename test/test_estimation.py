@@ -6,7 +6,7 @@ import pytest
 
 from helpers.core import C_Z, G
 from walking_mpc.estimation import ACCEPT, BLEND, Estimator, EstimatorParams, REINITIALISE, \
-    REJECT
+    REJECT, RESYNC, SUSPECT
 
 W2 = G / C_Z
 
@@ -102,6 +102,49 @@ def test_gate_accepts_blends_rejects_and_believes_a_lasting_disagreement():
     # (the constant prediction here never follows: after being believed it disagrees again)
     assert REINITIALISE not in verdicts and verdicts[:3] == [REJECT] * 3
     assert verdicts[3] == ACCEPT
+
+
+def test_after_an_estimate_gap_a_disagreement_is_suspect_and_two_resynchronise():
+    """Rule 4: the gap is between the estimates chosen; one outlier after it is forgiven."""
+    p = EstimatorParams()
+    off = 100 * p.innovation_position           # a stopped plant: far beyond the gate
+
+    def predicted(s):
+        return np.zeros((3, 2))
+
+    def verdicts(stamps_offsets):
+        est = make()
+        out = []
+        for s, x in stamps_offsets:
+            est.add_com(s, com(x))
+            out.append(est.estimate(s, s, predicted).verdict)
+        return est, out
+
+    gap = p.resync_gap + 0.1
+    # after the gap: disagreeing twice -> suspect, then resync (counted once each)
+    est, v = verdicts([(0.0, 0.0), (gap, off), (gap + 0.1, off), (gap + 0.2, off)])
+    assert v == [ACCEPT, SUSPECT, RESYNC, REJECT] and (est.suspects, est.resyncs) == (1, 1)
+    # an outlier after the gap, then agreement: suspect, then accepted (no resync)
+    est, v = verdicts([(0.0, 0.0), (gap, off), (gap + 0.1, 0.0)])
+    assert v == [ACCEPT, SUSPECT, ACCEPT] and est.resyncs == 0
+    # agreement after the gap (the plant followed the plans): accepted as usual
+    assert verdicts([(0.0, 0.0), (gap, 0.0)])[1] == [ACCEPT, ACCEPT]
+    # the same disagreement without a gap (stamps resync_gap apart at most): the gate's rules
+    step = p.resync_gap
+    assert verdicts([(0.0, 0.0), (step, off), (step + 0.1, 2 * p.innovation_position)])[1] == [
+        ACCEPT, REJECT, BLEND]
+    # the reason names the gap and the disagreement
+    est = make()
+    est.add_com(0.0, com(0.0))
+    est.estimate(0.0, 0.0, predicted)
+    est.add_com(gap, com(off))
+    e = est.estimate(gap, gap, predicted)
+    assert e.gap == pytest.approx(gap)
+    assert f'{gap:.3f} s' in e.reason and f'{off:.4f} m' in e.reason
+    # no previous estimate (the first, or after a reset): never suspect
+    est.reset()
+    est.add_com(2 * gap, com(off))
+    assert est.estimate(2 * gap, 2 * gap, predicted).verdict == REJECT
 
 
 def test_a_position_error_moves_the_paired_acceleration_by_g_over_cz():

@@ -194,18 +194,19 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
             node._on_com_state(estimate(node))
             tick(node)
         assert node.open_loop_ticks == 0
-        # the estimator stops: open loop on the prediction, counted, still solved
-        for _ in range(5):
+        # the estimator stops: open loop on the prediction, counted, still solved (4 ticks:
+        # the next estimate comes 0.5 s after the last, not beyond estimator.resync_gap)
+        for _ in range(4):
             tick(node)
-        assert node.open_loop_ticks == 5 and node.last_result.found
+        assert node.open_loop_ticks == 4 and node.last_result.found
         status, values = diagnostics(node)
-        assert values['open_loop_ticks'] == '5'
+        assert values['open_loop_ticks'] == '4'
         # one estimate 10 cm off: beyond the innovation gate, rejected, the tick runs open
         # loop on the prediction and says so
         predicted = node.mpc.predicted_state()
         node._on_com_state(estimate(node, offset=(0.1, 0.0)))
         tick(node)
-        assert node.open_loop_ticks == 6 and node.estimator.rejected == 1
+        assert node.open_loop_ticks == 5 and node.estimator.rejected == 1
         assert node.dropped['com_state'] == 0
         np.testing.assert_allclose(node.last_result.com[0], predicted, atol=1e-12)
         status, values = diagnostics(node)
@@ -216,7 +217,7 @@ def test_estimator_stops_then_jumps_then_returns(ros_context):
             node._on_com_state(estimate(node))
             tick(node)
             assert node.last_result.found and not node.last_result.diverging
-        assert node.open_loop_ticks == 6
+        assert node.open_loop_ticks == 5
         # the same 10 cm jump, but it stays (the plant was reset): after innovation_timeout
         # it is believed; beyond reinit_distance the generator restarts standing there
         timeout = node.estimator.params.innovation_timeout

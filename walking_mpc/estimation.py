@@ -34,6 +34,19 @@ estimates of the last ``history`` seconds and applies these rules:
    was reset) gives *reinitialise* (the generator restarts standing there), otherwise it is
    *accepted*. Without a prediction (first estimate, after a restart) every estimate is
    accepted.
+4. **Resynchronisation after a gap.** An estimate stamped more than ``resync_gap`` after the
+   previous one chosen, that is beyond the gate (r > 1), is neither blended nor rejected:
+   *suspect*, the generator publishes no plan for that tick. The prediction ran open loop
+   through the gap, with nothing to correct it, and the plant may not have followed it: a plan
+   consumer that stalled, or that got no plan for its ``plan_timeout``, brings the robot to a
+   safe stop (:mod:`walking_mpc.safe_stop`) and refuses plans that do not start where it is,
+   and a plan from the prediction would put the generator's CoM centimetres off the robot's.
+   If the next estimate disagrees too: *resync*, the generator publishes no plan until an
+   estimate at rest (|c'| < ``AT_REST``: the safe stop has ended) and re-initialises standing
+   there; walking resumes from it. If it agrees, the first was an outlier and the walk goes
+   on (one tick without a plan; the consumers follow the last one). An estimate after the gap
+   that agrees with the prediction (the plant followed the plans, only the estimates were
+   missing) is accepted as usual.
 
 Times: the estimator counts seconds from its first stamp (:meth:`Estimator.time_of`, integer
 ns in, float s out, so 1e-9 s resolution is kept whatever the ROS time). :class:`SampleClock`
@@ -56,6 +69,7 @@ import numpy as np
 from .params import ParamGroup, param
 
 ACCEPT, BLEND, REJECT, REINITIALISE = 'accepted', 'blended', 'rejected', 'reinitialise'
+SUSPECT, RESYNC = 'suspect', 'resync'   # rule 4: after an estimate gap (no plan; stand)
 AT_REST = 0.05          # [m/s] a believed jump this slow is a reset plant, not a pushed one
 MAX_SAMPLES = 512       # per stream, whatever the rate (the history is also cut by time)
 
@@ -89,6 +103,11 @@ class EstimatorParams(ParamGroup):
     reinit_distance: float = param(0.05, 'A believed disagreement larger than this restarts '
                                    'the generator standing at the estimate', 'm', 0.0, 100.0,
                                    positive=True)
+    resync_gap: float = param(0.5, 'An estimate this long after the previous one that disagrees '
+                              'with the open-loop prediction (beyond the gate) is taken as a '
+                              'plant that did not follow the plans (a safe stop): no plan until '
+                              'the robot is at rest, then re-initialise standing there', 's',
+                              0.0, 3600.0, positive=True)
 
 
 @dataclass
@@ -97,9 +116,11 @@ class Estimate:
 
     stamp: float            # [s] of the CoM estimate
     state: np.ndarray       # (3, 2) at ``stamp``
-    verdict: str            # ACCEPT, REJECT or REINITIALISE
+    verdict: str            # ACCEPT, BLEND, REJECT, REINITIALISE, SUSPECT or RESYNC
     innovation: tuple       # (|dc| [m], |dc'| [m/s]) against the prediction, or (nan, nan)
     zmp_source: str         # 'paired', 'interpolated' or 'predicted'
+    gap: float = float('nan')   # [s] since the previous estimate chosen (nan: none before)
+    reason: str = ''        # SUSPECT, RESYNC: why (the gap and the disagreement)
 
 
 class Estimator:
@@ -123,6 +144,10 @@ class Estimator:
         self._disagree_since: float | None = None
         self.rejected = 0
         self.blended = 0
+        self.suspects = 0               # rule 4: estimates after a gap that disagreed
+        self.resyncs = 0                # rule 4: ... and the next one too
+        self._chosen: float | None = None  # stamp of the last estimate chosen (rule 4's gap)
+        self._suspect: str = ''         # rule 4: why the last estimate was suspect
         self.stale = 0                  # unused CoM estimates that aged past state_timeout
         self.stale_age = 0.0            # [s] age of the last of them
         self.last: Estimate | None = None
@@ -145,6 +170,8 @@ class Estimator:
         self._zmp.clear()
         self._used = -np.inf
         self._disagree_since = None
+        self._chosen = None
+        self._suspect = ''
 
     def discard_until(self, stamp: float) -> None:
         """Take the estimates stamped at or before ``stamp`` as seen (not stale, not used)."""
@@ -206,6 +233,8 @@ class Estimator:
             return None
         stamp, com = chosen
         self._used = stamp
+        gap = float('nan') if self._chosen is None else stamp - self._chosen
+        self._chosen = stamp
         predicted = predict(stamp)
         paired = self.zmp_at(stamp)
         if paired is not None:
@@ -214,13 +243,25 @@ class Estimator:
             acc = predicted[2] if predicted is not None else np.zeros(2)
             source = 'predicted'
         state = np.vstack([com, acc[None, :]])
-        verdict, innovation = ACCEPT, (float('nan'), float('nan'))
+        verdict, innovation, reason = ACCEPT, (float('nan'), float('nan')), ''
         if predicted is not None:
-            verdict, innovation = self._gate(stamp, state, predicted)
-        self.last = Estimate(stamp, state, verdict, innovation, source)
+            verdict, innovation = self._gate(stamp, state, predicted, gap)
+            if verdict == SUSPECT:
+                self._suspect = (f'no estimate for {gap:.3f} s (> estimator.resync_gap '
+                                 f'{self.params.resync_gap} s), then {innovation[0]:.4f} m, '
+                                 f'{innovation[1]:.3f} m/s off the open-loop prediction')
+                reason = f'{self._suspect}: no plan until the next estimate'
+            elif verdict == RESYNC:
+                reason = (f'{self._suspect}, and the next estimate too ({innovation[0]:.4f} m, '
+                          f'{innovation[1]:.3f} m/s): the plant did not follow the plans (a '
+                          'safe stop)')
+        if verdict != SUSPECT:
+            self._suspect = ''
+        self.last = Estimate(stamp, state, verdict, innovation, source, gap, reason)
         return self.last
 
-    def _gate(self, stamp: float, state: np.ndarray, predicted: np.ndarray):
+    def _gate(self, stamp: float, state: np.ndarray, predicted: np.ndarray,
+              gap: float = float('nan')):
         p = self.params
         dp = float(np.hypot(*(state[0] - predicted[0])))
         dv = float(np.hypot(*(state[1] - predicted[1])))
@@ -230,6 +271,13 @@ class Estimator:
         if ratio <= 1.0:
             self._disagree_since = None
             return ACCEPT, (dp, dv)
+        if self._suspect:               # rule 4: the estimate after a suspect one
+            self._disagree_since = None
+            self.resyncs += 1
+            return RESYNC, (dp, dv)
+        if gap > p.resync_gap + 1e-9:   # rule 4 (nan: no previous estimate, never)
+            self.suspects += 1
+            return SUSPECT, (dp, dv)
         if self._disagree_since is None:
             self._disagree_since = stamp
         if stamp - self._disagree_since + 1e-9 < p.innovation_timeout:

@@ -139,7 +139,7 @@ from walking_mpc.commands import (check_velocity_command, CommandArbiter, descri
                                   Notices)
 from walking_mpc.estimation import (AT_REST, BLEND, Estimate, Estimator, EstimatorParams,
                                     grid_time,
-                                    REINITIALISE, REJECT, SampleClock)
+                                    REINITIALISE, REJECT, RESYNC, SampleClock, SUSPECT)
 from walking_mpc.exceptions import ConfigError, PlanError, StateError
 from walking_mpc.footsteps import load_plan
 from walking_mpc.lipm import capture_point, check_state
@@ -212,8 +212,8 @@ SAFETY_PARAMETERS = ('state_timeout', 'cmd_vel_timeout', 'cmd_vel_max_linear',
                      'estimator.innovation_position', 'estimator.innovation_velocity',
                      'estimator.innovation_acceleration', 'estimator.innovation_blend',
                      'estimator.innovation_reject_ratio', 'estimator.innovation_timeout',
-                     'estimator.reinit_distance', 'mpc.fall_timeout', 'mpc.stop_after_failures',
-                     'mpc.divergence_margin')
+                     'estimator.reinit_distance', 'estimator.resync_gap', 'mpc.fall_timeout',
+                     'mpc.stop_after_failures', 'mpc.divergence_margin')
 #: Serialized bytes allowed per plan step (a step with a transform, a velocity and an
 #: acceleration and its name takes about 200), plus a fixed allowance for the header.
 PLAN_BYTES_PER_STEP, PLAN_BYTES_FIXED = 1024, 4096
@@ -318,6 +318,7 @@ class PatternGenerator(Node):
         self.time_jumps = 0
         self._last_tick_ns: int | None = None   # ROS time of the last tick callback
         self._jump = ''                         # a time jump waiting for its estimate
+        self._hold = ''
         self.implausible_plans = 0  # plans replaced by the stand-still plan (check_plan)
         self._implausible = ''      # why this tick's plan was replaced ('' if it was not)
         self._replaced: MpcResult | None = None     # the plan replaced (its divergence)
@@ -643,6 +644,7 @@ class PatternGenerator(Node):
         """(3, 2) state at sample k from the estimates, or None (open loop)."""
         mpc, estimator = self._mpc, self._estimator
         stale = estimator.stale
+        self._hold = ''     # the reason this tick publishes no plan (the estimator's rule 4)
         if estimator.origin_ns is None:
             self._state_source = 'open loop: no estimate yet'
             return None
@@ -673,6 +675,11 @@ class PatternGenerator(Node):
                 return self._reinitialise(k, t_k, est, off, 'first estimate far from the feet')
         if est.verdict == REINITIALISE:
             return self._reinitialise(k, t_k, est, off, 'the estimate jumped and stayed there')
+        if est.verdict in (SUSPECT, RESYNC):    # RESYNC: stand, re-init as after a time jump
+            self._hold, self._jump = est.reason, est.reason if est.verdict == RESYNC else ''
+            self._notice('resync', est.reason, now)
+            self._state_source = est.reason
+            return None
         dp, dv = est.innovation
         if est.verdict == REJECT:
             self._state_source = (f'open loop: estimate rejected (innovation {dp:.4f} m, '
@@ -763,9 +770,9 @@ class PatternGenerator(Node):
         k, t_k, replace = sample.k, sample.t_ns, sample.replace
         self._check_cmd_vel(now)
         state = self._state_for(k, t_k, now)
-        if self._jump:      # no plan from the old time's prediction: the plants stop safely
+        if self._jump or self._hold:    # no plan from this prediction: the plants stop safely
             self.outputs['/diagnostics'].publish(self._diagnostics.fill(
-                now, WARN, f'{self._jump}: waiting for an estimate to re-initialise',
+                now, WARN, self._hold or f'{self._jump}: waiting for an estimate to re-initialise',
                 {'state': self._state_source, 'time_jumps': self.time_jumps,
                  **self.inputs.values()}))
             return
