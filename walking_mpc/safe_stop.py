@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .exceptions import StateError
 from .geometry import convex_hull
 from .lipm import capture_point, integrate, omega, zmp_from_state
 from .jerk_plan import JerkPlan, NS
@@ -163,3 +164,54 @@ def plan_knots(plan: JerkPlan, state: np.ndarray) -> tuple[np.ndarray, np.ndarra
         x = integrate(x, plan.jerks[j], (int(b) - int(a)) * 1e-9)
         out.append(x)
     return plan.times_ns * 1e-9, np.array(out)
+
+
+def stop_follower(sample, steps, t: float, gravity: float, double_support: float = 0.2,
+                  foot=SafeStopParams.foot, params: SafeStopParams = SafeStopParams()):
+    """
+    Make the safe stop of a follower of a CoM plan and footsteps (IK, MuJoCo PlanFollower).
+
+    The stopping plan (:func:`stop_plan`) from the stale plan's state at ``t`` on the support of
+    :func:`stop_soles`, as a :class:`walking_mpc.ik.com_plan.CubicComPlan` at the plan's CoM
+    height; the steps the follower keeps: those landed by ``t`` and, in a single support, the
+    swing in progress (it ends on its target), no new step. A capture point outside the
+    support cannot be held by the LIPM: the plan then holds the CoM over its projection onto
+    the support (the follower's stabilizer does what it can).
+
+    :param sample: The stale plan at ``t`` (``position`` (3,), ``velocity``, ``acceleration``).
+    :param steps: The follower's footsteps in order: objects with ``touchdown`` [s] and
+        ``xyzyaw`` (:class:`walking_mpc.ik.swing.StepTarget`).
+    :param t: Start of the stop [s].
+    :param gravity: g [m/s^2].
+    :param double_support: [s] after a touch-down (no swing before it is over).
+    :param foot: ZMP rectangle of a foot (front, left, back, right) [m].
+    :return: (stopping CubicComPlan, steps kept).
+    """
+    from .ik.com_plan import CubicComPlan      # pinocchio-side consumers only (ik/__init__)
+
+    state = np.array([sample.position[:2], sample.velocity[:2], sample.acceleration[:2]],
+                     dtype=float)
+    c_z = float(sample.position[2])
+    poses = [(s.touchdown, float(s.xyzyaw[0]), float(s.xyzyaw[1]), float(s.xyzyaw[3]))
+             for s in steps]
+    soles = stop_soles(poses, t, double_support)
+    support = None if soles is None else support_polygon(soles, foot)
+    plan = stop_plan(state, int(round(t * NS)), c_z, gravity, support, params)
+    times, x = plan_knots(plan, state)
+    z = np.full((len(times), 1), c_z)
+    zero = np.zeros((len(times), 1))
+    try:
+        com_plan = CubicComPlan(times, np.hstack([x[:, 0], z]), np.hstack([x[:, 1], zero]),
+                                np.hstack([x[:, 2], zero]))
+    except StateError:      # the capture point was outside the feet: hold the CoM over them
+        xi = capture_point(state, c_z, gravity)
+        p = xi if support is None else project_to_hull(xi, support)
+        com_plan = CubicComPlan(np.array([t]), np.array([[p[0], p[1], c_z]]),
+                                np.zeros((1, 3)), np.zeros((1, 3)))
+    kept = list(steps)
+    if soles is not None:       # no new step: the swing in progress ends on its target
+        kept = [s for s in steps if s.touchdown <= t]
+        later = [s for s in steps if s.touchdown > t]
+        if later and (not kept or t >= kept[-1].touchdown + double_support):
+            kept.append(later[0])
+    return com_plan, kept

@@ -75,8 +75,7 @@ from walking_mpc.nodes.msgs import footsteps as footstep_msgs
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
 from walking_mpc.nodes.msgs.time import fill_stamp
 from walking_mpc.params import LipmParams, ParamGroup, param
-from walking_mpc.safe_stop import (plan_knots, project_to_hull, stop_plan, stop_soles,
-                                   support_polygon)
+from walking_mpc.safe_stop import stop_follower
 
 GRAVITY = LipmParams().gravity     # [m/s^2] of the safe stop's LIPM
 NODE_NAME = 'whole_body_ik'
@@ -388,32 +387,10 @@ class WholeBodyIkNode(Node):
                 or now - self._plan_stamp <= timeout):
             return
         t = self._plan_stamp + timeout if now - self._plan_stamp < timeout + 0.5 else now
-        com = self._com_plan.sample(t)
-        state = np.array([com.position[:2], com.velocity[:2], com.acceleration[:2]])
-        steps = [(s.touchdown, s.pose.translation[0], s.pose.translation[1], _yaw(s.pose))
-                 for s in self.scheduler.steps]
-        soles = stop_soles(steps, t, self._params.double_support_duration)
-        support = None if soles is None else support_polygon(soles, self._params.stop_zmp_bounds)
-        c_z = float(com.position[2])
-        plan = stop_plan(state, int(round(t * 1e9)), c_z, GRAVITY, support)
-        times, x = plan_knots(plan, state)
-        z = np.full((len(times), 1), c_z)
-        zero = np.zeros((len(times), 1))
-        try:
-            self._com_plan = CubicComPlan(times, np.hstack([x[:, 0], z]),
-                                          np.hstack([x[:, 1], zero]), np.hstack([x[:, 2], zero]))
-        except StateError:  # the capture point was outside the feet: hold the CoM over them
-            xi = state[0] + state[1] / math.sqrt(GRAVITY / c_z)
-            p = xi if support is None else project_to_hull(xi, support)
-            self._com_plan = CubicComPlan(np.array([t]), np.array([[p[0], p[1], c_z]]),
-                                          np.zeros((1, 3)), np.zeros((1, 3)))
-        if soles is not None:       # no new step: the swing in progress ends on its target
-            keep = [s for s in self.scheduler.steps if s.touchdown <= t]
-            later = [s for s in self.scheduler.steps if s.touchdown > t]
-            if later and (not keep or t >= keep[-1].touchdown
-                          + self._params.double_support_duration):
-                keep.append(later[0])
-            self.scheduler.set_steps(keep)
+        self._com_plan, steps = stop_follower(
+            self._com_plan.sample(t), self.scheduler.steps, t, GRAVITY,
+            self._params.double_support_duration, self._params.stop_zmp_bounds)
+        self.scheduler.set_steps(steps)
         self.safe_stops += 1
         self._stopping = (f'plan stale: {now - self._plan_stamp:.3f} s old > plan_timeout '
                           f'{timeout} s: safe stop')

@@ -63,7 +63,7 @@ from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.nodes.input_gate import InputGate, WARN_PERIOD
 from walking_mpc.nodes.msgs.com import (com_plan_from_msg, fill_com_odometry, fill_point,
                                         jerk_plan_from_msg)
-from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK
+from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
 from walking_mpc.nodes.msgs.footsteps import steps_from_msg
 from walking_mpc.nodes.msgs.time import fill_stamp
 from walking_mpc.params import ParamGroup, param, WalkingConfig
@@ -89,6 +89,10 @@ class MujocoSimulatorParams(ParamGroup):
     plan_horizon: float = param(0.3, 'controller: com_trajectory kept, checked and executed up '
                                 'to this time after its first point (the preview\'s tail may '
                                 'diverge in walks that recover)', 's', 0.1, 10.0, positive=True,
+                                read_only=True)
+    plan_timeout: float = param(1.0, 'controller: a com_trajectory older than this is out of '
+                                'date: safe stop (the swing ends on its target, no new step, the '
+                                'CoM comes to rest over the feet); 0 = never', 's', 0.0, 60.0,
                                 read_only=True)
     plan_period: float = param(0.1, 'controller + lockstep: period of the com_trajectory '
                                '(mpc.sampling_period)', 's', 0.001, 10.0, read_only=True,
@@ -158,7 +162,8 @@ class MujocoSimulator(Node):
         self.inputs = InputGate(p.frame_id, None, self.get_logger(), topics, ordered=False)
         self.steps = 0
         self._lipm = lipm
-        self.follower = PlanFollower(self.runner, dt=p.control_period) if p.controller else None
+        self.follower = (PlanFollower(self.runner, dt=p.control_period,
+                                      plan_timeout=p.plan_timeout) if p.controller else None)
         self._plan_ns = None        # stamp of the last com_trajectory
         self._wait_since = None     # wall time the lockstep wait began
         self.lockstep_timeouts = 0
@@ -355,9 +360,13 @@ class MujocoSimulator(Node):
         fall = self.runner.plant.fall_time
         if out.fallen:
             level, message = ERROR, f'fallen at t = {fall - self.runner.t0:.3f} s'
+        elif self.follower is not None and self.follower.stopping:
+            level, message = WARN, 'plan stale: safe stop'
         else:
             level, message = OK, 'standing'
         values = {'time': f'{out.time:.3f}', 'steps': self.steps,
+                  'safe_stop': bool(self.follower and self.follower.stopping),
+                  'safe_stops': self.follower.safe_stops if self.follower else 0,
                   'steps_after_fall': self.steps_after_fall,
                   'lockstep_timeouts': self.lockstep_timeouts, 'ik_failures': self.ik_failures,
                   **self.inputs.values()}

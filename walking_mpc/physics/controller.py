@@ -12,6 +12,14 @@ and the servo-sag estimate, holds the feet in contact at their measured (anchore
 moves the swing foot with the :class:`~walking_mpc.ik.swing.SoleScheduler` and solves the IK;
 :meth:`PlanFollower.after_step` updates the sag estimate once the plant has moved. The same
 classes and the same rules as ``run_physics``; no ROS here.
+
+A CoM plan older than ``plan_timeout``, or run out (its executed part, ``plan_horizon``, ends
+first by default: 0.3 s), is stale (the generator died or stalled): it is replaced by the safe
+stop of :func:`walking_mpc.safe_stop.stop_follower`, as in the IK node: the stopping plan from
+the stale plan's state at that time, the swing in progress ends on its target, no new step,
+the CoM comes to rest over the feet (``stopping`` says why, ``safe_stops`` counts); a fresh
+plan ends it. Without it the CoM target would stay at the plan's last knot while the feet
+went on stepping.
 """
 from __future__ import annotations
 
@@ -22,6 +30,7 @@ import numpy as np
 from ..ik.com_plan import CubicComPlan
 from ..ik.swing import SoleScheduler
 from ..params import GaitParams
+from ..safe_stop import stop_follower
 from .estimator import yaw_of
 from .stabilizer import DcmStabilizer, StabilizerParams
 
@@ -58,12 +67,19 @@ class PlanFollower:
     :param stabilizer_params: :class:`StabilizerParams` (default: those of ``run_physics``).
     :param stabilizer: DCM stabilizer and servo-sag compensation on.
     :param anchor_stance: Feet in contact held at their measured poses.
+    :param plan_timeout: [s] a CoM plan older than this (from its first knot), or past its last
+        knot, is replaced by the safe stop; 0 = never.
     """
 
     def __init__(self, runner, gait: GaitParams | None = None, dt: float = 0.01,
                  stabilizer_params: StabilizerParams | None = None, stabilizer: bool = True,
-                 anchor_stance: bool = True):
+                 anchor_stance: bool = True, plan_timeout: float = 0.0):
         gait = gait or GaitParams()
+        self.plan_timeout = float(plan_timeout)
+        self.double_support = gait.double_support_duration
+        self.stopping = ''          # why the safe stop runs ('' = following the plan)
+        self.safe_stops = 0
+        self._plan_stamp: float | None = None
         self.runner = runner
         self.dt = dt
         self.ik = runner.ik
@@ -77,9 +93,11 @@ class PlanFollower:
         self._com_error = None
 
     def set_plan(self, com_plan: CubicComPlan | None = None, steps: list | None = None) -> None:
-        """Take a new CoM plan and/or footsteps (absolute times [s])."""
+        """Take a new CoM plan and/or footsteps (absolute times [s]); a plan ends a stop."""
         if com_plan is not None:
             self.com_plan = com_plan
+            self._plan_stamp = float(com_plan.times[0])
+            self.stopping = ''
         if steps is not None:
             self.scheduler.set_steps(steps)
 
@@ -94,6 +112,7 @@ class PlanFollower:
 
         :raises WalkingMpcError: If the IK refuses its input.
         """
+        self._check_stale(t)
         plan, est, filt = self.com_plan, self.runner.last_estimate, self.runner.filter
         sample = plan.sample(t)
         j = int(np.clip(np.searchsorted(plan.times, t + 1e-9, side='right') - 1, 0,
@@ -112,6 +131,24 @@ class PlanFollower:
         res = self.ik.solve(com_cmd, soles['left'], soles['right'], mean_yaw(soles), self.dt)
         self._com_cmd, self._com_error = com_cmd, res.com_error
         return res.q[7:].copy(), np.asarray(jerk, dtype=float)
+
+    def _check_stale(self, t: float) -> None:
+        """Replace a plan older than ``plan_timeout`` by the safe stop (module docstring)."""
+        if self.plan_timeout <= 0.0 or self.stopping or self._plan_stamp is None:
+            return
+        # stale at the timeout, or where the executed plan ends (its last knot's state)
+        start = min(self._plan_stamp + self.plan_timeout, float(self.com_plan.times[-1]))
+        if t <= start:
+            return
+        if t - start > self.dt:         # not called since: from now, not from the past
+            start = t
+        self.com_plan, steps = stop_follower(self.com_plan.sample(start), self.scheduler.steps,
+                                             start, self.runner.lipm.gravity,
+                                             self.double_support)
+        self.scheduler.set_steps(steps)
+        self.safe_stops += 1
+        self.stopping = (f'plan stale: {t - self._plan_stamp:.3f} s old (plan_timeout '
+                         f'{self.plan_timeout} s, or its last knot passed): safe stop')
 
     def after_step(self) -> None:
         """Update the servo-sag estimate from the estimate after the plant step."""
