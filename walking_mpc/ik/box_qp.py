@@ -137,7 +137,9 @@ def build_ik_qp(qp: IkQp, robot: RobotModel, params, q: np.ndarray,
     Fill ``qp`` (in place) with the Gauss-Newton QP at ``q``; see the module docstring.
 
     With the stacked tasks (J, e, row weights w) of :func:`linearize_tasks`,
-    H = 2 ((J S)^T diag(w) (J S) + w_p P + lambda I) and g = -2 ((J S)^T diag(w) e + w_p P dq).
+    H = 2 ((J S)^T diag(w) (J S) + W_p + lambda I) and g = -2 ((J S)^T diag(w) e + W_p dq),
+    W_p the diagonal posture weights (``posture_weight``, plus ``upper_body_posture_weight`` on
+    the arm and head joints; 0 on the free flyer) and dq = q_nom - q on the joints.
 
     :param params: The :class:`~walking_mpc.ik.solver.IkParams` (weights, damping, limits);
         not imported here, which would close an import cycle with the solver.
@@ -151,7 +153,7 @@ def build_ik_qp(qp: IkQp, robot: RobotModel, params, q: np.ndarray,
     linearize_tasks(robot, q, targets, work.J, work.e)
     # The factor 2 of H and g is in the weights (exact: see IkWorkspace.row_weights), so
     # H = J^T (2 W) J + 2 w_p P + 2 lambda I is 2 (J^T W J + w_p P + lambda I) bit for bit.
-    w2, posture2, damping2 = work.doubled_terms(params)
+    w2, posture2, damping2, posture2_joints = work.doubled_terms(params)
     Jr, WJ, H, g = work.Jr, work.WJ, qp.H, qp.g
     np.dot(work.J, robot.S, out=Jr)
     np.multiply(w2, Jr, out=WJ)
@@ -159,11 +161,10 @@ def build_ik_qp(qp: IkQp, robot: RobotModel, params, q: np.ndarray,
     np.dot(work.e, WJ, out=g)
     np.negative(g, out=g)
     # Posture regularisation on the joint coordinates (reduced index 6: ...).
-    wp = params.posture_weight
     qj = q[limits.q_idx]
     if posture2 is not None:
         H += posture2
-        g[6:] -= (2.0 * wp) * (robot.q_nominal[limits.q_idx] - qj)
+        g[6:] -= posture2_joints * (robot.q_nominal[limits.q_idx] - qj)
     H += damping2
     # Bounds: position limits and the tick's velocity limits.
     lo_q, hi_q = limits.box(params, q_start, dt) if box is None else box

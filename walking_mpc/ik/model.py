@@ -55,19 +55,23 @@ class RobotSpec:
     nominal: dict = field(default_factory=dict)     # joint name (or suffix) -> angle [rad]
     couplings: tuple = ()       # (master, slave, multiplier): q_slave = multiplier * q_master
     foot_rectangle: tuple = (0.100, -0.050, 0.0517, -0.0388)  # front, back, outer, inner [m]
+    upper_body: tuple = ()      # substrings of the names of the arm and head joints
 
 
 ROBOTS = {
     'nao': RobotSpec('nao', 'nao.urdf', 'l_sole', 'r_sole', 'torso', nominal=NAO_NOMINAL,
-                     couplings=(('LHipYawPitch', 'RHipYawPitch', 1.0),)),
+                     couplings=(('LHipYawPitch', 'RHipYawPitch', 1.0),),
+                     upper_body=('Head', 'Shoulder', 'Elbow', 'Wrist', 'Hand')),
     'talos': RobotSpec('talos', os.path.join('talos_data', 'robots', 'talos_reduced.urdf'),
                        'left_sole_link', 'right_sole_link', 'torso_2_link',
                        srdf=os.path.join('talos_data', 'srdf', 'talos.srdf'),
-                       foot_rectangle=(0.10, -0.10, 0.065, -0.065)),
+                       foot_rectangle=(0.10, -0.10, 0.065, -0.065),
+                       upper_body=('arm_', 'gripper_', 'head_')),
     'romeo': RobotSpec('romeo', os.path.join('romeo_description', 'urdf', 'romeo_small.urdf'),
                        'l_sole', 'r_sole', 'body',
                        srdf=os.path.join('romeo_description', 'srdf', 'romeo_small.srdf'),
-                       foot_rectangle=(0.12, -0.07, 0.06, -0.05)),
+                       foot_rectangle=(0.12, -0.07, 0.06, -0.05),
+                       upper_body=('Head', 'Neck', 'Shoulder', 'Elbow', 'Wrist')),
 }
 
 
@@ -190,6 +194,12 @@ class RobotModel:
         self.S = S
         self.nr = len(free)
         self.reduced_v = np.array(free)          # v index of each reduced coordinate
+        # the reduced joint coordinates (after the 6 of the free flyer) of the arms and head
+        names = {int(self.model.joints[j].idx_v): self.model.names[j]
+                 for j in range(1, self.model.njoints)}
+        self.upper_body_joints = np.array(
+            [any(a in names.get(int(v), '') for a in self.spec.upper_body) for v in free[6:]],
+            dtype=bool)
         self._couplings_q = [(self.model.joints[self.model.getJointId(m)].idx_q,
                               self.model.joints[self.model.getJointId(s)].idx_q, float(k))
                              for m, s, k in self.spec.couplings]

@@ -15,11 +15,16 @@ with the tasks k (errors e_k in the world frame, Jacobians LOCAL_WORLD_ALIGNED):
 - CoM: e = c* - c(q), J = J_com (3 x nv);
 - left and right sole: e = (p* - p, R log3(R^T R*)), J = J_frame (6 x nv);
 - torso orientation: e = R log3(R^T R*), R* = Rz(torso_yaw), J = angular rows of J_frame;
-- posture (joints only): the regularisation towards the nominal walking posture q_nom.
+- posture (joints only): the regularisation towards the nominal walking posture q_nom, with
+  the weight w_p = ``posture_weight`` on every joint plus ``upper_body_posture_weight`` on the
+  arms and the head (``RobotModel.upper_body_joints``): the upper-body posture task, which
+  keeps them near the nominal posture instead of swinging them at their velocity limits to
+  shift the CoM (their share of it is small).
 
-So H = 2 (sum_k w_k S^T J_k^T J_k S + w_p P + lambda I) and g = -2 sum_k w_k S^T J_k^T e_k
-(P selects joint coordinates). The bounds keep q + u inside the joint position limits and the
-whole tick's motion inside the velocity limits: for a joint with tick start q0,
+So H = 2 (sum_k w_k S^T J_k^T J_k S + W_p + lambda I) and
+g = -2 (sum_k w_k S^T J_k^T e_k + W_p (q_nom - q)), W_p diagonal (w_p on each joint
+coordinate, 0 on the free flyer). The bounds keep q + u inside the joint position limits and
+the whole tick's motion inside the velocity limits: for a joint with tick start q0,
 
     lo = max(q_min - q, q0 - v_max dt - q),  hi = min(q_max - q, q0 + v_max dt - q);
 
@@ -84,6 +89,10 @@ class IkParams(ParamGroup):
                                 0.0, 1e6)
     posture_weight: float = param(1e-6, 'Weight of the regularisation to the nominal posture',
                                   '1/rad^2', 0.0, 1e3)
+    upper_body_posture_weight: float = param(
+        1e-3, 'Added to posture_weight on the arm and head joints (the upper-body posture task: '
+        'held near the nominal posture instead of moving at their limits to shift the CoM)',
+        '1/rad^2', 0.0, 1e3)
     damping: float = param(1e-9, 'Levenberg-Marquardt damping lambda on the step', '',
                            1e-14, 1.0, positive=True)
     max_iterations: int = param(8, 'Gauss-Newton iterations per control tick', '', 1, 1000)

@@ -184,6 +184,8 @@ class IkWorkspace:
         self.WJ = np.zeros((N_TASK_ROWS, nr))
         self.grad = np.zeros(nr)
         self._w_params = None           # the IkParams whose weights are in w
+        self._upper_body = np.asarray(robot.upper_body_joints, dtype=float)   # (nr - 6,) 0/1
+        self._posture2_joints = np.zeros(nr - 6)    # 2 w_p per joint coordinate
         self._w_column = self.w[:, None]
 
     def row_weights(self, params) -> np.ndarray:
@@ -201,25 +203,30 @@ class IkWorkspace:
                 w[rows][3:] = params.sole_orientation_weight
             w[ROWS_TORSO] = params.torso_weight
             nr = self.Jr.shape[1]
-            wp = params.posture_weight
+            # per joint: posture_weight, plus upper_body_posture_weight on the arms and head
+            wp = params.posture_weight + params.upper_body_posture_weight * self._upper_body
             # The QP's factor 2 folded into its terms (scaling by 2 is exact in floating
             # point, so 2 (x + y) = 2 x + 2 y bit for bit): 2 w, 2 w_p on the joint diagonal,
             # 2 lambda on the whole diagonal.
             self._w2_column = 2.0 * self._w_column
-            self._posture2 = np.diag(np.r_[np.zeros(6), np.full(nr - 6, 2.0 * wp)]) \
-                if wp > 0.0 else None
+            self._posture2_joints = 2.0 * wp
+            self._posture2 = np.diag(np.r_[np.zeros(6), self._posture2_joints]) \
+                if np.any(wp > 0.0) else None
             self._damping2 = np.diag(np.full(nr, 2.0 * params.damping))
             self._w_params = params
         return self._w_column
 
     def doubled_terms(self, params) -> tuple:
         """
-        Return (2 w column (18, 1), 2 w_p P (nr, nr) or None if w_p = 0, 2 lambda I (nr, nr)).
+        Return the doubled weights: 2 w, 2 W_p, 2 lambda I and the joints' 2 w_p.
+
+        As (2 w column (18, 1), 2 W_p (nr, nr) or None if W_p = 0, 2 lambda I (nr, nr), 2 w_p
+        per joint coordinate (nr - 6,)).
 
         Kept per ``params`` (see :meth:`row_weights`).
         """
         self.row_weights(params)
-        return self._w2_column, self._posture2, self._damping2
+        return self._w2_column, self._posture2, self._damping2, self._posture2_joints
 
 
 def linearize_tasks(robot: RobotModel, q: np.ndarray, targets: IkTargets, J: np.ndarray,
