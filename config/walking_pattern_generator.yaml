@@ -25,6 +25,8 @@ walking_pattern_generator:
       innovation_reject_ratio: 5.0  # innovations beyond this many gates are rejected
       innovation_timeout: 0.3     # [s] a disagreement this long is believed
       reinit_distance: 0.05       # [m] a believed jump beyond this re-initialises the feet
+      consistency_window: 0.1     # [s] a velocity the positions of this window contradict ...
+      consistency_tolerance: 0.008  # [m] ... by more than this is replaced by theirs
       resync_gap: 0.5             # [s] after a gap this long a disagreeing estimate: stand, re-initialise
     plausibility:         # a plan breaking these is replaced by the stand-still plan (ERROR)
       horizon: 0.3                # [s] the CoM bounds apply to the plan's first 0.3 s

@@ -96,7 +96,7 @@ def test_gate_accepts_blends_rejects_and_believes_a_lasting_disagreement():
     t = 0.0
     verdicts = []
     while t < p.innovation_timeout + 0.15:
-        est.add_com(t, com(0.2, vx=0.3))
+        est.add_com(t, com(0.2 + 0.3 * t, vx=0.3))     # moving (rule 5: consistently)
         verdicts.append(est.estimate(t, t, predicted).verdict)
         t += 0.1
     # (the constant prediction here never follows: after being believed it disagrees again)
@@ -145,6 +145,65 @@ def test_after_an_estimate_gap_a_disagreement_is_suspect_and_two_resynchronise()
     est.reset()
     est.add_com(2 * gap, com(off))
     assert est.estimate(2 * gap, 2 * gap, predicted).verdict == REJECT
+
+
+def test_a_velocity_the_positions_contradict_is_replaced_by_theirs():
+    """Rule 5 on a constant-acceleration motion (closed form), the ZMP of the same instants."""
+    p = EstimatorParams()
+    c0, v0, a = np.array([0.1, -0.02]), np.array([0.08, 0.05]), np.array([0.3, -0.6])
+
+    def truth(t):
+        return c0 + v0 * t + 0.5 * a * t * t, v0 + a * t
+
+    def run(error, until=0.3, since=0.0):
+        est = make()
+        out = []
+        for i in range(int(round(until / 0.01)) + 1):
+            t = round(i * 0.01, 10)
+            c, v = truth(t)
+            est.add_zmp(t, c - a / W2)                    # c'' = g / c_z (c - z) = a
+            est.add_com(t, np.array([c, v + (error if t >= since else 0.0)]))
+            out.append(est.estimate(t, t, predicted))
+        return est, out
+
+    def predicted(s):                                   # the plan the robot follows
+        c, v = truth(s)
+        return np.array([c, v, a])
+
+    est, out = run(np.zeros(2))
+    assert est.inconsistent == 0 and all(e.velocity_source == 'estimate' for e in out)
+    # 0.2 m/s off from 0.15 s on: the positions' velocity (exact here) replaces it
+    est, out = run(np.array([0.0, 0.2]), since=0.15)
+    assert all(e.velocity_source == 'estimate' for e in out[:15])
+    assert all(e.velocity_source == 'positions' for e in out[15:])
+    for i, e in enumerate(out[15:], 15):
+        np.testing.assert_allclose(e.state[1], truth(0.01 * i)[1], atol=1e-9)
+    assert est.inconsistent == len(out) - 15 and '0.2' not in out[-1].velocity_reason[:9]
+    # an error the window cannot tell (below tolerance / window) is kept as it is
+    small = 0.5 * p.consistency_tolerance / p.consistency_window
+    est, out = run(np.array([small, 0.0]))
+    assert est.inconsistent == 0
+    # before a window of positions exists the check is skipped
+    est, out = run(np.array([0.0, 0.2]), until=p.consistency_window - 0.02)
+    assert est.inconsistent == 0
+    # off (consistency_window 0), or the window's older position outside the gate of the
+    # prediction (an outlier there), or no prediction: no check
+    for params, off, prediction in ((EstimatorParams().replace(consistency_window=0.0), 0.0,
+                                     predicted),
+                                    (EstimatorParams(), 2 * p.innovation_position, predicted),
+                                    (EstimatorParams(), 0.0, lambda s: None)):
+        est = Estimator(params, C_Z, G, 0.3)
+        for t in (0.0, 0.1):
+            c, v = truth(t)
+            est.add_com(t, np.array([c + (off if t == 0.0 else 0.0), v + 1.0]))
+            est.estimate(t, t, prediction)
+        assert est.inconsistent == 0
+    est = make()                                # control: the same with the check on
+    for t in (0.0, 0.1):
+        c, v = truth(t)
+        est.add_com(t, np.array([c, v + 1.0]))
+        est.estimate(t, t, predicted)
+    assert est.inconsistent == 1
 
 
 def test_a_position_error_moves_the_paired_acceleration_by_g_over_cz():

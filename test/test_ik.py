@@ -121,9 +121,7 @@ def test_fk_of_ik_from_a_random_configuration(nao):
     rng = np.random.default_rng(11)
     q_true = random_q(nao, rng, spread=0.15)
     com, left, right, yaw = targets_from(nao, q_true)
-    # every joint moved, the arms too: no posture task pulls them back (exact FK wanted)
-    ik = WholeBodyIk(nao, IkParams(init_iterations=200, posture_weight=1e-8,
-                                   upper_body_posture_weight=0.0))
+    ik = WholeBodyIk(nao, IkParams(init_iterations=200, posture_weight=1e-8))
     res = ik.initialize(com, left, right, yaw)
     assert np.linalg.norm(res.com_error) < 1e-5
     assert res.sole_position_error < 1e-5 and res.sole_orientation_error < 1e-5

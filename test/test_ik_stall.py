@@ -9,7 +9,8 @@ run_mpc_walk`) are tracked again at 10 ms by a fresh IK and the node's joint rat
 the targets move on) and resumes from rest, as ``whole_body_ik`` does. The bound checked is
 computed here from the URDF: the legs' velocity limit times the period (6.40 rad/s x 10 ms),
 what catching up the CoM with the legs alone takes; without the upper-body task (weight 0)
-the wrists take up to their own 24.6 rad/s x 10 ms.
+the wrists take up to their own 24.6 rad/s x 10 ms. The weight is ``whole_body_ik``'s default
+(the core's is 0: see ``walking_mpc.nodes.ik.IK_NODE_DEFAULTS``).
 """
 import numpy as np
 import pytest
@@ -64,7 +65,10 @@ def test_after_a_stall_the_arms_and_head_do_not_jump(walk, stall):
                                           'ElbowRoll', 'WristYaw')}
     v_max = np.asarray(robot.model.velocityLimit, dtype=float)[6:]
     legs_bound = float(np.max(v_max[~upper])) * walk.dt          # 0.064 rad
-    normal, after, com_error = steps_after_a_stall(walk, robot, stall, 1e-3)
+    from walking_mpc.nodes.ik import SPECS      # whole_body_ik's default of the weight
+    weight = next(d for name, d, _ in SPECS if name == 'ik.upper_body_posture_weight')
+    assert weight > 0.0
+    normal, after, com_error = steps_after_a_stall(walk, robot, stall, weight)
     assert np.max(after) <= legs_bound + 1e-9, dict(zip(names, after))
     assert com_error < 1e-4                                        # the CoM is still tracked
     # negative control: without the task the upper body catches up at its own limits

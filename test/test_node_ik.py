@@ -189,8 +189,10 @@ def test_tick_matches_direct_core_call(node):
     node._on_footsteps(steps_msg(STANDING))
     node._on_tick()
     assert len(published) == 1
+    from walking_mpc.ik.solver import IkParams
+    from walking_mpc.nodes.ik import IK_NODE_DEFAULTS
     robot = load_robot('nao')
-    ik = WholeBodyIk(robot)
+    ik = WholeBodyIk(robot, IkParams().replace(**IK_NODE_DEFAULTS))    # the node's defaults
     left = pin.SE3(np.eye(3), np.array([0.0, 0.05, 0.0]))
     right = pin.SE3(np.eye(3), np.array([0.0, -0.05, 0.0]))
     res = ik.solve(np.array([0.01, 0.0, COM_HEIGHT]), left, right, 0.0, 0.01)

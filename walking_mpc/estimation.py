@@ -48,6 +48,20 @@ estimates of the last ``history`` seconds and applies these rules:
    that agrees with the prediction (the plant followed the plans, only the estimates were
    missing) is accepted as usual.
 
+5. **Velocity consistency.** The velocity of a CoM estimate must agree with the CoM positions
+   of the window before it: with the newest estimate at least ``consistency_window`` older
+   (stamp s_0, position c_0; at most twice the window older), the constant-acceleration
+   motion through the estimate, c - c' dt + c'' dt^2 / 2 (dt = s - s_0, c'' from rule 1),
+   must end within ``consistency_tolerance`` of c_0, i.e. |c' - c'_pos| dt <= that with
+   c'_pos = (c - c_0) / dt + c'' dt / 2 the velocity the positions imply. Otherwise the
+   velocity is not the robot's (a faulty velocity estimate: 0.2-0.5 m/s off for two ticks
+   lost 6 of 9 LIPM walks through the blend of rule 3) and c'_pos replaces it before the gate
+   (``velocity_source`` 'positions', counted in ``inconsistent``). A push shows in the
+   positions too: its velocity is followed, a window later at most. The older position must be
+   within ``innovation_position`` of the prediction at s_0 (an outlier there would otherwise
+   make the next good velocity look wrong); without a prediction or such an older estimate
+   (start, after a gap) the check is skipped.
+
 Times: the estimator counts seconds from its first stamp (:meth:`Estimator.time_of`, integer
 ns in, float s out, so 1e-9 s resolution is kept whatever the ROS time). :class:`SampleClock`
 maps ROS time to the MPC's samples: t_k = t_0 + k T, t_0 the *nominal* time of the first
@@ -103,6 +117,13 @@ class EstimatorParams(ParamGroup):
     reinit_distance: float = param(0.05, 'A believed disagreement larger than this restarts '
                                    'the generator standing at the estimate', 'm', 0.0, 100.0,
                                    positive=True)
+    consistency_window: float = param(0.1, 'Rule 5: a CoM velocity that the positions of this '
+                                      'window before it contradict (by more than '
+                                      'consistency_tolerance over the window) is replaced by '
+                                      'the velocity they imply; 0 = no check', 's', 0.0, 1.0)
+    consistency_tolerance: float = param(0.008, 'Rule 5: largest |c\' - c\'_pos| dt (the '
+                                         'position the velocity misses over the window)', 'm',
+                                         0.0, 10.0, positive=True)
     resync_gap: float = param(0.5, 'An estimate this long after the previous one that disagrees '
                               'with the open-loop prediction (beyond the gate) is taken as a '
                               'plant that did not follow the plans (a safe stop): no plan until '
@@ -120,6 +141,8 @@ class Estimate:
     innovation: tuple       # (|dc| [m], |dc'| [m/s]) against the prediction, or (nan, nan)
     zmp_source: str         # 'paired', 'interpolated' or 'predicted'
     gap: float = float('nan')   # [s] since the previous estimate chosen (nan: none before)
+    velocity_source: str = 'estimate'   # 'positions': rule 5 replaced an inconsistent one
+    velocity_reason: str = ''   # rule 5: the velocity replaced and why
     reason: str = ''        # SUSPECT, RESYNC: why (the gap and the disagreement)
 
 
@@ -144,6 +167,7 @@ class Estimator:
         self._disagree_since: float | None = None
         self.rejected = 0
         self.blended = 0
+        self.inconsistent = 0           # rule 5: velocities replaced by the positions'
         self.suspects = 0               # rule 4: estimates after a gap that disagreed
         self.resyncs = 0                # rule 4: ... and the next one too
         self._chosen: float | None = None  # stamp of the last estimate chosen (rule 4's gap)
@@ -242,6 +266,16 @@ class Estimator:
         else:
             acc = predicted[2] if predicted is not None else np.zeros(2)
             source = 'predicted'
+        velocity_source, velocity_reason = 'estimate', ''
+        implied = self._position_velocity(stamp, com, acc, predict)
+        if implied is not None:
+            velocity_source = 'positions'
+            velocity_reason = (f'com_state velocity ({com[1, 0]:.3f}, {com[1, 1]:.3f}) m/s '
+                               f'contradicts the positions of the last '
+                               f'{self.params.consistency_window:g} s, replaced by theirs '
+                               f'({implied[0]:.3f}, {implied[1]:.3f}) m/s')
+            com = np.array([com[0], implied])
+            self.inconsistent += 1
         state = np.vstack([com, acc[None, :]])
         verdict, innovation, reason = ACCEPT, (float('nan'), float('nan')), ''
         if predicted is not None:
@@ -257,8 +291,32 @@ class Estimator:
                           'safe stop)')
         if verdict != SUSPECT:
             self._suspect = ''
-        self.last = Estimate(stamp, state, verdict, innovation, source, gap, reason)
+        self.last = Estimate(stamp, state, verdict, innovation, source, gap=gap, reason=reason,
+                             velocity_source=velocity_source, velocity_reason=velocity_reason)
         return self.last
+
+    def _position_velocity(self, stamp: float, com: np.ndarray, acc: np.ndarray,
+                           predict) -> np.ndarray | None:
+        """Rule 5: the velocity the window's positions imply if ``com``'s contradicts it."""
+        window = self.params.consistency_window
+        if window <= 0.0:
+            return None
+        old = None
+        for s, c in self._com:
+            if s > stamp - window + 1e-9:
+                break
+            old = (s, c)
+        if old is None or stamp - old[0] > 2.0 * window:
+            return None
+        reference = predict(old[0])     # the older position must be the robot's: in the gate
+        if reference is None or float(np.hypot(*(old[1][0] - reference[0]))) > \
+                self.params.innovation_position:
+            return None
+        dt = stamp - old[0]
+        implied = (com[0] - old[1][0]) / dt + 0.5 * dt * acc
+        if float(np.hypot(*(com[1] - implied))) * dt <= self.params.consistency_tolerance:
+            return None
+        return implied
 
     def _gate(self, stamp: float, state: np.ndarray, predicted: np.ndarray,
               gap: float = float('nan')):

@@ -90,7 +90,7 @@ class IkParams(ParamGroup):
     posture_weight: float = param(1e-6, 'Weight of the regularisation to the nominal posture',
                                   '1/rad^2', 0.0, 1e3)
     upper_body_posture_weight: float = param(
-        1e-3, 'Added to posture_weight on the arm and head joints (the upper-body posture task: '
+        0.0, 'Added to posture_weight on the arm and head joints (the upper-body posture task: '
         'held near the nominal posture instead of moving at their limits to shift the CoM)',
         '1/rad^2', 0.0, 1e3)
     damping: float = param(1e-9, 'Levenberg-Marquardt damping lambda on the step', '',

@@ -129,6 +129,16 @@ class IkNodeParams(ParamGroup):
                               'needs (front, left, back, right)')
 
 
+#: Where the node's ``ik.*`` defaults differ from :class:`IkParams`'s (the core's, which
+#: ``walking-mpc physics`` and MuJoCo's plan follower use): the upper-body posture task holds
+#: the arms and head, so that the joint targets do not swing them at their velocity limits
+#: (after a 0.3-1 s stall the largest step went 0.16-0.25 rad, the wrists, -> 0.063 rad, a leg
+#: at its limit: test/test_ik_stall.py). The MuJoCo controller keeps 0: with its sensor noise
+#: and model error the arms' motion helps it balance (the first 13 nominal campaign episodes:
+#: 3 walks fewer with the task).
+IK_NODE_DEFAULTS = {'upper_body_posture_weight': 1e-3}
+
+
 def ik_node_specs() -> list[ros_params.Spec]:
     """
     Parameter specifications: the node fields, then ``ik.<field>`` of :class:`IkParams`.
@@ -136,7 +146,7 @@ def ik_node_specs() -> list[ros_params.Spec]:
     :return: ``[(name, default, metadata)]``.
     """
     node = IkNodeParams()
-    ik = IkParams()
+    ik = IkParams().replace(**IK_NODE_DEFAULTS)
     return ([(f.name, getattr(node, f.name), dict(f.metadata))
              for f in dataclasses.fields(IkNodeParams)]
             + [(f'ik.{f.name}', getattr(ik, f.name), dict(f.metadata))

@@ -212,7 +212,9 @@ SAFETY_PARAMETERS = ('state_timeout', 'cmd_vel_timeout', 'cmd_vel_max_linear',
                      'estimator.innovation_position', 'estimator.innovation_velocity',
                      'estimator.innovation_acceleration', 'estimator.innovation_blend',
                      'estimator.innovation_reject_ratio', 'estimator.innovation_timeout',
-                     'estimator.reinit_distance', 'estimator.resync_gap', 'mpc.fall_timeout',
+                     'estimator.reinit_distance', 'estimator.resync_gap',
+                     'estimator.consistency_window', 'estimator.consistency_tolerance',
+                     'mpc.fall_timeout',
                      'mpc.stop_after_failures', 'mpc.divergence_margin')
 #: Serialized bytes allowed per plan step (a step with a transform, a velocity and an
 #: acceleration and its name takes about 200), plus a fixed allowance for the header.
@@ -659,6 +661,8 @@ class PatternGenerator(Node):
         if est is None:
             self._state_source = 'open loop: no new estimate'
             return None
+        if est.velocity_reason:         # the estimator's rule 5: never silent
+            self._notice('estimate.velocity', est.velocity_reason, now)
         if self._jump and np.hypot(*est.state[1]) > AT_REST:
             # the consumers stop safely meanwhile: re-initialise once the robot is at rest
             # (from a moving estimate the plan and the stopping plant drift apart)
@@ -958,6 +962,7 @@ class PatternGenerator(Node):
             'estimate.innovation_velocity': f'{est.innovation[1]:.6f}' if est else 'nan',
             'estimate.rejected': self._estimator.rejected,
             'estimate.blended': self._estimator.blended,
+            'estimate.inconsistent': self._estimator.inconsistent,
             'reinitialisations': self.reinitialisations,
             'time_jumps': self.time_jumps,
             'cmd_vel': self._cmd_vel_status,
