@@ -63,11 +63,11 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test']),
-    package_data={PACKAGE: ['robots/*.urdf', 'config/*.yaml']},
+    package_data={PACKAGE: ['robots/*.urdf', 'config/*.yaml', 'config/*.xml']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + PACKAGE]),
         ('share/' + PACKAGE, ['package.xml']),
-        ('share/' + PACKAGE + '/config', glob('config/*.yaml')),
+        ('share/' + PACKAGE + '/config', glob('config/*.yaml') + ['config/fastdds_profiles.xml']),
         # footstep plans: `plan_file: plans/forward.yaml` resolves in an install (colcon, wheel)
         ('share/' + PACKAGE + '/config/plans', sorted(glob('config/plans/*'))),
         ('share/' + PACKAGE + '/robots', glob('walking_mpc/robots/*.urdf')),

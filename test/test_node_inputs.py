@@ -311,6 +311,30 @@ def test_discovery_stays_on_the_host_unless_the_user_chose():
     assert 'ROS_AUTOMATIC_DISCOVERY_RANGE' not in env
 
 
+def test_fast_dds_readers_free_their_payloads_unless_the_user_chose_profiles():
+    """The nodes' Fast DDS XML: DYNAMIC readers (a refused 16 MB plan is not kept)."""
+    import xml.etree.ElementTree as ET
+    from walking_mpc.nodes import bound_reader_memory
+    env = {}
+    path = bound_reader_memory(env)
+    assert env == {'FASTRTPS_DEFAULT_PROFILES_FILE': path, 'RMW_FASTRTPS_USE_QOS_FROM_XML': '1'}
+    ns = {'p': 'http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles'}
+    root = ET.parse(path).getroot()
+    readers = root.findall('p:data_reader', ns)
+    writers = root.findall('p:data_writer', ns)
+    assert [r.get('is_default_profile') for r in readers + writers] == ['true', 'true']
+    assert readers[0].find('p:historyMemoryPolicy', ns).text == 'DYNAMIC'
+    # the writers keep rmw_fastrtps' own defaults (the XML decides them once it is used)
+    assert writers[0].find('p:historyMemoryPolicy', ns).text == 'PREALLOCATED_WITH_REALLOC'
+    assert writers[0].find('p:qos/p:publishMode/p:kind', ns).text == 'ASYNCHRONOUS'
+    for chosen in ({'FASTRTPS_DEFAULT_PROFILES_FILE': '/mine.xml'},
+                   {'FASTDDS_DEFAULT_PROFILES_FILE': '/mine.xml'},
+                   {'RMW_FASTRTPS_USE_QOS_FROM_XML': '0'},
+                   {'RMW_IMPLEMENTATION': 'rmw_cyclonedds_cpp'}):
+        env = dict(chosen)
+        assert bound_reader_memory(env) is None and env == chosen
+
+
 def test_spin_node_sets_the_range_before_rclpy_init(monkeypatch):
     import rclpy
     from walking_mpc.nodes import spin_node

@@ -51,6 +51,45 @@ def keep_discovery_local(environ=None) -> str:
     return 'LOCALHOST'
 
 
+#: Fast DDS XML of the nodes (``config/``): readers free each payload once taken.
+FASTDDS_PROFILES = 'fastdds_profiles.xml'
+_PROFILE_VARIABLES = ('FASTRTPS_DEFAULT_PROFILES_FILE', 'FASTDDS_DEFAULT_PROFILES_FILE',
+                      'RMW_FASTRTPS_USE_QOS_FROM_XML')
+
+
+def bound_reader_memory(environ=None) -> str | None:
+    """
+    Have Fast DDS free each received payload (before ``rclpy.init``), unless the user chose.
+
+    rmw_fastrtps' default history memory (PREALLOCATED_WITH_REALLOC) keeps the largest payload
+    a reader ever received, for reuse: one refused 16 MB ``footsteps`` message (the size is
+    checked on the CDR bytes, but Fast DDS has reassembled them by then) left +15.8 MiB in
+    the generator for good. ``config/fastdds_profiles.xml`` makes the readers DYNAMIC (+0.7
+    MiB measured) and keeps rmw's writer defaults. Applied (``FASTRTPS_DEFAULT_PROFILES_FILE``
+    and ``RMW_FASTRTPS_USE_QOS_FROM_XML=1``) only when none of :data:`_PROFILE_VARIABLES` is
+    set and the RMW is Fast DDS (the default): a user's own XML always wins.
+
+    :param environ: The environment to change (default ``os.environ``).
+    :return: The profiles file set, or None (left as it was).
+    """
+    from walking_mpc.exceptions import ConfigError
+    from walking_mpc.params import find_config
+
+    env = os.environ if environ is None else environ
+    if any(env.get(name, '') for name in _PROFILE_VARIABLES):
+        return None
+    if env.get('RMW_IMPLEMENTATION', '') not in ('', 'rmw_fastrtps_cpp',
+                                                 'rmw_fastrtps_dynamic_cpp'):
+        return None
+    try:
+        path = find_config(FASTDDS_PROFILES)
+    except ConfigError:
+        return None
+    env['FASTRTPS_DEFAULT_PROFILES_FILE'] = path
+    env['RMW_FASTRTPS_USE_QOS_FROM_XML'] = '1'
+    return path
+
+
 #: glibc's ``M_MMAP_THRESHOLD`` parameter of ``mallopt`` and the fixed value the nodes use.
 _M_MMAP_THRESHOLD, MMAP_THRESHOLD = -3, 128 * 1024
 
@@ -94,7 +133,8 @@ def spin_node(factory, args=None) -> None:
     be created) prints one line on stderr, without a traceback, and exits with status 1.
 
     DDS discovery stays on this host unless the user set ``ROS_AUTOMATIC_DISCOVERY_RANGE``
-    (:func:`keep_discovery_local`, before ``rclpy.init``).
+    (:func:`keep_discovery_local`, before ``rclpy.init``); Fast DDS readers free each payload
+    unless the user gave Fast DDS profiles (:func:`bound_reader_memory`).
 
     :param factory: Callable returning the node (its class).
     :param args: ROS command-line arguments (default ``sys.argv``).
@@ -112,6 +152,7 @@ def spin_node(factory, args=None) -> None:
     failed = None
     try:
         keep_discovery_local()
+        bound_reader_memory()
         return_large_blocks()
         rclpy.init(args=args)
         executor = SingleThreadedExecutor()
