@@ -198,6 +198,13 @@ def test_a_velocity_the_positions_contradict_is_replaced_by_theirs():
             est.add_com(t, np.array([c + (off if t == 0.0 else 0.0), v + 1.0]))
             est.estimate(t, t, prediction)
         assert est.inconsistent == 0
+    # the newest position itself off (beyond the gate): rule 3 judges it, its velocity is kept
+    est = make()
+    for t in (0.0, 0.1):
+        c, v = truth(t)
+        est.add_com(t, np.array([c + (0.0 if t == 0.0 else 2 * p.innovation_position), v]))
+        e = est.estimate(t, t, predicted)
+    assert est.inconsistent == 0 and e.verdict == BLEND
     est = make()                                # control: the same with the check on
     for t in (0.0, 0.1):
         c, v = truth(t)

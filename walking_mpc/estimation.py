@@ -57,10 +57,10 @@ estimates of the last ``history`` seconds and applies these rules:
    velocity is not the robot's (a faulty velocity estimate: 0.2-0.5 m/s off for two ticks
    lost 6 of 9 LIPM walks through the blend of rule 3) and c'_pos replaces it before the gate
    (``velocity_source`` 'positions', counted in ``inconsistent``). A push shows in the
-   positions too: its velocity is followed, a window later at most. The older position must be
-   within ``innovation_position`` of the prediction at s_0 (an outlier there would otherwise
-   make the next good velocity look wrong); without a prediction or such an older estimate
-   (start, after a gap) the check is skipped.
+   positions too: its velocity is followed, a window later at most. Both positions must be
+   within ``innovation_position`` of the prediction at their stamps (a position outlier would
+   otherwise make a good velocity look wrong: rule 3 judges such an estimate as it is);
+   without a prediction or such an older estimate (start, after a gap) the check is skipped.
 
 Times: the estimator counts seconds from its first stamp (:meth:`Estimator.time_of`, integer
 ns in, float s out, so 1e-9 s resolution is kept whatever the ROS time). :class:`SampleClock`
@@ -267,7 +267,7 @@ class Estimator:
             acc = predicted[2] if predicted is not None else np.zeros(2)
             source = 'predicted'
         velocity_source, velocity_reason = 'estimate', ''
-        implied = self._position_velocity(stamp, com, acc, predict)
+        implied = self._position_velocity(stamp, com, acc, predict, predicted)
         if implied is not None:
             velocity_source = 'positions'
             velocity_reason = (f'com_state velocity ({com[1, 0]:.3f}, {com[1, 1]:.3f}) m/s '
@@ -296,11 +296,13 @@ class Estimator:
         return self.last
 
     def _position_velocity(self, stamp: float, com: np.ndarray, acc: np.ndarray,
-                           predict) -> np.ndarray | None:
+                           predict, predicted) -> np.ndarray | None:
         """Rule 5: the velocity the window's positions imply if ``com``'s contradicts it."""
         window = self.params.consistency_window
-        if window <= 0.0:
-            return None
+        gate = self.params.innovation_position
+        if window <= 0.0 or predicted is None or \
+                float(np.hypot(*(com[0] - predicted[0]))) > gate:
+            return None         # a position outside the gate: rule 3 judges the estimate
         old = None
         for s, c in self._com:
             if s > stamp - window + 1e-9:
@@ -309,8 +311,7 @@ class Estimator:
         if old is None or stamp - old[0] > 2.0 * window:
             return None
         reference = predict(old[0])     # the older position must be the robot's: in the gate
-        if reference is None or float(np.hypot(*(old[1][0] - reference[0]))) > \
-                self.params.innovation_position:
+        if reference is None or float(np.hypot(*(old[1][0] - reference[0]))) > gate:
             return None
         dt = stamp - old[0]
         implied = (com[0] - old[1][0]) / dt + 0.5 * dt * acc
