@@ -5,14 +5,14 @@ import numpy as np
 import pytest
 
 from helpers.core import C_Z, G
-from walking_mpc.estimation import ACCEPT, BLEND, Estimator, EstimatorParams, REINITIALISE, \
+from walking_mpc.estimation import ACCEPT, BLEND, Estimator, EstimateGateParams, REINITIALISE, \
     REJECT, RESYNC, SUSPECT
 
 W2 = G / C_Z
 
 
 def make(**changes):
-    return Estimator(EstimatorParams().replace(**changes) if changes else EstimatorParams(),
+    return Estimator(EstimateGateParams().replace(**changes) if changes else EstimateGateParams(),
                      C_Z, G, state_timeout=0.3)
 
 
@@ -63,7 +63,7 @@ def test_the_newest_unused_estimate_at_or_before_the_sample_is_chosen_once():
 
 
 def test_gate_accepts_blends_rejects_and_believes_a_lasting_disagreement():
-    p = EstimatorParams()
+    p = EstimateGateParams()
     est = make()
 
     def predicted(s):
@@ -106,7 +106,7 @@ def test_gate_accepts_blends_rejects_and_believes_a_lasting_disagreement():
 
 def test_after_an_estimate_gap_a_disagreement_is_suspect_and_two_resynchronise():
     """Rule 4: the gap is between the estimates chosen; one outlier after it is forgiven."""
-    p = EstimatorParams()
+    p = EstimateGateParams()
     off = 100 * p.innovation_position           # a stopped plant: far beyond the gate
 
     def predicted(s):
@@ -149,7 +149,7 @@ def test_after_an_estimate_gap_a_disagreement_is_suspect_and_two_resynchronise()
 
 def test_a_velocity_the_positions_contradict_is_replaced_by_theirs():
     """Rule 5 on a constant-acceleration motion (closed form), the ZMP of the same instants."""
-    p = EstimatorParams()
+    p = EstimateGateParams()
     c0, v0, a = np.array([0.1, -0.02]), np.array([0.08, 0.05]), np.array([0.3, -0.6])
 
     def truth(t):
@@ -188,10 +188,10 @@ def test_a_velocity_the_positions_contradict_is_replaced_by_theirs():
     assert est.inconsistent == 0
     # off (consistency_window 0), or the window's older position outside the gate of the
     # prediction (an outlier there), or no prediction: no check
-    for params, off, prediction in ((EstimatorParams().replace(consistency_window=0.0), 0.0,
+    for params, off, prediction in ((EstimateGateParams().replace(consistency_window=0.0), 0.0,
                                      predicted),
-                                    (EstimatorParams(), 2 * p.innovation_position, predicted),
-                                    (EstimatorParams(), 0.0, lambda s: None)):
+                                    (EstimateGateParams(), 2 * p.innovation_position, predicted),
+                                    (EstimateGateParams(), 0.0, lambda s: None)):
         est = Estimator(params, C_Z, G, 0.3)
         for t in (0.0, 0.1):
             c, v = truth(t)
@@ -219,10 +219,10 @@ def test_a_position_error_moves_the_paired_acceleration_by_g_over_cz():
     est.add_zmp(0.0, np.array([0.0, 0.0]))
     est.add_com(0.0, com(0.0, 0.009))
     e = est.estimate(0.0, 0.0, lambda s: np.zeros((3, 2)))
-    ratio = max(0.009 / EstimatorParams().innovation_position,
-                W2 * 0.009 / EstimatorParams().innovation_acceleration)
+    ratio = max(0.009 / EstimateGateParams().innovation_position,
+                W2 * 0.009 / EstimateGateParams().innovation_acceleration)
     assert e.verdict == BLEND and e.innovation[0] == pytest.approx(0.009)
-    np.testing.assert_allclose(e.state[2, 1], EstimatorParams().innovation_blend / ratio
+    np.testing.assert_allclose(e.state[2, 1], EstimateGateParams().innovation_blend / ratio
                                * W2 * 0.009)
 
 

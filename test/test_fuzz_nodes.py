@@ -129,8 +129,8 @@ def test_generator_refuses_bad_estimates(ros_context, topic):
             tick(node)   # may also drop the kept zmp_measured once it is stale
             assert any(r in reason for r in ESTIMATE_REASONS[case[0]]), (case, reason)
             assert node.mpc.tick == ticks + 1
-            assert node.last_result.found and not node.last_result.fallback
-            assert np.all(np.isfinite(node.last_result.com))
+            assert node.last_result.report.found and not node.last_result.report.fallback
+            assert np.all(np.isfinite(node.last_result.plan.com))
             assert plan_snapshot(node) == before
 
         n = run_examples(estimate_cases, body)
@@ -139,15 +139,15 @@ def test_generator_refuses_bad_estimates(ros_context, topic):
         assert node.dropped[topic] >= n
         n = node.dropped[topic]
         # the next good estimate is used (closed loop, position within the latency advance)
-        open_loop = node.open_loop_ticks
+        open_loop = node.core.open_loop_ticks
         predicted = node.mpc.predicted_state()
         callback(good_estimate(node, topic))
         if topic == 'zmp_measured':
             node._on_com_state(good_estimate(node, 'com_state'))
         tick(node)
         assert node.dropped[topic] == n
-        assert node.open_loop_ticks == open_loop
-        np.testing.assert_allclose(node.last_result.com[0], predicted, atol=2e-3)
+        assert node.core.open_loop_ticks == open_loop
+        np.testing.assert_allclose(node.last_result.plan.com[0], predicted, atol=2e-3)
     finally:
         node.destroy_node()
 
@@ -166,7 +166,7 @@ def test_generator_refuses_bad_cmd_vel(ros_context):
             tick(node)
             assert node.dropped['cmd_vel'] == count + 1
             assert 'not finite' in node.drop_reasons['cmd_vel']
-            assert node.last_result.found
+            assert node.last_result.report.found
             assert plan_snapshot(node) == before
 
         goals = st.lists(st.one_of(st.floats(-1.0, 1.0), NON_FINITE), min_size=3,
@@ -178,7 +178,7 @@ def test_generator_refuses_bad_cmd_vel(ros_context):
         node._on_cmd_vel(msg)
         tick(node)
         assert node.mpc.velocity_goal is not None and node.mpc.velocity_goal[0] == 0.05
-        assert node.dropped['cmd_vel'] == n and node.last_result.found
+        assert node.dropped['cmd_vel'] == n and node.last_result.report.found
     finally:
         node.destroy_node()
 
@@ -248,7 +248,7 @@ def test_generator_refuses_bad_footsteps(ros_context):
             node._on_footsteps(_bad_footsteps(node, good, kind, i, value))
             tick(node)
             assert node.dropped['footsteps'] == count + 1, (case, node.drop_reasons)
-            assert node.last_result.found and not node.last_result.fallback
+            assert node.last_result.report.found and not node.last_result.report.fallback
             assert plan_snapshot(node) == before, case
 
         cases = st.tuples(st.sampled_from(FOOTSTEP_KINDS), st.integers(0, 20),
@@ -267,7 +267,7 @@ def test_generator_refuses_bad_footsteps(ros_context):
         assert node.dropped['footsteps'] == n, node.drop_reasons
         assert len(node.mpc.timeline.steps) == steps - cut
         assert node.inputs.last_stamp['footsteps'] == stamp_ns(msg)
-        assert node.last_result.found
+        assert node.last_result.report.found
     finally:
         node.destroy_node()
 
@@ -282,7 +282,7 @@ def test_generator_refuses_a_huge_com_state(ros_context):
             tick(node)
             tick(node)
         assert node.dropped['com_state'] == 1
-        assert np.max(np.abs(node.last_result.com)) < 10.0
+        assert np.max(np.abs(node.last_result.plan.com)) < 10.0
     finally:
         node.destroy_node()
 
@@ -365,7 +365,7 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
         sim._on_tick()
         sim._on_com_trajectory(com_trajectory(now_ns(sim)))
         assert sim.dropped['com_trajectory'] == 0
-        plan = sim._plan
+        plan = sim.plant.plan
 
         def body(case):
             kind, j, value = case
@@ -375,13 +375,13 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
             if kind == 'one':   # the simulator needs 2 points (one is refused too)
                 pass
             assert sim.dropped['com_trajectory'] == count + 1, case
-            assert sim._plan is plan
+            assert sim.plant.plan is plan
             assert np.all(np.isfinite(sim.state))
 
         cases = st.tuples(st.sampled_from(TRAJ_KINDS), st.integers(0, 20), NON_FINITE)
         n = run_examples(cases, body)
         assert sim.dropped['com_trajectory'] == n
-        pushes = list(sim._pushes)
+        pushes = list(sim.plant.pushes)
 
         def push_body(case):
             kind, value = case
@@ -396,7 +396,7 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
             sim._on_push(msg)
             sim._on_tick()
             assert sim.dropped['push'] == count + 1
-            assert sim._pushes == pushes or len(sim._pushes) <= len(pushes)
+            assert sim.plant.pushes == pushes or len(sim.plant.pushes) <= len(pushes)
             assert np.all(np.isfinite(sim.state))
 
         m = run_examples(st.tuples(st.sampled_from(['x', 'y', 'z', 'frame']), NON_FINITE),
@@ -404,13 +404,13 @@ def test_simulator_refuses_bad_com_trajectory_and_push(ros_context):
         assert sim.dropped['push'] == m
         # good messages are used
         sim._on_com_trajectory(com_trajectory(now_ns(sim), jerk=(0.2, 0.1)))
-        assert sim._plan is not plan and sim.dropped['com_trajectory'] == n
+        assert sim.plant.plan is not plan and sim.dropped['com_trajectory'] == n
         good = WrenchStamped()
         good.header.frame_id = 'world'
         good.header.stamp = stamp(now_ns(sim))
         good.wrench.force.x = 1.0
         sim._on_push(good)
-        assert len(sim._pushes) == 1 + len([p for p in sim._pushes[:-1]])
+        assert len(sim.plant.pushes) == 1 + len([p for p in sim.plant.pushes[:-1]])
         assert sim.dropped['push'] == m
         sim._on_tick()
         assert sim.outputs['com_state'].count > 0 and np.all(np.isfinite(sim.state))
@@ -481,7 +481,7 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
         node._on_tick()
         assert node.dropped == {'com_trajectory': 0, 'footsteps/actual': 0}
         assert node.outputs['joint_targets'].count == 1
-        plan, steps = node._com_plan, list(node.scheduler.steps)
+        plan, steps = node.com_plan, list(node.scheduler.steps)
 
         def com_body(case):
             kind, j, value = case
@@ -491,7 +491,7 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
             # a single point is a valid constant plan for the IK node
             assert node.dropped['com_trajectory'] == count + (kind != 'one'), case
             if kind != 'one':
-                assert node._com_plan is plan
+                assert node.com_plan is plan
             assert node.failures == 0
             assert np.all(np.isfinite(node.outputs['joint_targets'].last.position))
 
@@ -512,7 +512,7 @@ def test_ik_refuses_bad_com_trajectory_and_footsteps(ros_context):
         assert node.dropped == {'com_trajectory': n, 'footsteps/actual': m}
         # good messages are used
         node._on_com_trajectory(com_trajectory(now_ns(node), n=20, jerk=(0.05, 0.0)))
-        assert node._com_plan is not plan
+        assert node.com_plan is not plan
         node._on_footsteps(ik_steps(t0=now_ns(node) / NS))
         assert node.scheduler.steps != steps
         published = node.outputs['joint_targets'].count
@@ -585,6 +585,6 @@ def test_parameters_out_of_range_or_wrong_type_are_refused(ros_context, which):
         assert len(set(refused)) >= 5
         if which == 'generator':
             tick(node)
-            assert node.last_result.found
+            assert node.last_result.report.found
     finally:
         node.destroy_node()

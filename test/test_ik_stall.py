@@ -3,7 +3,7 @@
 """
 The IK resumes a stall without an arm or head jump (issue 21 item 4): the upper-body posture.
 
-The targets of a 6-step MPC walk (CoM plan, sole schedule; :func:`walking_mpc.ik.demo.
+The targets of a 6-step MPC walk (CoM plan, sole schedule; :func:`walking_mpc.tools.ik_demo.
 run_mpc_walk`) are tracked again at 10 ms by a fresh IK and the node's joint rate limiter
 (URDF velocity limits, 0.03 s ramp). At 3 s the IK stalls for 0.3, 0.5 or 1 s (no solve while
 the targets move on) and resumes from rest, as ``whole_body_ik`` does. The bound checked is
@@ -15,7 +15,7 @@ the wrists take up to their own 24.6 rad/s x 10 ms. The weight is ``whole_body_i
 import numpy as np
 import pytest
 
-from walking_mpc.ik.demo import _mean_yaw, run_mpc_walk
+from walking_mpc.tools.ik_demo import _mean_yaw, run_mpc_walk
 from walking_mpc.ik.model import load_robot
 from walking_mpc.ik.rate_limit import JointRateLimiter
 from walking_mpc.ik.solver import IkParams, WholeBodyIk

@@ -143,7 +143,7 @@ def test_a_stalled_plant_safe_stops_and_the_generator_resynchronises(ros_context
         loop.run(6.0)
         gen, sim = loop.gen, loop.sim
         assert not sim.fallen
-        assert gen.estimator.resyncs == 1 and gen.reinitialisations == 1
+        assert gen.core.estimator.resyncs == 1 and gen.core.reinitialisations == 1
         # never more than the blackbox's distance from the plant, at every com published
         assert loop.worst_com_error(resumed) < LOST_DISTANCE, loop.worst_com_error(resumed)
         # the stop ended (a plan that starts where the plant is) and the walk went on
@@ -165,7 +165,7 @@ def test_without_the_resync_the_generator_plans_off_the_stopped_plant(ros_contex
     try:
         resumed = stall_the_plant(loop)
         loop.run(2.0)
-        assert loop.gen.estimator.resyncs == 0
+        assert loop.gen.core.estimator.resyncs == 0
         assert loop.worst_com_error(resumed) > LOST_DISTANCE
     finally:
         loop.close()
@@ -177,13 +177,13 @@ def test_estimates_missing_while_the_plant_follows_are_accepted_after_the_gap(ro
     try:
         loop.run(3.0)
         loop.link = False                       # the estimator link is down for 2 s
-        before = loop.gen.open_loop_ticks
+        before = loop.gen.core.open_loop_ticks
         loop.run(2.0)
         loop.link = True
-        assert loop.gen.open_loop_ticks - before == 20
+        assert loop.gen.core.open_loop_ticks - before == 20
         since = loop.t
         loop.run(3.0)
-        assert loop.gen.estimator.resyncs == 0 and loop.gen.reinitialisations == 0
+        assert loop.gen.core.estimator.resyncs == 0 and loop.gen.core.reinitialisations == 0
         assert loop.worst_com_error(since) < 0.005 and not loop.sim.fallen
         assert loop.walked(since) > 0.15
     finally:
@@ -196,22 +196,22 @@ def test_one_outlier_after_an_estimate_gap_costs_one_plan_and_no_stand(ros_conte
     try:
         loop.run(3.0)
         loop.link = False                       # the estimator link is down for 2 s
-        before = loop.gen.open_loop_ticks
+        before = loop.gen.core.open_loop_ticks
         loop.run(2.0)
         loop.link = True
-        assert loop.gen.open_loop_ticks - before == 20
+        assert loop.gen.core.open_loop_ticks - before == 20
         plans = loop.gen.caps['com_trajectory'].count
         loop.offset = 0.1
         for _ in range(10):                     # one generator period: one tick takes them
             loop.step()
         loop.offset = 0.0
         gen = loop.gen
-        assert gen.estimator.suspects == 1 and gen.caps['com_trajectory'].count == plans
+        assert gen.core.estimator.suspects == 1 and gen.caps['com_trajectory'].count == plans
         status = gen.caps['/diagnostics'].last.status[0]
         assert ord(status.level) == 1 and 'no plan until the next estimate' in status.message
         since = loop.t
         loop.run(3.0)
-        assert gen.estimator.resyncs == 0 and gen.reinitialisations == 0
+        assert gen.core.estimator.resyncs == 0 and gen.core.reinitialisations == 0
         assert gen.caps['com_trajectory'].count == plans + 30
         assert loop.worst_com_error(since) < 0.005 and not loop.sim.fallen
         assert loop.walked(since) > 0.15 and not loop.sim.plant.stopping

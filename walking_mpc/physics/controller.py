@@ -15,7 +15,7 @@ classes and the same rules as ``run_physics``; no ROS here.
 
 A CoM plan older than ``plan_timeout``, or run out (its executed part, ``plan_horizon``, ends
 first by default: 0.3 s), is stale (the generator died or stalled): it is replaced by the safe
-stop of :func:`walking_mpc.safe_stop.stop_follower`, as in the IK node: the stopping plan from
+stop of :func:`walking_mpc.ik.stale_plan.stop_following`, as in the IK node: the stopping plan from
 the stale plan's state at that time, the swing in progress ends on its target, no new step,
 the CoM comes to rest over the feet (``stopping`` says why, ``safe_stops`` counts); a fresh
 plan ends it. Without it the CoM target would stay at the plan's last knot while the feet
@@ -30,7 +30,8 @@ import numpy as np
 from ..ik.com_plan import CubicComPlan
 from ..ik.swing import SoleScheduler
 from ..params import GaitParams
-from ..safe_stop import stop_follower
+from ..ik.stale_plan import stop_following
+from ..safe_stop import SafeStopParams
 from .estimator import yaw_of
 from .stabilizer import DcmStabilizer, StabilizerParams
 
@@ -142,10 +143,11 @@ class PlanFollower:
             return
         if t - start > self.dt:         # not called since: from now, not from the past
             start = t
-        self.com_plan, steps = stop_follower(self.com_plan.sample(start), self.scheduler.steps,
-                                             start, self.runner.lipm.gravity,
-                                             self.double_support)
-        self.scheduler.set_steps(steps)
+        self.com_plan, keep = stop_following(self.com_plan, self.scheduler.steps, start,
+                                             self.double_support, SafeStopParams.foot,
+                                             self.runner.lipm.gravity)
+        if keep is not None:        # no new step: the swing in progress ends on its target
+            self.scheduler.set_steps(keep)
         self.safe_stops += 1
         self.stopping = (f'plan stale: {t - self._plan_stamp:.3f} s old (plan_timeout '
                          f'{self.plan_timeout} s, or its last knot passed): safe stop')

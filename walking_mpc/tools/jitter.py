@@ -139,13 +139,13 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
             elif what == 'gen':
                 gen._on_tick()
                 ran += 1
-                diverged |= bool(gen.last_result.diverging or gen.last_result.fallen)
+                diverged |= bool(gen.last_result.report.diverging or gen.last_result.report.fallen)
             else:
                 gen._on_cmd_vel(goal)
             res = gen.last_result
-            if push and pushed is None and res is not None and res.window is not None \
+            if push and pushed is None and res is not None and res.plan.window is not None \
                     and t >= START_NS + int(PUSH_AT * 1e9):
-                begin = single_support_start(res.window, gen.tick_time_ns, T)
+                begin = single_support_start(res.plan.window, gen.tick_time_ns, T)
                 if begin is not None and begin > t:
                     msg = WrenchStamped()
                     msg.header.stamp = ns_to_stamp(begin)
@@ -156,17 +156,18 @@ def run_once(ctx, delay_max: float, skip: float, push: bool, seed: int,
             if sim.fallen:
                 break
         res = gen.last_result
-        landed = 1 + max((s.index for s in res.footsteps if s.landed), default=-1)
+        landed = 1 + max((s.index for s in res.plan.footsteps if s.landed), default=-1)
         taken = max(landed - 2, 0)
         out = {'delay_max_ms': 1e3 * delay_max, 'skip': skip, 'push': push, 'seed': seed,
                'steps': taken, 'fallen': sim.fallen, 'diverged': diverged, 'ticks': ran,
                'skipped': skipped,
-               'skipped_samples': gen.skipped_samples, 'open_loop_ticks': gen.open_loop_ticks,
-               'rejected_estimates': gen.estimator.rejected,
-               'reinitialisations': gen.reinitialisations,
+               'skipped_samples': gen.core.skipped_samples,
+               'open_loop_ticks': gen.core.open_loop_ticks,
+               'rejected_estimates': gen.core.estimator.rejected,
+               'reinitialisations': gen.core.reinitialisations,
                'max_lateness_ms': 1e-6 * max(lateness, default=0)}
         out['walked'] = bool(taken >= steps and not sim.fallen and not diverged
-                             and gen.reinitialisations == 0)
+                             and gen.core.reinitialisations == 0)
         return out
     finally:
         gen.destroy_node()

@@ -171,6 +171,55 @@ def trajectory_sizes(data: bytes, max_names: int) -> tuple[int, int | None]:
     return n_names, n_points
 
 
+#: Serialized bytes allowed per plan step (a step with a transform, a velocity and an
+#: acceleration and its name takes about 200), plus a fixed allowance for the header.
+PLAN_BYTES_PER_STEP, PLAN_BYTES_FIXED = 1024, 4096
+
+
+def trajectory_from_cdr(data: bytes, max_steps: int) -> MultiDOFJointTrajectory:
+    """
+    Deserialise a footstep plan once its sizes are checked on its CDR bytes.
+
+    :param max_steps: Most entries of ``joint_names`` and ``points``; at most
+        ``PLAN_BYTES_FIXED + PLAN_BYTES_PER_STEP * max_steps`` bytes.
+    :raises PlanError: With the refusal (rule ``size``), before deserialisation when it can.
+    """
+    from rclpy.serialization import deserialize_message
+    max_bytes = PLAN_BYTES_FIXED + PLAN_BYTES_PER_STEP * max_steps
+    try:
+        n_names, n_points = trajectory_sizes(data, max_steps)
+    except PlanError as exc:
+        raise PlanError(f'plan refused (rule size): {exc}', rule='size') from None
+    too_many = [f'{field} has {n} entries > max_plan_steps {max_steps}'
+                for field, n in (('joint_names', n_names), ('points', n_points))
+                if n is not None and n > max_steps]
+    if len(data) > max_bytes:
+        too_many.append(f'{len(data)} bytes serialized > {max_bytes} '
+                        f'({PLAN_BYTES_PER_STEP} per step of max_plan_steps)')
+    if too_many:
+        raise PlanError('plan refused before deserialisation (rule size): '
+                        + '; '.join(too_many), rule='size')
+    try:
+        msg = deserialize_message(data, MultiDOFJointTrajectory)
+    except Exception as exc:            # noqa: B902 -- rclpy's errors are not typed
+        raise PlanError(f'plan refused (rule size): not a serialized MultiDOFJointTrajectory: '
+                        f'{type(exc).__name__}: {exc}', rule='size') from None
+    return msg
+
+
+def check_trajectory_size(msg: MultiDOFJointTrajectory, max_steps: int) -> None:
+    """
+    Refuse a plan message with more than ``max_steps`` names or points.
+
+    :raises PlanError: With the refusal (rule ``size``).
+    """
+    too_many = [f'{field} has {n} entries > max_plan_steps {max_steps}'
+                for field, n in (('joint_names', len(msg.joint_names)),
+                                 ('points', len(msg.points))) if n > max_steps]
+    if too_many:
+        raise PlanError('plan refused (rule size): ' + '; '.join(too_many), rule='size')
+
+
 def plan_from_msg(msg: MultiDOFJointTrajectory, gait: GaitParams,
                   now_ns: int | None = None, sampling_period: float | None = None
                   ) -> FootstepPlan:
@@ -445,20 +494,28 @@ def footsteps_msg(steps: Sequence[Footstep], stamp_ns: int, start_time: float,
     return _rows_msg(rows, stamp_ns, frame_id)
 
 
-def sole_poses_from_msg(msg) -> tuple:
+def sole_poses_from_poses(poses) -> tuple:
     """
-    Check a ``motion/sole_poses`` message (ros-sports): (left, right) sole poses, torso frame.
+    Check the two sole poses of a ``motion/sole_poses`` message (ros-sports), torso frame.
 
-    :param msg: geometry_msgs/PoseArray, ``poses = [left_sole, right_sole]``.
+    :param poses: (left, right) geometry_msgs/Pose (biped_interfaces/SolePoses ``l_sole``,
+        ``r_sole``; a PoseArray's ``poses``).
     :return: (left, right) ``pinocchio.SE3``.
     :raises StateError: If it does not hold exactly two finite poses with unit quaternions.
     """
-    if len(msg.poses) != 2:
-        raise StateError(f'needs 2 poses [left_sole, right_sole], got {len(msg.poses)}')
+    if len(poses) != 2:
+        raise StateError(f'needs 2 poses [left_sole, right_sole], got {len(poses)}')
     out = []
-    for name, pose in zip(('left_sole', 'right_sole'), msg.poses):
+    for name, pose in zip(('left_sole', 'right_sole'), poses):
         try:
             out.append(pose_from_msg(pose))
         except StateError as exc:
             raise StateError(f'{name}: {exc}') from None
     return out[0], out[1]
+
+
+def sole_poses_from_msg(msg) -> tuple:
+    """:func:`sole_poses_from_poses` of a biped_interfaces/SolePoses or a PoseArray."""
+    if hasattr(msg, 'l_sole'):
+        return sole_poses_from_poses((msg.l_sole, msg.r_sole))
+    return sole_poses_from_poses(msg.poses)
