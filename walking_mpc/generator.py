@@ -41,7 +41,7 @@ from typing import Any
 import numpy as np
 
 from .commands import check_velocity_command, CommandArbiter, describe_clamp, Notices
-from .estimation import (AT_REST, BLEND, Estimator, EstimateGateParams, REINITIALISE, REJECT,
+from .estimation import (AT_REST, Estimator, EstimateGateParams, REINITIALISE, RESYNC,
                          SampleClock)
 from .exceptions import StateError
 from .footsteps import FootstepPlan
@@ -50,8 +50,8 @@ from .lipm import capture_point
 from .mpc import MpcResult, WalkingMpc
 from .params import WalkingConfig
 from .plausibility import check_plan, PlanLimits
-from .verdicts import (CommandStatus, Diagnosis, Event, Level, Source, Tick, TickKind,
-                       Verdict)
+from .verdicts import (CommandStatus, Diagnosis, estimate_verdict, Event, Level, Source, Tick,
+                       TickKind, Verdict)
 
 
 class Generator:
@@ -103,6 +103,7 @@ class Generator:
         self._replaced: MpcResult | None = None     # the plan replaced (its divergence)
         self._initialised = plan is not None    # feet from a plan: keep them
         self._restart = ''          # a restart waiting for its estimate (its reason)
+        self._hold = ''             # why this tick publishes no plan (estimator rule 4)
         self._cmd_vel_ns: int | None = None
         self._last_tick_ns: int | None = None
         self._events: list[Event] = []
@@ -276,7 +277,7 @@ class Generator:
         k, t_k, replace = sample.k, sample.t_ns, sample.replace
         self._check_cmd_vel(now)
         state = self._state_for(k, t_k, now)
-        if self._restart:   # no plan from the old time's prediction: the plants stop safely
+        if self._restart or self._hold:     # no plan from this prediction: plants stop safely
             return Tick(TickKind.RESTARTING)
         if state is None:
             self.open_loop_ticks += 1
@@ -346,6 +347,7 @@ class Generator:
         """(3, 2) state at sample k from the estimates, or None (open loop)."""
         mpc, estimator = self.mpc, self.estimator
         stale = estimator.stale
+        self._hold = ''     # why this tick publishes no plan (the estimator's rule 4)
         if estimator.origin_ns is None:
             self.state = Verdict(Source.NO_ESTIMATE, 'open loop: no estimate yet')
             return None
@@ -359,6 +361,8 @@ class Generator:
         if est is None:
             self.state = Verdict(Source.NO_NEW_ESTIMATE, 'open loop: no new estimate')
             return None
+        if est.velocity_reason:         # the estimator's rule 5: never silent
+            self.notice('estimate.velocity', est.velocity_reason, now)
         if self._restart and np.hypot(*est.state[1]) > AT_REST:
             # the consumers stop safely meanwhile: re-initialise once the robot is at rest
             # (from a moving estimate the plan and the stopping plant drift apart)
@@ -378,18 +382,15 @@ class Generator:
             why = 'the estimate jumped and stayed there'
         if why is not None:
             return self._reinitialise(k, t_k, est, off, why, source)
-        dp, dv = est.innovation
-        if est.verdict == REJECT:
-            self.state = Verdict(Source.REJECTED, f'open loop: estimate rejected (innovation '
-                                 f'{dp:.4f} m, {dv:.3f} m/s)')
-            self._log(Level.WARN, self.state.reason, 'rejected')
+        self.state = estimate_verdict(est)      # verdicts.py: its source and reason
+        if self.state.kind is not Source.ESTIMATE:
+            self._log(Level.WARN, self.state.reason, self.state.kind.value)
+        if self.state.kind is Source.RESYNC:    # rule 4: no plan; RESYNC: stand, re-initialise
+            self._hold = est.reason
+            self.notice('resync', est.reason, now)
+            self._restart = est.reason if est.verdict == RESYNC else ''
+        if self.state.kind in (Source.REJECTED, Source.RESYNC):
             return None
-        if est.verdict == BLEND:
-            self.state = Verdict(Source.BLENDED, f'estimate blended with the prediction '
-                                 f'(innovation {dp:.4f} m, {dv:.3f} m/s beyond the gate)')
-            self._log(Level.WARN, self.state.reason, 'blended')
-        else:
-            self.state = Verdict(Source.ESTIMATE, f'estimate ({est.zmp_source} acceleration)')
         return mpc.advance_state(est.state, est.stamp + off, self.clock.core_time(t_k))
 
     def _reinitialise(self, k: int, t_k: int, est, off: float, why: str,
@@ -461,9 +462,9 @@ class Generator:
                              'subscriber: the walk starts from the robot\'s state, with a plant '
                              'that follows it', {'state': 'waiting for the first estimate'})
         if tick.kind is TickKind.RESTARTING:
-            return Diagnosis(Level.WARN, f'{self._restart}: waiting for an estimate to '
-                             're-initialise', {'state': self.state.reason,
-                                               'time_jumps': self.time_jumps})
+            message = self._hold or f'{self._restart}: waiting for an estimate to re-initialise'
+            return Diagnosis(Level.WARN, message, {'state': self.state.reason,
+                                                   'time_jumps': self.time_jumps})
         plan, rep = self.last_result.plan, self.last_result.report
         level, message = self._level(plan.formulation, rep)
         notices = self.notices.summary(now)
