@@ -10,7 +10,7 @@ the targets move on) and resumes from rest, as ``whole_body_ik`` does. The bound
 computed here from the URDF: the legs' velocity limit times the period (6.40 rad/s x 10 ms),
 what catching up the CoM with the legs alone takes; without the upper-body task (weight 0)
 the wrists take up to their own 24.6 rad/s x 10 ms. The weight is ``whole_body_ik``'s default
-(the core's is 0: see ``walking_mpc.nodes.ik.IK_NODE_DEFAULTS``).
+(the core's is 0: see ``walking_mpc.ik.tracking.IK_NODE_DEFAULTS``).
 """
 import numpy as np
 import pytest

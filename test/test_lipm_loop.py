@@ -159,3 +159,10 @@ def test_push_schedule_starts_no_earlier_than_now_and_sums_the_acting_forces():
     assert len(pushes.pushes) == 1
     pushes.clear()
     np.testing.assert_array_equal(pushes.force(60 * MS), 0.0)
+
+
+def test_mujoco_plant_status_levels():
+    from walking_mpc.physics.push_schedule import plant_status
+    assert plant_status(None, False) == (Level.OK, 'standing')
+    assert plant_status(None, True) == (Level.WARN, 'plan stale: safe stop')
+    assert plant_status(2.5, True) == (Level.ERROR, 'fallen at t = 2.500 s')

@@ -58,8 +58,8 @@ class Loop:
         n = len(self.plans) if n is None else n
         for traj, steps in self.plans[:n]:
             if steps is not None:
-                self.sim._on_footsteps(steps)
-            self.sim._on_com_trajectory(traj)
+                self.sim.on_footsteps(steps)
+            self.sim.on_com_trajectory(traj)
         del self.plans[:n]
 
     def step(self, sim_runs: bool = True) -> None:
@@ -67,7 +67,7 @@ class Loop:
         self.t += STEP_NS
         if sim_runs:
             set_time(self.sim, self.t)
-            self.sim._on_tick()
+            self.sim.on_tick()
             states = self.sim_caps['com_state'].msgs
             zmps = self.sim_caps['zmp_measured'].msgs
             for odom, zmp in zip(states[self.seen['sim']:], zmps[self.seen['sim']:]):
@@ -82,11 +82,11 @@ class Loop:
                 if self.offset:
                     odom = copy.deepcopy(odom)
                     odom.pose.pose.position.y += self.offset
-                self.gen._on_zmp_measured(zmp)
-                self.gen._on_com_state(odom)
+                self.gen.on_zmp_measured(zmp)
+                self.gen.on_com_state(odom)
             self.estimates.clear()
-            self.gen._on_cmd_vel(twist(0.08))
-            self.gen._on_tick()
+            self.gen.on_cmd_vel(twist(0.08))
+            self.gen.on_tick()
             caps = self.gen.caps
             new = {topic: caps[topic].msgs[self.seen['gen'].get(topic, 0):]
                    for topic in ('com_trajectory', 'footsteps/actual', 'com')}
@@ -129,7 +129,7 @@ def stall_the_plant(loop: Loop, seconds: float = 2.0) -> int:
     loop.step(sim_runs=False)           # the first tick after the stall takes one plan ...
     loop.deliver(1)
     set_time(loop.sim, loop.t)
-    loop.sim._on_tick()
+    loop.sim.on_tick()
     loop.deliver()                      # ... the others arrive after it
     return resumed
 

@@ -192,7 +192,7 @@ def test_tick_matches_direct_core_call(node):
     node.on_tick()
     assert len(published) == 1
     from walking_mpc.ik.solver import IkParams
-    from walking_mpc.nodes.ik import IK_NODE_DEFAULTS
+    from walking_mpc.ik.tracking import IK_NODE_DEFAULTS
     robot = load_robot('nao')
     ik = WholeBodyIk(robot, IkParams().replace(**IK_NODE_DEFAULTS))    # the node's defaults
     left = pin.SE3(np.eye(3), np.array([0.0, 0.05, 0.0]))

@@ -22,6 +22,16 @@ from .solver import STATUS_CONVERGED, STATUS_SOLVER_FAILED
 
 MAX_SOLE_POSES_GAP = 1.0   # [s] a longer gap between sole_poses restarts without velocity bounds
 
+#: Where whole_body_ik's ``ik.*`` defaults differ from the core's
+#: (:class:`~walking_mpc.ik.solver.IkParams`, which ``walking-mpc physics`` and MuJoCo's plan
+#: follower use): the upper-body posture task holds
+#: the arms and head, so that the joint targets do not swing them at their velocity limits
+#: (after a 0.3-1 s stall the largest step went 0.16-0.25 rad, the wrists, -> 0.063 rad, a leg
+#: at its limit: test/test_ik_stall.py). The MuJoCo controller keeps 0: with its sensor noise
+#: and model error the arms' motion helps it balance (the first 13 nominal campaign episodes:
+#: 3 walks fewer with the task).
+IK_NODE_DEFAULTS = {'upper_body_posture_weight': 1e-3}
+
 
 def pose_yaw(pose: pin.SE3) -> float:
     """Yaw [rad] of a pose's rotation about z."""

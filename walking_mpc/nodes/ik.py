@@ -67,8 +67,8 @@ from walking_mpc.ik.rate_limit import JointRateLimiter
 from walking_mpc.ik.stale_plan import stop_following
 from walking_mpc.ik.solver import IkParams, STATUS_SOLVER_FAILED, WholeBodyIk
 from walking_mpc.ik.swing import SoleScheduler
-from walking_mpc.ik.tracking import (diagnose, initial_soles, joint_targets, result_values,
-                                     sole_poses_dt, stall_notice, torso_yaw)
+from walking_mpc.ik.tracking import (diagnose, IK_NODE_DEFAULTS, initial_soles, joint_targets,
+                                     result_values, sole_poses_dt, stall_notice, torso_yaw)
 from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.nodes.input_gate import InputGate, WARN_PERIOD
 from walking_mpc.nodes.msgs import com as com_msgs
@@ -128,16 +128,6 @@ class IkNodeParams(ParamGroup):
         if len(self.stop_zmp_bounds) != 4:
             raise ConfigError('stop_zmp_bounds', self.stop_zmp_bounds,
                               'needs (front, left, back, right)')
-
-
-#: Where the node's ``ik.*`` defaults differ from :class:`IkParams`'s (the core's, which
-#: ``walking-mpc physics`` and MuJoCo's plan follower use): the upper-body posture task holds
-#: the arms and head, so that the joint targets do not swing them at their velocity limits
-#: (after a 0.3-1 s stall the largest step went 0.16-0.25 rad, the wrists, -> 0.063 rad, a leg
-#: at its limit: test/test_ik_stall.py). The MuJoCo controller keeps 0: with its sensor noise
-#: and model error the arms' motion helps it balance (the first 13 nominal campaign episodes:
-#: 3 walks fewer with the task).
-IK_NODE_DEFAULTS = {'upper_body_posture_weight': 1e-3}
 
 
 def ik_node_specs() -> list[ros_params.Spec]:

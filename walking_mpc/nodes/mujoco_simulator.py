@@ -80,7 +80,7 @@ from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.nodes.input_gate import InputGate, WARN_PERIOD
 from walking_mpc.nodes.msgs.com import (com_plan_from_msg, fill_com_odometry, fill_point,
                                         jerk_plan_from_msg)
-from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, ERROR, OK, WARN
+from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer
 from walking_mpc.nodes.msgs.footsteps import steps_from_msg
 from walking_mpc.nodes.msgs.sensors import fill_imu, fill_joint_state
 from walking_mpc.nodes.msgs.time import fill_stamp
@@ -88,7 +88,7 @@ from walking_mpc.nodes.nao_lola_plant import NaoLolaPlant
 from walking_mpc.params import ParamGroup, param, WalkingConfig
 from walking_mpc.physics.controller import PlanFollower
 from walking_mpc.physics.model import PlantParams
-from walking_mpc.physics.push_schedule import PushSchedule
+from walking_mpc.physics.push_schedule import plant_status, PushSchedule
 from walking_mpc.physics.runner import PlantRunner
 
 NODE_NAME = 'mujoco_simulator'
@@ -395,20 +395,17 @@ class MujocoSimulator(Node):
 
     def _publish_diagnostics(self, out) -> None:
         t = self._t_ns
-        fall = self.runner.plant.fall_time
-        if out.fallen:
-            level, message = ERROR, f'fallen at t = {fall - self.runner.t0:.3f} s'
-        elif self.follower is not None and self.follower.stopping:
-            level, message = WARN, 'plan stale: safe stop'
-        else:
-            level, message = OK, 'standing'
+        level, message = plant_status(
+            self.runner.plant.fall_time - self.runner.t0 if out.fallen else None,
+            bool(self.follower and self.follower.stopping))
         values = {'time': f'{out.time:.3f}', 'steps': self.steps,
                   'safe_stop': bool(self.follower and self.follower.stopping),
                   'safe_stops': self.follower.safe_stops if self.follower else 0,
                   'steps_after_fall': self.steps_after_fall,
                   'lockstep_timeouts': self.lockstep.timeouts, 'ik_failures': self.ik_failures,
                   **self.inputs.values(), **({} if self.nao is None else self.nao.values())}
-        self.outputs['/diagnostics'].publish(self._diagnostics.fill(t, level, message, values))
+        self.outputs['/diagnostics'].publish(
+            self._diagnostics.fill(t, bytes([level]), message, values))
 
 
 def main(args: list[str] | None = None) -> None:

@@ -1,9 +1,16 @@
 # Copyright 2026 walking_mpc developers
 # SPDX-License-Identifier: BSD-3-Clause
-"""The pushes of the MuJoCo simulator node: forces on the torso over time (pure, no ROS)."""
+"""
+What the MuJoCo simulator node decides, without ROS: its pushes and its plant status.
+
+:class:`PushSchedule`: forces on the torso over time; :func:`plant_status`: the /diagnostics
+level and message as a typed :class:`~walking_mpc.verdicts.Level`.
+"""
 from __future__ import annotations
 
 import numpy as np
+
+from ..verdicts import Level
 
 
 class PushSchedule:
@@ -35,3 +42,17 @@ class PushSchedule:
     def clear(self) -> None:
         """Forget every push (a fall stops the plant)."""
         self.pushes = []
+
+
+def plant_status(fall_time: float | None, stopping: bool) -> tuple[Level, str]:
+    """
+    Level and message of the plant: ERROR once fallen, WARN during a safe stop, else OK.
+
+    :param fall_time: Time [s] of the fall since the walk's start, None while standing.
+    :param stopping: The plan follower runs the safe stop of a stale plan.
+    """
+    if fall_time is not None:
+        return Level.ERROR, f'fallen at t = {fall_time:.3f} s'
+    if stopping:
+        return Level.WARN, 'plan stale: safe stop'
+    return Level.OK, 'standing'
