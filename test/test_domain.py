@@ -38,8 +38,8 @@ def test_tools_use_it(monkeypatch):
     """demo, blackbox and jitter start their nodes on ros_domain_id() (no random 1..230)."""
     import inspect
 
-    from walking_mpc.tools import bench, blackbox, demo, jitter, soak
-    for module in (bench, blackbox, demo, jitter, soak):
+    from walking_mpc.tools import bench_loops, blackbox, blackbox_process, demo, jitter, soak
+    for module in (bench_loops, blackbox, blackbox_process, demo, jitter, soak):
         source = inspect.getsource(module)
         assert 'ros_domain_id(' in source, module.__name__
         assert 'randint(1, 230)' not in source, module.__name__
