@@ -54,6 +54,7 @@ def test_push_schedule_delay_pending_limit_and_reason():
 def test_a_stall_defers_the_tick_until_a_newer_plan_or_stall_wait():
     sim = loop(stall_warning=0.25)
     assert sim.tick(T0, wall=0.0, sim_time=False)
+    sim.on_plan(T0, still_plan(T0))             # a plan from before the stall does not count
     assert not sim.tick(T0 + 400 * MS, wall=0.4, sim_time=False)      # 0.4 s > 0.25 s
     assert sim.stalls == 1 and sim.last_stall == pytest.approx(0.4)
     assert sim.notice.startswith('stalled 0.400 s')
