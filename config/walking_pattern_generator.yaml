@@ -6,6 +6,7 @@ walking_pattern_generator:
     plan_file: ''       # footstep plan walked from start-up, e.g. 'plans/forward.yaml'; '' = stand
     cmd_vel_timeout: 0.5  # [s] a velocity goal older than this stops the walk; 0 = never
     wait_for_estimate: true  # start at the first com_state (diagnostics only before)
+    autostart: true  # configure and activate at start-up (false: a managed node driven by transitions)
     lead_lateness: 0.5    # a tick later than this fraction of T plans the next sample
     max_plan_steps: 500   # footstep plans with more steps are refused (before deserialisation)
     input_depth: 50       # com_state / zmp_measured kept between two ticks (read-only)

@@ -34,6 +34,9 @@ class GeneratorParams(ParamGroup):
     wait_for_estimate: bool = param(True, 'Start ticking (and walking) once a com_state has '
                                     'arrived and com_trajectory has a subscriber; before, only '
                                     '/diagnostics (WARN); false: open loop from start-up')
+    autostart: bool = param(True, 'Configure and activate the managed (lifecycle) node at '
+                            'start-up; false: wait for the configure and activate transitions',
+                            read_only=True)
     lead_lateness: float = param(0.5, 'A tick later than this fraction of T after its sample '
                                  'plans for the next sample (published before that sample '
                                  'starts); 1 = never', '', 0.0, 1.0)

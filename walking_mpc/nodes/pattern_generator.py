@@ -104,6 +104,17 @@ published, logged and reported (diagnostics level ERROR). A ``footsteps`` messag
 zero is taken as stamped at its reception. When ROS time jumps back (a simulation or a bag
 restarted) the last accepted stamps and the pending estimates are forgotten.
 
+Managed node (:mod:`walking_mpc.nodes.managed`, the ROS 2 lifecycle: ``ros2 lifecycle set
+/walking_pattern_generator configure`` ...): configure reads and validates the parameters and
+builds the core, its inputs and the tick timer (an invalid value or plan file refuses the
+transition with the reason, logged); activate enables the outputs (lifecycle publishers) and
+starts ticking; deactivate stops ticking and every output, so each consumer of
+``com_trajectory`` (``nao_controller``, ``whole_body_ik``, ``lipm_simulator``) brings the robot
+to a stand with its safe stop after its ``plan_timeout``, and the core restarts: activated
+again it re-initialises standing at the first estimate at rest (a new plan or ``cmd_vel``
+walks); cleanup drops the core. ``autostart`` (default true) configures and activates at
+start-up, raising a configure error: the plain node of ``ros2 run``.
+
 Parameters: every field of :class:`~walking_mpc.params.WalkingConfig` as ``group.field``
 (:mod:`walking_mpc.nodes.ros_params`; QP sizes and the model are read-only), plus the node's
 own ``state_timeout`` and ``plan_file``. Changes are validated like the YAML and applied with
@@ -126,9 +137,9 @@ from geometry_msgs.msg import PointStamped, Twist
 from nav_msgs.msg import Odometry, Path
 import numpy as np
 from rcl_interfaces.msg import SetParametersResult
-from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.timer import Timer
 from trajectory_msgs.msg import MultiDOFJointTrajectory
 from visualization_msgs.msg import MarkerArray
 
@@ -142,6 +153,7 @@ from walking_mpc.lipm import check_state
 from walking_mpc.mpc import MpcResult, WalkingMpc
 from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.nodes.input_gate import InputGate
+from walking_mpc.nodes.managed import ManagedNode
 from walking_mpc.nodes.msgs import com as com_msgs
 from walking_mpc.nodes.msgs import footsteps as footstep_msgs
 from walking_mpc.nodes.msgs import markers as marker_msgs
@@ -183,23 +195,45 @@ def _input_qos(depth: int) -> QoSProfile:
                       reliability=ReliabilityPolicy.RELIABLE)
 
 
-class PatternGenerator(Node):
+class PatternGenerator(ManagedNode):
     """Walking pattern generator: estimates, velocity goals and plans in; plans out."""
 
     def __init__(self, **kwargs: Any):
         """
-        Declare the parameters, build the core, create the interfaces and the tick timer.
+        Declare the parameters and the lifecycle outputs; configure and activate (autostart).
 
         :param kwargs: Forwarded to ``rclpy.node.Node`` (``context``, ``parameter_overrides``).
         :raises ConfigError: If the parameters break a validation rule or the plan file is
-            not found.
-        :raises PlanError: If the plan file is malformed or breaks a plan rule.
+            not found (``autostart``: the configure transition failed).
+        :raises PlanError: If the plan file is malformed or breaks a plan rule (``autostart``).
         :raises rclpy.exceptions.InvalidParameterValueException: For an out-of-range override.
         """
         super().__init__(NODE_NAME, **kwargs)
-        specs = generator_specs()
-        ros_params.declare_specs(self, specs)
-        values = ros_params.read_values(self, specs)
+        ros_params.declare_specs(self, generator_specs())
+        self.core: Generator | None = None      # built by the configure transition
+        # com_trajectory keeps 3 s of plans: a consumer that stalled gets every plan in order;
+        # lifecycle publishers: they publish only while the node is active
+        self.outputs = {topic: self.create_lifecycle_publisher(
+            kind, topic, 30 if topic == 'com_trajectory' else 10)
+            for topic, kind in OUTPUTS.items()}
+        if self.get_parameter('autostart').value:   # configure and activate now
+            self.autostart()
+
+    # ------------------------------------------------------------------ lifecycle
+    def deactivated(self, reason: str) -> None:
+        """Reactivated, the generator restarts from the robot at rest, not the old plan."""
+        self.core.restart(reason)
+
+    def unconfigure(self) -> None:
+        """Drop the core, the inputs and the parameter callback."""
+        for sub, _, _ in self._polled:
+            self.destroy_subscription(sub)
+        self.remove_on_set_parameters_callback(self._on_set_parameters)
+        self.core = None
+
+    def configure(self) -> Timer:
+        """Read and validate the parameters; build the core, the inputs, the tick timer."""
+        values = ros_params.read_values(self, generator_specs())
         own, gate, limits, flat = split_values(values)
         params = GeneratorParams.from_dict(own)
         config = WalkingConfig.from_flat(flat)
@@ -224,8 +258,7 @@ class PatternGenerator(Node):
         # Inputs are taken at the tick (nodes/polled.py), serialized: the executor never runs
         # a callback per message, the CDR bytes are read without rclpy building the message
         # (an Odometry's covariances, a plan's every element), and a size is known first.
-        group = PolledGroup()
-        depth = params.input_depth
+        group, depth = PolledGroup(), params.input_depth
         self._polled = [
             (self.create_subscription(kind, topic, handler, _input_qos(n), raw=True,
                                       callback_group=group), handler, n)
@@ -234,14 +267,9 @@ class PatternGenerator(Node):
                 (PointStamped, 'zmp_measured', self._on_zmp_measured, depth),
                 (Twist, 'cmd_vel', self._on_cmd_vel, CMD_VEL_DEPTH),
                 (MultiDOFJointTrajectory, 'footsteps', self._on_footsteps, 5))]
-        # com_trajectory keeps 3 s of plans: a consumer that stalled gets every plan in order
-        self.outputs = {topic: self.create_publisher(
-            kind, topic, 30 if topic == 'com_trajectory' else 10)
-            for topic, kind in OUTPUTS.items()}
         # outputs allocated once and updated in place every tick (rclpy serialises a message
         # at publish(), so reusing the object never changes a message already sent)
-        self._zmp_msg = PointStamped()
-        self._com_msg = Odometry()
+        self._zmp_msg, self._com_msg = PointStamped(), Odometry()
         n = config.mpc.horizon_steps                        # read-only: sizes are fixed
         self._preview_buf = com_msgs.PathBuffer(n)
         self._trajectory_buf = com_msgs.ComTrajectoryBuffer(n + 1)
@@ -251,7 +279,8 @@ class PatternGenerator(Node):
         # the two hand-written CDR writers, used once checked against rclpy (serialized.py)
         self._markers_writer = CheckedWriter(MarkerArray)
         self._diagnostics_writer = CheckedWriter(DiagnosticArray)
-        self._timer = self.create_timer(config.mpc.sampling_period, self._on_timer)
+        return self.create_timer(config.mpc.sampling_period, self._on_timer,
+                                 autostart=False)    # ticks while active
 
     def _initial_plan(self, params: GeneratorParams, config: WalkingConfig):
         path = params.plan_file
@@ -423,8 +452,8 @@ class PatternGenerator(Node):
         :param nominal_ns: The timer's nominal time of this call (the epoch is the first
             one's); None for a direct call, whose first time is then the epoch.
         """
-        if self._now() == 0:
-            return  # simulated time not received yet
+        if self._now() == 0 or not self.active:
+            return  # simulated time not received yet, or not active
         self._take_inputs()
         now = self._now()
         tick = self.core.tick(now, nominal_ns,
