@@ -5,6 +5,8 @@ The robot graph on nao_lola: the LoLA joint map, ``nao_estimator``, ``nao_contro
 ``mujoco_simulator`` as a drop-in NAO walking with the generator (in-process, simulated time,
 lockstep).
 """
+import math
+
 import numpy as np
 import pytest
 from rclpy.parameter import Parameter
@@ -224,7 +226,10 @@ def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
     """
     import rclpy
     from geometry_msgs.msg import Twist
+    from helpers.ros import stamp_ns
+    from nav_msgs.msg import Odometry
     from rclpy.executors import SingleThreadedExecutor
+    from walking_mpc.odometry import footprint
     from walking_mpc.nodes.mujoco_simulator import MujocoSimulator
     from walking_mpc.nodes.nao_controller import NaoController
     from walking_mpc.nodes.nao_estimator import NaoEstimator
@@ -245,6 +250,8 @@ def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
         for n in nodes:
             ex.add_node(n)
         cmd = driver.create_publisher(Twist, 'cmd_vel', 10)
+        odom = []
+        driver.create_subscription(Odometry, 'odom', odom.append, 10)
         goal = Twist()
         goal.linear.x = 0.08
         next_goal = 0.0
@@ -275,6 +282,18 @@ def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
         # the kinematic odometry drifts (measured 72 mm after 6 s with the turn, mostly y)
         assert np.linalg.norm(est.core.state[0] - c1) < 0.1
         assert ctl.ik_failures == 0 and ctl.safe_stops == 0
+        # the walking odometry odom -> base_footprint against MuJoCo's torso (ground truth):
+        # its stamp is a sample's (the last ones); its drift measured 72-79 mm and 0.17-0.23
+        # rad (odometry 0.57 rad of the true 0.75-0.81 rad turn) after these 6 s
+        last = odom[-1]
+        assert (last.header.frame_id, last.child_frame_id) == ('odom', 'base_footprint')
+        assert 0 <= est.get_clock().now().nanoseconds - stamp_ns(last) <= 2 * 10 ** 7
+        truth = footprint(sim.runner.plant.configuration())
+        o = last.pose.pose
+        got = [o.position.x, o.position.y, 2 * math.atan2(o.orientation.z, o.orientation.w)]
+        assert truth[2] > 0.3 and truth[0] > 0.2, truth      # it walked and turned
+        assert np.hypot(*(np.array(got[:2]) - truth[:2])) < 0.12, (got, truth)
+        assert abs(math.remainder(got[2] - truth[2], math.tau)) < 0.35, (got, truth)
     finally:
         ex.shutdown(timeout_sec=1.0)
         for n in nodes:

@@ -16,7 +16,10 @@ trajectory_msgs/MultiDOFJointTrajectory from ``walking_pattern_generator``): its
 the filter's prediction, its acceleration the attitude filter's known torso acceleration
 (without a plan both are zero).
 
-Outputs, stamped with the sample's time: ``com_state`` (nav_msgs/Odometry: CoM position at
+Outputs, stamped with the sample's time: ``odom`` (nav_msgs/Odometry, ``odom_frame`` ->
+``base_frame``: the walking odometry of the stance feet, :mod:`walking_mpc.odometry`) and its
+transform on ``/tf`` (when tf2_msgs is installed; ``publish_odometry`` turns both off),
+``com_state`` (nav_msgs/Odometry: CoM position at
 ``lipm.com_height``, velocity), ``zmp_measured`` (geometry_msgs/PointStamped, the FSR ZMP; not
 published while no foot is loaded) and ``/diagnostics`` at 10 Hz (samples, drops with their
 reasons, stance foot, contacts, external force, calibration).
@@ -47,10 +50,13 @@ from walking_mpc.ik.swing import xyzyaw_to_pose
 from walking_mpc.nodes import ros_params, spin_node
 from walking_mpc.nodes.input_gate import InputGate
 from walking_mpc.nodes.msgs import nao as nao_msgs
+from walking_mpc.nodes.msgs import odometry as odometry_msgs
 from walking_mpc.nodes.msgs.com import (com_plan_from_msg, fill_com_odometry, fill_point,
                                         jerk_plan_from_msg)
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, OK, WARN
 from walking_mpc.nodes.nao_sensors import JOINTS, LOLA_SIGMA_COP, LolaSampler, READINGS
+from walking_mpc.nodes.msgs.odometry import tf_message_type
+from walking_mpc.odometry import FootprintOdometry
 from walking_mpc.params import ParamGroup, param, WalkingConfig
 from walking_mpc.physics.estimator import EstimatorParams
 from walking_mpc.physics.state_estimator import StateEstimator
@@ -81,12 +87,20 @@ class NaoEstimatorParams(ParamGroup):
                                 read_only=True)
     frame_id: str = param('world', 'World frame of com_trajectory and the outputs',
                           read_only=True)
+    publish_odometry: bool = param(True, 'Publish the walking odometry (odom, nav_msgs/'
+                                   'Odometry) and its /tf transform (when tf2_msgs is '
+                                   'installed)', read_only=True)
+    odom_frame: str = param('odom', 'Odometry frame: the world frame of the estimate under '
+                            'this name (REP 105)', read_only=True)
+    base_frame: str = param('base_footprint', 'Child frame of the odometry: the base on the '
+                            'ground, yaw only (REP 120)', read_only=True)
 
     def _validate_cross(self) -> None:
         if len(self.initial_com) != 2:
             raise ConfigError('initial_com', self.initial_com, 'needs exactly (x, y)')
-        if not self.frame_id:
-            raise ConfigError('frame_id', self.frame_id, 'must not be empty')
+        for name in ('frame_id', 'odom_frame', 'base_frame'):
+            if not getattr(self, name):
+                raise ConfigError(name, getattr(self, name), 'must not be empty')
 
 
 def specs() -> list[ros_params.Spec]:
@@ -158,6 +172,13 @@ class NaoEstimator(Node):
             'zmp_measured': self.create_publisher(PointStamped, 'zmp_measured', 10),
             '/diagnostics': self.create_publisher(DiagnosticArray, '/diagnostics', 10),
         }
+        self.odometry = FootprintOdometry()
+        self._tf_type = tf_message_type() if p.publish_odometry else None
+        if p.publish_odometry:
+            self.outputs['odom'] = self.create_publisher(Odometry, 'odom', 10)
+        if self._tf_type is not None:
+            self.outputs['/tf'] = self.create_publisher(self._tf_type, '/tf', 100)
+        self._walk_odom = Odometry()
         self.create_subscription(MultiDOFJointTrajectory, 'com_trajectory',
                                  self._on_com_trajectory, 1)
         self._odom, self._zmp = Odometry(), PointStamped()
@@ -207,11 +228,19 @@ class NaoEstimator(Node):
             jerk = self._jerk_plan.jerk_at(t_ns - 0.5 * self.params.sample_period * 1e9)
             acc = self._com_plan.sample(t_ns * 1e-9).acceleration[:2]
         est = self.core.update(sample, jerk, acc)
-        frame = self.params.frame_id
+        p = self.params
+        frame = p.frame_id
         self.outputs['com_state'].publish(fill_com_odometry(
             self._odom, t_ns, frame, self.core.state, self.lipm.com_height))
         if est.zmp is not None:
             self.outputs['zmp_measured'].publish(fill_point(self._zmp, t_ns, frame, est.zmp))
+        if 'odom' in self.outputs:      # the stance feet's kinematic odometry
+            odom = odometry_msgs.fill_odometry(self._walk_odom, t_ns, p.odom_frame,
+                                               p.base_frame, *self.odometry.update(est.q, t_ns))
+            self.outputs['odom'].publish(odom)
+            if self._tf_type is not None:
+                self.outputs['/tf'].publish(self._tf_type(
+                    transforms=[odometry_msgs.transform(odom)]))
         self._publish_diagnostics(t_ns, OK if est.zmp is not None else WARN,
                                   'estimating' if est.zmp is not None else 'no foot loaded')
 
@@ -222,6 +251,9 @@ class NaoEstimator(Node):
         self._last_diagnostics = t
         est = self.core.last
         values = {'samples': self.sampler.samples, 'irregular_samples': self.irregular,
+                  'odometry.tf': ('off' if not self.params.publish_odometry else 'published'
+                                  if self._tf_type is not None else
+                                  'not published: tf2_msgs is not installed'),
                   'calibrating': self._calibration is not None, **self.inputs.values()}
         if est is not None:
             force = self.core.force
