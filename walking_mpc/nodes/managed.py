@@ -59,7 +59,7 @@ class ManagedNode(LifecycleNode):
         raise NotImplementedError
 
     def deactivated(self, reason: str) -> None:
-        """Called once the node stopped ticking (deactivate or shutdown)."""
+        """Run once the node stopped ticking (deactivate or shutdown)."""
 
     def unconfigure(self) -> None:
         """Drop what :meth:`configure` built (its timer is already destroyed)."""

@@ -46,7 +46,7 @@ def fill_odometry(msg: Odometry, t_ns: int, parent: str, child: str, pose: np.nd
 
 
 def transform(odometry: Odometry) -> TransformStamped:
-    """The /tf transform of an Odometry's pose (same stamp and frames)."""
+    """Return the /tf transform of an Odometry's pose (same stamp and frames)."""
     tf = TransformStamped()
     tf.header = odometry.header
     tf.child_frame_id = odometry.child_frame_id
