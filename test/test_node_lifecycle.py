@@ -46,6 +46,7 @@ class Lifecycle:
 @pytest.mark.slow
 def test_transitions_start_and_stop_the_outputs_and_deactivate_brings_a_stand(
         ros_context, executor):
+    from diagnostic_msgs.msg import DiagnosticArray
     from geometry_msgs.msg import Twist
     from helpers.ros import twist
     from nav_msgs.msg import Odometry
@@ -65,6 +66,8 @@ def test_transitions_start_and_stop_the_outputs_and_deactivate_brings_a_stand(
     plans, states = [], []
     probe.create_subscription(MultiDOFJointTrajectory, 'com_trajectory', plans.append, 50)
     probe.create_subscription(Odometry, 'com_state', states.append, 50)
+    diags = []
+    probe.create_subscription(DiagnosticArray, '/diagnostics', diags.append, 50)
     for n in (gen, sim, probe):
         executor.add_node(n)
     life = Lifecycle(probe, executor)
@@ -86,9 +89,14 @@ def test_transitions_start_and_stop_the_outputs_and_deactivate_brings_a_stand(
         assert walked[0, 0] - x0[0, 0] > 0.05 and np.hypot(*walked[1]) > 0.02
 
         assert life.change('deactivate') and life.state() == 'inactive'
-        n_plans, tick = len(plans), gen.mpc.tick
+        assert spin_until(executor, lambda: any(   # the last word: why nothing follows
+            st.message == 'deactivated: no output until activated' and ord(st.level) == 1
+            for d in diags for st in d.status), 5.0)
+        n_plans, tick, n_diags = len(plans), gen.mpc.tick, len(diags)
         clock.advance(3.0)
         assert len(plans) == n_plans and gen.mpc.tick == tick     # no output, no tick
+        assert not [d for d in diags[n_diags:] if d.status[0].name.startswith(
+            'walking_pattern_generator')]
         # the plant's own safe stop (plan_timeout 0.5 s) stood it up: at rest, standing
         assert not sim.fallen and np.hypot(*sim.state[1]) < 0.01, sim.state
         rest = sim.state.copy()

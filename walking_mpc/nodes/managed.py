@@ -43,12 +43,14 @@ class ManagedNode(LifecycleNode):
         """The label of the current state (``unconfigured``, ``inactive``, ``active`` ...)."""
         return self._state_machine.current_state[1]
 
-    def autostart(self) -> None:
+    def autostart(self, parameter: str = 'autostart') -> None:
         """
-        Configure and activate now.
+        Configure and activate now if the (declared) bool ``parameter`` is true.
 
         :raises Exception: The error that made the configure transition fail.
         """
+        if not self.get_parameter(parameter).value:
+            return
         if self.trigger_configure() != SUCCESS:
             raise self.failure
         self.trigger_activate()
@@ -59,7 +61,7 @@ class ManagedNode(LifecycleNode):
         raise NotImplementedError
 
     def deactivated(self, reason: str) -> None:
-        """Run once the node stopped ticking (deactivate or shutdown)."""
+        """Run once the node stopped ticking (deactivate or shutdown), its publishers enabled."""
 
     def unconfigure(self) -> None:
         """Drop what :meth:`configure` built (its timer is already destroyed)."""

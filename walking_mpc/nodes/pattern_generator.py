@@ -157,7 +157,7 @@ from walking_mpc.nodes.managed import ManagedNode
 from walking_mpc.nodes.msgs import com as com_msgs
 from walking_mpc.nodes.msgs import footsteps as footstep_msgs
 from walking_mpc.nodes.msgs import markers as marker_msgs
-from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer
+from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, WARN
 from walking_mpc.nodes.msgs.serialized import CheckedWriter
 from walking_mpc.nodes.msgs.time import ns_to_stamp, stamp_to_ns
 from walking_mpc.nodes.polled import PolledGroup, take_raw
@@ -216,13 +216,18 @@ class PatternGenerator(ManagedNode):
         self.outputs = {topic: self.create_lifecycle_publisher(
             kind, topic, 30 if topic == 'com_trajectory' else 10)
             for topic, kind in OUTPUTS.items()}
-        if self.get_parameter('autostart').value:   # configure and activate now
-            self.autostart()
+        self.autostart()        # configure and activate now, unless autostart is false
 
     # ------------------------------------------------------------------ lifecycle
     def deactivated(self, reason: str) -> None:
-        """Reactivated, the generator restarts from the robot at rest, not the old plan."""
+        """
+        Say so on /diagnostics (WARN, the last message) and restart the core.
+
+        Reactivated, the generator re-initialises at the robot at rest, not on the old plan.
+        """
         self.core.restart(reason)
+        self.outputs['/diagnostics'].publish(self._diagnostics.fill(
+            self._now(), WARN, f'{reason}: no output until activated', self.inputs.values()))
 
     def unconfigure(self) -> None:
         """Drop the core, the inputs and the parameter callback."""
@@ -235,8 +240,7 @@ class PatternGenerator(ManagedNode):
         """Read and validate the parameters; build the core, the inputs, the tick timer."""
         values = ros_params.read_values(self, generator_specs())
         own, gate, limits, flat = split_values(values)
-        params = GeneratorParams.from_dict(own)
-        config = WalkingConfig.from_flat(flat)
+        params, config = GeneratorParams.from_dict(own), WalkingConfig.from_flat(flat)
         #: The generator (:mod:`walking_mpc.generator`): all the policy; the node wires it.
         self.core = Generator(config, params, EstimateGateParams.from_dict(gate),
                               PlanLimits.from_dict(limits), self._initial_plan(params, config),
