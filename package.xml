@@ -28,6 +28,8 @@
   <exec_depend>nao_lola_sensor_msgs</exec_depend>
   <exec_depend>nao_lola_command_msgs</exec_depend>
   <exec_depend>biped_interfaces</exec_depend>
+  <!-- /tf of nao_estimator's walking odometry (optional: without it only the odom topic) -->
+  <exec_depend>tf2_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
