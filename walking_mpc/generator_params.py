@@ -69,8 +69,9 @@ SAFETY_PARAMETERS = ('state_timeout', 'cmd_vel_timeout', 'cmd_vel_max_linear',
                      'estimator.innovation_position', 'estimator.innovation_velocity',
                      'estimator.innovation_acceleration', 'estimator.innovation_blend',
                      'estimator.innovation_reject_ratio', 'estimator.innovation_timeout',
-                     'estimator.reinit_distance', 'mpc.fall_timeout', 'mpc.stop_after_failures',
-                     'mpc.divergence_margin')
+                     'estimator.reinit_distance', 'estimator.resync_gap',
+                     'estimator.consistency_window', 'estimator.consistency_tolerance',
+                     'mpc.fall_timeout', 'mpc.stop_after_failures', 'mpc.divergence_margin')
 _GROUPS = ((GeneratorParams, ''), (EstimateGateParams, ESTIMATOR_PREFIX),
            (PlanLimits, PLAUSIBILITY_PREFIX))
 

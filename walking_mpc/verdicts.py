@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 import enum
 from typing import Any
 
+from .estimation import BLEND, REJECT, RESYNC, SUSPECT
 from .result import MpcResult
 
 
@@ -33,11 +34,32 @@ class Source(enum.Enum):
     ESTIMATE = 'estimate'               # accepted
     BLENDED = 'blended'                 # estimate blended with the prediction (WARN)
     REJECTED = 'rejected'               # open loop (WARN)
+    RESYNC = 'resync'                   # after an estimate gap the plant did not follow: no plan
     WAITING_AT_REST = 'waiting at rest'     # a restart waits for an estimate at rest
     REINITIALISED = 're-initialised'    # from the first estimate or a believed jump
     RESTARTED = 'restarted'             # re-initialised after a restart (WARN, once)
     REINIT_REFUSED = 'refused'          # re-initialisation refused: open loop
     LOST = 'lost'                       # neither estimate nor prediction: stand-still (ERROR)
+
+
+def estimate_verdict(est) -> Verdict:
+    """
+    Return the state source of a gated estimate and its reason (the estimator's verdicts).
+
+    :param est: A :class:`walking_mpc.estimation.Estimate` (not re-initialising).
+    :return: REJECTED (open loop), BLENDED, RESYNC (rule 4: no plan; ``est.reason``) or
+        ESTIMATE.
+    """
+    dp, dv = est.innovation
+    if est.verdict == REJECT:
+        return Verdict(Source.REJECTED, f'open loop: estimate rejected (innovation {dp:.4f} m, '
+                       f'{dv:.3f} m/s)')
+    if est.verdict == BLEND:
+        return Verdict(Source.BLENDED, f'estimate blended with the prediction (innovation '
+                       f'{dp:.4f} m, {dv:.3f} m/s beyond the gate)')
+    if est.verdict in (SUSPECT, RESYNC):
+        return Verdict(Source.RESYNC, est.reason)
+    return Verdict(Source.ESTIMATE, f'estimate ({est.zmp_source} acceleration)')
 
 
 class CommandStatus(enum.Enum):
