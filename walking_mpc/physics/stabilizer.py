@@ -54,6 +54,21 @@ class StabilizerParams(ParamGroup):
     force_gate: float = param(0.0, 'The admittance gain is scaled by max(0, 1 - |d| / gate) '
                               'with d the estimated external force per unit mass (0: off)',
                               'm/s^2', 0.0, 100.0)
+    cop_gain: float = param(0.0, 'Foot damping (CoP) control: rotation rate of a single-'
+                            'support foot\'s sole target per metre of error between its '
+                            'measured CoP and the desired ZMP in its sole (0 disables)',
+                            'rad/(s m)', 0.0, 1000.0)
+    cop_target: str = param('zmp', 'Foot damping: the desired CoP is the desired ZMP in the '
+                            'sole of a single-support foot (zmp), or the measured CoP of '
+                            'every loaded foot clipped to the cells\' box shrunk by '
+                            'cop_margin (edge: the foot is only turned off an edge)', '',
+                            choices=('zmp', 'edge'))
+    cop_margin: float = param(0.008, 'Foot damping, cop_target edge: margin inside the cells\' '
+                              'box', 'm', 0.0, 0.025)
+    cop_leak_time_constant: float = param(0.5, 'Time constant returning the foot rotation '
+                                          'to zero', 's', 0.01, 100.0, positive=True)
+    cop_max_angle: float = param(0.1, 'Largest foot roll or pitch of the CoP control', 'rad',
+                                 0.0, 0.5)
     sag_time_constant: float = param(0.3, 'Time constant of the servo-sag estimate b_hat (0 '
                                      'disables the compensation)', 's', 0.0, 100.0)
 
@@ -138,3 +153,73 @@ class DcmStabilizer:
         if tau > 0.0:
             self.sag += min(dt / tau, 1.0) * ((com_commanded[:2] - com_measured[:2]) - self.sag)
         return self.sag.copy()
+
+
+#: the cells' hull in the sole frame, as a box [m]: x from the heel cells to the toe cells,
+#: y between the inner and outer cells (physics.sensors.FSR_POSITIONS, both feet)
+SOLE_BOX = ((-0.03, 0.07), (-0.0299, 0.0299))
+
+
+class FootDamping:
+    """
+    CoP control of a foot in single support (foot damping control, Kajita et al., IROS 2010).
+
+    A position-controlled ankle cannot command a torque; the sole target is rotated instead,
+    by a roll phi and a pitch theta per foot that integrate the error between the foot's
+    measured CoP p (sole frame, from its cells) and the desired CoP p_d (the stabilizer's
+    desired ZMP in the sole frame, clipped to the cells' box :data:`SOLE_BOX`):
+
+        phi'   =  K (p_y - p_d,y) - phi / tau,      theta' = -K (p_x - p_d,x) - theta / tau,
+
+    |phi|, |theta| <= ``cop_max_angle``. A CoP too far to +y (a foot on an edge along its
+    outer side) rolls the sole so that its -y side goes down and takes the load; a CoP too far
+    forward lifts the toe. Feet not in single support only leak; a foot not loaded restarts
+    from zero.
+    """
+
+    def __init__(self, params: StabilizerParams):
+        self.params = params
+        self.angles = {'left': np.zeros(2), 'right': np.zeros(2)}     # (roll, pitch)
+
+    def update(self, dt: float, zmp_desired: np.ndarray | None, soles: dict, cops: dict,
+               loaded: dict) -> dict:
+        """
+        One period; return side -> (roll, pitch) [rad] to apply to the sole target.
+
+        :param soles: side -> estimated sole pose (pin.SE3, world).
+        :param cops: side -> measured CoP (2,) in the sole frame.
+        :param loaded: side -> bool, the foot carries load.
+        """
+        p = self.params
+        single = [s for s in ('left', 'right') if loaded[s]]
+        for side in ('left', 'right'):
+            a = self.angles[side]
+            if not loaded[side]:
+                a[:] = 0.0
+                continue
+            rate = -a / p.cop_leak_time_constant
+            if p.cop_target == 'edge':
+                c, m = np.asarray(cops[side], dtype=float), p.cop_margin
+                d = np.array([min(max(c[0], SOLE_BOX[0][0] + m), SOLE_BOX[0][1] - m),
+                              min(max(c[1], SOLE_BOX[1][0] + m), SOLE_BOX[1][1] - m)])
+                e = c - d
+                rate = rate + p.cop_gain * np.array([e[1], -e[0]])
+            elif len(single) == 1 and zmp_desired is not None and p.cop_gain > 0.0:
+                R, t = soles[side].rotation, soles[side].translation
+                d = R[:2, :2].T @ (np.asarray(zmp_desired, dtype=float) - t[:2])
+                d = np.array([min(max(d[0], SOLE_BOX[0][0]), SOLE_BOX[0][1]),
+                              min(max(d[1], SOLE_BOX[1][0]), SOLE_BOX[1][1])])
+                e = np.asarray(cops[side], dtype=float) - d
+                rate = rate + p.cop_gain * np.array([e[1], -e[0]])
+            a += dt * rate
+            np.clip(a, -p.cop_max_angle, p.cop_max_angle, out=a)
+        return {s: self.angles[s].copy() for s in ('left', 'right')}
+
+
+def rotate_sole(pose, roll: float, pitch: float):
+    """The sole pose rotated about its own x (roll) then y (pitch) axes, same origin."""
+    import pinocchio as pin
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    return pin.SE3(pose.rotation @ Ry @ Rx, pose.translation.copy())

@@ -51,7 +51,7 @@ from .model import PlantParams
 from .model_error import ModelError
 from .plant import MujocoPlant
 from .sensors import SensorModel, SensorParams
-from .stabilizer import DcmStabilizer, StabilizerParams
+from .stabilizer import DcmStabilizer, FootDamping, rotate_sole, StabilizerParams
 
 FEEDBACKS = ('estimate', 'open_loop', 'raw')
 OUTCOMES = ('walked', 'fell', 'controller_loss')
@@ -287,6 +287,8 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
         if est_params.delay_compensation else 0
     executed = deque(maxlen=lag + 1)        # (plan sample, jerk, IK CoM) per period
     stab = DcmStabilizer(stab_params, c_z, g)
+    damping = FootDamping(stab_params) if stab_params.cop_gain > 0.0 else None
+    tilts = None
     terrain = TerrainAdapter(params)
     for k in range(n):
         t = k * dt
@@ -346,6 +348,10 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
                               filt.state, None if estimate.zmp is None else
                               estimate.zmp - filt.force / filt.omega2, filt.force)
             com_cmd[:2] += out.offset + stab.sag
+        if damping is not None and tilts is not None:
+            for side in ('left', 'right'):
+                if targets[side][1] and estimate.loaded[side]:
+                    soles[side] = rotate_sole(soles[side], *tilts[side])
         ik_res = ik.solve(com_cmd, soles['left'], soles['right'], mean_yaw(soles), dt)
         executed[-1][2] = com_cmd - ik_res.com_error
         force = np.zeros(3)
@@ -358,6 +364,10 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
             attitude, dt, measured, executed[0][0].acceleration[:2]))
         filt.predict(executed[0][1])
         filt.correct(estimate.com, estimate.zmp)
+        if damping is not None:
+            tilts = damping.update(dt, None if out is None else out.zmp_desired,
+                                   estimate.soles, {s: measured.feet[s].cop for s in
+                                                    ('left', 'right')}, estimate.loaded)
         if params.stabilizer:
             stab.update_sag(dt, executed[0][2], estimate.com)
         _log(log, plant, t + dt, filt.x, com_plan.sample(t + dt), c_z, g, out)
