@@ -153,11 +153,6 @@ class EstimatorParams(ParamGroup):
                                   'this above or below the stance foot is anchored at the '
                                   'stance foot\'s height (the same floor; the kinematic '
                                   'height is that noisy)', 'm', 0.0, 0.05)
-    edge_load_ratio: float = param(0.0, 'A loaded stance foot whose two cells of one side '
-                                   '(front, rear, inner, outer) carry less than this share of '
-                                   'its normal force rests on an edge (KinematicEstimate.'
-                                   'rolling): its kinematic tilt is not fused into the '
-                                   'attitude while it lasts (0: off)', '', 0.0, 0.5)
     delay_compensation: bool = param(False, 'Compare the estimate with the plan as executed '
                                      'sensing + actuation delay earlier (the delays of the '
                                      'sensor model)', '')
@@ -181,24 +176,6 @@ class EstimatorParams(ParamGroup):
             base = base.replace(sigma_com=max(com_noise(sensors, base), 1e-6),
                                 sigma_cop=cop_noise(sensors, base))
         return base.replace(**changes) if changes else base
-
-
-#: the cell pairs of a sole's four sides (FSR_POSITIONS order: front outer/inner, rear ...)
-SIDE_PAIRS = ((0, 1), (2, 3), (0, 2), (1, 3))
-
-
-def on_edge(cells: np.ndarray, ratio: float, min_force: float) -> bool:
-    """
-    Whether a foot rests on an edge of its sole: its normal force (the sum of its cells,
-    clipped at 0) is above ``min_force`` and the two cells of one side (:data:`SIDE_PAIRS`)
-    carry less than ``ratio`` of it (a rigid sole on a flat floor loads them as the CoP moves,
-    but unloads a side only when the CoP leaves the cells' hull: the foot is tipping).
-    """
-    w = np.maximum(np.asarray(cells, dtype=float), 0.0)
-    total = float(np.sum(w))
-    if ratio <= 0.0 or total <= min_force:
-        return False
-    return min(float(w[a] + w[b]) for a, b in SIDE_PAIRS) < ratio * total
 
 
 def yaw_of(R: np.ndarray) -> float:
@@ -235,7 +212,6 @@ class KinematicEstimate:
     soles: dict                # side -> pin.SE3, estimated
     q: np.ndarray              # (nq,) estimated configuration
     loaded: dict = None        # side -> bool, normal force above touchdown_force
-    rolling: dict = None       # side -> bool, the foot rests on an edge (on_edge)
 
 
 class KinematicEstimator:
@@ -284,12 +260,8 @@ class KinematicEstimator:
         q[:7] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
         q[7:] = sensors.encoders
         pin.framesForwardKinematics(model, data, q)
-        rolling = {s: sensors.cells is not None and
-                   on_edge(sensors.cells[s], p.edge_load_ratio, p.touchdown_force)
-                   for s in SIDES}
-        if callable(attitude):      # a stance foot on an edge is not flat: no kinematic tilt
-            R_kin = None if rolling[self.stance] else \
-                self.anchor[self.stance].rotation @ \
+        if callable(attitude):
+            R_kin = self.anchor[self.stance].rotation @ \
                 data.oMf[self._sole_id[self.stance]].rotation.T
             sensors = replace(sensors, imu_quat=attitude(R_kin))
         identity_fk = True          # the frames are those of q with the base at the identity
@@ -317,8 +289,7 @@ class KinematicEstimator:
                     R, t = soles[s].rotation, soles[s].translation
                     zmp += forces[s] * (t[:2] + R[:2, :2] @ sensors.feet[s].cop)
             zmp /= total
-        return KinematicEstimate(com, zmp, contacts, self.stance, soles, q.copy(), loaded,
-                                 rolling)
+        return KinematicEstimate(com, zmp, contacts, self.stance, soles, q.copy(), loaded)
 
     def _touchdown(self, sole: pin.SE3) -> pin.SE3:
         """Anchor of a foot touching down: flat, at the floor height (``floor_height``)."""
@@ -453,17 +424,11 @@ class AttitudeFilter:
         :param kinematic: The torso rotation (3, 3) the stance leg gives with the stance foot
             flat (R_kin); with ``kinematic_time_constant`` > 0 the output is the gyro
             corrected towards R_floor R_kin, R_floor the floor tilt, and R (gyro +
-            accelerometer) only estimates R_floor = low-pass(R R_kin^T). None once the
-            output has started (the stance foot is not flat): the output follows the gyro
-            alone and the floor tilt is held.
+            accelerometer) only estimates R_floor = low-pass(R R_kin^T).
         """
         self._update_gravity(dt, gyro, accelerometer, acceleration)
-        if self.kk <= 0.0 or (kinematic is None and self.R_out is None):
+        if kinematic is None or self.kk <= 0.0:
             return self.quaternion
-        if kinematic is None:
-            w = np.asarray(gyro, dtype=float) - self.bias
-            self.R_out = orthonormal(self.R_out @ exp_so3(w * dt))
-            return pin.Quaternion(self.R_out).coeffs().copy()
         tilt = rpy_of(self.R @ kinematic.T)[:2]
         if self.floor is None:
             self.floor, self.R_out = tilt, self.R.copy()

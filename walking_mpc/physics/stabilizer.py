@@ -35,6 +35,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from ..params import ParamGroup, param
 
@@ -58,13 +59,6 @@ class StabilizerParams(ParamGroup):
                             'support foot\'s sole target per metre of error between its '
                             'measured CoP and the desired ZMP in its sole (0 disables)',
                             'rad/(s m)', 0.0, 1000.0)
-    cop_target: str = param('zmp', 'Foot damping: the desired CoP is the desired ZMP in the '
-                            'sole of a single-support foot (zmp), or the measured CoP of '
-                            'every loaded foot clipped to the cells\' box shrunk by '
-                            'cop_margin (edge: the foot is only turned off an edge)', '',
-                            choices=('zmp', 'edge'))
-    cop_margin: float = param(0.008, 'Foot damping, cop_target edge: margin inside the cells\' '
-                              'box', 'm', 0.0, 0.025)
     cop_leak_time_constant: float = param(0.5, 'Time constant returning the foot rotation '
                                           'to zero', 's', 0.01, 100.0, positive=True)
     cop_max_angle: float = param(0.1, 'Largest foot roll or pitch of the CoP control', 'rad',
@@ -79,11 +73,16 @@ class StabilizerParams(ParamGroup):
 
         With a sensing or actuation delay the CoM admittance is 0.5 / s instead of 3 / s: its
         loop relies on the ZMP's fast response to the CoM acceleration, and 10 + 10 ms of
-        delay turn it into a 10-20 Hz oscillation (docs/physics.md, "NAO's sensors").
+        delay turn it into a 10-20 Hz oscillation (docs/physics.md, "NAO's sensors"). With
+        NAO's sensors (not ideal) the foot damping is on, ``cop_gain`` 3 rad/(s m): on the
+        campaign's 200 episodes 176 walk against 165 without (docs/physics.md, "The
+        campaign").
         """
         base = cls()
         if sensors.sensing_delay > 0.0 or sensors.actuation_delay > 0.0:
             base = base.replace(com_admittance=0.5)
+        if not sensors.is_ideal:
+            base = base.replace(cop_gain=3.0)
         return base.replace(**changes) if changes else base
 
 
@@ -155,8 +154,8 @@ class DcmStabilizer:
         return self.sag.copy()
 
 
-#: the cells' hull in the sole frame, as a box [m]: x from the heel cells to the toe cells,
-#: y between the inner and outer cells (physics.sensors.FSR_POSITIONS, both feet)
+#: the box around both feet's FSR cells in the sole frame [m]: x from the heel cells to the
+#: toe cells, y between the outer cells (physics.sensors.FSR_POSITIONS)
 SOLE_BOX = ((-0.03, 0.07), (-0.0299, 0.0299))
 
 
@@ -198,13 +197,7 @@ class FootDamping:
                 a[:] = 0.0
                 continue
             rate = -a / p.cop_leak_time_constant
-            if p.cop_target == 'edge':
-                c, m = np.asarray(cops[side], dtype=float), p.cop_margin
-                d = np.array([min(max(c[0], SOLE_BOX[0][0] + m), SOLE_BOX[0][1] - m),
-                              min(max(c[1], SOLE_BOX[1][0] + m), SOLE_BOX[1][1] - m)])
-                e = c - d
-                rate = rate + p.cop_gain * np.array([e[1], -e[0]])
-            elif len(single) == 1 and zmp_desired is not None and p.cop_gain > 0.0:
+            if len(single) == 1 and zmp_desired is not None and p.cop_gain > 0.0:
                 R, t = soles[side].rotation, soles[side].translation
                 d = R[:2, :2].T @ (np.asarray(zmp_desired, dtype=float) - t[:2])
                 d = np.array([min(max(d[0], SOLE_BOX[0][0]), SOLE_BOX[0][1]),
@@ -217,8 +210,7 @@ class FootDamping:
 
 
 def rotate_sole(pose, roll: float, pitch: float):
-    """The sole pose rotated about its own x (roll) then y (pitch) axes, same origin."""
-    import pinocchio as pin
+    """The sole pose rotated about its own y (pitch) then x (roll) axes, same origin."""
     cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
     Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
     Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
