@@ -154,8 +154,8 @@ class DcmStabilizer:
         return self.sag.copy()
 
 
-#: the box around both feet's FSR cells in the sole frame [m]: x from the heel cells to the
-#: toe cells, y between the outer cells (physics.sensors.FSR_POSITIONS)
+#: the box around both feet's FSR cells in the sole frame [m], x rounded to the mm: x from the
+#: heel cells to the toe cells, y between the outer cells (physics.sensors.FSR_POSITIONS)
 SOLE_BOX = ((-0.03, 0.07), (-0.0299, 0.0299))
 
 
