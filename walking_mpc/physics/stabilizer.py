@@ -23,6 +23,10 @@ The leak returns dc to zero when the errors vanish. p is the LIPM part of the me
 yields to a push; ``force_gate`` > 0 scales A_c by max(0, 1 - |d| / gate), so that the
 robot stays stiff while a force acts (off by default: measured trade-off in docs/physics.md).
 
+Foot damping (:class:`FootDamping`, ``cop_gain`` > 0, on with NAO's sensors): the sole
+target of a single-support foot is rotated so that its measured CoP follows z_d (the CoP
+control a torque-controlled ankle would do, as a rotation for a position-controlled one).
+
 Servo sag. A stiff position servo under gravity load settles off its target, so the CoM the
 encoders measure lags the IK's CoM by a slowly varying b. Uncorrected, replanning from the
 measured state every tick re-anchors the plan on the sagged CoM and the command drifts by b

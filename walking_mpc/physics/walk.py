@@ -22,8 +22,10 @@ stabilizer and the estimator every control period dt (0.01 s), MuJoCo every
 
 Each control period: the plan sample and the estimate give the stabilizer's CoM offset; the
 IK gets the CoM target c_p + dc + b_hat at c_z, the swing foot from the scheduler and the
-stance foot at the estimator's anchor (the measured stance foot), and its joint angles become
-the servo targets; after the plant step the sensors update the estimator and the filter
+stance foot at the estimator's anchor (the measured stance foot; with ``cop_gain`` > 0 the
+single-support foot's target rolled and pitched by the stabilizer's foot damping,
+:class:`~walking_mpc.physics.stabilizer.FootDamping`), and its joint angles become the servo
+targets; after the plant step the sensors update the estimator and the filter
 (predicted with the plan's jerk). Nothing of the controller reads MuJoCo's ground truth; the
 log keeps the ground truth for the evaluation (:mod:`walking_mpc.physics.report`).
 """
