@@ -97,3 +97,10 @@ def test_the_rotation_lowers_the_side_the_load_must_move_to():
 def test_on_with_nao_sensors_only():
     assert StabilizerParams.from_sensors(SensorParams()).cop_gain == 3.0
     assert StabilizerParams.from_sensors(SensorParams.ideal()).cop_gain == 0.0
+
+
+def test_the_plan_follower_refuses_the_foot_damping_it_does_not_run():
+    from walking_mpc.exceptions import ConfigError
+    from walking_mpc.physics.controller import PlanFollower
+    with pytest.raises(ConfigError, match='cop_gain'):
+        PlanFollower(object(), stabilizer_params=StabilizerParams(cop_gain=3.0))

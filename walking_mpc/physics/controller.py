@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from ..exceptions import ConfigError
 from ..ik.com_plan import CubicComPlan
 from ..ik.swing import SoleScheduler
 from ..params import GaitParams
@@ -64,6 +65,10 @@ class PlanFollower:
                  stabilizer_params: StabilizerParams | None = None, stabilizer: bool = True,
                  anchor_stance: bool = True):
         gait = gait or GaitParams()
+        if stabilizer_params is not None and stabilizer_params.cop_gain > 0.0:
+            raise ConfigError('stabilizer.cop_gain', stabilizer_params.cop_gain,
+                              'the foot damping runs in run_physics only (the plan follower '
+                              'has no per-foot CoP); must be 0 here')
         self.runner = runner
         self.dt = dt
         self.ik = runner.ik
