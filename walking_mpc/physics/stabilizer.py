@@ -214,7 +214,7 @@ class FootDamping:
 
 
 def rotate_sole(pose, roll: float, pitch: float):
-    """The sole pose rotated about its own y (pitch) then x (roll) axes, same origin."""
+    """Return the sole pose rotated about its own y (pitch) then x (roll) axes, same origin."""
     cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
     Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
     Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
