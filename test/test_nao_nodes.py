@@ -274,7 +274,7 @@ def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
         assert ctl.commands >= 0.95 * duration / 0.01
         assert sim.nao.stiffness[:23].min() == 1.0
         res = gen.last_result
-        landed = 1 + max((s.index for s in res.footsteps if s.landed), default=-1)
+        landed = 1 + max((s.index for s in res.plan.footsteps if s.landed), default=-1)
         assert landed >= 8, landed
         c1 = sim.runner.plant.com()[:2]
         assert c1[0] - x0 > 0.2, (x0, c1)        # walked forward (MuJoCo's ground truth)

@@ -21,8 +21,8 @@ from walking_mpc.physics.model import build_model
 from walking_mpc.physics.model_error import ModelError, ModelErrorParams
 from walking_mpc.physics.plant import FootPressure, Sensors
 from walking_mpc.physics.report import summary
-from walking_mpc.physics.sensors import cells_cop, FSR_POSITIONS, fsr_cells, quat_to_rpy, \
-    rpy_to_quat, SensorModel, SensorParams
+from walking_mpc.physics.sensors import cells_cop, FSR_POSITIONS, FSR_SHARE, fsr_cells, \
+    quat_to_rpy, rpy_to_quat, SensorModel, SensorParams
 from walking_mpc.physics.stabilizer import StabilizerParams
 from walking_mpc.physics.walk import DelayLine, outcome_of, run_physics
 
@@ -80,6 +80,19 @@ def test_four_cells_report_the_cop_inside_their_hull(side):
         total, c = cells_cop(f, pos)
         assert total == pytest.approx(force)
         np.testing.assert_allclose(c, mean, atol=1e-12)
+
+
+@pytest.mark.parametrize('side', ['left', 'right'])
+def test_precomputed_cell_share_equals_a_fresh_least_norm_solution(side):
+    """FSR_SHARE (computed once) against lstsq of the cells' equilibrium, solved afresh."""
+    pos = FSR_POSITIONS[side]
+    a = np.vstack([np.ones(4), pos.T])                     # sum f = F, sum f r = F p
+    rhs = 30.0 * np.array([1.0, 0.02, 0.003])
+    fresh = np.linalg.lstsq(a, rhs, rcond=None)[0]          # minimum norm for this 3 x 4 system
+    np.testing.assert_allclose(FSR_SHARE[side] @ rhs, fresh, atol=1e-9)
+    cop = np.array([0.02, 0.003])
+    np.testing.assert_allclose(fsr_cells(30.0, cop, pos, share=FSR_SHARE[side]),
+                               fsr_cells(30.0, cop, pos), atol=1e-12)
 
 
 def test_cells_cannot_pull_nor_exceed_their_range():

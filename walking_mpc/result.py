@@ -157,9 +157,4 @@ def step_reports(steps: tuple, first: int, last: int, T: float, variable=()) -> 
             for i, s in zip(range(first, last + 1), steps[first:last + 1])]
 
 
-# Read by walking_mpc/physics/walk.py only (lines reading ``res.footsteps`` and ``res.com``),
-# which another branch is changing: delete these two once it reads ``res.plan``.
-MpcResult.footsteps = property(lambda self: self.plan.footsteps)
-MpcResult.com = property(lambda self: self.plan.com)
-
 __all__ = ['MpcResult', 'Plan', 'TickReport', 'StepReport', 'step_reports']

@@ -89,14 +89,15 @@ class NaoLolaPlant:
 
     def publish(self, out) -> None:
         """Publish one period's readings through the sensor model."""
-        from walking_mpc.physics.sensors import fsr_cells, FSR_POSITIONS, quat_to_rpy
+        from walking_mpc.physics.sensors import fsr_cells, FSR_POSITIONS, FSR_SHARE, quat_to_rpy
         t = self.types
         m = self.sensor_model.measure(out.sensors)
         roll, pitch, _ = quat_to_rpy(m.imu_quat)
         self.outputs['sensors/accelerometer'].publish(t.Accelerometer(
             x=float(m.accelerometer[0]), y=float(m.accelerometer[1]), z=float(m.accelerometer[2])))
         self.outputs['sensors/angle'].publish(t.Angle(x=float(roll), y=float(pitch)))
-        cells = m.cells or {s: fsr_cells(m.feet[s].force, m.feet[s].cop, FSR_POSITIONS[s])
+        cells = m.cells or {s: fsr_cells(m.feet[s].force, m.feet[s].cop, FSR_POSITIONS[s],
+                                         share=FSR_SHARE[s])
                             for s in ('left', 'right')}
         fsr = t.FSR()
         for side, names in nao_msgs.FSR_FIELDS.items():

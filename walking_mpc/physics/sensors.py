@@ -127,19 +127,18 @@ class SensorParams(ParamGroup):
         return self.noise_scale * getattr(self, name)
 
 
-_PINV = {}
+def cell_share(positions: np.ndarray) -> np.ndarray:
+    """Least-norm map (k, 3) from (F, F p_x, F p_y) to the forces of cells at ``positions``."""
+    return np.linalg.pinv(np.vstack([np.ones(len(positions)), positions.T]))
 
 
-def _pinv(positions: np.ndarray) -> np.ndarray:
-    """Pseudo-inverse (k, 3) of the rows (1, x_i, y_i), cached per cell layout."""
-    key = positions.tobytes()
-    if key not in _PINV:
-        _PINV[key] = np.linalg.pinv(np.vstack([np.ones(len(positions)), positions.T]))
-    return _PINV[key]
+#: :func:`cell_share` of each foot's :data:`FSR_POSITIONS`, computed once from those constants
+#: (invariant: equal to ``cell_share(FSR_POSITIONS[side])``; test_physics_sensors checks it).
+FSR_SHARE = {side: cell_share(pos) for side, pos in FSR_POSITIONS.items()}
 
 
 def fsr_cells(force: float, cop: np.ndarray, positions: np.ndarray,
-              saturation: float = 0.0) -> np.ndarray:
+              saturation: float = 0.0, share: np.ndarray | None = None) -> np.ndarray:
     """
     Share a foot's normal force on its cells: least-norm f with sum f = F, sum f r = F p.
 
@@ -147,9 +146,11 @@ def fsr_cells(force: float, cop: np.ndarray, positions: np.ndarray,
     :param cop: CoP p (2,) [m] in the sole (ankle) frame.
     :param positions: Cell centres (k, 2) [m], same frame.
     :param saturation: Largest cell reading [N] (0: none).
+    :param share: ``cell_share(positions)`` when the caller has it (e.g. :data:`FSR_SHARE`).
     :return: (k,) cell forces [N], clipped to [0, saturation].
     """
-    f = _pinv(positions) @ (force * np.array([1.0, cop[0], cop[1]]))
+    share = cell_share(positions) if share is None else share
+    f = share @ (force * np.array([1.0, cop[0], cop[1]]))
     f = np.maximum(f, 0.0)
     if saturation > 0.0:
         f = np.minimum(f, saturation)
@@ -237,7 +238,7 @@ class SensorModel:
                 feet[side] = fp
                 continue
             pos = FSR_POSITIONS[side]
-            f = fsr_cells(fp.force, fp.cop, pos, p.fsr_range)
+            f = fsr_cells(fp.force, fp.cop, pos, p.fsr_range, FSR_SHARE[side])
             sigma = p.sigma('fsr_noise') + p.sigma('fsr_noise_relative') * f
             noise = z[14 + 4 * i:18 + 4 * i] * sigma
             m = self.fsr_gain[side] * f + self.fsr_offset[side] + noise
@@ -249,5 +250,6 @@ class SensorModel:
         return Sensors(exact.time, q, quat, gyro, acc, feet, cells or None)
 
 
-__all__ = ['SensorParams', 'SensorModel', 'FSR_POSITIONS', 'fsr_cells', 'cells_cop',
+__all__ = ['SensorParams', 'SensorModel', 'FSR_POSITIONS', 'FSR_SHARE', 'cell_share', 'fsr_cells',
+           'cells_cop',
            'quat_to_rpy', 'rpy_to_quat', 'FSR_MODELS']

@@ -23,6 +23,10 @@ The leak returns dc to zero when the errors vanish. p is the LIPM part of the me
 yields to a push; ``force_gate`` > 0 scales A_c by max(0, 1 - |d| / gate), so that the
 robot stays stiff while a force acts (off by default: measured trade-off in docs/physics.md).
 
+Foot damping (:class:`FootDamping`, ``cop_gain`` > 0, on with NAO's sensors): the sole
+target of a single-support foot is rotated so that its measured CoP follows z_d (the CoP
+control a torque-controlled ankle would do, as a rotation for a position-controlled one).
+
 Servo sag. A stiff position servo under gravity load settles off its target, so the CoM the
 encoders measure lags the IK's CoM by a slowly varying b. Uncorrected, replanning from the
 measured state every tick re-anchors the plan on the sagged CoM and the command drifts by b
@@ -35,6 +39,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import pinocchio as pin
 
 from ..params import ParamGroup, param
 
@@ -54,6 +59,14 @@ class StabilizerParams(ParamGroup):
     force_gate: float = param(0.0, 'The admittance gain is scaled by max(0, 1 - |d| / gate) '
                               'with d the estimated external force per unit mass (0: off)',
                               'm/s^2', 0.0, 100.0)
+    cop_gain: float = param(0.0, 'Foot damping (CoP) control: rotation rate of a single-'
+                            'support foot\'s sole target per metre of error between its '
+                            'measured CoP and the desired ZMP in its sole (0 disables)',
+                            'rad/(s m)', 0.0, 1000.0)
+    cop_leak_time_constant: float = param(0.5, 'Time constant returning the foot rotation '
+                                          'to zero', 's', 0.01, 100.0, positive=True)
+    cop_max_angle: float = param(0.1, 'Largest foot roll or pitch of the CoP control', 'rad',
+                                 0.0, 0.5)
     sag_time_constant: float = param(0.3, 'Time constant of the servo-sag estimate b_hat (0 '
                                      'disables the compensation)', 's', 0.0, 100.0)
 
@@ -64,11 +77,16 @@ class StabilizerParams(ParamGroup):
 
         With a sensing or actuation delay the CoM admittance is 0.5 / s instead of 3 / s: its
         loop relies on the ZMP's fast response to the CoM acceleration, and 10 + 10 ms of
-        delay turn it into a 10-20 Hz oscillation (docs/physics.md, "NAO's sensors").
+        delay turn it into a 10-20 Hz oscillation (docs/physics.md, "NAO's sensors"). With
+        NAO's sensors (not ideal) the foot damping is on, ``cop_gain`` 3 rad/(s m): on the
+        campaign's 200 episodes 176 walk against 165 without (docs/physics.md, "The
+        campaign").
         """
         base = cls()
         if sensors.sensing_delay > 0.0 or sensors.actuation_delay > 0.0:
             base = base.replace(com_admittance=0.5)
+        if not sensors.is_ideal:
+            base = base.replace(cop_gain=3.0)
         return base.replace(**changes) if changes else base
 
 
@@ -138,3 +156,66 @@ class DcmStabilizer:
         if tau > 0.0:
             self.sag += min(dt / tau, 1.0) * ((com_commanded[:2] - com_measured[:2]) - self.sag)
         return self.sag.copy()
+
+
+#: the box around both feet's FSR cells in the sole frame [m], x rounded to the mm: x from the
+#: heel cells to the toe cells, y between the outer cells (physics.sensors.FSR_POSITIONS)
+SOLE_BOX = ((-0.03, 0.07), (-0.0299, 0.0299))
+
+
+class FootDamping:
+    """
+    CoP control of a foot in single support (foot damping control, Kajita et al., IROS 2010).
+
+    A position-controlled ankle cannot command a torque; the sole target is rotated instead,
+    by a roll phi and a pitch theta per foot that integrate the error between the foot's
+    measured CoP p (sole frame, from its cells) and the desired CoP p_d (the stabilizer's
+    desired ZMP in the sole frame, clipped to the cells' box :data:`SOLE_BOX`):
+
+        phi'   =  K (p_y - p_d,y) - phi / tau,      theta' = -K (p_x - p_d,x) - theta / tau,
+
+    |phi|, |theta| <= ``cop_max_angle``. A CoP too far to +y (a foot on an edge along its
+    outer side) rolls the sole so that its -y side goes down and takes the load; a CoP too far
+    forward lifts the toe. Feet not in single support only leak; a foot not loaded restarts
+    from zero.
+    """
+
+    def __init__(self, params: StabilizerParams):
+        self.params = params
+        self.angles = {'left': np.zeros(2), 'right': np.zeros(2)}     # (roll, pitch)
+
+    def update(self, dt: float, zmp_desired: np.ndarray | None, soles: dict, cops: dict,
+               loaded: dict) -> dict:
+        """
+        One period; return side -> (roll, pitch) [rad] to apply to the sole target.
+
+        :param soles: side -> estimated sole pose (pin.SE3, world).
+        :param cops: side -> measured CoP (2,) in the sole frame.
+        :param loaded: side -> bool, the foot carries load.
+        """
+        p = self.params
+        single = [s for s in ('left', 'right') if loaded[s]]
+        for side in ('left', 'right'):
+            a = self.angles[side]
+            if not loaded[side]:
+                a[:] = 0.0
+                continue
+            rate = -a / p.cop_leak_time_constant
+            if len(single) == 1 and zmp_desired is not None and p.cop_gain > 0.0:
+                R, t = soles[side].rotation, soles[side].translation
+                d = R[:2, :2].T @ (np.asarray(zmp_desired, dtype=float) - t[:2])
+                d = np.array([min(max(d[0], SOLE_BOX[0][0]), SOLE_BOX[0][1]),
+                              min(max(d[1], SOLE_BOX[1][0]), SOLE_BOX[1][1])])
+                e = np.asarray(cops[side], dtype=float) - d
+                rate = rate + p.cop_gain * np.array([e[1], -e[0]])
+            a += dt * rate
+            np.clip(a, -p.cop_max_angle, p.cop_max_angle, out=a)
+        return {s: self.angles[s].copy() for s in ('left', 'right')}
+
+
+def rotate_sole(pose, roll: float, pitch: float):
+    """Return the sole pose rotated about its own y (pitch) then x (roll) axes, same origin."""
+    cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    return pin.SE3(pose.rotation @ Ry @ Rx, pose.translation.copy())

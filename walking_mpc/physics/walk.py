@@ -22,8 +22,10 @@ stabilizer and the estimator every control period dt (0.01 s), MuJoCo every
 
 Each control period: the plan sample and the estimate give the stabilizer's CoM offset; the
 IK gets the CoM target c_p + dc + b_hat at c_z, the swing foot from the scheduler and the
-stance foot at the estimator's anchor (the measured stance foot), and its joint angles become
-the servo targets; after the plant step the sensors update the estimator and the filter
+stance foot at the estimator's anchor (the measured stance foot; with ``cop_gain`` > 0 the
+single-support foot's target rolled and pitched by the stabilizer's foot damping,
+:class:`~walking_mpc.physics.stabilizer.FootDamping`), and its joint angles become the servo
+targets; after the plant step the sensors update the estimator and the filter
 (predicted with the plan's jerk). Nothing of the controller reads MuJoCo's ground truth; the
 log keeps the ground truth for the evaluation (:mod:`walking_mpc.physics.report`).
 """
@@ -51,7 +53,7 @@ from .model import PlantParams
 from .model_error import ModelError
 from .plant import MujocoPlant
 from .sensors import SensorModel, SensorParams
-from .stabilizer import DcmStabilizer, StabilizerParams
+from .stabilizer import DcmStabilizer, FootDamping, rotate_sole, StabilizerParams
 
 FEEDBACKS = ('estimate', 'open_loop', 'raw')
 OUTCOMES = ('walked', 'fell', 'controller_loss')
@@ -141,38 +143,20 @@ class PhysicsLog:
     sim_time: float = 0.0
 
 
-_STEP_TARGETS: dict = {}        # (side, x, y, yaw, touch-down, DS) -> StepTarget, bounded
-
-
 def _steps_of(res) -> list:
-    """
-    Return the MPC's footsteps as sole-scheduler steps.
-
-    A step's target depends on its values only, and most steps are the same from one tick to
-    the next: the targets are kept by value (at most 4096, then started afresh) instead of
-    being rebuilt every tick (the scheduler never modifies them).
-    """
-    out = []
-    for f in res.footsteps:
-        x, y, yaw = f.actual.tolist()
-        key = (f.side, x, y, yaw, f.touchdown_time, f.ds_duration)
-        step = _STEP_TARGETS.get(key)
-        if step is None:
-            if len(_STEP_TARGETS) >= 4096:
-                _STEP_TARGETS.clear()
-            step = _STEP_TARGETS[key] = StepTarget(
-                f.side, xyzyaw_to_pose(np.array([f.actual[0], f.actual[1], 0.0, f.actual[2]])),
-                f.touchdown_time, f.ds_duration)
-        out.append(step)
-    return out
+    """Return the MPC's footsteps as sole-scheduler steps (built afresh each tick: 6 us a step, measured)."""
+    return [StepTarget(f.side, xyzyaw_to_pose(np.array([f.actual[0], f.actual[1], 0.0,
+                                                        f.actual[2]])),
+                       f.touchdown_time, f.ds_duration)
+            for f in res.plan.footsteps]
 
 
 def _com_plan(res, t0: float, T: float, c_z: float, horizon: float) -> CubicComPlan:
-    n = res.com.shape[0]
+    n = res.plan.com.shape[0]
     times = t0 + T * np.arange(n)
-    pos = np.column_stack([res.com[:, 0, :], np.full(n, c_z)])
-    vel = np.column_stack([res.com[:, 1, :], np.zeros(n)])
-    acc = np.column_stack([res.com[:, 2, :], np.zeros(n)])
+    pos = np.column_stack([res.plan.com[:, 0, :], np.full(n, c_z)])
+    vel = np.column_stack([res.plan.com[:, 1, :], np.zeros(n)])
+    acc = np.column_stack([res.plan.com[:, 2, :], np.zeros(n)])
     return CubicComPlan(times, pos, vel, acc, horizon)
 
 
@@ -287,6 +271,8 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
         if est_params.delay_compensation else 0
     executed = deque(maxlen=lag + 1)        # (plan sample, jerk, IK CoM) per period
     stab = DcmStabilizer(stab_params, c_z, g)
+    damping = FootDamping(stab_params) if stab_params.cop_gain > 0.0 else None
+    tilts = None
     terrain = TerrainAdapter(params)
     for k in range(n):
         t = k * dt
@@ -346,6 +332,10 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
                               filt.state, None if estimate.zmp is None else
                               estimate.zmp - filt.force / filt.omega2, filt.force)
             com_cmd[:2] += out.offset + stab.sag
+        if damping is not None and tilts is not None:
+            for side in ('left', 'right'):
+                if targets[side][1] and estimate.loaded[side]:
+                    soles[side] = rotate_sole(soles[side], *tilts[side])
         ik_res = ik.solve(com_cmd, soles['left'], soles['right'], mean_yaw(soles), dt)
         executed[-1][2] = com_cmd - ik_res.com_error
         force = np.zeros(3)
@@ -358,6 +348,10 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
             attitude, dt, measured, executed[0][0].acceleration[:2]))
         filt.predict(executed[0][1])
         filt.correct(estimate.com, estimate.zmp)
+        if damping is not None:
+            tilts = damping.update(dt, None if out is None else out.zmp_desired,
+                                   estimate.soles, {s: measured.feet[s].cop for s in
+                                                    ('left', 'right')}, estimate.loaded)
         if params.stabilizer:
             stab.update_sag(dt, executed[0][2], estimate.com)
         _log(log, plant, t + dt, filt.x, com_plan.sample(t + dt), c_z, g, out)
