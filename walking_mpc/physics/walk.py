@@ -144,7 +144,7 @@ class PhysicsLog:
 
 
 def _steps_of(res) -> list:
-    """Return the MPC's footsteps as sole-scheduler steps (built afresh each tick: 6 us a step, measured)."""
+    """Return the MPC's footsteps as sole-scheduler steps (built afresh each tick: 6 us each)."""
     return [StepTarget(f.side, xyzyaw_to_pose(np.array([f.actual[0], f.actual[1], 0.0,
                                                         f.actual[2]])),
                        f.touchdown_time, f.ds_duration)
