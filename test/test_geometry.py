@@ -80,3 +80,17 @@ def test_angles_wrap_and_average_across_pi():
     assert wrap_angle(-3 * math.pi / 2) == pytest.approx(math.pi / 2)
     assert abs(wrap_angle(mean_angle(3.1, -3.1) - math.pi)) < 1e-12
     assert mean_angle(0.2, 0.4) == pytest.approx(0.3)
+
+
+def test_yaw_of_a_rotation_and_of_a_quaternion_against_pinocchio():
+    """geometry.yaw_of / yaw_of_quaternion against rotations pinocchio builds from z-y-x angles."""
+    import pinocchio as pin
+    from walking_mpc.geometry import yaw_of, yaw_of_quaternion
+    rng = np.random.default_rng(7)
+    for _ in range(50):
+        roll, pitch = rng.uniform(-1.2, 1.2, 2)     # |pitch| < pi / 2: the z-y-x yaw is unique
+        yaw = rng.uniform(-np.pi, np.pi)
+        R = pin.rpy.rpyToMatrix(roll, pitch, yaw)   # R = Rz(yaw) Ry(pitch) Rx(roll)
+        assert yaw_of(R) == pytest.approx(yaw, abs=1e-12)
+        q = pin.Quaternion(R)
+        assert yaw_of_quaternion(q.x, q.y, q.z, q.w) == pytest.approx(yaw, abs=1e-12)

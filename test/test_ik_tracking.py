@@ -10,7 +10,7 @@ import pytest
 
 from walking_mpc.ik.solver import STATUS_CONVERGED, STATUS_SOLVER_FAILED
 from walking_mpc.ik.tracking import (diagnose, initial_soles, joint_targets, MAX_SOLE_POSES_GAP,
-                                     pose_yaw, sole_poses_dt, stall_notice, torso_yaw)
+                                     sole_poses_dt, stall_notice, torso_yaw)
 from walking_mpc.verdicts import Level
 
 NS = 10 ** 9
@@ -22,7 +22,7 @@ def yawed(yaw):
 
 
 def test_yaws_of_poses_and_their_mean_across_pi():
-    assert pose_yaw(yawed(0.3)) == pytest.approx(0.3)
+    assert torso_yaw(yawed(0.3), yawed(0.3)) == pytest.approx(0.3)
     assert torso_yaw(yawed(0.2), yawed(0.4)) == pytest.approx(0.3)
     # 3.1 and -3.1 are 0.083 rad apart across pi: their mean is pi, not 0
     assert abs(abs(torso_yaw(yawed(3.1), yawed(-3.1))) - math.pi) < 1e-12

@@ -37,6 +37,16 @@ def wrap_angle(a: float) -> float:
     return (a + math.pi) % (2 * math.pi) - math.pi
 
 
+def yaw_of(R) -> float:
+    """Yaw [rad] of a rotation matrix R (3, 3): its angle about z in the z-y-x convention."""
+    return math.atan2(R[1, 0], R[0, 0])
+
+
+def yaw_of_quaternion(x: float, y: float, z: float, w: float) -> float:
+    """Yaw [rad] (rotation about z of the z-y-x Euler angles) of a unit quaternion."""
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
 def mean_angle(a: float, b: float) -> float:
     """Circular mean [rad] of two angles (correct across +-pi, unlike (a + b) / 2)."""
     return math.atan2(math.sin(a) + math.sin(b), math.cos(a) + math.cos(b))

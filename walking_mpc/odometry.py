@@ -22,10 +22,7 @@ import math
 
 import numpy as np
 
-
-def yaw_of_quaternion(x: float, y: float, z: float, w: float) -> float:
-    """Yaw [rad] (rotation about z of the z-y-x Euler angles) of a unit quaternion."""
-    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+from .geometry import yaw_of_quaternion
 
 
 def footprint(q: np.ndarray) -> np.ndarray:

@@ -38,7 +38,7 @@ import math
 import numpy as np
 
 from ..footsteps import straight_plan, validate_plan
-from ..geometry import wrap_angle
+from ..geometry import mean_angle, wrap_angle
 from ..params import WalkingConfig
 from ..physics.walk import PhysicsParams
 from ..simulation import Push
@@ -82,8 +82,7 @@ def heading_at(plan, t: float) -> float:
     """Return the plan's heading at time t: mean yaw of the two feet last landed [rad]."""
     times = plan.touchdown_times()
     i = max(1, int(np.searchsorted(times, t, side='right')) - 1)
-    a, b = plan.steps[i].yaw, plan.steps[i - 1].yaw
-    return float(math.atan2(math.sin(a) + math.sin(b), math.cos(a) + math.cos(b)))
+    return float(mean_angle(plan.steps[i].yaw, plan.steps[i - 1].yaw))
 
 
 def draw_push(rng: np.random.Generator, plan, gait, max_impulse: float, duration: float,

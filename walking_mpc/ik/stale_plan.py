@@ -17,12 +17,9 @@ import math
 import numpy as np
 
 from ..exceptions import StateError
+from ..geometry import yaw_of
 from ..safe_stop import plan_knots, project_to_hull, stop_plan, stop_soles, support_polygon
 from .com_plan import CubicComPlan
-
-
-def _yaw(pose) -> float:
-    return math.atan2(pose.rotation[1, 0], pose.rotation[0, 0])
 
 
 def stop_following(com_plan: CubicComPlan, steps: list, t: float, double_support: float,
@@ -40,7 +37,7 @@ def stop_following(com_plan: CubicComPlan, steps: list, t: float, double_support
     com = com_plan.sample(t)
     state = np.array([com.position[:2], com.velocity[:2], com.acceleration[:2]])
     soles = stop_soles([(s.touchdown, s.pose.translation[0], s.pose.translation[1],
-                         _yaw(s.pose)) for s in steps], t, double_support)
+                         yaw_of(s.pose.rotation)) for s in steps], t, double_support)
     support = None if soles is None else support_polygon(soles, zmp_bounds)
     c_z = float(com.position[2])
     plan = stop_plan(state, int(round(t * 1e9)), c_z, gravity, support)

@@ -10,13 +10,12 @@ stamp), the yaw the torso follows and the /diagnostics status of a tick as a typ
 """
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
-from ..geometry import mean_angle
+from ..geometry import mean_angle, yaw_of
 from ..verdicts import Level
 from .solver import STATUS_CONVERGED, STATUS_SOLVER_FAILED
 
@@ -33,14 +32,9 @@ MAX_SOLE_POSES_GAP = 1.0   # [s] a longer gap between sole_poses restarts withou
 IK_NODE_DEFAULTS = {'upper_body_posture_weight': 1e-3}
 
 
-def pose_yaw(pose: pin.SE3) -> float:
-    """Yaw [rad] of a pose's rotation about z."""
-    return math.atan2(pose.rotation[1, 0], pose.rotation[0, 0])
-
-
 def torso_yaw(left: pin.SE3, right: pin.SE3) -> float:
     """Yaw [rad] the torso follows: the mean of the soles' yaws."""
-    return mean_angle(pose_yaw(left), pose_yaw(right))
+    return mean_angle(yaw_of(left.rotation), yaw_of(right.rotation))
 
 
 def initial_soles(robot, q, steps) -> dict:

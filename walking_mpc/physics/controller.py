@@ -23,17 +23,16 @@ went on stepping.
 """
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
 from ..exceptions import ConfigError
+from ..geometry import mean_angle, yaw_of
 from ..ik.com_plan import CubicComPlan
 from ..ik.swing import SoleScheduler
 from ..params import GaitParams
 from ..ik.stale_plan import stop_following
 from ..safe_stop import SafeStopParams
-from .estimator import yaw_of
 from .stabilizer import DcmStabilizer, StabilizerParams
 
 
@@ -55,8 +54,7 @@ def anchored_soles(targets: dict, estimate, anchor: dict) -> dict:
 
 def mean_yaw(soles: dict) -> float:
     """Mean yaw [rad] of the two sole poses (the torso yaw the IK is given)."""
-    a, b = yaw_of(soles['left'].rotation), yaw_of(soles['right'].rotation)
-    return math.atan2(math.sin(a) + math.sin(b), math.cos(a) + math.cos(b))
+    return mean_angle(yaw_of(soles['left'].rotation), yaw_of(soles['right'].rotation))
 
 
 class PlanFollower:

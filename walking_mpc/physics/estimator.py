@@ -52,6 +52,7 @@ import numpy as np
 import pinocchio as pin
 from scipy.linalg import solve_discrete_are
 
+from ..geometry import yaw_of
 from ..ik.model import RobotModel
 from ..lipm import state_matrices
 from ..params import ParamGroup, param
@@ -176,11 +177,6 @@ class EstimatorParams(ParamGroup):
             base = base.replace(sigma_com=max(com_noise(sensors, base), 1e-6),
                                 sigma_cop=cop_noise(sensors, base))
         return base.replace(**changes) if changes else base
-
-
-def yaw_of(R: np.ndarray) -> float:
-    """Yaw [rad] of a rotation matrix (z-y-x convention)."""
-    return math.atan2(R[1, 0], R[0, 0])
 
 
 def rot_z(yaw: float) -> np.ndarray:

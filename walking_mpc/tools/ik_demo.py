@@ -30,7 +30,7 @@ import numpy as np
 
 from walking_mpc.exceptions import StateError
 from walking_mpc.footsteps import straight_plan
-from walking_mpc.geometry import mean_angle, signed_distance
+from walking_mpc.geometry import mean_angle, signed_distance, yaw_of
 from walking_mpc.lipm import build_preview, integrate
 from walking_mpc.params import LipmParams, WalkingConfig
 from walking_mpc.ik.model import load_robot
@@ -295,12 +295,8 @@ def run_mpc_walk(n_steps: int = 10, step_length: float = 0.04, dt: float = 0.01,
     return log
 
 
-def _yaw(pose) -> float:
-    return float(np.arctan2(pose.rotation[1, 0], pose.rotation[0, 0]))
-
-
 def _mean_yaw(left, right) -> float:
-    return mean_angle(_yaw(left), _yaw(right))
+    return mean_angle(yaw_of(left.rotation), yaw_of(right.rotation))
 
 
 def walk_figures(log: WalkLog, robot_name: str = 'nao') -> dict:

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from walking_mpc.geometry import Rectangle
+from walking_mpc.geometry import Rectangle, yaw_of_quaternion
 from walking_mpc.params import GaitParams, MpcParams
 from walking_mpc.tools.figures import draw_top_view, new_figure, save_figure
 
@@ -67,10 +67,6 @@ def header_seconds(header) -> float:
     return header.stamp.sec + 1e-9 * header.stamp.nanosec
 
 
-def _yaw(q) -> float:
-    return math.atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z))
-
-
 def _points(msg) -> list[dict]:
     t0 = header_seconds(msg.header)
     out = []
@@ -79,7 +75,9 @@ def _points(msg) -> list[dict]:
             continue
         tr = point.transforms[0]
         out.append({'side': 'left' if 'left' in name else 'right', 'x': tr.translation.x,
-                    'y': tr.translation.y, 'yaw': _yaw(tr.rotation),
+                    'y': tr.translation.y,
+                    'yaw': yaw_of_quaternion(tr.rotation.x, tr.rotation.y, tr.rotation.z,
+                                             tr.rotation.w),
                     't': t0 + point.time_from_start.sec + 1e-9 * point.time_from_start.nanosec})
     return out
 
