@@ -34,7 +34,8 @@ import time
 
 from walking_mpc.tools.domain import ros_domain_id
 from walking_mpc.tools.blackbox_process import PROCESS_FAULTS, run_process
-from walking_mpc.tools.blackbox_relay import CORRUPT, Relay, RUN_FOR, start_nodes, stop
+from walking_mpc.tools.blackbox_relay import CORRUPT, hung_or_crashed, Relay, RUN_FOR, \
+    shut_down, start_nodes
 
 # name: (topic, what the relay does) -- see Relay.forward
 FAULTS = {
@@ -83,17 +84,12 @@ def run_case(name: str, fault, log_dir: str) -> dict:
             while time.monotonic() - relay.start < RUN_FOR:
                 ex.spin_once(timeout_sec=0.005)
                 relay.flush()
-                if relay.last_output is not None and time.monotonic() - relay.last_output > 1.0:
-                    result['hung'] = True
-                    break
-                if any(p.poll() is not None for p in procs):
-                    result['crashed'] = True
+                verdict = hung_or_crashed(relay, procs, time.monotonic())
+                if verdict:
+                    result[verdict] = True
                     break
     finally:
-        ex.shutdown(timeout_sec=1.0)
-        node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
-        stop(procs)
+        shut_down(ex, node, ctx, procs)
     corrupt = fault is not None and fault[1] in CORRUPT
     result.update({'lost': bool(relay.lost), 'why': relay.lost,
                    'clear_error': relay.reported if corrupt else None,

@@ -14,7 +14,8 @@ import os
 import time
 
 from walking_mpc.tools.domain import ros_domain_id
-from walking_mpc.tools.blackbox_relay import FAULT_AT, Relay, start_node, start_nodes, stop
+from walking_mpc.tools.blackbox_relay import FAULT_AT, hung_or_crashed, Relay, shut_down, \
+    start_node, start_nodes
 
 # name: (what, target process, argument) -- see ProcessFault
 PROCESS_FAULTS = {
@@ -176,19 +177,12 @@ def run_process_case(name: str, fault, log_dir: str) -> dict:
         end = max(time.monotonic(), quiet_until - 1.0) + PROCESS_OBSERVE
         while time.monotonic() < end:
             spin(0.005)
-            now = time.monotonic()
-            if (now > quiet_until and relay.last_output is not None
-                    and now - relay.last_output > 1.0):
-                result['hung'] = True
-                break
-            if any(p.poll() is not None for p in procs):
-                result['crashed'] = True
+            verdict = hung_or_crashed(relay, procs, time.monotonic(), quiet_until)
+            if verdict:
+                result[verdict] = True
                 break
     finally:
-        ex.shutdown(timeout_sec=1.0)
-        node.destroy_node()
-        rclpy.try_shutdown(context=ctx)
-        stop(procs)
+        shut_down(ex, node, ctx, procs)
         if ik and relay.fault_at is not None:
             before = [(d, j) for t, d, j in relay.steps    # the last second of walking
                       if relay.fault_at - 1.0 <= t < relay.fault_at]

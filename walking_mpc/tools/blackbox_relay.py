@@ -85,6 +85,27 @@ def stop(procs) -> None:
             p.wait(timeout=5)
 
 
+def hung_or_crashed(relay, procs, now: float, quiet_until: float = -math.inf) -> str:
+    """
+    Say whether the generator hung or a node process crashed.
+
+    :return: 'hung' when the generator published nothing for 1 s (after ``quiet_until``, the
+        fault's own silence), 'crashed' when a process died, else ''.
+    """
+    if now > quiet_until and relay.last_output is not None and now - relay.last_output > 1.0:
+        return 'hung'
+    return 'crashed' if any(p.poll() is not None for p in procs) else ''
+
+
+def shut_down(ex, node, ctx, procs) -> None:
+    """Shut the relay's executor, node and context down, then stop the node processes."""
+    import rclpy
+    ex.shutdown(timeout_sec=1.0)
+    node.destroy_node()
+    rclpy.try_shutdown(context=ctx)
+    stop(procs)
+
+
 def com_off_plant(plant: list, msg) -> str:
     """
     Why a generator ``com`` shows the walk lost: more than LOST_DISTANCE from the plant.
