@@ -46,7 +46,7 @@ stabilizer compares the LIPM part of the measured ZMP, p - d / omega^2, with its
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
@@ -60,6 +60,7 @@ from .plant import FootPressure, Sensors
 from .sensors import cells_cop, FSR_POSITIONS
 
 SIDES = ('left', 'right')
+_IDENTITY_BASE = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)   # free flyer at the identity (x y z, quat)
 ATTITUDE_SOURCES = ('board', 'filter')
 FLOOR_HEIGHTS = ('zero', 'measured', 'down')
 # levers of the encoder noise on the kinematic CoM: sum over the joints of |dc_x/dq|^2
@@ -241,36 +242,41 @@ class KinematicEstimator:
         """
         robot, p = self.robot, self.params
         model, data = robot.model, robot.data
+        imu_quat = sensors.imu_quat
         if attitude is not None and not callable(attitude):
-            sensors = replace(sensors, imu_quat=attitude)
+            imu_quat = attitude
         feet = sensors.feet
         if sensors.cells is not None:       # NAO: the CoP of each foot from its four cells
-            feet = {s: FootPressure(*cells_cop(sensors.cells[s], FSR_POSITIONS[s]))
-                    for s in SIDES}
-            sensors = replace(sensors, feet=feet)
-        forces = {s: feet[s].force for s in SIDES}
-        contacts = {s: forces[s] > p.contact_force for s in SIDES}
-        total = forces['left'] + forces['right']
+            cells = sensors.cells
+            feet = {s: FootPressure(*cells_cop(cells[s], FSR_POSITIONS[s])) for s in SIDES}
+        f_left, f_right = feet['left'].force, feet['right'].force
+        forces = {'left': f_left, 'right': f_right}
+        c = p.contact_force
+        contacts = {'left': f_left > c, 'right': f_right > c}
+        total = f_left + f_right
         other = 'left' if self.stance == 'right' else 'right'
-        q = np.array(robot.q_nominal, dtype=float)
-        q[:7] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+        q = np.empty(model.nq)
+        q[:7] = _IDENTITY_BASE
         q[7:] = sensors.encoders
         pin.framesForwardKinematics(model, data, q)
+        # R_kin = R_A R_bs^T of the stance foot, at the identity base (the FK just done)
+        R_kin = None
         if callable(attitude):
             R_kin = self.anchor[self.stance].rotation @ \
                 data.oMf[self._sole_id[self.stance]].rotation.T
-            sensors = replace(sensors, imu_quat=attitude(R_kin))
+            imu_quat = attitude(R_kin)
         identity_fk = True          # the frames are those of q with the base at the identity
         if contacts[other] and total > 0.0 and forces[other] > p.switch_ratio * total:
-            soles = self._place(q, sensors.imu_quat, identity_fk)
-            identity_fk = False
+            soles = self._place(q, imu_quat, identity_fk, R_kin)
+            identity_fk, R_kin = False, None
             z = self.anchor[other].translation[2]     # the height it touched down at
             self.anchor[other] = flat(soles[other])
             self.anchor[other].translation[2] = 0.0 if p.floor_height == 'zero' else z
             self.stance = other
             self.switches += 1
-        soles = self._place(q, sensors.imu_quat, identity_fk)
-        loaded = {s: forces[s] > p.touchdown_force for s in SIDES}
+        soles = self._place(q, imu_quat, identity_fk, R_kin)
+        c = p.touchdown_force
+        loaded = {'left': f_left > c, 'right': f_right > c}
         for side in SIDES:          # a foot touching down is anchored where it landed
             if loaded[side] and not self._loaded[side] and side != self.stance:
                 self.anchor[side] = self._touchdown(soles[side])
@@ -283,7 +289,7 @@ class KinematicEstimator:
             for s in SIDES:
                 if forces[s] > 0.0:
                     R, t = soles[s].rotation, soles[s].translation
-                    zmp += forces[s] * (t[:2] + R[:2, :2] @ sensors.feet[s].cop)
+                    zmp += forces[s] * (t[:2] + R[:2, :2] @ feet[s].cop)
             zmp /= total
         return KinematicEstimate(com, zmp, contacts, self.stance, soles, q.copy(), loaded)
 
@@ -298,30 +304,40 @@ class KinematicEstimator:
             out.translation[2] = z0 + dz
         return out
 
-    def _base(self, q: np.ndarray, imu_quat: np.ndarray) -> np.ndarray:
-        """Set q's free flyer from the anchor (FK at the identity base must be current)."""
+    def _base(self, q: np.ndarray, imu_quat: np.ndarray,
+              R_kin: np.ndarray | None = None) -> np.ndarray:
+        """
+        Set q's free flyer from the anchor (FK at the identity base must be current).
+
+        :param R_kin: R_A R_bs^T of the stance foot at these frames, if already computed.
+        """
         bs = self.robot.data.oMf[self._sole_id[self.stance]]
         A = self.anchor[self.stance]
-        R_kin = A.rotation.dot(bs.rotation.T)
+        if R_kin is None:
+            R_kin = A.rotation.dot(bs.rotation.T)
         R_imu = pin.Quaternion(np.asarray(imu_quat)).normalized().toRotationMatrix()
         R_b = rot_z(yaw_of(R_kin) - yaw_of(R_imu)).dot(R_imu)
         q[:3] = A.translation - R_b.dot(bs.translation)
         q[3:7] = pin.Quaternion(R_b).coeffs()
         return q
 
-    def _place(self, q: np.ndarray, imu_quat: np.ndarray, identity_fk: bool = False) -> dict:
+    def _place(self, q: np.ndarray, imu_quat: np.ndarray, identity_fk: bool = False,
+               R_kin: np.ndarray | None = None) -> dict:
         """
         Place the base (in q), update the frames and return the world sole poses.
 
         :param identity_fk: The frames are already those of q with the base at the identity.
+        :param R_kin: With ``identity_fk``: R_A R_bs^T of the stance foot, if computed.
         """
         model, data = self.robot.model, self.robot.data
-        q[:7] = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0)
+        q[:7] = _IDENTITY_BASE
         if not identity_fk:
             pin.framesForwardKinematics(model, data, q)
-        self._base(q, imu_quat)
+            R_kin = None
+        self._base(q, imu_quat, R_kin)
         pin.framesForwardKinematics(model, data, q)
-        return {s: pin.SE3(data.oMf[self._sole_id[s]]) for s in SIDES}
+        oMf, ids = data.oMf, self._sole_id
+        return {'left': pin.SE3(oMf[ids['left']]), 'right': pin.SE3(oMf[ids['right']])}
 
 
 def skew(w: np.ndarray) -> np.ndarray:
@@ -331,7 +347,11 @@ def skew(w: np.ndarray) -> np.ndarray:
 
 def exp_so3(w: np.ndarray) -> np.ndarray:
     """Rotation matrix exp([w]x) (Rodrigues)."""
-    x, y, z = float(w[0]), float(w[1]), float(w[2])
+    return _exp_so3(float(w[0]), float(w[1]), float(w[2]))
+
+
+def _exp_so3(x: float, y: float, z: float) -> np.ndarray:
+    """:func:`exp_so3` of w = (x, y, z) given as Python floats."""
     t2 = x * x + y * y + z * z
     if t2 < 1e-18:
         return np.array([[1.0, -z, y], [z, 1.0, -x], [-y, x, 1.0]])
@@ -343,13 +363,22 @@ def exp_so3(w: np.ndarray) -> np.ndarray:
 
 
 def orthonormal(R: np.ndarray) -> np.ndarray:
-    """Return a rotation near R (Gram-Schmidt on its columns; R is near a rotation)."""
-    x = R[:, 0] / math.sqrt(float(R[:, 0] @ R[:, 0]))
-    y = R[:, 1] - (x @ R[:, 1]) * x
-    y = y / math.sqrt(float(y @ y))
-    out = np.empty((3, 3))
-    out[:, 0], out[:, 1], out[:, 2] = x, y, _cross(x, y)
-    return out
+    """
+    Return a rotation near R (Gram-Schmidt on its columns; R is near a rotation).
+
+    x = r_0 / |r_0|, y = r_1 - (x . r_1) x normalised, z = x cross y; on Python floats (the
+    same IEEE operations in the same order as on the (3,) columns, without NumPy's per-call
+    cost; test_physics_estimator checks it against the column formula).
+    """
+    (a, b, _), (d, e, _), (g, h, _) = R.tolist()
+    n = math.sqrt(a * a + d * d + g * g)
+    x0, x1, x2 = a / n, d / n, g / n
+    k = x0 * b + x1 * e + x2 * h
+    y0, y1, y2 = b - k * x0, e - k * x1, h - k * x2
+    n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+    y0, y1, y2 = y0 / n, y1 / n, y2 / n
+    return np.array([[x0, y0, x1 * y2 - x2 * y1], [x1, y1, x2 * y0 - x0 * y2],
+                     [x2, y2, x0 * y1 - x1 * y0]])
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -425,30 +454,61 @@ class AttitudeFilter:
         self._update_gravity(dt, gyro, accelerometer, acceleration)
         if kinematic is None or self.kk <= 0.0:
             return self.quaternion
-        tilt = rpy_of(self.R @ kinematic.T)[:2]
+        # On Python floats where the operations are elementwise (the same IEEE operations as
+        # on the (3,) arrays); the matrix products stay NumPy's.
+        r, p_, _ = rpy_of_floats(self.R @ kinematic.T)
         if self.floor is None:
-            self.floor, self.R_out = tilt, self.R.copy()
+            self.floor, self.R_out = np.array([r, p_]), self.R.copy()
         else:
-            self.floor = self.floor + min(dt * self.kf, 1.0) * (tilt - self.floor)
-        ref = _rot_y(self.floor[1]) @ _rot_x(self.floor[0]) @ kinematic
-        M = self.R_out.T @ ref
-        e = 0.5 * np.array([M[2, 1] - M[1, 2], M[0, 2] - M[2, 0], M[1, 0] - M[0, 1]])
-        w = np.asarray(gyro, dtype=float) - self.bias + self.kk * e
-        self.R_out = orthonormal(self.R_out @ exp_so3(w * dt))
+            f0, f1 = self.floor.tolist()
+            k = min(dt * self.kf, 1.0)
+            self.floor = np.array([f0 + k * (r - f0), f1 + k * (p_ - f1)])
+        f0, f1 = self.floor.tolist()
+        ref = _rot_y(f1) @ _rot_x(f0) @ kinematic
+        (_, m01, m02), (m10, _, m12), (m20, m21, _) = (self.R_out.T @ ref).tolist()
+        e0, e1, e2 = 0.5 * (m21 - m12), 0.5 * (m02 - m20), 0.5 * (m10 - m01)
+        g0, g1, g2 = gyro.tolist() if isinstance(gyro, np.ndarray) else map(float, gyro)
+        b0, b1, b2 = self.bias.tolist()
+        kk = self.kk
+        self.R_out = orthonormal(self.R_out @ _exp_so3(((g0 - b0) + kk * e0) * dt,
+                                                        ((g1 - b1) + kk * e1) * dt,
+                                                        ((g2 - b2) + kk * e2) * dt))
         return pin.Quaternion(self.R_out).coeffs().copy()
 
     def _update_gravity(self, dt, gyro, accelerometer, acceleration) -> None:
-        """Gyro + accelerometer complementary filter step of R and the bias."""
+        """
+        Gyro + accelerometer complementary filter step of R and the bias.
+
+        On Python floats where the operations are elementwise (the same IEEE operations in
+        the same order as on the (3,) arrays); the matrix products stay NumPy's.
+        """
         ref = np.array([0.0, 0.0, self.g])
         if acceleration is not None:
             ref[:2] = acceleration
-        v = self.R.T @ ref
-        f = np.asarray(accelerometer, dtype=float)
-        nf = math.sqrt(float(f @ f))
-        e = _cross(f / nf, v / math.sqrt(float(v @ v))) if nf > 1e-6 else np.zeros(3)
-        w = np.asarray(gyro, dtype=float) - self.bias + self.kp * e
-        self.bias = self.bias - self.ki * dt * e
-        self.R = orthonormal(self.R @ exp_so3(w * dt))     # keep it a rotation
+        v0, v1, v2 = (self.R.T @ ref).tolist()
+        f0, f1, f2 = (accelerometer.tolist() if isinstance(accelerometer, np.ndarray)
+                      else map(float, accelerometer))
+        nf = math.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
+        if nf > 1e-6:
+            nv = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+            a0, a1, a2, c0, c1, c2 = f0 / nf, f1 / nf, f2 / nf, v0 / nv, v1 / nv, v2 / nv
+            e0, e1, e2 = a1 * c2 - a2 * c1, a2 * c0 - a0 * c2, a0 * c1 - a1 * c0
+        else:
+            e0 = e1 = e2 = 0.0
+        g0, g1, g2 = gyro.tolist() if isinstance(gyro, np.ndarray) else map(float, gyro)
+        b0, b1, b2 = self.bias.tolist()
+        kp, kid = self.kp, self.ki * dt
+        self.bias = np.array([b0 - kid * e0, b1 - kid * e1, b2 - kid * e2])
+        self.R = orthonormal(self.R @ _exp_so3(((g0 - b0) + kp * e0) * dt,
+                                               ((g1 - b1) + kp * e1) * dt,
+                                               ((g2 - b2) + kp * e2) * dt))   # a rotation
+
+
+def rpy_of_floats(R: np.ndarray) -> tuple[float, float, float]:
+    """Roll, pitch, yaw of R = Rz Ry Rx, as Python floats (:func:`rpy_of`)."""
+    (r00, _, _), (r10, _, _), (r20, r21, r22) = R.tolist()
+    return (math.atan2(r21, r22), math.asin(max(-1.0, min(1.0, -r20))),
+            math.atan2(r10, r00))
 
 
 def rpy_of(R: np.ndarray) -> np.ndarray:

@@ -160,7 +160,8 @@ def fsr_cells(force: float, cop: np.ndarray, positions: np.ndarray,
 def cells_cop(cells: np.ndarray, positions: np.ndarray) -> tuple[float, np.ndarray]:
     """Total force [N] and force-weighted mean (2,) [m] of the cells (zeros without load)."""
     w = np.maximum(np.asarray(cells, dtype=float), 0.0)
-    total = float(np.sum(w))
+    # sum on Python floats: np.sum adds fewer than 8 entries in order from 0, as sum() does
+    total = float(sum(w.tolist())) if w.ndim == 1 and len(w) < 8 else float(np.sum(w))
     if total <= 1e-9:
         return 0.0, np.zeros(2)
     return total, (w @ positions) / total
