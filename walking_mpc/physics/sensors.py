@@ -169,7 +169,7 @@ def cells_cop(cells: np.ndarray, positions: np.ndarray) -> tuple[float, np.ndarr
 
 def quat_to_rpy(q: np.ndarray) -> tuple[float, float, float]:
     """Roll, pitch, yaw (R = Rz Ry Rx) of a quaternion (x, y, z, w)."""
-    x, y, z, w = q
+    x, y, z, w = q.tolist() if isinstance(q, np.ndarray) else q     # floats: faster math
     roll = math.atan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
     pitch = math.asin(max(-1.0, min(1.0, 2 * (w * y - z * x))))
     yaw = math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
@@ -207,48 +207,63 @@ class SensorModel:
         self.fsr_offset = {s: rng.normal(0.0, 1.0, 4) * p.sigma('fsr_offset') for s in SIDES}
         self._yaw_drift = 0.0
         self._time = None
+        # constants of measure(): the sigmas in force, the bias walks' k sigma_w
+        self._ideal, self._exact_fsr = p.is_ideal, p.fsr_model == 'exact'
+        self._step = p.encoder_step
+        k = p.noise_scale
+        self._walks = (k * p.gyro_bias_walk, k * p.accel_bias_walk)
+        self._sigma = {name: p.sigma(name) for name in (
+            'encoder_noise', 'gyro_noise', 'accel_noise', 'attitude_noise', 'fsr_noise',
+            'fsr_noise_relative')}
+        self._fsr_gain = np.concatenate([self.fsr_gain[s] for s in SIDES])      # (8,)
+        self._fsr_offset = np.concatenate([self.fsr_offset[s] for s in SIDES])
 
     def measure(self, exact: Sensors) -> Sensors:
-        """Return what NAO reports for the exact sample ``exact`` (draws from the generator)."""
+        """
+        Return what NAO reports for the exact sample ``exact`` (draws from the generator).
+
+        Both feet's cells are processed as one (8,) array (elementwise: the same values as
+        per foot); the scalar steps run on Python floats.
+        """
         p = self.params
-        if p.is_ideal:
+        if self._ideal:
             return exact
         dt = 0.0 if self._time is None else max(exact.time - self._time, 0.0)
         self._time = exact.time
-        k = p.noise_scale
+        sg = self._sigma
         z = self.rng.standard_normal(self.n + 22)      # one draw for the whole sample
         if dt > 0.0:                                    # the biases walk
-            self.gyro_bias = self.gyro_bias + z[:3] * (k * p.gyro_bias_walk * math.sqrt(dt))
-            self.accel_bias = self.accel_bias + z[3:6] * \
-                (k * p.accel_bias_walk * math.sqrt(dt))
-        q = exact.encoders + z[22:] * p.sigma('encoder_noise')
-        step = p.encoder_step
+            root = math.sqrt(dt)
+            self.gyro_bias = self.gyro_bias + z[:3] * (self._walks[0] * root)
+            self.accel_bias = self.accel_bias + z[3:6] * (self._walks[1] * root)
+        q = exact.encoders + z[22:] * sg['encoder_noise']
+        step = self._step
         if step > 0.0:
             q = step * np.round(q / step)
-        gyro = exact.gyro + self.gyro_bias + z[6:9] * p.sigma('gyro_noise')
-        acc = exact.accelerometer + self.accel_bias + z[9:12] * p.sigma('accel_noise')
+        gyro = exact.gyro + self.gyro_bias + z[6:9] * sg['gyro_noise']
+        acc = exact.accelerometer + self.accel_bias + z[9:12] * sg['accel_noise']
         roll, pitch, yaw = quat_to_rpy(exact.imu_quat)
-        self._yaw_drift += dt * self.gyro_bias[2]
-        n_att = z[12:14] * p.sigma('attitude_noise')
-        quat = rpy_to_quat(roll + self.attitude_offset[0] + n_att[0],
-                           pitch + self.attitude_offset[1] + n_att[1], yaw + self._yaw_drift)
-        feet, cells = {}, {}
-        for i, side in enumerate(SIDES):
-            fp = exact.feet[side]
-            if p.fsr_model == 'exact':
-                feet[side] = fp
-                continue
-            pos = FSR_POSITIONS[side]
-            f = fsr_cells(fp.force, fp.cop, pos, p.fsr_range, FSR_SHARE[side])
-            sigma = p.sigma('fsr_noise') + p.sigma('fsr_noise_relative') * f
-            noise = z[14 + 4 * i:18 + 4 * i] * sigma
-            m = self.fsr_gain[side] * f + self.fsr_offset[side] + noise
-            m = np.maximum(m, 0.0)
-            if p.fsr_range > 0.0:
-                m = np.minimum(m, p.fsr_range)
-            cells[side] = m
-            feet[side] = FootPressure(*cells_cop(m, pos))
-        return Sensors(exact.time, q, quat, gyro, acc, feet, cells or None)
+        self._yaw_drift += dt * float(self.gyro_bias[2])
+        s_att = sg['attitude_noise']
+        z12, z13 = z[12:14].tolist()
+        o0, o1 = self.attitude_offset.tolist()
+        quat = rpy_to_quat(roll + o0 + z12 * s_att, pitch + o1 + z13 * s_att,
+                           yaw + self._yaw_drift)
+        if self._exact_fsr:
+            return Sensors(exact.time, q, quat, gyro, acc, dict(exact.feet), None)
+        fl, fr = exact.feet['left'], exact.feet['right']
+        f = np.concatenate([fsr_cells(fl.force, fl.cop, FSR_POSITIONS['left'], p.fsr_range,
+                                      FSR_SHARE['left']),
+                            fsr_cells(fr.force, fr.cop, FSR_POSITIONS['right'], p.fsr_range,
+                                      FSR_SHARE['right'])])
+        sigma = sg['fsr_noise'] + sg['fsr_noise_relative'] * f
+        m = self._fsr_gain * f + self._fsr_offset + z[14:22] * sigma
+        m = np.maximum(m, 0.0)
+        if p.fsr_range > 0.0:
+            m = np.minimum(m, p.fsr_range)
+        cells = {'left': m[:4], 'right': m[4:]}
+        feet = {s: FootPressure(*cells_cop(cells[s], FSR_POSITIONS[s])) for s in SIDES}
+        return Sensors(exact.time, q, quat, gyro, acc, feet, cells)
 
 
 __all__ = ['SensorParams', 'SensorModel', 'FSR_POSITIONS', 'FSR_SHARE', 'cell_share', 'fsr_cells',
