@@ -93,3 +93,61 @@ def test_cells_cop_matches_weighted_mean():
         if np.sum(w) > 1e-9:
             np.testing.assert_allclose(cop, (w[:, None] * pos).sum(axis=0) / np.sum(w),
                                        rtol=0, atol=TOL)
+
+
+def test_dcm_stabilizer_matches_array_formulas():
+    from walking_mpc.physics.stabilizer import DcmStabilizer, StabilizerParams
+    rng = np.random.default_rng(11)
+    params = StabilizerParams(max_zmp_offset=0.02, max_offset=0.01)
+    stab = DcmStabilizer(params, 0.26, 9.81)
+    w, offset = stab.omega, np.zeros(2)
+    for _ in range(400):
+        plan = tuple(rng.standard_normal(3) * s for s in (0.1, 0.2, 1.0))
+        state = rng.standard_normal((3, 2)) * 0.05
+        zmp = None if rng.uniform() < 0.1 else rng.standard_normal(2) * 0.05
+        out = stab.update(0.01, plan, state, zmp)
+        c_p, v_p, a_p = (x[:2] for x in plan)
+        xi_err = (state[0] + state[1] / w) - (c_p + v_p / w)
+        dz = (1.0 + params.dcm_gain / w) * xi_err
+        if np.linalg.norm(dz) > params.max_zmp_offset:
+            dz *= params.max_zmp_offset / np.linalg.norm(dz)
+        z_d = c_p - a_p / w ** 2 + dz
+        rate = -offset / params.leak_time_constant
+        if zmp is not None:
+            rate = rate + params.com_admittance * (zmp - z_d)
+        offset = offset + 0.01 * rate
+        if np.linalg.norm(offset) > params.max_offset:
+            offset *= params.max_offset / np.linalg.norm(offset)
+        for a, b in ((out.offset, offset), (out.zmp_desired, z_d), (out.dcm_error, xi_err)):
+            np.testing.assert_allclose(a, b, rtol=0, atol=TOL)
+
+
+def test_foot_damping_matches_array_formulas():
+    from walking_mpc.physics.stabilizer import FootDamping, SOLE_BOX, StabilizerParams
+    rng = np.random.default_rng(13)
+    params = StabilizerParams(cop_gain=3.0, cop_max_angle=0.002)
+    damping = FootDamping(params)
+    angles = {'left': np.zeros(2), 'right': np.zeros(2)}
+    for _ in range(400):
+        loaded = {'left': bool(rng.uniform() < 0.8), 'right': bool(rng.uniform() < 0.5)}
+        soles = {s: pin.SE3(exp_so3(0.3 * rng.standard_normal(3)), rng.standard_normal(3))
+                 for s in ('left', 'right')}
+        cops = {s: 0.05 * rng.standard_normal(2) for s in ('left', 'right')}
+        zmp_d = rng.standard_normal(2)
+        out = damping.update(0.01, zmp_d, soles, cops, loaded)
+        single = sum(loaded.values()) == 1
+        for side in ('left', 'right'):
+            a = angles[side]
+            if not loaded[side]:
+                a[:] = 0.0
+            else:
+                rate = -a / params.cop_leak_time_constant
+                if single:
+                    R, t = soles[side].rotation, soles[side].translation
+                    d = np.clip(R[:2, :2].T @ (zmp_d - t[:2]), [SOLE_BOX[0][0], SOLE_BOX[1][0]],
+                                [SOLE_BOX[0][1], SOLE_BOX[1][1]])
+                    e = cops[side] - d
+                    rate = rate + params.cop_gain * np.array([e[1], -e[0]])
+                a += 0.01 * rate
+                np.clip(a, -params.cop_max_angle, params.cop_max_angle, out=a)
+            np.testing.assert_allclose(out[side], a, rtol=0, atol=TOL)

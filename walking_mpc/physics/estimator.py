@@ -542,6 +542,7 @@ class LipmFilter:
         A = np.eye(4)
         A[:3, :3] = A3
         self.A, self.B = A, np.r_[B3.reshape(3), 0.0]
+        self._B_column = self.B[:, None]
         k = com_height / gravity
         self.C = np.array([[1.0, 0.0, 0.0, 0.0], [1.0, 0.0, -k, k]])
         self.omega2 = 1.0 / k
@@ -576,12 +577,13 @@ class LipmFilter:
 
     def predict(self, jerk: np.ndarray) -> None:
         """Propagate one period with the jerk (2,) of the plan."""
-        self.x = self.A.dot(self.x) + np.outer(self.B, jerk)
+        # B u^T as np.outer computes it (B[:, None] * u[None, :]), without its wrapper
+        self.x = self.A.dot(self.x) + self._B_column * np.asarray(jerk, dtype=float)
 
     def correct(self, com: np.ndarray, zmp: np.ndarray | None) -> np.ndarray:
         """Fuse the kinematic CoM (2,) and the FSR ZMP (2,) (None: CoM only); return x."""
         if zmp is None:
             zmp = self.C[1] @ self.x          # no ZMP measured: no innovation on it
-        y = np.vstack([com[:2], zmp])         # (2 measurements, 2 axes)
+        y = np.array([com[:2], zmp])          # (2 measurements, 2 axes)
         self.x = self.x + self.K.dot(y - self.C.dot(self.x))
         return self.x.copy()

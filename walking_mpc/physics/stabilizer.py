@@ -128,27 +128,39 @@ class DcmStabilizer:
         :return: :class:`StabilizerOutput`.
         """
         p, w = self.params, self.omega
-        c_p, v_p, a_p = (np.asarray(plan[0], dtype=float)[:2],
-                         np.asarray(plan[1], dtype=float)[:2],
-                         np.asarray(plan[2], dtype=float)[:2])
-        z_p = c_p - a_p / w ** 2
-        xi_err = (state[0] + state[1] / w) - (c_p + v_p / w)
-        dz = (1.0 + p.dcm_gain / w) * xi_err if p.dcm_gain > 0.0 else np.zeros(2)
-        norm = math.sqrt(dz.dot(dz))        # the 2-norm, as np.linalg.norm computes it
+        # On Python floats per axis: the same IEEE operations in the same order as on the
+        # (2,) arrays (test_fast_paths checks them against the array formulas)
+        (c0, c1), (v0, v1), (a0, a1) = (_xy(plan[0]), _xy(plan[1]), _xy(plan[2]))
+        (s0, s1), (d0, d1) = state[0].tolist(), state[1].tolist()
+        w2 = w ** 2
+        z_p = (c0 - a0 / w2, c1 - a1 / w2)
+        xi_err = ((s0 + d0 / w) - (c0 + v0 / w), (s1 + d1 / w) - (c1 + v1 / w))
+        if p.dcm_gain > 0.0:
+            k = 1.0 + p.dcm_gain / w
+            dz0, dz1 = k * xi_err[0], k * xi_err[1]
+        else:
+            dz0 = dz1 = 0.0
+        norm = math.sqrt(dz0 * dz0 + dz1 * dz1)     # the 2-norm, as np.linalg.norm computes it
         if norm > p.max_zmp_offset:
-            dz *= p.max_zmp_offset / norm
-        z_d = z_p + dz
-        rate = -self.offset / p.leak_time_constant
+            k = p.max_zmp_offset / norm
+            dz0, dz1 = dz0 * k, dz1 * k
+        z_d = (z_p[0] + dz0, z_p[1] + dz1)
+        o0, o1 = self.offset.tolist()
+        tau = p.leak_time_constant
+        r0, r1 = -o0 / tau, -o1 / tau
         gain = p.com_admittance
         if p.force_gate > 0.0 and force is not None:
             gain *= max(0.0, 1.0 - float(np.linalg.norm(force)) / p.force_gate)
         if zmp is not None and gain > 0.0:
-            rate = rate + gain * (zmp - z_d)
-        self.offset = self.offset + dt * rate
-        norm = math.sqrt(self.offset.dot(self.offset))
+            m0, m1 = _xy(zmp)
+            r0, r1 = r0 + gain * (m0 - z_d[0]), r1 + gain * (m1 - z_d[1])
+        o0, o1 = o0 + dt * r0, o1 + dt * r1
+        norm = math.sqrt(o0 * o0 + o1 * o1)
         if norm > p.max_offset:
-            self.offset *= p.max_offset / norm
-        return StabilizerOutput(self.offset.copy(), z_d, xi_err)
+            k = p.max_offset / norm
+            o0, o1 = o0 * k, o1 * k
+        self.offset = np.array([o0, o1])
+        return StabilizerOutput(np.array([o0, o1]), np.array(z_d), np.array(xi_err))
 
     def update_sag(self, dt: float, com_commanded: np.ndarray, com_measured: np.ndarray):
         """Filter b_hat towards c_ik - c_kin (2,); return b_hat (zeros when disabled)."""
@@ -156,6 +168,11 @@ class DcmStabilizer:
         if tau > 0.0:
             self.sag += min(dt / tau, 1.0) * ((com_commanded[:2] - com_measured[:2]) - self.sag)
         return self.sag.copy()
+
+
+def _xy(v) -> list:
+    """The first two entries of a vector, as Python floats."""
+    return (v.tolist() if isinstance(v, np.ndarray) else [float(x) for x in v])[:2]
 
 
 #: the box around both feet's FSR cells in the sole frame [m], x rounded to the mm: x from the
@@ -195,22 +212,29 @@ class FootDamping:
         """
         p = self.params
         single = [s for s in ('left', 'right') if loaded[s]]
+        tau, gain, amax = p.cop_leak_time_constant, p.cop_gain, p.cop_max_angle
+        (x_lo, x_hi), (y_lo, y_hi) = SOLE_BOX
+        out = {}
         for side in ('left', 'right'):
             a = self.angles[side]
             if not loaded[side]:
                 a[:] = 0.0
+                out[side] = a.copy()
                 continue
-            rate = -a / p.cop_leak_time_constant
-            if len(single) == 1 and zmp_desired is not None and p.cop_gain > 0.0:
+            # on Python floats: the same IEEE operations as on the (2,) arrays
+            a0, a1 = a.tolist()
+            r0, r1 = -a0 / tau, -a1 / tau
+            if len(single) == 1 and zmp_desired is not None and gain > 0.0:
                 R, t = soles[side].rotation, soles[side].translation
-                d = R[:2, :2].T @ (np.asarray(zmp_desired, dtype=float) - t[:2])
-                d = np.array([min(max(d[0], SOLE_BOX[0][0]), SOLE_BOX[0][1]),
-                              min(max(d[1], SOLE_BOX[1][0]), SOLE_BOX[1][1])])
-                e = np.asarray(cops[side], dtype=float) - d
-                rate = rate + p.cop_gain * np.array([e[1], -e[0]])
-            a += dt * rate
-            np.clip(a, -p.cop_max_angle, p.cop_max_angle, out=a)
-        return {s: self.angles[s].copy() for s in ('left', 'right')}
+                d0, d1 = (R[:2, :2].T @ (np.asarray(zmp_desired, dtype=float) - t[:2])).tolist()
+                d0, d1 = min(max(d0, x_lo), x_hi), min(max(d1, y_lo), y_hi)
+                p0, p1 = _xy(cops[side])
+                e0, e1 = p0 - d0, p1 - d1
+                r0, r1 = r0 + gain * e1, r1 + gain * -e0
+            a0, a1 = a0 + dt * r0, a1 + dt * r1
+            a[0], a[1] = min(max(a0, -amax), amax), min(max(a1, -amax), amax)   # np.clip
+            out[side] = a.copy()
+        return out
 
 
 def rotate_sole(pose, roll: float, pitch: float):
