@@ -67,7 +67,7 @@ def _poly(c: np.ndarray, tau: float) -> tuple[np.ndarray, np.ndarray, np.ndarray
     powers = tau ** _EXPONENTS
     d1 = np.array([0.0, 1.0, 2 * tau, 3 * tau ** 2, 4 * tau ** 3, 5 * tau ** 4])
     d2 = np.array([0.0, 0.0, 2.0, 6 * tau, 12 * tau ** 2, 20 * tau ** 3])
-    return powers @ c, d1 @ c, d2 @ c
+    return powers.dot(c), d1.dot(c), d2.dot(c)
 
 
 def pose_to_xyzyaw(pose) -> np.ndarray:
@@ -162,7 +162,7 @@ class SwingTrajectory:
     def pose_at(self, t: float) -> pin.SE3:
         """Return the pose of :meth:`evaluate` alone (velocity and acceleration not formed)."""
         tau = min(max(t, self._t_plan), self.t1) - self._t_plan
-        p = (tau ** _EXPONENTS) @ self._c
+        p = (tau ** _EXPONENTS).dot(self._c)
         if self.t0 < t < self.t1 and t < self._bump_until:
             p[2] += self._bump(t)[0]
         return xyzyaw_to_pose(p)

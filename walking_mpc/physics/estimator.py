@@ -262,8 +262,8 @@ class KinematicEstimator:
         # R_kin = R_A R_bs^T of the stance foot, at the identity base (the FK just done)
         R_kin = None
         if callable(attitude):
-            R_kin = self.anchor[self.stance].rotation @ \
-                data.oMf[self._sole_id[self.stance]].rotation.T
+            R_kin = self.anchor[self.stance].rotation.dot(
+                data.oMf[self._sole_id[self.stance]].rotation.T)
             imu_quat = attitude(R_kin)
         identity_fk = True          # the frames are those of q with the base at the identity
         if contacts[other] and total > 0.0 and forces[other] > p.switch_ratio * total:
@@ -289,6 +289,7 @@ class KinematicEstimator:
             for s in SIDES:
                 if forces[s] > 0.0:
                     R, t = soles[s].rotation, soles[s].translation
+                    # '@', not '.dot': on this strided 2x2 block they differ in the last bits
                     zmp += forces[s] * (t[:2] + R[:2, :2] @ feet[s].cop)
             zmp /= total
         return KinematicEstimate(com, zmp, contacts, self.stance, soles, q.copy(), loaded)
@@ -455,8 +456,9 @@ class AttitudeFilter:
         if kinematic is None or self.kk <= 0.0:
             return self.quaternion
         # On Python floats where the operations are elementwise (the same IEEE operations as
-        # on the (3,) arrays); the matrix products stay NumPy's.
-        r, p_, _ = rpy_of_floats(self.R @ kinematic.T)
+        # on the (3,) arrays); the matrix products stay NumPy's, as ndarray.dot (the same BLAS
+        # call as '@' on these contiguous 3x3 operands, a third of its cost).
+        r, p_, _ = rpy_of_floats(self.R.dot(kinematic.T))
         if self.floor is None:
             self.floor, self.R_out = np.array([r, p_]), self.R.copy()
         else:
@@ -464,15 +466,15 @@ class AttitudeFilter:
             k = min(dt * self.kf, 1.0)
             self.floor = np.array([f0 + k * (r - f0), f1 + k * (p_ - f1)])
         f0, f1 = self.floor.tolist()
-        ref = _rot_y(f1) @ _rot_x(f0) @ kinematic
-        (_, m01, m02), (m10, _, m12), (m20, m21, _) = (self.R_out.T @ ref).tolist()
+        ref = _rot_y(f1).dot(_rot_x(f0)).dot(kinematic)
+        (_, m01, m02), (m10, _, m12), (m20, m21, _) = self.R_out.T.dot(ref).tolist()
         e0, e1, e2 = 0.5 * (m21 - m12), 0.5 * (m02 - m20), 0.5 * (m10 - m01)
         g0, g1, g2 = gyro.tolist() if isinstance(gyro, np.ndarray) else map(float, gyro)
         b0, b1, b2 = self.bias.tolist()
         kk = self.kk
-        self.R_out = orthonormal(self.R_out @ _exp_so3(((g0 - b0) + kk * e0) * dt,
-                                                        ((g1 - b1) + kk * e1) * dt,
-                                                        ((g2 - b2) + kk * e2) * dt))
+        self.R_out = orthonormal(self.R_out.dot(_exp_so3(((g0 - b0) + kk * e0) * dt,
+                                                         ((g1 - b1) + kk * e1) * dt,
+                                                         ((g2 - b2) + kk * e2) * dt)))
         return pin.Quaternion(self.R_out).coeffs().copy()
 
     def _update_gravity(self, dt, gyro, accelerometer, acceleration) -> None:
@@ -485,7 +487,7 @@ class AttitudeFilter:
         ref = np.array([0.0, 0.0, self.g])
         if acceleration is not None:
             ref[:2] = acceleration
-        v0, v1, v2 = (self.R.T @ ref).tolist()
+        v0, v1, v2 = self.R.T.dot(ref).tolist()
         f0, f1, f2 = (accelerometer.tolist() if isinstance(accelerometer, np.ndarray)
                       else map(float, accelerometer))
         nf = math.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
@@ -499,9 +501,9 @@ class AttitudeFilter:
         b0, b1, b2 = self.bias.tolist()
         kp, kid = self.kp, self.ki * dt
         self.bias = np.array([b0 - kid * e0, b1 - kid * e1, b2 - kid * e2])
-        self.R = orthonormal(self.R @ _exp_so3(((g0 - b0) + kp * e0) * dt,
-                                               ((g1 - b1) + kp * e1) * dt,
-                                               ((g2 - b2) + kp * e2) * dt))   # a rotation
+        self.R = orthonormal(self.R.dot(_exp_so3(((g0 - b0) + kp * e0) * dt,
+                                                 ((g1 - b1) + kp * e1) * dt,
+                                                 ((g2 - b2) + kp * e2) * dt)))  # a rotation
 
 
 def rpy_of_floats(R: np.ndarray) -> tuple[float, float, float]:

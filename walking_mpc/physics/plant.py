@@ -315,7 +315,7 @@ class MujocoPlant:
         total = float(fn.sum())
         if total <= 1e-9:
             return FootPressure(0.0, np.zeros(2))
-        p = (fn @ pos) / total
+        p = fn.dot(pos) / total
         R, origin = self._sole_frames[side]
         local = R.T.dot(p - origin)
         return FootPressure(total, local[:2])
@@ -333,7 +333,7 @@ class MujocoPlant:
         total = float(force[:, 2].sum())
         if total <= 1e-9:
             return None
-        return (force[:, 2] @ pos[:, :2]) / total
+        return force[:, 2].dot(pos[:, :2]) / total
 
     def sole_pose(self, side: str) -> tuple[np.ndarray, np.ndarray]:
         """Ground-truth sole position (3,) and rotation (3, 3)."""

@@ -150,7 +150,7 @@ def fsr_cells(force: float, cop: np.ndarray, positions: np.ndarray,
     :return: (k,) cell forces [N], clipped to [0, saturation].
     """
     share = cell_share(positions) if share is None else share
-    f = share @ (force * np.array([1.0, cop[0], cop[1]]))
+    f = share.dot(force * np.array([1.0, cop[0], cop[1]]))
     f = np.maximum(f, 0.0)
     if saturation > 0.0:
         f = np.minimum(f, saturation)
@@ -164,7 +164,7 @@ def cells_cop(cells: np.ndarray, positions: np.ndarray) -> tuple[float, np.ndarr
     total = float(sum(w.tolist())) if w.ndim == 1 and len(w) < 8 else float(np.sum(w))
     if total <= 1e-9:
         return 0.0, np.zeros(2)
-    return total, (w @ positions) / total
+    return total, w.dot(positions) / total
 
 
 def quat_to_rpy(q: np.ndarray) -> tuple[float, float, float]:

@@ -226,6 +226,7 @@ class FootDamping:
             r0, r1 = -a0 / tau, -a1 / tau
             if len(single) == 1 and zmp_desired is not None and gain > 0.0:
                 R, t = soles[side].rotation, soles[side].translation
+                # '@', not '.dot': on this strided 2x2 block they differ in the last bits
                 d0, d1 = (R[:2, :2].T @ (np.asarray(zmp_desired, dtype=float) - t[:2])).tolist()
                 d0, d1 = min(max(d0, x_lo), x_hi), min(max(d1, y_lo), y_hi)
                 p0, p1 = _xy(cops[side])
@@ -242,4 +243,4 @@ def rotate_sole(pose, roll: float, pitch: float):
     cr, sr, cp, sp = math.cos(roll), math.sin(roll), math.cos(pitch), math.sin(pitch)
     Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
     Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    return pin.SE3(pose.rotation @ Ry @ Rx, pose.translation.copy())
+    return pin.SE3(pose.rotation.dot(Ry).dot(Rx), pose.translation.copy())
