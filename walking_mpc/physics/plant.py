@@ -118,7 +118,8 @@ class MujocoPlant:
                for n in ('imu_quat', 'imu_gyro', 'imu_acc')}
         self._imu = adr
         self._imu_index = (adr['imu_quat'] + np.array([1, 2, 3, 0]),
-                           adr['imu_gyro'] + np.arange(3), adr['imu_acc'] + np.arange(3))
+                           slice(adr['imu_gyro'], adr['imu_gyro'] + 3),
+                           slice(adr['imu_acc'], adr['imu_acc'] + 3))
         self.effort = np.array(m.actuator_forcerange[:, 1])
         self.mass = float(np.sum(m.body_mass))
         self._force6 = np.zeros(6)
@@ -146,6 +147,7 @@ class MujocoPlant:
         self._no_contact = np.zeros((0, 3))
         self._elliptic = m.opt.cone == mujoco.mjtCone.mjCONE_ELLIPTIC     # as built
         self._no_contact.flags.writeable = False
+        self._no_contacts = {s: (self._no_contact, self._no_contact) for s in (*FOOT_BODIES, None)}
 
     @property
     def time(self) -> float:
@@ -241,9 +243,9 @@ class MujocoPlant:
     def sensors(self) -> Sensors:
         """Return one sample of every simulated sensor (module docstring: what is read)."""
         sd, (quat, gyro, acc) = self.data.sensordata, self._imu_index
-        # fancy indices: copies (the quaternion reordered w x y z -> x y z w)
-        return Sensors(float(self.data.time), sd[self.map.sensor], sd[quat], sd[gyro], sd[acc],
-                       {s: self._foot_pressure(s) for s in FOOT_BODIES})
+        # copies (the quaternion reordered w x y z -> x y z w by a fancy index)
+        return Sensors(float(self.data.time), sd[self.map.sensor], sd[quat], sd[gyro].copy(),
+                       sd[acc].copy(), {s: self._foot_pressure(s) for s in FOOT_BODIES})
 
     def contact_points(self, side: str) -> tuple[np.ndarray, np.ndarray]:
         """
@@ -267,9 +269,8 @@ class MujocoPlant:
         MuJoCo's order per foot; key None holds both feet (left, then right).
         """
         d = self.data
-        out = {s: (self._no_contact, self._no_contact) for s in (*FOOT_BODIES, None)}
         if d.ncon == 0:
-            return out
+            return self._no_contacts
         con = d.contact
         floor, geom_side = self._floor, self._geom_side
         rows = ([], [])                 # contact indices per foot (side index)
@@ -287,7 +288,7 @@ class MujocoPlant:
         n0 = len(rows[0])
         index = rows[0] + rows[1]
         if not index:
-            return out
+            return self._no_contacts
         adr_all, dim_all = con.efc_address.tolist(), con.dim.tolist()
         adr = [adr_all[i] for i in index]
         if self._elliptic and min(adr) >= 0 and min(dim_all[i] for i in index) >= 3:
@@ -303,11 +304,9 @@ class MujocoPlant:
         pos = con.pos[index]
         pos.flags.writeable = False
         force.flags.writeable = False
-        for side, k in self._side_index.items():
-            part = slice(0, n0) if k == 0 else slice(n0, None)
-            out[side] = (pos[part], force[part])
-        out[None] = (pos, force)
-        return out
+        first, second = FOOT_BODIES         # side index 0, then 1
+        return {first: (pos[:n0], force[:n0]), second: (pos[n0:], force[n0:]),
+                None: (pos, force)}
 
     def _foot_pressure(self, side: str) -> FootPressure:
         pos, force = self.contact_points(side)
@@ -334,6 +333,10 @@ class MujocoPlant:
         if total <= 1e-9:
             return None
         return force[:, 2].dot(pos[:, :2]) / total
+
+    def sole_position(self, side: str) -> np.ndarray:
+        """Ground-truth sole position (3,) (a copy)."""
+        return self.data.site_xpos[self._sole_site[side]].copy()
 
     def sole_pose(self, side: str) -> tuple[np.ndarray, np.ndarray]:
         """Ground-truth sole position (3,) and rotation (3, 3)."""
