@@ -424,7 +424,8 @@ class TerrainAdapter:
     def support_height(self, dt: float, estimate, anchor: dict) -> float:
         """Return the low-passed support height [m] (see the class docstring)."""
         feet = [s for s in ('left', 'right') if estimate.contacts[s]] or [estimate.stance]
-        z = float(np.mean([anchor[s].translation[2] for s in feet]))
+        heights = [float(anchor[s].translation[2]) for s in feet]
+        z = sum(heights) / len(heights)     # np.mean of one or two: the same sum and division
         tau = self.params.support_height_time_constant
         if self.height is None or tau <= 0.0:
             self.height = z
@@ -523,9 +524,9 @@ def _log(log: PhysicsLog, plant: MujocoPlant, t: float, x: np.ndarray, sample, c
     log.torque_ratio.append(plant.torque_ratio())
     soles = {}
     for side in ('left', 'right'):
-        pos, _ = plant.sole_pose(side)
         _, f = plant.contact_points(side)
-        soles[side] = (pos, bool(len(f)) and float(np.sum(f[:, 2])) > plant.params.contact_force)
+        soles[side] = (plant.sole_position(side),
+                       bool(len(f)) and float(f[:, 2].sum()) > plant.params.contact_force)
     log.soles_true.append(soles)
     log.offset.append(np.zeros(2) if out is None else out.offset)
 
