@@ -510,7 +510,8 @@ class WholeBodyIk:
         qj = q[self._q_idx]
         tol = 1e-7
         hit = (qj <= lo + tol) | (qj >= hi - tol)
-        return tuple(n for n, h in zip(self._joint_names, hit) if h)
+        names = self._joint_names
+        return tuple(names[i] for i in np.flatnonzero(hit).tolist())
 
     def joint_positions(self, q: np.ndarray | None = None) -> dict[str, float]:
         """``{joint name: angle [rad]}`` of ``q`` (default: the last solution)."""
