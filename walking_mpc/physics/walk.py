@@ -152,12 +152,13 @@ def _steps_of(res) -> list:
 
 
 def _com_plan(res, t0: float, T: float, c_z: float, horizon: float) -> CubicComPlan:
-    n = res.plan.com.shape[0]
+    com = res.plan.com
+    n = com.shape[0]
     times = t0 + T * np.arange(n)
-    pos = np.column_stack([res.plan.com[:, 0, :], np.full(n, c_z)])
-    vel = np.column_stack([res.plan.com[:, 1, :], np.zeros(n)])
-    acc = np.column_stack([res.plan.com[:, 2, :], np.zeros(n)])
-    return CubicComPlan(times, pos, vel, acc, horizon)
+    knots = np.zeros((3, n, 3))         # position (z = c_z), velocity, acceleration
+    knots[:, :, :2] = com.transpose(1, 0, 2)
+    knots[0, :, 2] = c_z
+    return CubicComPlan(times, knots[0], knots[1], knots[2], horizon)
 
 
 def _blend(old: CubicComPlan | None, new: CubicComPlan, t: float, t_tick: float,
