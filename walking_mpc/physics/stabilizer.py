@@ -171,7 +171,7 @@ class DcmStabilizer:
 
 
 def _xy(v) -> list:
-    """The first two entries of a vector, as Python floats."""
+    """Return the first two entries of a vector as Python floats."""
     return (v.tolist() if isinstance(v, np.ndarray) else [float(x) for x in v])[:2]
 
 
