@@ -152,12 +152,13 @@ def _steps_of(res) -> list:
 
 
 def _com_plan(res, t0: float, T: float, c_z: float, horizon: float) -> CubicComPlan:
-    n = res.plan.com.shape[0]
+    com = res.plan.com
+    n = com.shape[0]
     times = t0 + T * np.arange(n)
-    pos = np.column_stack([res.plan.com[:, 0, :], np.full(n, c_z)])
-    vel = np.column_stack([res.plan.com[:, 1, :], np.zeros(n)])
-    acc = np.column_stack([res.plan.com[:, 2, :], np.zeros(n)])
-    return CubicComPlan(times, pos, vel, acc, horizon)
+    knots = np.zeros((3, n, 3))         # position (z = c_z), velocity, acceleration
+    knots[:, :, :2] = com.transpose(1, 0, 2)
+    knots[0, :, 2] = c_z
+    return CubicComPlan(times, knots[0], knots[1], knots[2], horizon)
 
 
 def _blend(old: CubicComPlan | None, new: CubicComPlan, t: float, t_tick: float,
@@ -424,7 +425,8 @@ class TerrainAdapter:
     def support_height(self, dt: float, estimate, anchor: dict) -> float:
         """Return the low-passed support height [m] (see the class docstring)."""
         feet = [s for s in ('left', 'right') if estimate.contacts[s]] or [estimate.stance]
-        z = float(np.mean([anchor[s].translation[2] for s in feet]))
+        heights = [float(anchor[s].translation[2]) for s in feet]
+        z = sum(heights) / len(heights)     # np.mean of one or two: the same sum and division
         tau = self.params.support_height_time_constant
         if self.height is None or tau <= 0.0:
             self.height = z
@@ -523,9 +525,9 @@ def _log(log: PhysicsLog, plant: MujocoPlant, t: float, x: np.ndarray, sample, c
     log.torque_ratio.append(plant.torque_ratio())
     soles = {}
     for side in ('left', 'right'):
-        pos, _ = plant.sole_pose(side)
         _, f = plant.contact_points(side)
-        soles[side] = (pos, bool(len(f)) and float(np.sum(f[:, 2])) > plant.params.contact_force)
+        soles[side] = (plant.sole_position(side),
+                       bool(len(f)) and float(f[:, 2].sum()) > plant.params.contact_force)
     log.soles_true.append(soles)
     log.offset.append(np.zeros(2) if out is None else out.offset)
 
