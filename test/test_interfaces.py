@@ -42,6 +42,8 @@ INTERFACE_FACTS = {
                                      ('bool', 'r_foot_bumper_right')],
     'biped_interfaces/SolePoses': [('geometry_msgs/Pose', 'l_sole'),
                                    ('geometry_msgs/Pose', 'r_sole')],
+    # ROS 2 geometry2's tf2_msgs (the standard /tf message), built where it is not installed
+    'tf2_msgs/TFMessage': [('geometry_msgs/TransformStamped[]', 'transforms')],
 }
 LOLA = ['HEADYAW', 'HEADPITCH', 'LSHOULDERPITCH', 'LSHOULDERROLL', 'LELBOWYAW', 'LELBOWROLL',
         'LWRISTYAW', 'LHIPYAWPITCH', 'LHIPROLL', 'LHIPPITCH', 'LKNEEPITCH', 'LANKLEPITCH',
