@@ -157,6 +157,64 @@ def _xy(msg):
     return np.array([msg.point.x, msg.point.y])
 
 
+def test_estimator_publishes_the_odometry_on_tf(ros_context, executor, spin_until, nao_types):
+    """A tf2_msgs/msg/TFMessage subscriber hears odom -> base_footprint, the odom pose."""
+    import rclpy.node
+    from helpers.ros import set_time
+    from nav_msgs.msg import Odometry
+    from tf2_msgs.msg import TFMessage      # installed, or built with the nao_lola packages
+    from walking_mpc.nodes.nao_estimator import NaoEstimator
+    node = NaoEstimator(context=ros_context,
+                        parameter_overrides=[Parameter('use_sim_time', value=True)])
+    peer = rclpy.node.Node('tf_listener', context=ros_context)
+    tfs, odoms = [], []
+    peer.create_subscription(TFMessage, '/tf', tfs.append, 100)
+    peer.create_subscription(Odometry, 'odom', odoms.append, 100)
+    try:
+        executor.add_node(node)
+        executor.add_node(peer)
+        assert spin_until(executor, lambda: node.outputs['/tf'].get_subscription_count() > 0
+                          and node.outputs['odom'].get_subscription_count() > 0, 5.0)
+        handlers = {sub.topic_name.lstrip('/'): sub.callback for sub in node.subscriptions}
+        msgs = lola_sample_msgs(nao_types, _standing(node),
+                                nao_msgs.LolaJointMap(node.robot.joint_names))
+        t0 = 1000 * 10 ** 9
+        for k in range(5):
+            set_time(node, t0 + k * 10 ** 7)
+            for topic in ('sensors/accelerometer', 'sensors/angle', 'sensors/gyroscope',
+                          'sensors/fsr', 'sensors/joint_positions'):
+                handlers[topic](msgs[topic])
+        assert spin_until(executor, lambda: len(tfs) >= 5 and len(odoms) >= 5, 10.0)
+        types = dict(peer.get_topic_names_and_types())
+        assert types['/tf'] == ['tf2_msgs/msg/TFMessage']
+        tf, odom = tfs[-1].transforms[0], odoms[-1]
+        assert (tf.header.frame_id, tf.child_frame_id) == ('odom', 'base_footprint')
+        assert (tf.header.stamp.sec, tf.header.stamp.nanosec) == (1000, 4 * 10 ** 7)
+        assert tf.header.stamp == odom.header.stamp
+        p = odom.pose.pose
+        assert (tf.transform.translation.x, tf.transform.translation.y,
+                tf.transform.translation.z) == (p.position.x, p.position.y, 0.0)
+        assert tf.transform.rotation == p.orientation
+        # standing on the initial feet at initial_com (0, 0): the base above their midpoint
+        assert abs(p.position.y) < 0.01 and abs(p.position.x) < 0.05
+    finally:
+        for n in (node, peer):
+            executor.remove_node(n)
+            n.destroy_node()
+    off = NaoEstimator(context=ros_context,
+                       parameter_overrides=[Parameter('publish_odometry', value=False)])
+    try:
+        assert '/tf' not in off.outputs and 'odom' not in off.outputs
+    finally:
+        off.destroy_node()
+
+
+def _standing(node):
+    """The initial posture's joint angles (model order) of the nao nodes' robot."""
+    from walking_mpc.physics.runner import PlantRunner
+    return PlantRunner().initial_targets
+
+
 def test_controller_stiffness_on_activation_released_on_destroy(ros_context, executor,
                                                                 spin_until, nao_types):
     """Counterpart endpoints of the real types: the controller's commands are received."""
@@ -187,6 +245,10 @@ def test_controller_stiffness_on_activation_released_on_destroy(ros_context, exe
             assert spin_until(executor, lambda: len(cmds) > k, 10.0)
         assert spin_until(executor, lambda: stiff and len(cmds) >= 3, 10.0)
         assert node.commands == 3
+        # DDS matched the endpoints by name and type: the real nao_lola type names
+        types = dict(peer.get_topic_names_and_types())
+        assert types['/effectors/joint_positions'] == ['nao_lola_command_msgs/msg/JointPositions']
+        assert types['/sensors/joint_positions'] == ['nao_lola_sensor_msgs/msg/JointPositions']
         assert list(stiff[0].indexes) == list(range(23))
         assert list(stiff[0].stiffnesses) == [1.0] * 23
         # no plan yet: the initial posture, LoLA order, RHipYawPitch folded
