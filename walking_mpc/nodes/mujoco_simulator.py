@@ -36,15 +36,19 @@ types of ``nao_lola_client`` instead. Outputs, every period after the plant step
 (four cells per foot), ``sensors/gyroscope``, ``sensors/joint_stiffnesses``, then
 ``sensors/joint_positions`` (nao_lola_sensor_msgs, in nao_lola_client's order, which completes
 a sample), all read through NAO's sensor models (:class:`walking_mpc.physics.sensors.
-SensorModel`: ``sensor_noise`` true, seeded by ``seed``; exact sensors otherwise; the
-model's delays are not applied), and ``joint_states``; no ``com_state``/``zmp_measured``
+SensorModel`: ``sensor_noise`` true, seeded by ``seed``; exact sensors otherwise; with
+``sensor_delays`` also its sensing and actuation delays, :class:`walking_mpc.physics.walk.
+DelayLine` of the physics loop at the plant's 1 ms step), and ``joint_states``; no
+``com_state``/``zmp_measured``
 (``nao_estimator`` estimates). Inputs: ``effectors/joint_positions`` (nao_lola_command_msgs/
 JointPositions: the servo targets of the given LoLA indexes; LHipYawPitch drives both hip
 yaw-pitch joints, the hands are ignored) and ``effectors/joint_stiffnesses``: a joint's
 position command is applied once its stiffness is above 0 (MuJoCo's servos keep their gains:
 the stiffness only gates the commands, a released joint's servo holds its last target). In
-lockstep the plant advances once an ``effectors/joint_positions`` arrived since the last
-period (free-running until the first one).
+lockstep the plant advances once an ``effectors/joint_positions`` answered the last sample and,
+at each ``plan_period``, the generator's ``com_trajectory`` of that period arrived (over DDS:
+the robot graph may run as separate processes; the first sample waits for the controller
+without a time limit, published again meanwhile: :mod:`walking_mpc.nodes.nao_lola_plant`).
 
 Lockstep (``lockstep: true``): the plant advances from t to t + dt only after a
 ``joint_targets`` stamped at t or later has arrived (the controller has answered the clock
@@ -141,6 +145,8 @@ class MujocoSimulatorParams(ParamGroup):
                                '', read_only=True)
     seed: int = param(0, 'nao_lola + sensor_noise: seed of the sensor model', '', 0,
                       2 ** 31 - 1, read_only=True)
+    sensor_delays: bool = param(False, 'nao_lola + sensor_noise: also the sensor model\'s '
+                                'sensing and actuation delays (10 + 10 ms)', '', read_only=True)
 
     def _validate_cross(self) -> None:
         if self.interface == 'nao_lola' and self.controller:
@@ -188,12 +194,10 @@ class MujocoSimulator(Node):
         self._targets_ns = -1
         self._plan = None
         self.pushes = PushSchedule()
-        self._dt_ns = int(round(p.control_period * 1e9))
-        self._t_ns = int(round(p.start_time * 1e9))
+        self._dt_ns, self._t_ns = (int(round(v * 1e9)) for v in (p.control_period, p.start_time))
         topics = ('joint_targets', 'push', 'com_trajectory', 'footsteps/actual')
         self.inputs = InputGate(p.frame_id, None, self.get_logger(), topics, ordered=False)
-        self.steps = 0
-        self._lipm = lipm
+        self.steps, self._lipm = 0, lipm
         self.follower = (PlanFollower(self.runner, dt=p.control_period,
                                       plan_timeout=p.plan_timeout) if p.controller else None)
         self._plan_ns = None        # stamp of the last com_trajectory
@@ -301,18 +305,19 @@ class MujocoSimulator(Node):
         except WalkingMpcError as exc:
             self.inputs.drop('footsteps/actual', str(exc))
 
-    def _waiting(self) -> bool:
-        """Lockstep: the input for the current time has not arrived."""
-        late = plan_late(self._plan_ns, int(round(self.params.plan_period * 1e9)), self._t_ns)
-        if self.nao is not None:        # the controller and the generator have answered
-            return self.nao.waiting() or late
-        if self.follower is None:
-            return self._targets_ns < self._t_ns
-        return late                     # stand until the generator starts
+    def _late(self) -> bool:
+        """Lockstep: the generator's plan for the current time has not arrived."""
+        return plan_late(self._plan_ns, int(round(self.params.plan_period * 1e9)), self._t_ns)
 
     def on_tick(self) -> None:
         """Advance one period (in lockstep only once the input for now arrived)."""
-        if self.lockstep.hold(self.params.lockstep and self._waiting(), time.monotonic()):
+        if self.nao is not None and self.params.lockstep:   # nodes/nao_lola_plant.py
+            if not self.nao.hold(self.lockstep, self.steps, self._late(), self._publish_clock):
+                self.step()
+            return
+        # the controller answered the clock; with ours, stand until the generator starts
+        waiting = self._late() if self.follower else self._targets_ns < self._t_ns
+        if self.lockstep.hold(self.params.lockstep and waiting, time.monotonic()):
             self._publish_clock()        # ask again: the controller may have missed it
             return
         self.step()

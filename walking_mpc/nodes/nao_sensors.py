@@ -8,9 +8,15 @@ A NAO's sensor samples from the nao_lola topics, for ``nao_estimator`` and ``nao
 no header). :class:`LolaSampler` keeps the latest of the first four with their reception time;
 each ``sensors/joint_positions`` completes a sample (:func:`walking_mpc.nodes.msgs.nao.
 sensors_from_lola`), stamped with its reception time on the node's clock (simulated time under
-``use_sim_time``), and hands it to the caller. A reading older than ``max_age`` or missing, a
-non-finite value, or joint positions of the wrong size drop the sample with the reason
-(counted on the node's ``InputGate``).
+``use_sim_time``), and hands it to the caller. DDS does not order messages across topics: joint
+positions received before some reading of their cycle wait for it (the sample is taken when
+every reading has been received since the last sample, stamped with the joint positions'
+reception; the next joint positions take a waiting sample with the readings as they are).
+A reading older than ``max_age`` or missing, a non-finite value, joint positions of the wrong
+size, a message received before the clock runs (time 0: no ``/clock`` yet), or the previous
+sample again (the same time and readings: a simulator publishing its first sample again until
+a controller answers) drop the sample or reading with the reason (counted on the node's
+``InputGate``).
 """
 from __future__ import annotations
 
@@ -26,6 +32,7 @@ READINGS = {
     'sensors/fsr': ('FSR', nao_msgs.FSR_FIELDS['left'] + nao_msgs.FSR_FIELDS['right']),
 }
 JOINTS = 'sensors/joint_positions'
+NO_CLOCK = 'no clock yet (use_sim_time and no /clock received)'
 #: ``estimator.sigma_cop`` of the nao nodes [m]: the ZMP of four FSR cells (a CoP outside the
 #: cells' hull is reported on its border) is trusted less than an exact CoP (0.01 m, the
 #: physics default). Measured on the robot graph against ``mujoco_simulator`` (nao_lola,
@@ -54,6 +61,9 @@ class LolaSampler:
         self.max_age = max_age
         self.latest: dict[str, tuple] = {}
         self.samples = 0
+        self._last: tuple | None = None     # (time [ns], messages) of the last sample
+        self.fresh: set[str] = set()        # readings received since the last sample
+        self._pending: tuple | None = None  # (joint positions, time) waiting for readings
         for topic, (kind, _) in READINGS.items():
             node.create_subscription(getattr(types, kind), topic,
                                      lambda msg, topic=topic: self._store(topic, msg), 10)
@@ -67,14 +77,41 @@ class LolaSampler:
         if not all(math.isfinite(getattr(msg, f)) for f in fields):
             self.gate.drop(topic, 'non-finite value')
             return
-        self.latest[topic] = (msg, self._now())
+        now = self._now()
+        if now == 0:
+            self.gate.drop(topic, NO_CLOCK)
+            return
+        self.latest[topic] = (msg, now)
+        self.fresh.add(topic)
+        if self._pending is not None and self.fresh.issuperset(READINGS):
+            self._take(*self._pending)      # the cycle's last reading came after its joints
 
     def on_joints(self, msg) -> None:
         now = self._now()
+        if now == 0:
+            self.gate.drop(JOINTS, NO_CLOCK)
+            return
+        if self._pending is not None:       # the last cycle never completed: as it is
+            self._take(*self._pending)
         stale = [t for t in READINGS if t not in self.latest
                  or (now - self.latest[t][1]) * 1e-9 > self.max_age]
         if stale:
-            self.gate.drop(JOINTS, f'no {", ".join(stale)} within max_age {self.max_age} s')
+            ages = ', '.join(f'{t} {(now - self.latest[t][1]) * 1e-9:.3f} s ago' if t in
+                             self.latest else f'no {t}' for t in stale)
+            self.gate.drop(JOINTS, f'a reading older than max_age {self.max_age} s: {ages}')
+            self.fresh.clear()
+            return
+        if self.fresh.issuperset(READINGS):
+            self._take(msg, now)
+        else:                               # wait for this cycle's other readings
+            self._pending = (msg, now)
+
+    def _take(self, msg, now: int) -> None:
+        self._pending = None
+        self.fresh.clear()
+        readings = [msg] + [self.latest[t][0] for t in READINGS]
+        if self._last == (now, readings):
+            self.gate.drop(JOINTS, 'the previous sample again (same time, same readings)')
             return
         try:
             q = self.joint_map.model(msg.positions)
@@ -89,6 +126,7 @@ class LolaSampler:
                                             r['sensors/gyroscope'], r['sensors/accelerometer'],
                                             r['sensors/fsr'])
         self.samples += 1
+        self._last = (now, readings)
         self.on_sample(sample, now)
 
 

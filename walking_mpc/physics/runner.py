@@ -85,6 +85,9 @@ class PlantRunner:
         self._last = self.state_estimator.start(self.plant.sensors())
         self._encoders = self.plant.sensors().encoders
         self.t0 = self.plant.time
+        #: None, or a callable (plant, targets) that steps the plant one ``filter_period`` in
+        #: place of ``plant.step`` (:class:`walking_mpc.physics.walk.DelayLine`'s ``advance``)
+        self.stepper = None
 
     @property
     def last_estimate(self):
@@ -107,7 +110,10 @@ class PlantRunner:
         :return: :class:`PlantOutput`.
         """
         self.plant.set_push(np.zeros(3) if force is None else np.asarray(force, dtype=float))
-        self.plant.step(duration, targets)
+        if self.stepper is None or targets is None:
+            self.plant.step(duration, targets)
+        else:                       # e.g. the sensing and actuation delays of a sensor model
+            self.stepper(self.plant, targets)
         sensors = self.plant.sensors()
         est = self.state_estimator.update(sensors, jerk)
         velocities = (sensors.encoders - self._encoders) / duration
