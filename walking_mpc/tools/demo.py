@@ -3,6 +3,9 @@
 """
 ``walking-mpc demo``: the whole stack in one process, recorded and plotted.
 
+(``--plant mujoco --robot-graph``: the NAO robot graph as separate processes instead,
+:mod:`walking_mpc.tools.robot_graph`.)
+
 One private ``rclpy.Context`` (on ``ROS_DOMAIN_ID`` when set, else a random domain in
 1..101: :mod:`walking_mpc.tools.domain`; discovery limited to this machine) and one
 ``SingleThreadedExecutor`` run ``lipm_simulator`` (the plant), ``walking_pattern_generator``
@@ -108,6 +111,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='lipm_simulator, or mujoco_simulator: NAO in MuJoCo with its '
                              'stabilizer, anchored feet and IK; either in lockstep with the '
                              'generator on its /clock (simulated time)')
+    parser.add_argument('--robot-graph', action='store_true',
+                        help='with --plant mujoco: the NAO robot graph (nao_estimator, '
+                             'walking_pattern_generator, nao_controller) as separate processes '
+                             'against mujoco_simulator interface:=nao_lola (NAO\'s sensor models '
+                             'and delays), lockstep over DDS (walking_mpc.tools.robot_graph)')
     parser.add_argument('--layout', default='single', choices=('single', 'threads'),
                         help='one SingleThreadedExecutor for all nodes, or a '
                              'MultiThreadedExecutor with a thread per node')
@@ -451,6 +459,15 @@ def format_summary(s: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     """Run the demo from parsed arguments and print the summary."""
     log = (lambda *a, **k: None) if args.quiet else print
+    if args.robot_graph:
+        if args.plant != 'mujoco':
+            print('demo: --robot-graph needs --plant mujoco (the graph runs against MuJoCo)')
+            return 2
+        from walking_mpc.tools.robot_graph import run_graph_demo
+        summary = run_graph_demo(args.output, args.formulation, args.duration, args.push_force,
+                                 args.domain_id, log)
+        print(format_summary(summary))
+        return 0 if summary['steps_taken'] > 0 and not summary['plant_fallen'] else 1
     summary = run_demo(args.output, args.formulation, args.duration, args.push_force,
                        args.domain_id, log, args.layout, args.plant)
     print(format_summary(summary))
