@@ -114,8 +114,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--robot-graph', action='store_true',
                         help='with --plant mujoco: the NAO robot graph (nao_estimator, '
                              'walking_pattern_generator, nao_controller) as separate processes '
-                             'against mujoco_simulator interface:=nao_lola (NAO\'s sensor models '
-                             'and delays), lockstep over DDS (walking_mpc.tools.robot_graph)')
+                             'against mujoco_simulator interface:=nao_lola, lockstep over DDS '
+                             '(walking_mpc.tools.robot_graph)')
+    parser.add_argument('--sensor-models', action='store_true',
+                        help='with --robot-graph: NAO\'s sensor models (noise, biases) in '
+                             'mujoco_simulator instead of exact readings')
     parser.add_argument('--layout', default='single', choices=('single', 'threads'),
                         help='one SingleThreadedExecutor for all nodes, or a '
                              'MultiThreadedExecutor with a thread per node')
@@ -465,7 +468,7 @@ def run(args: argparse.Namespace) -> int:
             return 2
         from walking_mpc.tools.robot_graph import run_graph_demo
         summary = run_graph_demo(args.output, args.formulation, args.duration, args.push_force,
-                                 args.domain_id, log)
+                                 args.domain_id, log, sensor_noise=args.sensor_models)
         print(format_summary(summary))
         return 0 if summary['steps_taken'] > 0 and not summary['plant_fallen'] else 1
     summary = run_demo(args.output, args.formulation, args.duration, args.push_force,

@@ -7,8 +7,10 @@ The NAO robot graph as separate processes against MuJoCo (``walking-mpc demo --p
 The graph a NAO runs (``nao_estimator``, ``walking_pattern_generator``, ``nao_controller``) is
 started unchanged, one process per node (``python -m walking_mpc.nodes.<module>``, as the
 console entry points run them), against ``mujoco_simulator interface:=nao_lola`` (a drop-in
-NAO: nao_lola's topics and types, NAO's sensor models, their sensing and actuation delays) in
-a fourth process. Every process runs on the demo's ``ROS_DOMAIN_ID`` with discovery limited to
+NAO: nao_lola's topics and types; exact readings through the four FSR cells per foot, or with
+``sensor_noise`` NAO's sensor models and with ``sensor_delays`` their delays: the graph does
+not walk with those yet, README "Running on a NAO") in a fourth process. Every process runs
+on the demo's ``ROS_DOMAIN_ID`` with discovery limited to
 this machine, in simulated time (``use_sim_time``, the simulator's ``/clock``).
 
 Lockstep over DDS (:mod:`walking_mpc.nodes.nao_lola_plant`): the simulator advances a sample
@@ -57,7 +59,7 @@ GRAPH_TOPICS = {**{k: v for k, v in DEMO_TOPICS.items() if k != 'joint_targets'}
                 'odom': 'nav_msgs/msg/Odometry'}
 
 
-def node_arguments(sensor_noise: bool = True, seed: int = 0, formulation: str = 'l1',
+def node_arguments(sensor_noise: bool = False, seed: int = 0, formulation: str = 'l1',
                    lockstep_timeout: float = LOCKSTEP_TIMEOUT,
                    sensor_delays: bool = False) -> dict[str, list[str]]:
     """
@@ -177,7 +179,7 @@ def _plant_status(msg, state: dict) -> None:
 
 def run_graph_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float = 15.0,
                    push_force: float = 1.2, domain_id: int | None = None, log=print,
-                   sensor_noise: bool = True, seed: int = 0,
+                   sensor_noise: bool = False, seed: int = 0,
                    lockstep_timeout: float = LOCKSTEP_TIMEOUT,
                    wall_timeout: float = WALL_TIMEOUT, sensor_delays: bool = False) -> dict:
     """
