@@ -50,8 +50,8 @@ WALL_TIMEOUT = 3600.0       # [s] of wall time after which the demo gives up
 #: Fast DDS's transports for the graph: UDP on the loopback, not its shared-memory transport.
 #: With shared memory a process's reader of a sensor topic, matched while the simulator was
 #: already publishing its first sample, stopped taking samples in 2 of 5 start-ups here (every
-#: later publish then failed with "cannot publish data", the graph stalled); on UDPv4, 0 of 4
-#: (1 s walks, commit of this change, loaded 2 vCPU).
+#: later publish then failed with "cannot publish data", the graph stalled); on UDPv4 in none
+#: of the 8 start-ups since (1-18 s walks, loaded shared 2 vCPU).
 TRANSPORT = {'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
 #: What the robot-graph demo records: the demo's topics (not the simulator's controller's
 #: joint_targets, which nao_lola mode does not publish) and the walking odometry.
