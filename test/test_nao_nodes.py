@@ -409,3 +409,35 @@ def test_controller_safe_stop_of_a_stale_plan(ros_context, nao_types):
         assert len(sent) == 80 and node.ik_failures == 0
     finally:
         node.destroy_node()
+
+
+def _head_response(ros_context, nao_types, delays: bool) -> list[float]:
+    """HeadYaw as sensors/joint_positions reports it, period by period, after a 0.2 rad step."""
+    from walking_mpc.nodes.mujoco_simulator import MujocoSimulator
+    sim = MujocoSimulator(context=ros_context, parameter_overrides=[
+        Parameter('interface', value='nao_lola'), Parameter('sensor_noise', value=True),
+        Parameter('sensor_delays', value=delays), Parameter('seed', value=5)])
+    try:
+        got = []
+        sim.nao.outputs['sensors/joint_positions'].publish = lambda m: got.append(
+            m.positions[LOLA_INDEX['HeadYaw']])
+        sim.nao.on_stiffnesses(nao_types.JointStiffnessesCommand(indexes=[0],
+                                                                 stiffnesses=[1.0]))
+        sim.nao.on_positions(nao_types.JointPositionsCommand(indexes=[0], positions=[0.2]))
+        for _ in range(8):
+            sim.step()
+        return got
+    finally:
+        sim.destroy_node()
+
+
+def test_mujoco_simulator_applies_the_sensor_models_delays(ros_context, nao_types):
+    """sensor_delays: the 10 ms actuation + 10 ms sensing delay shift the reported response."""
+    plain = _head_response(ros_context, nao_types, False)
+    delayed = _head_response(ros_context, nao_types, True)
+
+    # the response, two periods (10 ms actuation + 10 ms sensing, 10 ms periods) later: the
+    # same ramp within the readings' noise and 12-bit quantisation (measured <= 3 mrad)
+    assert max(abs(v) for v in delayed[:2]) < 0.005, delayed
+    assert plain[1] > 0.03, plain       # without delays the first periods already move
+    np.testing.assert_allclose(delayed[2:], plain[:-2], atol=0.01)
