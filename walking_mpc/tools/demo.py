@@ -111,7 +111,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='lipm_simulator, or mujoco_simulator: NAO in MuJoCo with its '
                              'stabilizer, anchored feet and IK; either in lockstep with the '
                              'generator on its /clock (simulated time)')
-    parser.add_argument('--robot-graph', action='store_true',
+    # the robot graph runs from its own module (walking-mpc's module table: args.module)
+    parser.add_argument('--robot-graph', dest='module', action='store_const',
+                        const='walking_mpc.tools.robot_graph',
+                        default=parser.get_default('module'),
                         help='with --plant mujoco: the NAO robot graph (nao_estimator, '
                              'walking_pattern_generator, nao_controller) as separate processes '
                              'against mujoco_simulator interface:=nao_lola, lockstep over DDS '
@@ -462,15 +465,6 @@ def format_summary(s: dict) -> str:
 def run(args: argparse.Namespace) -> int:
     """Run the demo from parsed arguments and print the summary."""
     log = (lambda *a, **k: None) if args.quiet else print
-    if args.robot_graph:
-        if args.plant != 'mujoco':
-            print('demo: --robot-graph needs --plant mujoco (the graph runs against MuJoCo)')
-            return 2
-        from walking_mpc.tools.robot_graph import run_graph_demo
-        summary = run_graph_demo(args.output, args.formulation, args.duration, args.push_force,
-                                 args.domain_id, log, sensor_noise=args.sensor_models)
-        print(format_summary(summary))
-        return 0 if summary['steps_taken'] > 0 and not summary['plant_fallen'] else 1
     summary = run_demo(args.output, args.formulation, args.duration, args.push_force,
                        args.domain_id, log, args.layout, args.plant)
     print(format_summary(summary))

@@ -44,7 +44,7 @@ def odometry_drift(distance: float = 10.0, speed: float = 0.1, turn: float = 0.0
     :param turn: Yaw rate goal [rad/s].
     :param max_time: Simulated time limit [s] (default: twice distance / speed).
     :param every: Period [s] of the recorded error series.
-:return: ``{'distance' (the path of the torso's footprint, its sway included),
+    :return: ``{'distance' (the path of the torso's footprint, its sway included),
         'displacement' (start to end, the walk's length), 'time', 'fallen', 'error_xy',
         'error_yaw', 'error_per_m',
         'series': [(t, path, error_xy, error_yaw)], 'wall_time'}``.

@@ -1,8 +1,7 @@
 # Copyright 2026 walking_mpc developers
 # SPDX-License-Identifier: BSD-3-Clause
 """
-The NAO robot graph as separate processes against MuJoCo (``walking-mpc demo --plant mujoco
---robot-graph``).
+The NAO robot graph as separate processes against MuJoCo: ``demo --plant mujoco --robot-graph``.
 
 The graph a NAO runs (``nao_estimator``, ``walking_pattern_generator``, ``nao_controller``) is
 started unchanged, one process per node (``python -m walking_mpc.nodes.<module>``, as the
@@ -326,5 +325,17 @@ def _run(output, formulation, duration, push_force, domain_id, log, options: dic
     return summary
 
 
-__all__ = ['GRAPH_TOPICS', 'NODES', 'next_single_support', 'node_arguments', 'run_graph_demo',
-           'start_graph', 'stop_graph']
+def run(args) -> int:
+    """Run ``walking-mpc demo --plant mujoco --robot-graph`` (``demo``'s options)."""
+    if args.plant != 'mujoco':
+        print('demo: --robot-graph needs --plant mujoco (the graph runs against MuJoCo)')
+        return 2
+    log = (lambda *a, **k: None) if args.quiet else print
+    summary = run_graph_demo(args.output, args.formulation, args.duration, args.push_force,
+                             args.domain_id, log, sensor_noise=args.sensor_models)
+    print(demo.format_summary(summary))
+    return 0 if summary['steps_taken'] > 0 and not summary['plant_fallen'] else 1
+
+
+__all__ = ['GRAPH_TOPICS', 'NODES', 'next_single_support', 'node_arguments', 'run',
+           'run_graph_demo', 'start_graph', 'stop_graph']
