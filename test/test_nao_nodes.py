@@ -157,6 +157,64 @@ def _xy(msg):
     return np.array([msg.point.x, msg.point.y])
 
 
+def test_estimator_publishes_the_odometry_on_tf(ros_context, executor, spin_until, nao_types):
+    """A tf2_msgs/msg/TFMessage subscriber hears odom -> base_footprint, the odom pose."""
+    import rclpy.node
+    from helpers.ros import set_time
+    from nav_msgs.msg import Odometry
+    from tf2_msgs.msg import TFMessage      # installed, or built with the nao_lola packages
+    from walking_mpc.nodes.nao_estimator import NaoEstimator
+    node = NaoEstimator(context=ros_context,
+                        parameter_overrides=[Parameter('use_sim_time', value=True)])
+    peer = rclpy.node.Node('tf_listener', context=ros_context)
+    tfs, odoms = [], []
+    peer.create_subscription(TFMessage, '/tf', tfs.append, 100)
+    peer.create_subscription(Odometry, 'odom', odoms.append, 100)
+    try:
+        executor.add_node(node)
+        executor.add_node(peer)
+        assert spin_until(executor, lambda: node.outputs['/tf'].get_subscription_count() > 0
+                          and node.outputs['odom'].get_subscription_count() > 0, 5.0)
+        handlers = {sub.topic_name.lstrip('/'): sub.callback for sub in node.subscriptions}
+        msgs = lola_sample_msgs(nao_types, _standing(node),
+                                nao_msgs.LolaJointMap(node.robot.joint_names))
+        t0 = 1000 * 10 ** 9
+        for k in range(5):
+            set_time(node, t0 + k * 10 ** 7)
+            for topic in ('sensors/accelerometer', 'sensors/angle', 'sensors/gyroscope',
+                          'sensors/fsr', 'sensors/joint_positions'):
+                handlers[topic](msgs[topic])
+        assert spin_until(executor, lambda: len(tfs) >= 5 and len(odoms) >= 5, 10.0)
+        types = dict(peer.get_topic_names_and_types())
+        assert types['/tf'] == ['tf2_msgs/msg/TFMessage']
+        tf, odom = tfs[-1].transforms[0], odoms[-1]
+        assert (tf.header.frame_id, tf.child_frame_id) == ('odom', 'base_footprint')
+        assert (tf.header.stamp.sec, tf.header.stamp.nanosec) == (1000, 4 * 10 ** 7)
+        assert tf.header.stamp == odom.header.stamp
+        p = odom.pose.pose
+        assert (tf.transform.translation.x, tf.transform.translation.y,
+                tf.transform.translation.z) == (p.position.x, p.position.y, 0.0)
+        assert tf.transform.rotation == p.orientation
+        # standing on the initial feet at initial_com (0, 0): the base above their midpoint
+        assert abs(p.position.y) < 0.01 and abs(p.position.x) < 0.05
+    finally:
+        for n in (node, peer):
+            executor.remove_node(n)
+            n.destroy_node()
+    off = NaoEstimator(context=ros_context,
+                       parameter_overrides=[Parameter('publish_odometry', value=False)])
+    try:
+        assert '/tf' not in off.outputs and 'odom' not in off.outputs
+    finally:
+        off.destroy_node()
+
+
+def _standing(node):
+    """The initial posture's joint angles (model order) of the nao nodes' robot."""
+    from walking_mpc.physics.runner import PlantRunner
+    return PlantRunner().initial_targets
+
+
 def test_controller_stiffness_on_activation_released_on_destroy(ros_context, executor,
                                                                 spin_until, nao_types):
     """Counterpart endpoints of the real types: the controller's commands are received."""
@@ -187,6 +245,10 @@ def test_controller_stiffness_on_activation_released_on_destroy(ros_context, exe
             assert spin_until(executor, lambda: len(cmds) > k, 10.0)
         assert spin_until(executor, lambda: stiff and len(cmds) >= 3, 10.0)
         assert node.commands == 3
+        # DDS matched the endpoints by name and type: the real nao_lola type names
+        types = dict(peer.get_topic_names_and_types())
+        assert types['/effectors/joint_positions'] == ['nao_lola_command_msgs/msg/JointPositions']
+        assert types['/sensors/joint_positions'] == ['nao_lola_sensor_msgs/msg/JointPositions']
         assert list(stiff[0].indexes) == list(range(23))
         assert list(stiff[0].stiffnesses) == [1.0] * 23
         # no plan yet: the initial posture, LoLA order, RHipYawPitch folded
@@ -347,3 +409,35 @@ def test_controller_safe_stop_of_a_stale_plan(ros_context, nao_types):
         assert len(sent) == 80 and node.ik_failures == 0
     finally:
         node.destroy_node()
+
+
+def _head_response(ros_context, nao_types, delays: bool) -> list[float]:
+    """HeadYaw as sensors/joint_positions reports it, period by period, after a 0.2 rad step."""
+    from walking_mpc.nodes.mujoco_simulator import MujocoSimulator
+    sim = MujocoSimulator(context=ros_context, parameter_overrides=[
+        Parameter('interface', value='nao_lola'), Parameter('sensor_noise', value=True),
+        Parameter('sensor_delays', value=delays), Parameter('seed', value=5)])
+    try:
+        got = []
+        sim.nao.outputs['sensors/joint_positions'].publish = lambda m: got.append(
+            m.positions[LOLA_INDEX['HeadYaw']])
+        sim.nao.on_stiffnesses(nao_types.JointStiffnessesCommand(indexes=[0],
+                                                                 stiffnesses=[1.0]))
+        sim.nao.on_positions(nao_types.JointPositionsCommand(indexes=[0], positions=[0.2]))
+        for _ in range(8):
+            sim.step()
+        return got
+    finally:
+        sim.destroy_node()
+
+
+def test_mujoco_simulator_applies_the_sensor_models_delays(ros_context, nao_types):
+    """sensor_delays: the 10 ms actuation + 10 ms sensing delay shift the reported response."""
+    plain = _head_response(ros_context, nao_types, False)
+    delayed = _head_response(ros_context, nao_types, True)
+
+    # the response, two periods (10 ms actuation + 10 ms sensing, 10 ms periods) later: the
+    # same ramp within the readings' noise and 12-bit quantisation (measured <= 3 mrad)
+    assert max(abs(v) for v in delayed[:2]) < 0.005, delayed
+    assert plain[1] > 0.03, plain       # without delays the first periods already move
+    np.testing.assert_allclose(delayed[2:], plain[:-2], atol=0.01)

@@ -3,6 +3,9 @@
 """
 ``walking-mpc demo``: the whole stack in one process, recorded and plotted.
 
+(``--plant mujoco --robot-graph``: the NAO robot graph as separate processes instead,
+:mod:`walking_mpc.tools.robot_graph`.)
+
 One private ``rclpy.Context`` (on ``ROS_DOMAIN_ID`` when set, else a random domain in
 1..101: :mod:`walking_mpc.tools.domain`; discovery limited to this machine) and one
 ``SingleThreadedExecutor`` run ``lipm_simulator`` (the plant), ``walking_pattern_generator``
@@ -108,6 +111,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='lipm_simulator, or mujoco_simulator: NAO in MuJoCo with its '
                              'stabilizer, anchored feet and IK; either in lockstep with the '
                              'generator on its /clock (simulated time)')
+    # the robot graph runs from its own module (walking-mpc's module table: args.module)
+    parser.add_argument('--robot-graph', dest='module', action='store_const',
+                        const='walking_mpc.tools.robot_graph',
+                        default=parser.get_default('module'),
+                        help='with --plant mujoco: the NAO robot graph (nao_estimator, '
+                             'walking_pattern_generator, nao_controller) as separate processes '
+                             'against mujoco_simulator interface:=nao_lola, lockstep over DDS '
+                             '(walking_mpc.tools.robot_graph)')
+    parser.add_argument('--sensor-models', action='store_true',
+                        help='with --robot-graph: NAO\'s sensor models (noise, biases) in '
+                             'mujoco_simulator instead of exact readings')
     parser.add_argument('--layout', default='single', choices=('single', 'threads'),
                         help='one SingleThreadedExecutor for all nodes, or a '
                              'MultiThreadedExecutor with a thread per node')
