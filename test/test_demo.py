@@ -139,3 +139,27 @@ def test_demo_summary_counts_steps_until_the_plant_falls(fall, steps, back):
     assert s['steps_taken'] == steps
     assert s['largest_foot_displacement_m'] == pytest.approx(0.02)
     assert s['feet_back_on_reference_time'] == (None if back is None else pytest.approx(back))
+
+
+def test_cmd_vel_schedule_sends_each_goal_from_its_time_and_repeats_it_at_10_hz():
+    from walking_mpc.tools.demo import CMD_VEL_PERIOD, CmdVelSchedule
+    events = [(0.5, 0.08, 0.0), (1.05, 0.05, 0.3)]
+    schedule = CmdVelSchedule(events, log=lambda *a: None)
+    sent = []
+    for k in range(151):                   # 10 ms samples of 0 .. 1.5 s
+        now = 0.01 * k
+        goal = schedule.due(now)
+        if goal is not None:
+            sent.append((round(now, 2), goal.linear.x, goal.angular.z))
+    # written out: before 0.5 s nothing (no goal yet: the zero Twist at 0 s only), then the
+    # first goal every CMD_VEL_PERIOD, the second at once at 1.05 s and then every period
+    assert CMD_VEL_PERIOD == pytest.approx(0.1)
+    times = [t for t, _, _ in sent]
+    assert times[0] == 0.0 and sent[0][1:] == (0.0, 0.0)
+    first = [t for t, vx, _ in sent if vx == pytest.approx(0.08)]
+    second = [t for t, vx, wz in sent if vx == pytest.approx(0.05) and wz == pytest.approx(0.3)]
+    assert first[0] == 0.5 and second[0] == 1.05
+    assert np.allclose(np.diff(first), 0.1, atol=0.011)
+    assert np.allclose(np.diff(second), 0.1, atol=0.011)
+    assert first[-1] < 1.05 <= second[0] and len(sent) == len(first) + len(second) + \
+        sum(1 for t in times if t < 0.5)

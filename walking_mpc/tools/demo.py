@@ -95,6 +95,35 @@ MUJOCO_ESTIMATOR = {'estimator.innovation_position': 0.002,
                     'estimator.innovation_timeout': 10.0}
 
 
+class CmdVelSchedule:
+    """The scenario's ``cmd_vel`` goals, as a teleop sends them.
+
+    Each event ``(t, vx, wz)`` is the goal from time ``t`` on; the current goal is sent again
+    every :data:`CMD_VEL_PERIOD` (the generator's ``cmd_vel_timeout`` needs a repeated goal).
+    """
+
+    def __init__(self, events, log=print):
+        from geometry_msgs.msg import Twist     # ROS messages load with the demo, not the CLI
+        self.twist = Twist
+        self.events = list(events)
+        self.goal = Twist()
+        self.next_send = 0.0
+        self.log = log
+
+    def due(self, now: float):
+        """Return the goal to publish at scenario time ``now`` [s], or None."""
+        while self.events and now >= self.events[0][0]:
+            _, vx, wz = self.events.pop(0)
+            self.goal = self.twist()
+            self.goal.linear.x, self.goal.angular.z = float(vx), float(wz)
+            self.next_send = now
+            self.log(f'  t={now:5.2f} s  cmd_vel vx={vx:.2f} m/s wz={wz:.2f} rad/s')
+        if now < self.next_send:
+            return None
+        self.next_send = now + CMD_VEL_PERIOD
+        return self.goal
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the ``demo`` options to ``parser``."""
     parser.add_argument('-o', '--output', default='walking_mpc_demo',
@@ -250,12 +279,11 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
         log(f'demo: domain {domain}, formulation {formulation}, {duration:.1f} s, plant {plant}, '
             f'bag {bag}')
         period = gen.config.mpc.sampling_period
-        events = [(mid_sample(t * scale, period), vx, wz) for t, vx, wz in SCENARIO]
+        schedule = CmdVelSchedule(((mid_sample(t * scale, period), vx, wz)
+                                   for t, vx, wz in SCENARIO), log)
         push_at = mid_sample(PUSH_AT * scale, period)
         pushed = None       # ROS time [s] at which the push begins
         next_progress = 0.0
-        goal = Twist()
-        next_goal = 0.0     # the goal is repeated at 10 Hz, as a teleop does (cmd_vel_timeout)
         while True:
             if gen.epoch_ns is None:        # the generator waits for the first estimate
                 ex.spin_once(timeout_sec=0.002)
@@ -265,15 +293,9 @@ def run_demo(output: str | os.PathLike, formulation: str = 'l1', duration: float
             now = sim.time - gen.epoch_ns * 1e-9
             if now >= duration:
                 break
-            while events and now >= events[0][0]:
-                _, vx, wz = events.pop(0)
-                goal = Twist()
-                goal.linear.x, goal.angular.z = float(vx), float(wz)
-                next_goal = now
-                log(f'  t={now:5.2f} s  cmd_vel vx={vx:.2f} m/s wz={wz:.2f} rad/s')
-            if now >= next_goal:
+            goal = schedule.due(now)
+            if goal is not None:
                 cmd_pub.publish(goal)
-                next_goal = now + CMD_VEL_PERIOD
             res = gen.last_result
             if (pushed is None and now >= push_at and res is not None
                     and res.plan.window is not None and gen.tick_time_ns is not None):

@@ -252,9 +252,10 @@ def _run(output, formulation, duration, push_force, domain_id, log, options: dic
         log(f'demo: robot graph as processes ({", ".join(procs)}), domain {domain}, '
             f'{duration:.1f} s, sensor models {"on" if options["sensor_noise"] else "off"}'
             f'{", with delays" if options["sensor_delays"] else ""}, bag {bag}')
-        events = [(demo.mid_sample(t * scale, period), vx, wz) for t, vx, wz in demo.SCENARIO]
+        schedule = demo.CmdVelSchedule(((demo.mid_sample(t * scale, period), vx, wz)
+                                        for t, vx, wz in demo.SCENARIO), log)
         push_at = demo.mid_sample(demo.PUSH_AT * scale, period)
-        pushed, goal, next_goal, next_progress = None, Twist(), 0.0, 0.0
+        pushed, next_progress = None, 0.0
         deadline = time.monotonic() + wall_timeout
         types: dict[str, list[str]] = {}
         while True:
@@ -270,15 +271,9 @@ def _run(output, formulation, duration, push_force, domain_id, log, options: dic
             now = (now_ns - state['epoch']) * 1e-9
             if now >= duration or state['fallen']:
                 break
-            while events and now >= events[0][0]:
-                _, vx, wz = events.pop(0)
-                goal = Twist()
-                goal.linear.x, goal.angular.z = float(vx), float(wz)
-                next_goal = now
-                log(f'  t={now:5.2f} s  cmd_vel vx={vx:.2f} m/s wz={wz:.2f} rad/s')
-            if now >= next_goal:
+            goal = schedule.due(now)
+            if goal is not None:
                 cmd_pub.publish(goal)
-                next_goal = now + demo.CMD_VEL_PERIOD
             if pushed is None and now >= push_at and state['steps'] is not None:
                 # ahead of the plant: it may be up to a generator period past the driver
                 begin = next_single_support(state['steps'], now_ns + int(2 * period * 1e9),
