@@ -80,6 +80,9 @@ class PhysicsParams(ParamGroup):
     state_gain: float = param(0.3, 'feedback = estimate: the MPC starts from c_pred + '
                               'lambda (c_est - c_pred), c_pred its own prediction (1: the '
                               'estimate itself)', '', 0.0, 1.0)
+    state_gain_delay: float = param(0.02, 'Loop delay (sensing + actuation) up to which '
+                                    'state_gain holds; under a longer delay D the gain is '
+                                    'state_gain * this / D (0: never scaled)', 's', 0.0, 1.0)
     force_to_mpc: bool = param(False, 'Give the MPC c\'\' + d, the acceleration a LIPM would '
                                'have under the estimated external force d', '')
     plan_horizon: float = param(0.3, 'CoM plan kept, checked and executed up to this time '
@@ -270,6 +273,7 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
     lag = int(round((sensor_params.sensing_delay + sensor_params.actuation_delay) / dt)) \
         if est_params.delay_compensation else 0
     executed = deque(maxlen=lag + 1)        # (plan sample, jerk, IK CoM) per period
+    state_gain = scheduled_state_gain(params, sensor_params)
     stab = DcmStabilizer(stab_params, c_z, g)
     damping = FootDamping(stab_params) if stab_params.cop_gain > 0.0 else None
     tilts = None
@@ -283,13 +287,13 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
                     if params.force_to_mpc:
                         state[2] += filt.force
                     pred = mpc.predicted_state()
-                    if pred is not None and params.state_gain < 1.0:
+                    if pred is not None and state_gain < 1.0:
                         ref = pred
                         if lag and len(executed) > 1:   # the plan as executed now
                             old = executed[-lag] if len(executed) >= lag else executed[0]
                             ref = np.array([old[0].position[:2], old[0].velocity[:2],
                                             old[0].acceleration[:2]])
-                        state = pred + params.state_gain * (state - ref)
+                        state = pred + state_gain * (state - ref)
                     res = mpc.step(state)
                 elif params.feedback == 'raw':
                     raw = np.zeros((3, 2))
@@ -433,6 +437,21 @@ class TerrainAdapter:
         return self.height
 
 
+def scheduled_state_gain(params: PhysicsParams, sensors: SensorParams) -> float:
+    """
+    Return the MPC's state gain lambda under the loop delay D = sensing + actuation delay.
+
+    lambda = ``state_gain`` while D <= ``state_gain_delay``, ``state_gain`` *
+    ``state_gain_delay`` / D beyond (``state_gain_delay`` 0: never scaled). The correction
+    at each tick is built from an estimate D old; with lambda = 0.3 the 20 + 20 ms campaign
+    lost 39 of 40 walks, with 0.2 15 and with 0.1 17 (docs/physics.md, "Delay").
+    """
+    delay = sensors.sensing_delay + sensors.actuation_delay
+    if params.state_gain_delay <= 0.0 or delay <= params.state_gain_delay:
+        return params.state_gain
+    return params.state_gain * params.state_gain_delay / delay
+
+
 def _attitude_of(attitude: AttitudeFilter | None, dt: float, measured, acceleration):
     """Return the estimator's attitude source: None (the board's), or R_kin -> the filter."""
     if attitude is None:
@@ -531,4 +550,4 @@ def _log(log: PhysicsLog, plant: MujocoPlant, t: float, x: np.ndarray, sample, c
 
 
 __all__ = ['PhysicsParams', 'PhysicsLog', 'run_physics', 'FEEDBACKS', 'OUTCOMES', 'DelayLine',
-           'outcome_of', 'TerrainAdapter']
+           'outcome_of', 'scheduled_state_gain', 'TerrainAdapter']
