@@ -446,10 +446,8 @@ def scheduled_state_gain(params: PhysicsParams, sensors: SensorParams) -> float:
     at each tick is built from an estimate D old; with lambda = 0.3 the 20 + 20 ms campaign
     lost 39 of 40 walks, with 0.2 15 and with 0.1 17 (docs/physics.md, "Delay").
     """
-    delay = sensors.sensing_delay + sensors.actuation_delay
-    if params.state_gain_delay <= 0.0 or delay <= params.state_gain_delay:
-        return params.state_gain
-    return params.state_gain * params.state_gain_delay / delay
+    delay, d0 = sensors.sensing_delay + sensors.actuation_delay, params.state_gain_delay
+    return params.state_gain * (d0 / delay if 0.0 < d0 < delay else 1.0)
 
 
 def _attitude_of(attitude: AttitudeFilter | None, dt: float, measured, acceleration):
