@@ -24,7 +24,8 @@ from walking_mpc.physics.report import summary
 from walking_mpc.physics.sensors import cells_cop, FSR_POSITIONS, FSR_SHARE, fsr_cells, \
     quat_to_rpy, rpy_to_quat, SensorModel, SensorParams
 from walking_mpc.physics.stabilizer import StabilizerParams
-from walking_mpc.physics.walk import DelayLine, outcome_of, run_physics
+from walking_mpc.physics.sensors import DelayLine
+from walking_mpc.physics.walk import outcome_of, run_physics
 
 CFG = WalkingConfig()
 N_JOINTS = 24

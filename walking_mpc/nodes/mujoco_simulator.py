@@ -37,8 +37,8 @@ types of ``nao_lola_client`` instead. Outputs, every period after the plant step
 ``sensors/joint_positions`` (nao_lola_sensor_msgs, in nao_lola_client's order, which completes
 a sample), all read through NAO's sensor models (:class:`walking_mpc.physics.sensors.
 SensorModel`: ``sensor_noise`` true, seeded by ``seed``; exact sensors otherwise; with
-``sensor_delays`` also its sensing and actuation delays, :class:`walking_mpc.physics.walk.
-DelayLine` of the physics loop at the plant's 1 ms step), and ``joint_states``; no
+``sensor_delays`` also its sensing and actuation delays, :class:`walking_mpc.physics.
+sensors.DelayLine` of the physics loop at the plant's 1 ms step), and ``joint_states``; no
 ``com_state``/``zmp_measured``
 (``nao_estimator`` estimates). Inputs: ``effectors/joint_positions`` (nao_lola_command_msgs/
 JointPositions: the servo targets of the given LoLA indexes; LHipYawPitch drives both hip

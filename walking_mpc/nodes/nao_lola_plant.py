@@ -46,7 +46,7 @@ class NaoLolaPlant:
         self.node = node
         self.types = t = nao_msgs.types()
         self.map = nao_msgs.LolaJointMap(runner.joint_names)
-        from walking_mpc.physics.walk import DelayLine
+        from walking_mpc.physics.sensors import DelayLine
         sensors = SensorParams() if params.sensor_noise else SensorParams.ideal()
         self.sensor_model = SensorModel(sensors, np.random.default_rng(params.seed),
                                         len(runner.joint_names))

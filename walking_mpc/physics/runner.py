@@ -86,7 +86,7 @@ class PlantRunner:
         self._encoders = self.plant.sensors().encoders
         self.t0 = self.plant.time
         #: None, or a callable (plant, targets) that steps the plant one ``filter_period`` in
-        #: place of ``plant.step`` (:class:`walking_mpc.physics.walk.DelayLine`'s ``advance``)
+        #: place of ``plant.step`` (:class:`walking_mpc.physics.sensors.DelayLine`'s ``advance``)
         self.stepper = None
 
     @property

@@ -45,6 +45,7 @@ encoders and IMU, the exact whole-sole CoP, no delay.
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -266,6 +267,63 @@ class SensorModel:
         return Sensors(exact.time, q, quat, gyro, acc, feet, cells)
 
 
-__all__ = ['SensorParams', 'SensorModel', 'FSR_POSITIONS', 'FSR_SHARE', 'cell_share', 'fsr_cells',
-           'cells_cop',
+class DelayLine:
+    """
+    Sensing and actuation delays, at the plant's time step, for one control period at a time.
+
+    A delay d = m dt + r h (dt the control period, h the plant time step, 0 <= r < dt / h).
+    Actuation: the servo reference is the undelayed one (the joint targets ramped linearly over
+    each period) shifted by d_a; within a period it has a kink r_a steps in, where the plant
+    step is split. Sensing: the sample is taken r_s steps before the end of the period (the
+    step split there too) and handed to the controller m_s periods later. With no delay this
+    is one plant step per period and the sample at its end, as without this class.
+
+    :param params: :class:`SensorParams` (``sensing_delay``, ``actuation_delay``).
+    :param dt: Control period [s].
+    :param timestep: Plant time step [s].
+    :param targets: Joint targets the servos hold at the start (n,).
+    :param sample: The sensor sample the controller has at the start.
+    """
+
+    def __init__(self, params: SensorParams, dt: float, timestep: float, targets: np.ndarray,
+                 sample):
+        self.h = timestep
+        self.n = n = max(1, int(round(dt / timestep)))
+        self.m_s, self.r_s = divmod(int(round(params.sensing_delay / timestep)), n)
+        self.m_a, self.r_a = divmod(int(round(params.actuation_delay / timestep)), n)
+        targets = np.asarray(targets, dtype=float)
+        self.targets = deque([targets] * (self.m_a + 2), maxlen=self.m_a + 2)
+        self.samples = deque([sample] * (self.m_s + 1), maxlen=self.m_s + 1)
+        self.current = targets.copy()       # servo reference at the start of the period
+        self.points = sorted({self.r_a, n - self.r_s, n} - {0})
+
+    def _reference(self, i: int, start: np.ndarray) -> np.ndarray:
+        a, b = self.targets[0], self.targets[1]
+        if i <= self.r_a:
+            return start + (i / self.r_a) * (a - start)
+        if i - self.r_a == self.n:
+            return b
+        return a + ((i - self.r_a) / self.n) * (b - a)
+
+    def advance(self, plant, targets: np.ndarray, measure):
+        """
+        Step ``plant`` one control period with the new joint ``targets``.
+
+        :param measure: Sensor model: exact sample -> measured sample.
+        :return: The sample the controller gets at the end of the period.
+        """
+        self.targets.append(np.asarray(targets, dtype=float))
+        start, done = self.current, 0
+        for i in self.points:
+            ref = self._reference(i, start)
+            plant.step((i - done) * self.h, ref)
+            done = i
+            if i == self.n - self.r_s:
+                self.samples.append(measure(plant.sensors()))
+        self.current = ref
+        return self.samples[0]
+
+
+__all__ = ['SensorParams', 'SensorModel', 'DelayLine', 'FSR_POSITIONS', 'FSR_SHARE', 'cell_share',
+           'fsr_cells', 'cells_cop',
            'quat_to_rpy', 'rpy_to_quat', 'FSR_MODELS']

@@ -52,7 +52,7 @@ from .estimator import AttitudeFilter, EstimatorParams, KinematicEstimator, Lipm
 from .model import PlantParams
 from .model_error import ModelError
 from .plant import MujocoPlant
-from .sensors import SensorModel, SensorParams
+from .sensors import DelayLine, SensorModel, SensorParams
 from .stabilizer import DcmStabilizer, FootDamping, rotate_sole, StabilizerParams
 
 FEEDBACKS = ('estimate', 'open_loop', 'raw')
@@ -80,6 +80,9 @@ class PhysicsParams(ParamGroup):
     state_gain: float = param(0.3, 'feedback = estimate: the MPC starts from c_pred + '
                               'lambda (c_est - c_pred), c_pred its own prediction (1: the '
                               'estimate itself)', '', 0.0, 1.0)
+    state_gain_delay: float = param(0.02, 'Loop delay (sensing + actuation) up to which '
+                                    'state_gain holds; under a longer delay D the gain is '
+                                    'state_gain * this / D (0: never scaled)', 's', 0.0, 1.0)
     force_to_mpc: bool = param(False, 'Give the MPC c\'\' + d, the acceleration a LIPM would '
                                'have under the estimated external force d', '')
     plan_horizon: float = param(0.3, 'CoM plan kept, checked and executed up to this time '
@@ -271,6 +274,7 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
     lag = int(round((sensor_params.sensing_delay + sensor_params.actuation_delay) / dt)) \
         if est_params.delay_compensation else 0
     executed = deque(maxlen=lag + 1)        # (plan sample, jerk, IK CoM) per period
+    state_gain = scheduled_state_gain(params, sensor_params)
     stab = DcmStabilizer(stab_params, c_z, g)
     damping = FootDamping(stab_params) if stab_params.cop_gain > 0.0 else None
     tilts = None
@@ -284,13 +288,13 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
                     if params.force_to_mpc:
                         state[2] += filt.force
                     pred = mpc.predicted_state()
-                    if pred is not None and params.state_gain < 1.0:
+                    if pred is not None and state_gain < 1.0:
                         ref = pred
                         if lag and len(executed) > 1:   # the plan as executed now
                             old = executed[-lag] if len(executed) >= lag else executed[0]
                             ref = np.array([old[0].position[:2], old[0].velocity[:2],
                                             old[0].acceleration[:2]])
-                        state = pred + params.state_gain * (state - ref)
+                        state = pred + state_gain * (state - ref)
                     res = mpc.step(state)
                 elif params.feedback == 'raw':
                     raw = np.zeros((3, 2))
@@ -435,6 +439,19 @@ class TerrainAdapter:
         return self.height
 
 
+def scheduled_state_gain(params: PhysicsParams, sensors: SensorParams) -> float:
+    """
+    Return the MPC's state gain lambda under the loop delay D = sensing + actuation delay.
+
+    lambda = ``state_gain`` while D <= ``state_gain_delay``, ``state_gain`` *
+    ``state_gain_delay`` / D beyond (``state_gain_delay`` 0: never scaled). The correction
+    at each tick is built from an estimate D old; with lambda = 0.3 the 20 + 20 ms campaign
+    lost 39 of 40 walks, with 0.2 15 and with 0.1 17 (docs/physics.md, "Delay").
+    """
+    delay, d0 = sensors.sensing_delay + sensors.actuation_delay, params.state_gain_delay
+    return params.state_gain * (d0 / delay if 0.0 < d0 < delay else 1.0)
+
+
 def _attitude_of(attitude: AttitudeFilter | None, dt: float, measured, acceleration):
     """Return the estimator's attitude source: None (the board's), or R_kin -> the filter."""
     if attitude is None:
@@ -456,63 +473,6 @@ def outcome_of(plant_fall_time: float | None, loss_time: float | None) -> str:
     return 'walked' if plant_fall_time is None else 'fell'
 
 
-class DelayLine:
-    """
-    Sensing and actuation delays, at the plant's time step, for one control period at a time.
-
-    A delay d = m dt + r h (dt the control period, h the plant time step, 0 <= r < dt / h).
-    Actuation: the servo reference is the undelayed one (the joint targets ramped linearly over
-    each period) shifted by d_a; within a period it has a kink r_a steps in, where the plant
-    step is split. Sensing: the sample is taken r_s steps before the end of the period (the
-    step split there too) and handed to the controller m_s periods later. With no delay this
-    is one plant step per period and the sample at its end, as without this class.
-
-    :param params: :class:`SensorParams` (``sensing_delay``, ``actuation_delay``).
-    :param dt: Control period [s].
-    :param timestep: Plant time step [s].
-    :param targets: Joint targets the servos hold at the start (n,).
-    :param sample: The sensor sample the controller has at the start.
-    """
-
-    def __init__(self, params: SensorParams, dt: float, timestep: float, targets: np.ndarray,
-                 sample):
-        self.h = timestep
-        self.n = n = max(1, int(round(dt / timestep)))
-        self.m_s, self.r_s = divmod(int(round(params.sensing_delay / timestep)), n)
-        self.m_a, self.r_a = divmod(int(round(params.actuation_delay / timestep)), n)
-        targets = np.asarray(targets, dtype=float)
-        self.targets = deque([targets] * (self.m_a + 2), maxlen=self.m_a + 2)
-        self.samples = deque([sample] * (self.m_s + 1), maxlen=self.m_s + 1)
-        self.current = targets.copy()       # servo reference at the start of the period
-        self.points = sorted({self.r_a, n - self.r_s, n} - {0})
-
-    def _reference(self, i: int, start: np.ndarray) -> np.ndarray:
-        a, b = self.targets[0], self.targets[1]
-        if i <= self.r_a:
-            return start + (i / self.r_a) * (a - start)
-        if i - self.r_a == self.n:
-            return b
-        return a + ((i - self.r_a) / self.n) * (b - a)
-
-    def advance(self, plant, targets: np.ndarray, measure):
-        """
-        Step ``plant`` one control period with the new joint ``targets``.
-
-        :param measure: Sensor model: exact sample -> measured sample.
-        :return: The sample the controller gets at the end of the period.
-        """
-        self.targets.append(np.asarray(targets, dtype=float))
-        start, done = self.current, 0
-        for i in self.points:
-            ref = self._reference(i, start)
-            plant.step((i - done) * self.h, ref)
-            done = i
-            if i == self.n - self.r_s:
-                self.samples.append(measure(plant.sensors()))
-        self.current = ref
-        return self.samples[0]
-
-
 def _log(log: PhysicsLog, plant: MujocoPlant, t: float, x: np.ndarray, sample, c_z: float,
          g: float, out) -> None:
     log.t.append(t)
@@ -532,5 +492,5 @@ def _log(log: PhysicsLog, plant: MujocoPlant, t: float, x: np.ndarray, sample, c
     log.offset.append(np.zeros(2) if out is None else out.offset)
 
 
-__all__ = ['PhysicsParams', 'PhysicsLog', 'run_physics', 'FEEDBACKS', 'OUTCOMES', 'DelayLine',
-           'outcome_of', 'TerrainAdapter']
+__all__ = ['PhysicsParams', 'PhysicsLog', 'run_physics', 'FEEDBACKS', 'OUTCOMES',
+           'outcome_of', 'scheduled_state_gain', 'TerrainAdapter']
