@@ -104,6 +104,57 @@ def test_bound_of_a_standing_robot_is_the_closed_form(direction, axis, duration)
     assert J == pytest.approx(f * duration, rel=1e-6)
 
 
+@pytest.mark.parametrize('direction,axis', [((1.0, 0.0), 0), ((0.0, 1.0), 1),
+                                            ((-1.0, 0.0), 0)])
+@pytest.mark.parametrize('duration', [0.04, 0.1, 0.3])
+def test_sampled_bound_of_a_standing_robot_is_the_closed_form(direction, axis, duration):
+    """
+    The sampled bound: the push starts at t0 = 3.04 s, the controller reacts at t1 = 3.1 s.
+
+    At rest (c = xi0, z = c) the plant keeps the zero jerk until t1, so the push f alone
+    moves the capture point by f/m (tau^2 / 2 + tau (t1 - t0 - tau) + tau / w), tau =
+    min(t1 - t0, D); then the ZMP at the edge e holds xi - z_eff, z_eff = e - f / (m w^2)
+    while the push lasts, growing by E' = exp(w (D - tau)): capturable iff
+    e - f/(m w^2) + (xi(t1) - e + f/(m w^2)) E' <= e, i.e.
+    f <= (e - xi0) E' m / ((tau^2 / 2 + tau (t1 - t0 - tau) + tau / w + 1 / w^2) E' - 1 / w^2).
+    """
+    config = WalkingConfig()
+    tl = _standing(config)
+    tl.land(31)
+    xi0 = np.array([0.004, -0.002])
+    state = np.array([xi0, [0.0, 0.0]])
+    rect = config.mpc.zmp_rectangle
+    half = config.gait.step_width / 2
+    edges = {(0, 1): rect.front, (0, -1): rect.back, (1, 1): half + rect.left}
+    sign = int(np.sign(direction[axis]))
+    e = edges[(axis, sign)]
+    w = math.sqrt(config.lipm.gravity / config.lipm.com_height)
+    m = config.lipm.mass
+    t0, t1 = 3.04, 3.1
+    tau = min(t1 - t0, duration)
+    Ep = math.exp(w * (duration - tau))
+    lever = 0.5 * tau * tau + tau * (t1 - t0 - tau) + tau / w
+    f = (e - sign * xi0[axis]) * Ep * m / ((lever + 1 / w ** 2) * Ep - 1 / w ** 2)
+    J = capture_bound(tl, config, t0, state, direction, duration, reaction=(t1, state))
+    assert J == pytest.approx(f * duration, rel=1e-6)
+    # reacting at once is the free bound; reacting later never helps
+    free = capture_bound(tl, config, t0, state, direction, duration)
+    assert capture_bound(tl, config, t0, state, direction, duration,
+                         reaction=(t0, state)) == pytest.approx(free, rel=1e-9)
+    assert J < free
+
+
+def test_sampled_bound_is_below_the_free_one_on_the_walk():
+    config = WalkingConfig()
+    phases = phases_of(config, 4)
+    dirs = (0, 90, 180, 270)
+    for timing in (False, True):
+        free = capture_bounds(config, phases, dirs, 0.1, timing=timing)
+        sampled = capture_bounds(config, phases, dirs, 0.1, timing=timing, sampled=True)
+        assert np.all(sampled <= free + 1e-9)
+        assert np.all(sampled > 0)
+
+
 def test_bound_refuses_a_turning_walk_and_bad_input():
     from walking_mpc.footsteps import straight_plan
     config = WalkingConfig()
@@ -116,6 +167,9 @@ def test_bound_refuses_a_turning_walk_and_bad_input():
         capture_bound(tl, config, 1.0, np.zeros((2, 2)), (0.0, 0.0), 0.1)
     with pytest.raises(ValueError):
         capture_bound(tl, config, 1.013, np.zeros((2, 2)), (1.0, 0.0), 0.1)
+    with pytest.raises(ValueError):          # reacting before the push starts
+        capture_bound(tl, config, 1.0, np.zeros((2, 2)), (1.0, 0.0), 0.1,
+                      reaction=(0.9, np.zeros((2, 2))))
 
 
 def test_bound_with_step_timing_is_at_least_the_fixed_one_and_mirrors():

@@ -46,7 +46,7 @@ SUBSTEPS = 5         # grid intervals per MPC sample
 
 def capture_bound(timeline: Timeline, config: WalkingConfig, t0: float, state: np.ndarray,
                   direction, duration: float, steps_ahead: int = 3,
-                  substeps: int = SUBSTEPS) -> float:
+                  substeps: int = SUBSTEPS, reaction=None) -> float:
     """
     Largest impulse [N s] along ``direction`` from ``t0`` that the LIPM can still capture.
 
@@ -58,6 +58,14 @@ def capture_bound(timeline: Timeline, config: WalkingConfig, t0: float, state: n
     :param direction: (2,) push direction (normalised here).
     :param duration: Push duration [s] (the force is J / duration).
     :param steps_ahead: Steps considered after the first one not landed at t0.
+    :param reaction: None: the ZMP and the steps react at t0 (the free bound). Or (t1,
+        state1): the *sampled* bound of a controller that sees the state at the samples only,
+        with t1 the first sample after t0 and state1 the unpushed state then; until t1 the
+        plant runs on the jerk planned before the push (the unpushed walk's), so at t1 the
+        push has added J d / (m D) (tau^2 / 2 + tau (t1 - t0 - tau)) to the CoM and
+        J d / (m D) tau to its velocity, tau = min(t1, t0 + D) - t0 (exact: the plant adds
+        the push's acceleration to the commanded one); from t1 on as the free bound, the
+        steps landed by t1 fixed at their positions.
     :return: J_max [N s] (0 if even the unpushed state is not capturable; ``J_CAP`` if no
         limit was found below it).
     :raises ValueError: On a turning walk (some yaw not 0) or a malformed input.
@@ -71,12 +79,26 @@ def capture_bound(timeline: Timeline, config: WalkingConfig, t0: float, state: n
         raise ValueError('direction must be a non-zero (2,) vector and duration > 0')
     d = d / np.linalg.norm(d)
     state = np.asarray(state, dtype=float)
-    k0 = int(round(t0 / dt))
-    if abs(k0 * dt - t0) > 1e-9:
+    w = lipm_omega(config.lipm.com_height, config.lipm.gravity)
+    m = config.lipm.mass
+    # xi at the start of the LP (t0, or t1 for the sampled bound) and its part per unit J
+    extra = 0.0
+    start, xi0 = t0, state[0] + state[1] / w
+    if reaction is not None:
+        t1, state1 = float(reaction[0]), np.asarray(reaction[1], dtype=float)
+        if not t0 - 1e-9 <= t1:
+            raise ValueError(f'reaction time {t1} is before the push start {t0}')
+        tau = min(t1, t0 + duration) - t0
+        a = 1.0 / (m * duration)                     # acceleration per unit J [1/(kg s)]
+        extra = a * (0.5 * tau * tau + tau * (t1 - t0 - tau) + tau / w) * d
+        start, xi0 = t1, state1[0] + state1[1] / w
+    k0 = int(round(start / dt))
+    if abs(k0 * dt - start) > 1e-9 or abs(round(t0 / dt) * dt - t0) > 1e-9:
         raise ValueError(f'push start {t0} is not on the grid of {dt} s')
-    n_push = max(1, int(round(duration / dt)))
+    n_push = max(0, int(round((t0 + duration - start) / dt))) if reaction is not None else \
+        max(1, int(round(duration / dt)))
     steps = timeline.steps
-    tick0 = int(math.floor(t0 / T + 1e-9))
+    tick0 = int(math.floor(start / T + 1e-9))
     first_free = next((i for i, s in enumerate(steps) if s.touchdown > tick0), None)
     if first_free is None:
         last = len(steps) - 1
@@ -84,17 +106,15 @@ def capture_bound(timeline: Timeline, config: WalkingConfig, t0: float, state: n
     else:
         last = min(first_free + steps_ahead, len(steps) - 1)
         end_tick = steps[last].touchdown
-    n = max(end_tick * substeps - k0, n_push)
+    n = max(end_tick * substeps - k0, n_push, 1)
     free = [] if first_free is None else list(range(first_free, last + 1))
     phases = timeline.phases(tick0, (k0 + n) // substeps - tick0 + 1)
     kinds = []
     for k in range(k0, k0 + n):
         ph = phases[k // substeps - tick0]
         kinds.append((ph.support, ph.a, ph.b))
-    w = lipm_omega(config.lipm.com_height, config.lipm.gravity)
-    m = config.lipm.mass
-    xi0 = state[0] + state[1] / w
     out = math.inf
+    extra = np.broadcast_to(np.asarray(extra, dtype=float), (2,))
     rect = config.mpc.zmp_rectangle
     for ax in range(2):
         lo_edge = -(rect.back if ax == 0 else rect.right)
@@ -103,14 +123,14 @@ def capture_bound(timeline: Timeline, config: WalkingConfig, t0: float, state: n
         orders = (1.0, -1.0) if ax == 0 else (None,)
         for order in orders:
             jm = _axis_lp(ax, order, steps, free, last, kinds, n, n_push, dt, w, m, xi0[ax],
-                          d[ax], duration, lo_edge, hi_edge, config)
+                          d[ax], duration, lo_edge, hi_edge, config, extra[ax])
             best = max(best, jm)
         out = min(out, best)
     return float(out)
 
 
 def _axis_lp(ax, order, steps, free, last, kinds, n, n_push, dt, w, m, xi0, dax, duration,
-             lo_edge, hi_edge, config) -> float:
+             lo_edge, hi_edge, config, extra=0.0) -> float:
     """Solve max J on one axis (see the module docstring); 0 if infeasible even at J = 0."""
     nf = len(free)
     col = {s: n + i for i, s in enumerate(free)}
@@ -170,7 +190,8 @@ def _axis_lp(ax, order, steps, free, last, kinds, n, n_push, dt, w, m, xi0, dax,
     a = math.exp(w * dt)
     coef = a ** np.arange(n - 1, -1, -1) * (1.0 - a)     # weights of z_k
     xi_terms = {k: float(coef[k]) for k in range(n)}
-    xi_terms[jc] = -float(coef[:n_push].sum()) * dax / (duration * m * w * w)
+    xi_terms[jc] = -float(coef[:n_push].sum()) * dax / (duration * m * w * w) + \
+        a ** n * extra                    # the sampled bound: xi(t1) moved by J extra
     xi_const = a ** n * xi0
     # terminal: xi_n in the hull of the last two feet on this axis
     pa, pb = last - 1, last

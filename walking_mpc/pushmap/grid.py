@@ -160,23 +160,32 @@ def unpushed_states(config: WalkingConfig, phases) -> list:
     return out
 
 
+def reaction_time(t0: float, T: float) -> float:
+    """The first sample after a push start t0 [s]: when a sampled controller first sees it."""
+    return (math.floor(t0 / T + 1e-9) + 1) * T
+
+
 def capture_bounds(config: WalkingConfig, phases, directions, duration: float,
-                   timing: bool = False, steps_ahead: int = 3) -> np.ndarray:
+                   timing: bool = False, steps_ahead: int = 3,
+                   sampled: bool = False) -> np.ndarray:
     """
     Compute the LIPM capturability bound [N over ``duration``] of every (phase, direction).
 
     :func:`walking_mpc.capturability.capture_bound` from the unpushed walk's state; with
-    ``timing`` the largest bound over the step-timing candidates of the swing at t0 (the
-    nominal timing included).
+    ``timing`` the largest bound over the step-timing candidates of the swing (the nominal
+    timing included); ``sampled``: the bound of a controller that reacts at the first sample
+    after the push starts (:func:`reaction_time`; the candidates are those of that sample).
     """
     T = config.mpc.sampling_period
     states = unpushed_states(config, phases)
+    t1s = [reaction_time(t0, T) for t0 in phases]
+    states1 = unpushed_states(config, t1s) if sampled else [None] * len(phases)
     plan = walk_plan(config)
     substeps = _substeps(phases, duration, T)
     out = np.zeros((len(phases), len(directions)))
     for i, (t0, st) in enumerate(zip(phases, states)):
         base = Timeline.from_plan(plan, T, config.gait)
-        tick = int(math.floor(t0 / T + 1e-9))
+        tick = int(math.floor((t1s[i] if sampled else t0) / T + 1e-9))
         base.land(tick)
         timelines = [base]
         if timing:
@@ -185,10 +194,11 @@ def capture_bounds(config: WalkingConfig, phases, directions, duration: float,
                 tl = base.copy()
                 tl.retime(s, ss)
                 timelines.append(tl)
+        reaction = (t1s[i], states1[i]) if sampled else None
         for j, angle in enumerate(directions):
             d = direction_vector(angle)
             out[i, j] = max(capture_bound(tl, config, t0, st, d, duration, steps_ahead,
-                                          substeps) for tl in timelines) / duration
+                                          substeps, reaction) for tl in timelines) / duration
     return out
 
 
@@ -217,6 +227,9 @@ class PushMap:
     bound: np.ndarray            # (P, D) capturability bound, fixed timing [N]
     bound_timing: np.ndarray     # (P, D) with the step-timing candidates [N]
     sensors: str = 'ideal'
+    # the sampled bounds (the controller reacts at the first sample after the push starts)
+    bound_sampled: np.ndarray | None = None           # (P, D) fixed timing [N]
+    bound_timing_sampled: np.ndarray | None = None    # (P, D) step timing [N]
     meta: dict = field(default_factory=dict)
 
     def to_json(self) -> dict:
@@ -230,7 +243,14 @@ class PushMap:
                 'failed': {f: np.where(np.isnan(v), None, v).tolist()
                            for f, v in self.failed.items()},
                 'capture_bound': self.bound.tolist(),
-                'capture_bound_timing': self.bound_timing.tolist(), 'meta': self.meta}
+                'capture_bound_timing': self.bound_timing.tolist(),
+                'capture_bound_sampled': _list(self.bound_sampled),
+                'capture_bound_timing_sampled': _list(self.bound_timing_sampled),
+                'meta': self.meta}
+
+
+def _list(a):
+    return None if a is None else a.tolist()
 
 
 def run_pushmap(engine, plant: str = 'lipm', formulations=FORMULATIONS, n_phases: int = 16,
@@ -282,10 +302,13 @@ def run_pushmap(engine, plant: str = 'lipm', formulations=FORMULATIONS, n_phases
         failed[f][i, j] = np.nan if r['failed'] is None else r['failed']
     bound = capture_bounds(config, phases, directions, duration)
     bound_t = capture_bounds(config, phases, directions, duration, timing=True)
+    bound_s = capture_bounds(config, phases, directions, duration, sampled=True)
+    bound_ts = capture_bounds(config, phases, directions, duration, timing=True, sampled=True)
     return PushMap(plant, tuple(formulations), phases, tuple(directions), duration, high, steps,
-                   survived, failed, bound, bound_t, sensors if plant == 'mujoco' else 'none')
+                   survived, failed, bound, bound_t, sensors if plant == 'mujoco' else 'none',
+                   bound_sampled=bound_s, bound_timing_sampled=bound_ts)
 
 
 __all__ = ['DIRECTIONS', 'FORMULATIONS', 'PLANTS', 'PushMap', 'bisect', 'capture_bounds',
-           'cell_survives', 'direction_vector', 'formulation_label', 'phases_of',
+           'cell_survives', 'direction_vector', 'formulation_label', 'phases_of', 'reaction_time',
            'run_pushmap', 'unpushed_states', 'walk_plan']

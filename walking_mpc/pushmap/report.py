@@ -116,7 +116,7 @@ def table(pm: PushMap) -> str:
     for f in pm.formulations:
         v = pm.survived[f]
         lines.append(f'| {f} | ' + ' | '.join(mmm(v[:, j]) for j in range(len(dirs))) + ' |')
-    for name, bound in (('bound (fixed timing)', pm.bound), ('bound (timing)', pm.bound_timing)):
+    for name, bound in _bounds(pm):
         lines.append(f'| {name} | ' + ' | '.join(mmm(bound[:, j]) for j in range(len(dirs)))
                      + ' |')
     if 'bounded' in pm.formulations:
@@ -132,14 +132,36 @@ def table(pm: PushMap) -> str:
                 r = pm.survived[f][ok, j] / b[ok, j]
                 cells.append(f'{r.min():.2f} / {np.median(r):.2f}' if len(r) else '-')
             lines.append(f'| {f} | ' + ' | '.join(cells) + ' |')
-    lines += ['', 'Fraction of the capturability bound (the bound of the formulation\'s '
-              'timing), min / median over the phases', '', head, sep]
-    for f in pm.formulations:
-        bound = pm.bound_timing if f.endswith('+timing') else pm.bound
-        r = pm.survived[f] / np.maximum(bound, 1e-9)
-        cells = [f'{r[:, j].min():.2f} / {np.median(r[:, j]):.2f}' for j in range(len(dirs))]
-        lines.append(f'| {f} | ' + ' | '.join(cells) + ' |')
+    for sampled in (False, True):
+        if sampled and pm.bound_sampled is None:
+            continue
+        lines += ['', 'Fraction of the ' + ('sampled ' if sampled else '') + 'capturability '
+                  'bound (the bound of the formulation\'s timing), min / median over the '
+                  'phases', '', head, sep]
+        for f in pm.formulations:
+            bound = _bound_of(pm, f, sampled)
+            r = pm.survived[f] / np.maximum(bound, 1e-9)
+            cells = [f'{r[:, j].min():.2f} / {np.median(r[:, j]):.2f}'
+                     for j in range(len(dirs))]
+            lines.append(f'| {f} | ' + ' | '.join(cells) + ' |')
     return '\n'.join(lines)
+
+
+def _bounds(pm: PushMap) -> list:
+    """[(name, (P, D) bound)] of the bounds the map holds."""
+    out = [('bound (fixed timing)', pm.bound), ('bound (timing)', pm.bound_timing)]
+    if pm.bound_sampled is not None:
+        out += [('sampled bound (fixed timing)', pm.bound_sampled),
+                ('sampled bound (timing)', pm.bound_timing_sampled)]
+    return out
+
+
+def _bound_of(pm: PushMap, formulation: str, sampled: bool) -> np.ndarray:
+    """The bound a formulation is compared with: of its timing, sampled or free."""
+    timing = formulation.endswith('+timing')
+    if sampled and pm.bound_sampled is not None:
+        return pm.bound_timing_sampled if timing else pm.bound_sampled
+    return pm.bound_timing if timing else pm.bound
 
 
 def save_heatmaps(pm: PushMap, path: str) -> None:
@@ -147,16 +169,15 @@ def save_heatmaps(pm: PushMap, path: str) -> None:
     import matplotlib
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
-    panels = [(f, pm.survived[f], pm.bound_timing if f.endswith('+timing') else pm.bound)
-              for f in pm.formulations]
-    panels += [('capturability bound (fixed timing)', pm.bound, None),
-               ('capturability bound (step timing)', pm.bound_timing, None)]
+    sampled = pm.bound_sampled is not None
+    panels = [(f, pm.survived[f], _bound_of(pm, f, sampled)) for f in pm.formulations]
+    panels += [('capturability ' + name, b, None) for name, b in _bounds(pm)]
     n = len(panels)
     cols = min(3, n)
     rows = (n + cols - 1) // cols
     # one colour scale for the formulations, one for the bounds (they reach 3x higher)
     vmax_f = max(float(np.max(pm.survived[f])) for f in pm.formulations)
-    vmax_b = max(float(np.max(pm.bound)), float(np.max(pm.bound_timing)))
+    vmax_b = max(float(np.max(b)) for _, b in _bounds(pm))
     fig, axes = plt.subplots(rows, cols, figsize=(5.2 * cols, 4.6 * rows), squeeze=False)
     dirs = [NAMES.get(a, f'{a:g}') for a in pm.directions]
     t0 = pm.phases[0]
@@ -182,7 +203,9 @@ def save_heatmaps(pm: PushMap, path: str) -> None:
         ax.axis('off')
     title = f'Push map ({pm.plant}' + (f', sensors {pm.sensors}' if pm.plant == 'mujoco'
                                        else '') + '): largest survived force; cell text = % ' \
-        'of the LIPM capturability bound (of its timing), red contours = the bound'
+        'of the LIPM capturability bound (of its timing' + (', sampled: the controller ' \
+        'reacts at the first sample after the push' if sampled else '') + \
+        '), red contours = that bound'
     if pm.meta:
         title += '\n' + '\n'.join(textwrap.wrap(f'{pm.meta.get("command", "")} @ '
                                                 f'{pm.meta.get("commit", "")}', 160))
