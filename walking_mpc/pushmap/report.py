@@ -201,11 +201,11 @@ def save_heatmaps(pm: PushMap, path: str) -> None:
         fig.colorbar(im, ax=ax, fraction=0.046, pad=0.04, label=f'N over {pm.duration:g} s')
     for ax in axes.ravel()[n:]:
         ax.axis('off')
-    title = f'Push map ({pm.plant}' + (f', sensors {pm.sensors}' if pm.plant == 'mujoco'
-                                       else '') + '): largest survived force; cell text = % ' \
-        'of the LIPM capturability bound (of its timing' + (', sampled: the controller ' \
-        'reacts at the first sample after the push' if sampled else '') + \
-        '), red contours = that bound'
+    sensors = f', sensors {pm.sensors}' if pm.plant == 'mujoco' else ''
+    which = ', sampled: the controller reacts at the first sample after the push' \
+        if sampled else ''
+    title = (f'Push map ({pm.plant}{sensors}): largest survived force; cell text = % of the '
+             f'LIPM capturability bound (of its timing{which}), red contours = that bound')
     if pm.meta:
         title += '\n' + '\n'.join(textwrap.wrap(f'{pm.meta.get("command", "")} @ '
                                                 f'{pm.meta.get("commit", "")}', 160))
