@@ -240,3 +240,27 @@ def test_cached_and_cache_free_mpcs_agree_while_retiming():
             [s.touchdown for s in mpcs[1].timeline.steps], k
         state = plant_step(state, a.plan.jerk[0], k * 0.1, 0.1, BACKWARD, cfg.lipm.mass)
     assert retimed > 0
+
+
+def test_timing_leaves_the_unpushed_physics_walk_unchanged():
+    """NAO in MuJoCo with NAO's sensors (noise, seed 0): no tick retimed, the same plan.
+
+    The estimates are noisy, so the nominal plans are not the LIPM's; timing adaptation
+    must still keep them all (their terminal capture points stay within mpc.timing_margin).
+    """
+    from walking_mpc.physics.sensors import SensorParams
+    from walking_mpc.physics.walk import run_physics
+    logs = []
+    for timing in (False, True):
+        cfg = _config('l1', timing)
+        logs.append(run_physics(cfg, straight_plan(10, 0.04, cfg.gait),
+                                sensors=SensorParams(), seed=0))
+    fixed, timed = logs
+    assert fixed.outcome == timed.outcome == 'walked'
+    assert not any(r.report.step_timing for r in timed.results)
+    np.testing.assert_allclose(np.array(timed.com_plan), np.array(fixed.com_plan), atol=1e-6,
+                               rtol=0)
+    assert len(fixed.footsteps) == len(timed.footsteps) == 12
+    for a, b in zip(fixed.footsteps, timed.footsteps):
+        assert a.touchdown_time == pytest.approx(b.touchdown_time, abs=1e-9)
+        np.testing.assert_allclose(b.actual, a.actual, atol=1e-6, rtol=0)
