@@ -29,6 +29,8 @@ walking_pattern_generator:
       step_timing: false  # true: a diverging plan may land the current swing sooner
       min_swing_duration: 0.2
       timing_margin: 0.1
+      capture_innovation: 0.005  # [m] step timing: a push, steps placed by the capturability LP
+      capture_fraction: 0.9
     penalty:
       l2_mu: 2000000.0
       l1_mu: 1000.0

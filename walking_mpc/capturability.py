@@ -46,7 +46,8 @@ SUBSTEPS = 5         # grid intervals per MPC sample
 
 def capture_bound(timeline: Timeline, config: WalkingConfig, t0: float, state: np.ndarray,
                   direction, duration: float, steps_ahead: int = 3,
-                  substeps: int = SUBSTEPS, reaction=None) -> float:
+                  substeps: int = SUBSTEPS, reaction=None, steps_out: dict | None = None,
+                  fraction: float = 0.5) -> float:
     """
     Largest impulse [N s] along ``direction`` from ``t0`` that the LIPM can still capture.
 
@@ -116,21 +117,35 @@ def capture_bound(timeline: Timeline, config: WalkingConfig, t0: float, state: n
     out = math.inf
     extra = np.broadcast_to(np.asarray(extra, dtype=float), (2,))
     rect = config.mpc.zmp_rectangle
+    args = []
     for ax in range(2):
         lo_edge = -(rect.back if ax == 0 else rect.right)
         hi_edge = rect.front if ax == 0 else rect.left
         best = 0.0
         orders = (1.0, -1.0) if ax == 0 else (None,)
         for order in orders:
-            jm = _axis_lp(ax, order, steps, free, last, kinds, n, n_push, dt, w, m, xi0[ax],
-                          d[ax], duration, lo_edge, hi_edge, config, extra[ax])
+            a_ = (ax, order, steps, free, last, kinds, n, n_push, dt, w, m, xi0[ax], d[ax],
+                  duration, lo_edge, hi_edge, config, extra[ax])
+            jm = _axis_lp(*a_)
+            args.append((jm, a_))
             best = max(best, jm)
         out = min(out, best)
+    if steps_out is not None and out > 0:
+        # the footsteps that capture fraction * J_max with the least l1 change per axis
+        J = min(out, J_CAP) * fraction
+        for ax in range(2):
+            sols = [_axis_lp(*a_, fix_j=J) for jm, a_ in args if a_[0] == ax and jm >= J]
+            sols = [r for r in sols if r is not None]
+            if not sols:
+                return float(out)
+            _, xy = min(sols, key=lambda r: r[0])
+            for st, v in xy.items():
+                steps_out.setdefault(st, [0.0, 0.0])[ax] = v
     return float(out)
 
 
 def _axis_lp(ax, order, steps, free, last, kinds, n, n_push, dt, w, m, xi0, dax, duration,
-             lo_edge, hi_edge, config, extra=0.0) -> float:
+             lo_edge, hi_edge, config, extra=0.0, fix_j=None):
     """Solve max J on one axis (see the module docstring); 0 if infeasible even at J = 0."""
     nf = len(free)
     col = {s: n + i for i, s in enumerate(free)}
@@ -207,10 +222,32 @@ def _axis_lp(ax, order, steps, free, last, kinds, n, n_push, dt, w, m, xi0, dax,
     cost = np.zeros(nv)
     cost[jc] = -1.0
     bounds = [(None, None)] * (nv - 1) + [(0.0, J_CAP)]
-    res = linprog(cost, A_ub=np.array(A), b_ub=np.array(b), bounds=bounds, method='highs')
+    if fix_j is None:
+        res = linprog(cost, A_ub=np.array(A), b_ub=np.array(b), bounds=bounds, method='highs')
+        if res.status != 0:
+            return 0.0
+        return float(res.x[jc])
+    # the footsteps of least l1 change from their references that capture J = fix_j:
+    # min sum t_s, t_s >= +-(F_s - ref_s), J fixed
+    A = np.array(A)
+    A = np.hstack([A, np.zeros((A.shape[0], nf))])
+    extra_rows, extra_b = [], []
+    for i, st in enumerate(free):
+        for sign in (1.0, -1.0):
+            r = np.zeros(nv + nf)
+            r[col[st]] = sign
+            r[nv + i] = -1.0
+            extra_rows.append(r)
+            extra_b.append(sign * float(steps[st].ref[ax]))
+    A = np.vstack([A] + extra_rows) if extra_rows else A
+    b = list(b) + extra_b
+    cost = np.zeros(nv + nf)
+    cost[nv:] = 1.0
+    bounds = [(None, None)] * (nv - 1) + [(fix_j, fix_j)] + [(0.0, None)] * nf
+    res = linprog(cost, A_ub=A, b_ub=np.array(b), bounds=bounds, method='highs')
     if res.status != 0:
-        return 0.0
-    return float(res.x[jc])
+        return None
+    return float(res.fun), {st: float(res.x[col[st]]) for st in free}
 
 
 __all__ = ['capture_bound', 'J_CAP', 'SUBSTEPS']

@@ -360,6 +360,22 @@ class WalkingMpc:
         :return: (result, window) of the timing kept; the timeline is retimed if it changed.
         """
         margin = self.config.mpc.timing_margin
+        placed = self._capture_steps(k, state)
+        if placed is not None:       # the same QP on the placed steps (their F_hat, Z^ref)
+            win = self._windows.build(self.timeline, k, adapt_feet=self.formulation.adapts_feet)
+            g = self.objective.gradient(state, win.zmp_ref, velocity_ref)
+            try:
+                r = self._solver.solve(k, win, state, g, velocity_ref, t_start)
+            except WalkingMpcError as exc:
+                r = self._solver.fallback(k, win, state, 'error', f'{type(exc).__name__}: {exc}')
+            result = r
+            if placed.ss is not None:
+                result.report.step_timing = (placed.stance + 1, placed.nominal_ss * self.T,
+                                             placed.ss * self.T)
+            result.report.capture_steps = placed.report()
+            result.report.message = placed.message(self.T)
+            if not r.report.found:
+                return result, win
         err = self._terminal_error(result, win, self.timeline)
         if err <= margin:
             return result, win
@@ -393,6 +409,26 @@ class WalkingMpc:
                              f'{nominal * self.T:.2f} s; terminal capture point {1000 * err:.0f}'
                              f' -> {1000 * e2:.0f} mm outside the feet)')
         return r2, w2
+
+    def _capture_steps(self, k: int, state):
+        """
+        A push seen at sample k: place the next steps and the swing timing by the LP.
+
+        :return: The :func:`step_timing.capture_steps` placement kept (the timeline is then
+            retimed and its next steps adapted), or None (no push, or nothing to place).
+        """
+        eps = self.config.mpc.capture_innovation
+        pred = self.predicted_state(k) if eps > 0 else None
+        if pred is None:
+            return None
+        w = self._omega
+        dxi = (state[0] + state[1] / w) - (pred[0] + pred[1] / w)
+        if not float(np.hypot(*dxi)) > eps:
+            return None
+        placed = step_timing.capture_steps(self.timeline, self.config, k, state, dxi)
+        if placed is not None:
+            self.timeline = placed.timeline
+        return placed
 
     def rest_state(self) -> np.ndarray:
         """Return the CoM at rest above the midpoint of the two feet on the ground."""

@@ -234,6 +234,18 @@ class MpcParams(ParamGroup):
     timing_margin: float = param(0.1, 'Step timing: a plan whose final capture point lies '
                                  'farther than this outside the feet of its window diverges '
                                  '(retiming is then tried)', 'm', 0.0, 10.0)
+    # measured: capture-point innovations of the unpushed MuJoCo walk (NAO's sensors, seed 0)
+    # reach 3.4 mm, 12 N pushes give 6.6-8.6 mm; on the LIPM they are 0 without a push.
+    # capture_fraction on 12 LIPM push-map cells: 0.2 worse than without the LP, 0.5 as
+    # without, 0.8-1.0 +20-25 %
+    capture_innovation: float = param(0.005, 'Step timing: a measured capture point this far '
+                                      "from the previous plan's prediction is a push: the "
+                                      'next steps and the swing timing are placed by the '
+                                      'capturability LP; 0 = never', 'm', 0.0, 1.0)
+    capture_fraction: float = param(0.9, 'Step timing: the LP places the steps that capture this '
+                                    'fraction of the largest impulse still capturable along the '
+                                    'capture-point error, with the least l1 change of the steps',
+                                    '', 0.0, 1.0, positive=True)
     fall_timeout: float = param(0.5, 'Diverging this long (capture point outside the supports) '
                                 'means fallen: no more steps, a stand-still plan over the '
                                 'current supports is held, ERROR; 0 = never', 's', 0.0, 60.0)

@@ -100,6 +100,9 @@ class TickReport:
     capture_point_error: float = 0.0  # [m] capture point outside the hull of the window's supports
     # mpc.step_timing: (step, nominal, new single support [s]) when this tick retimed a step
     step_timing: tuple | None = None
+    # mpc.step_timing: the steps placed by capturability at this tick (a push was seen),
+    # :meth:`walking_mpc.step_timing.Placement.report`, or None
+    capture_steps: dict | None = None
     # Section V-E bounds (l1, linf), NaN: not computed; or a function computing them when
     # first read (``xi_bound_l1``, ``xi_bound_linf``)
     _xi: Any = field(default=(float('nan'), float('nan')), repr=False, compare=False)

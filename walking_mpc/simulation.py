@@ -205,6 +205,7 @@ def simulate(config: WalkingConfig, plan: FootstepPlan | None = None,
             'update_time': rep.update_time, 'tick_time': tick_time,
             'diverging': rep.diverging, 'capture_point_error': rep.capture_point_error,
             'step_timing': None if rep.step_timing is None else list(rep.step_timing),
+            'capture_steps': rep.capture_steps,
             'xi_bound_l1': _finite(rep.xi_bound_l1), 'xi_bound_linf': _finite(rep.xi_bound_linf),
             'foot_displacement': {str(s): v.tolist()
                                   for s, v in res.plan.foot_displacement.items()}})

@@ -33,9 +33,11 @@ next support sooner, not later.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
+from .capturability import capture_bound
 from .footsteps import Timeline
 
 
@@ -76,4 +78,77 @@ def terminal_capture_error(plan_com: np.ndarray, positions: np.ndarray, yaws: np
     return supports.capture_point_outside(xi, positions, yaws, rectangle)[0]
 
 
-__all__ = ['candidates', 'terminal_capture_error']
+@dataclass
+class Placement:
+    """The steps and timing :func:`capture_steps` placed at one sample."""
+
+    timeline: Timeline          # retimed (or the same timing) with the placed steps adapted
+    stance: int | None          # the stance step whose single support was shortened
+    nominal_ss: int             # its single support before [samples]
+    ss: int | None              # its new single support [samples] (None: not retimed)
+    impulse: float              # [N s] the LP's largest impulse still capturable
+    steps: dict                 # step -> (x, y) placed
+
+    def report(self) -> dict:
+        """JSON-friendly {'impulse', 'single_support', 'steps'} of the tick report."""
+        return {'impulse': self.impulse, 'retimed_step': None if self.ss is None else
+                self.stance + 1, 'single_support_ticks': self.ss,
+                'steps': {int(s): [float(v) for v in xy] for s, xy in self.steps.items()}}
+
+    def message(self, T: float) -> str:
+        """One line for /diagnostics."""
+        what = ', '.join(f'{s} at ({xy[0]:.3f}, {xy[1]:.3f})' for s, xy in self.steps.items())
+        timing = '' if self.ss is None else (f'; step {self.stance + 1} lands '
+                                             f'{(self.nominal_ss - self.ss) * T:.2f} s sooner')
+        return (f'push: steps placed by capturability ({self.impulse:.3f} N s still '
+                f'capturable): {what}{timing}')
+
+
+def capture_steps(timeline: Timeline, config, tick: int, state, error) -> Placement | None:
+    """
+    Place the next steps and the current swing's timing by the capturability LP.
+
+    Called at a sample where the measured capture point is off the previous plan's prediction
+    by ``error`` (a push; ``mpc.capture_innovation``). The rest of the push is unknown: it is
+    taken to go on for one more sample along ``error``. For the nominal timing and each
+    candidate single support (:func:`candidates`), :func:`~walking_mpc.capturability.
+    capture_bound` from the current state gives the largest impulse J still capturable; the
+    timing of the largest J is kept (the nominal unless a candidate beats it by 5 %), and its
+    steps are those that capture ``mpc.capture_fraction`` J with the least l1 change from
+    their references (the same LP, J fixed). The LMPC then solves its QP on these steps
+    (their positions are its F_hat and Z^ref: ``WindowBuilder.from_adapted``).
+
+    This is the DCM/capture-point step adjustment of Khadiv et al. (2016) in the LP form of
+    the bound: the footsteps and the timing answer the push from capturability, not from the
+    LMPC's cost (which cannot tell a marginal plan from a safe one one sample after a push).
+
+    :return: The placement, or None (a turning walk, no step to place, nothing capturable).
+    """
+    T = config.mpc.sampling_period
+    s, cands = candidates(timeline, tick, T, config.mpc.min_swing_duration)
+    best = None
+    for ss in [None] + list(cands):
+        tl = timeline
+        if ss is not None:
+            tl = timeline.copy()
+            tl.retime(s, ss)
+        steps = {}
+        try:
+            J = capture_bound(tl, config, tick * T, state, error, T, steps_out=steps,
+                              fraction=config.mpc.capture_fraction)
+        except ValueError:           # a turning walk: the bound is for straight walks
+            return None
+        if best is None or J > 1.05 * best[0]:
+            best = (J, ss, tl, steps)
+    J, ss, tl, steps = best
+    steps = {st: xy for st, xy in steps.items() if not tl.steps[st].landed}
+    if not steps or not J > 0:
+        return None
+    tl = tl.copy() if tl is timeline else tl
+    for st, xy in steps.items():
+        tl.set_adapted(st, np.array(xy, dtype=float))
+    nominal = timeline.steps[s].ss_ticks if s is not None else 0
+    return Placement(tl, s, nominal, ss, float(J), {st: tuple(xy) for st, xy in steps.items()})
+
+
+__all__ = ['Placement', 'candidates', 'capture_steps', 'terminal_capture_error']

@@ -187,7 +187,7 @@ class TickSolver:
         tl = timeline
         for st, dF in res.plan.foot_displacement.items():
             step = tl.steps[st]
-            xy = step.ref[:2] + dF
+            xy = win.nominal[st] + dF     # F_i = F_hat_i + S dV_i (8)
             if xy[0] != step.actual[0] or xy[1] != step.actual[1]:   # else nothing changes
                 tl.set_adapted(st, xy)
         steps = tl.steps           # an immutable tuple of frozen steps: the tick's snapshot

@@ -173,6 +173,8 @@ class WindowBuilder:
         self.N = N
         self.params = params
         self.caching = caching          # False: every window from scratch (test_caches.py)
+        # step timing: the variable steps' nominal F_hat (and Z^ref) is their adapted position
+        self.from_adapted = params.step_timing
         # The phase table in use. Invariant: its ``key`` is the timing key of the timeline it
         # was built from (number of steps and each step's touch-down, DS length and restart,
         # everything Timeline.phases reads) and it covers ticks t0 .. t0 + len - 1; it is
@@ -275,13 +277,14 @@ class WindowBuilder:
                  adapt_feet: bool) -> '_WindowSteps':
         """Read the steps first..last of the window (once per timeline version)."""
         if not self.caching:
-            return _WindowSteps(timeline.steps, first, last, adapt_feet)
+            return _WindowSteps(timeline.steps, first, last, adapt_feet, self.from_adapted)
         key = (timeline.version, first, last, adapt_feet)
         cover = self._steps.get(key)
         if cover is None:
             if len(self._steps) >= 64:
                 self._steps.clear()
-            cover = self._steps[key] = _WindowSteps(timeline.steps, first, last, adapt_feet)
+            cover = self._steps[key] = _WindowSteps(timeline.steps, first, last, adapt_feet,
+                                                    self.from_adapted)
         return cover
 
 
@@ -296,7 +299,8 @@ class _WindowSteps:
     __slots__ = ('first', 'yaw', 'step_yaw', 'step_side', 'candidates', '_ref', '_actual',
                  '_nominal')
 
-    def __init__(self, steps: tuple, first: int, last: int, adapt_feet: bool):
+    def __init__(self, steps: tuple, first: int, last: int, adapt_feet: bool,
+                 from_adapted: bool = False):
         sel = steps[first:last + 1]
         self.first = first
         self.yaw = np.array([float(st.ref[2]) for st in sel])
@@ -306,7 +310,7 @@ class _WindowSteps:
         # the steps that may be variable, with their touch-down
         self.candidates = tuple((s, st.touchdown) for s, st in enumerate(sel, first)
                                 if adapt_feet and not st.landed)
-        self._ref = [st.ref[:2] for st in sel]
+        self._ref = [st.actual if from_adapted else st.ref[:2] for st in sel]
         self._actual = [st.actual for st in sel]
         self._nominal = {}
 
