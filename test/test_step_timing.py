@@ -264,3 +264,45 @@ def test_timing_leaves_the_unpushed_physics_walk_unchanged():
     for a, b in zip(fixed.footsteps, timed.footsteps):
         assert a.touchdown_time == pytest.approx(b.touchdown_time, abs=1e-9)
         np.testing.assert_allclose(b.actual, a.actual, atol=1e-6, rtol=0)
+
+
+# ---------------------------------------------------------------------- steps placed by the LP
+def zone_violations(log) -> list:
+    """Steps outside the safety zone (13) of their predecessor (straight walk, yaw 0)."""
+    front, outer, back, inner = log.config.gait.safety_zone
+    w = log.config.gait.step_width
+    bad = []
+    steps = log.footsteps
+    for prev, step in zip(steps, steps[1:]):
+        dx = step['actual'][0] - prev['actual'][0]
+        side = 1.0 if step['side'] == 'left' else -1.0
+        dy = side * (step['actual'][1] - prev['actual'][1])
+        if not (-back - 1e-6 <= dx <= front + 1e-6 and w - inner - 1e-6 <= dy <= w + outer + 1e-6):
+            bad.append((prev['index'], step['index'], dx, dy))
+    return bad
+
+
+def test_late_backward_push_is_caught_by_the_steps_placed_by_capturability():
+    """10 N for 0.1 s from 2.45 s, late in the single support on the left foot.
+
+    Measured by the LIPM push map: l1 + timing without the LP's steps survives at most 5.8 N
+    there. With them (mpc.capture_innovation 5 mm) the push is seen at 2.5 s and 2.6 s and
+    the walk goes on; the negative control (capture_innovation 0) falls.
+    """
+    push = Push(-10.0, 0.0, 2.45, 0.1)
+    cfg = _config('l1', True)
+    plan = straight_plan(10, 0.04, cfg.gait)
+    placed = simulate(cfg, plan, duration=8.0, push=push)
+    control = simulate(cfg.replace(mpc={'capture_innovation': 0.0}), plan, duration=8.0,
+                       push=push)
+    assert not _survived(control)
+    assert not any(t['capture_steps'] for t in control.ticks)
+    assert _survived(placed)
+    ticks = [t['t'] for t in placed.ticks if t['capture_steps']]
+    assert ticks and ticks[0] == pytest.approx(2.5)        # the first sample after the push
+    # a foot moved backwards, within the safety zones, no crossing, NAO's swing time
+    assert min(f['actual'][0] - f['ref'][0] for f in placed.footsteps) < -0.02
+    assert not zone_violations(placed)
+    assert not legs_cross(placed)
+    assert min(swing_durations(placed)) >= cfg.mpc.min_swing_duration - 1e-9
+
