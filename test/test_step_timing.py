@@ -305,4 +305,3 @@ def test_late_backward_push_is_caught_by_the_steps_placed_by_capturability():
     assert not zone_violations(placed)
     assert not legs_cross(placed)
     assert min(swing_durations(placed)) >= cfg.mpc.min_swing_duration - 1e-9
-

@@ -412,7 +412,7 @@ class WalkingMpc:
 
     def _capture_steps(self, k: int, state):
         """
-        A push seen at sample k: place the next steps and the swing timing by the LP.
+        Place the next steps and the swing timing by the LP when sample k sees a push.
 
         :return: The :func:`step_timing.capture_steps` placement kept (the timeline is then
             retimed and its next steps adapted), or None (no push, or nothing to place).

@@ -161,7 +161,7 @@ def unpushed_states(config: WalkingConfig, phases) -> list:
 
 
 def reaction_time(t0: float, T: float) -> float:
-    """The first sample after a push start t0 [s]: when a sampled controller first sees it."""
+    """Return the first sample after a push start t0 [s]: when a sampled controller sees it."""
     return (math.floor(t0 / T + 1e-9) + 1) * T
 
 

@@ -157,7 +157,7 @@ def _bounds(pm: PushMap) -> list:
 
 
 def _bound_of(pm: PushMap, formulation: str, sampled: bool) -> np.ndarray:
-    """The bound a formulation is compared with: of its timing, sampled or free."""
+    """Return the bound a formulation is compared with: of its timing, sampled or free."""
     timing = formulation.endswith('+timing')
     if sampled and pm.bound_sampled is not None:
         return pm.bound_timing_sampled if timing else pm.bound_sampled
