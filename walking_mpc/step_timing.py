@@ -13,8 +13,11 @@ front of the MPC. Both change the paper's problem; a candidate search over a few
 (at most ``ss_ticks`` of the nominal swing, here 4) costs a few QPs only on the ticks where
 the nominal plan diverges.
 
-Rule (one tick, :func:`choose`):
+Rule (one tick, ``WalkingMpc._adapt_timing``):
 
+0. A push seen (the measured capture point off the previous plan's prediction by more than
+   ``mpc.capture_innovation``): the next steps and the swing timing are placed by the
+   capturability LP (:func:`capture_steps`), and the QP is solved on them.
 1. Solve the nominal timing. Its plan is *viable* when the capture point of its last state,
    xi_N = c_N + c'_N / omega, lies within ``mpc.timing_margin`` of the hull of the feet
    the window covers and the step after it (:func:`terminal_capture_error`): the plan brings
