@@ -154,6 +154,12 @@ class EstimatorParams(ParamGroup):
                                   'this above or below the stance foot is anchored at the '
                                   'stance foot\'s height (the same floor; the kinematic '
                                   'height is that noisy)', 'm', 0.0, 0.05)
+    fsr_tare_time_constant: float = param(0.0, 'FSR tare: while the controller knows a foot '
+                                          'is in the air (the first half of its swing, '
+                                          ':meth:`KinematicEstimator.tare`), each of its cells\' '
+                                          'readings is low-passed with this time constant into '
+                                          'its zero offset, subtracted from then on (0: off)',
+                                          's', 0.0, 10.0)
     delay_compensation: bool = param(False, 'Compare the estimate with the plan as executed '
                                      'sensing + actuation delay earlier (the delays of the '
                                      'sensor model)', '')
@@ -164,8 +170,9 @@ class EstimatorParams(ParamGroup):
         Return the estimator for a sensor model.
 
         Noise levels from it (:func:`com_noise`, :func:`cop_noise`), the attitude filter
-        (gyro + accelerometer + the stance leg's tilt, 0.2 s) and the delay compensation on
-        (when it is not ideal; docs/physics.md has the ablation).
+        (gyro + accelerometer + the stance leg's tilt, 0.2 s), the delay compensation and,
+        with FSR cells, their tare in the swing (0.1 s) on (when it is not ideal;
+        docs/physics.md has the ablations).
 
         :param sensors: :class:`~walking_mpc.physics.sensors.SensorParams`.
         :param changes: Fields set afterwards (ablations).
@@ -174,6 +181,8 @@ class EstimatorParams(ParamGroup):
         if not sensors.is_ideal:
             base = base.replace(attitude='filter', delay_compensation=True,
                                 kinematic_time_constant=0.2)
+            if sensors.fsr_model != 'exact':
+                base = base.replace(fsr_tare_time_constant=0.1)
             base = base.replace(sigma_com=max(com_noise(sensors, base), 1e-6),
                                 sigma_cop=cop_noise(sensors, base))
         return base.replace(**changes) if changes else base
@@ -208,6 +217,7 @@ class KinematicEstimate:
     soles: dict                # side -> pin.SE3, estimated
     q: np.ndarray              # (nq,) estimated configuration
     loaded: dict = None        # side -> bool, normal force above touchdown_force
+    feet: dict = None          # side -> FootPressure (sole frame) as used (cells tared)
 
 
 class KinematicEstimator:
@@ -230,6 +240,21 @@ class KinematicEstimator:
         self._sole_id = {'left': robot.left_sole_id, 'right': robot.right_sole_id}
         self.switches = 0
         self._loaded = {s: True for s in SIDES}
+        self.cell_offset = {s: np.zeros(len(FSR_POSITIONS[s])) for s in SIDES}
+
+    def tare(self, dt: float, side: str, cells: np.ndarray | None) -> None:
+        """
+        Foot ``side`` is in the air: low-pass its cells' readings into their zero offsets.
+
+        (``fsr_tare_time_constant``; nothing without cells or with the tare off.) A cell whose
+        offset is negative reads 0 in the air (it cannot report a pull): its offset estimate
+        stays 0.
+        """
+        tau = self.params.fsr_tare_time_constant
+        if cells is None or tau <= 0.0:
+            return
+        off = self.cell_offset[side]
+        off += min(dt / tau, 1.0) * (np.asarray(cells, dtype=float) - off)
 
     def update(self, sensors: Sensors, attitude=None) -> KinematicEstimate:
         """
@@ -245,7 +270,9 @@ class KinematicEstimator:
             sensors = replace(sensors, imu_quat=attitude)
         feet = sensors.feet
         if sensors.cells is not None:       # NAO: the CoP of each foot from its four cells
-            feet = {s: FootPressure(*cells_cop(sensors.cells[s], FSR_POSITIONS[s]))
+            feet = {s: FootPressure(*cells_cop(np.maximum(sensors.cells[s] -
+                                                          self.cell_offset[s], 0.0),
+                                               FSR_POSITIONS[s]))
                     for s in SIDES}
             sensors = replace(sensors, feet=feet)
         forces = {s: feet[s].force for s in SIDES}
@@ -285,7 +312,8 @@ class KinematicEstimator:
                     R, t = soles[s].rotation, soles[s].translation
                     zmp += forces[s] * (t[:2] + R[:2, :2] @ sensors.feet[s].cop)
             zmp /= total
-        return KinematicEstimate(com, zmp, contacts, self.stance, soles, q.copy(), loaded)
+        return KinematicEstimate(com, zmp, contacts, self.stance, soles, q.copy(), loaded,
+                                 feet)
 
     def _touchdown(self, sole: pin.SE3) -> pin.SE3:
         """Anchor of a foot touching down: flat, at the floor height (``floor_height``)."""

@@ -344,13 +344,16 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
         plant.set_push(force)
         measured = delays.advance(plant, ik_res.q[7:], sensor_model.measure)
         raw_prev = estimate.com[:2].copy()
+        for side in ('left', 'right'):      # a foot surely in the air: its cells' zeros
+            if measured.cells is not None and _in_air(sched.swings.get(side), t, targets[side]):
+                estimator.tare(dt, side, measured.cells[side])
         estimate = estimator.update(measured, _attitude_of(
             attitude, dt, measured, executed[0][0].acceleration[:2]))
         filt.predict(executed[0][1])
         filt.correct(estimate.com, estimate.zmp)
         if damping is not None:
             tilts = damping.update(dt, None if out is None else out.zmp_desired,
-                                   estimate.soles, {s: measured.feet[s].cop for s in
+                                   estimate.soles, {s: estimate.feet[s].cop for s in
                                                     ('left', 'right')}, estimate.loaded)
         if params.stabilizer:
             stab.update_sag(dt, executed[0][2], estimate.com)
@@ -431,6 +434,20 @@ class TerrainAdapter:
         else:
             self.height += min(dt / tau, 1.0) * (z - self.height)
         return self.height
+
+
+def _in_air(swing, t: float, target) -> bool:
+    """
+    Tell whether a foot is surely in the air at t: in the second quarter of its swing.
+
+    From a quarter of the swing (past the lift-off, the sole 8 mm up at a 20 mm apex, and past
+    the sensing delay) to its middle (before any early touch-down, which the
+    ``early_contact_hold`` looks for in the second half).
+    """
+    if target[1] or swing is None:
+        return False
+    u = (t - swing.t0) / (swing.t1 - swing.t0)
+    return 0.25 <= u < 0.5
 
 
 def _attitude_of(attitude: AttitudeFilter | None, dt: float, measured, acceleration):
