@@ -170,9 +170,10 @@ class EstimatorParams(ParamGroup):
         Return the estimator for a sensor model.
 
         Noise levels from it (:func:`com_noise`, :func:`cop_noise`), the attitude filter
-        (gyro + accelerometer + the stance leg's tilt, 0.2 s), the delay compensation and,
-        with FSR cells, their tare in the swing (0.1 s) on (when it is not ideal;
-        docs/physics.md has the ablations).
+        (gyro + accelerometer + the stance leg's tilt, 0.2 s) and the delay compensation on
+        (when it is not ideal; docs/physics.md has the ablation). The FSR tare
+        (``fsr_tare_time_constant``) stays off: it lost walks in the campaign
+        (docs/physics.md, "The contacts of the falls").
 
         :param sensors: :class:`~walking_mpc.physics.sensors.SensorParams`.
         :param changes: Fields set afterwards (ablations).
@@ -181,8 +182,6 @@ class EstimatorParams(ParamGroup):
         if not sensors.is_ideal:
             base = base.replace(attitude='filter', delay_compensation=True,
                                 kinematic_time_constant=0.2)
-            if sensors.fsr_model != 'exact':
-                base = base.replace(fsr_tare_time_constant=0.1)
             base = base.replace(sigma_com=max(com_noise(sensors, base), 1e-6),
                                 sigma_cop=cop_noise(sensors, base))
         return base.replace(**changes) if changes else base
