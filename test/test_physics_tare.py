@@ -1,8 +1,8 @@
 # Copyright 2026 walking_mpc developers
 # SPDX-License-Identifier: BSD-3-Clause
 """
-The FSR tare (``EstimatorParams.fsr_tare_time_constant``): each cell's zero offset, learnt
-while the foot is surely in the air, is subtracted from its readings.
+The FSR tare (``PhysicsParams.fsr_tare_time_constant``, ``KinematicEstimator.tare``): each
+cell's zero offset, learnt while the foot is surely in the air, is subtracted from its readings.
 
 Independent references: the low-pass's closed form c (1 - (1 - a)^n) for a constant reading,
 the CoP of the offset-free cells written out here as a force-weighted mean, the rear cells'
@@ -14,12 +14,13 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from walking_mpc.exceptions import ConfigError
 from walking_mpc.ik.model import load_robot
 from walking_mpc.ik.swing import xyzyaw_to_pose
 from walking_mpc.physics.estimator import EstimatorParams, KinematicEstimator
 from walking_mpc.physics.plant import FootPressure, Sensors
 from walking_mpc.physics.sensors import FSR_POSITIONS, fsr_cells, SensorModel, SensorParams
-from walking_mpc.physics.walk import _in_air
+from walking_mpc.physics.walk import _in_air, PhysicsParams
 
 ROBOT = load_robot('nao')
 SOLES = {'left': xyzyaw_to_pose(np.array([0.0, 0.05, 0.0, 0.0])),
@@ -35,23 +36,20 @@ def sample(cells: dict, t: float = 0.0) -> Sensors:
 
 
 def test_tare_is_a_low_pass_of_the_cells_in_the_air_closed_form():
-    est = KinematicEstimator(ROBOT, EstimatorParams(fsr_tare_time_constant=0.1), SOLES)
+    est = KinematicEstimator(ROBOT, EstimatorParams(), SOLES)
     reading = np.array([1.3, 0.0, 0.4, 2.1])
     dt, n = 0.01, 17
     for _ in range(n):
-        est.tare(dt, 'left', reading)
+        est.tare(dt, 'left', reading, 0.1)
     a = dt / 0.1
     assert np.allclose(est.cell_offset['left'], reading * (1.0 - (1.0 - a) ** n), atol=1e-12)
     assert not est.cell_offset['right'].any()            # only the foot that was tared
-    off = KinematicEstimator(ROBOT, EstimatorParams(), SOLES)     # the tare off (default 0)
-    off.tare(dt, 'left', reading)
-    assert not off.cell_offset['left'].any()
 
 
 def test_tared_cop_is_that_of_the_cells_without_their_offsets():
     offsets = np.array([1.2, 0.8, 1.5, 0.3])
-    est = KinematicEstimator(ROBOT, EstimatorParams(fsr_tare_time_constant=0.01), SOLES)
-    est.tare(0.01, 'left', offsets)                 # dt = tau: the offsets at once
+    est = KinematicEstimator(ROBOT, EstimatorParams(), SOLES)
+    est.tare(0.01, 'left', offsets, 0.01)           # dt = tau: the offsets at once
     assert np.allclose(est.cell_offset['left'], offsets, atol=1e-15)
     pos = FSR_POSITIONS['left']
     true = fsr_cells(30.0, np.array([0.0, 0.01]), pos)      # 30 N at (0, 10 mm)
@@ -78,12 +76,12 @@ def test_a_heel_load_reads_nearer_the_heel_cells_once_tared():
     tared, untared = [], []
     for seed in range(12):
         model = SensorModel(p, np.random.default_rng(seed), len(q))
-        est = KinematicEstimator(ROBOT, EstimatorParams(fsr_tare_time_constant=0.1), SOLES)
+        est = KinematicEstimator(ROBOT, EstimatorParams(), SOLES)
         raw = KinematicEstimator(ROBOT, EstimatorParams(), SOLES)
         for k in range(40):                         # 0.4 s in the air: tared
             m = model.measure(Sensors(0.01 * k, q, np.array([0.0, 0.0, 0.0, 1.0]), np.zeros(3),
                                       np.array([0.0, 0.0, 9.81]), air))
-            est.tare(0.01, 'left', m.cells['left'])
+            est.tare(0.01, 'left', m.cells['left'], 0.1)
         e_t, e_r = [], []
         for k in range(20):
             m = model.measure(Sensors(0.4 + 0.01 * k, q, np.array([0.0, 0.0, 0.0, 1.0]),
@@ -109,13 +107,13 @@ def test_a_foot_is_tared_only_in_the_second_quarter_of_its_swing(u, air):
     assert _in_air(None, t, (None, False)) is False
 
 
-def test_the_tare_is_off_by_default_and_off_the_bits_are_those_without_it():
-    """Off (0) by default, with NAO's sensors too: the cells' CoP exactly the raw cells'."""
-    assert EstimatorParams().fsr_tare_time_constant == 0.0
-    assert EstimatorParams.from_sensors(SensorParams()).fsr_tare_time_constant == 0.0
+def test_the_tare_is_off_by_default_and_untared_cells_give_their_raw_cop():
+    """Off (0) by default; without a tare the cells' CoP is exactly the raw cells' mean."""
+    assert PhysicsParams().fsr_tare_time_constant == 0.0
+    with pytest.raises(ConfigError):
+        PhysicsParams(fsr_tare_time_constant=-0.1).validate()
     est = KinematicEstimator(ROBOT, EstimatorParams.from_sensors(SensorParams()), SOLES)
     cells = {'left': np.array([3.0, 7.5, 0.0, 11.0]), 'right': np.array([9.0, 2.0, 8.0, 4.0])}
-    est.tare(0.01, 'left', cells['left'])               # off: learns nothing
     e = est.update(sample(cells))
     for side, c in cells.items():
         w = c / c.sum()

@@ -154,12 +154,6 @@ class EstimatorParams(ParamGroup):
                                   'this above or below the stance foot is anchored at the '
                                   'stance foot\'s height (the same floor; the kinematic '
                                   'height is that noisy)', 'm', 0.0, 0.05)
-    fsr_tare_time_constant: float = param(0.0, 'FSR tare: while the controller knows a foot '
-                                          'is in the air (the first half of its swing, '
-                                          ':meth:`KinematicEstimator.tare`), each of its cells\' '
-                                          'readings is low-passed with this time constant into '
-                                          'its zero offset, subtracted from then on (0: off)',
-                                          's', 0.0, 10.0)
     delay_compensation: bool = param(False, 'Compare the estimate with the plan as executed '
                                      'sensing + actuation delay earlier (the delays of the '
                                      'sensor model)', '')
@@ -171,9 +165,7 @@ class EstimatorParams(ParamGroup):
 
         Noise levels from it (:func:`com_noise`, :func:`cop_noise`), the attitude filter
         (gyro + accelerometer + the stance leg's tilt, 0.2 s) and the delay compensation on
-        (when it is not ideal; docs/physics.md has the ablation). The FSR tare
-        (``fsr_tare_time_constant``) stays off: it lost walks in the campaign
-        (docs/physics.md, "The contacts of the falls").
+        (when it is not ideal; docs/physics.md has the ablation).
 
         :param sensors: :class:`~walking_mpc.physics.sensors.SensorParams`.
         :param changes: Fields set afterwards (ablations).
@@ -241,19 +233,19 @@ class KinematicEstimator:
         self._loaded = {s: True for s in SIDES}
         self.cell_offset = {s: np.zeros(len(FSR_POSITIONS[s])) for s in SIDES}
 
-    def tare(self, dt: float, side: str, cells: np.ndarray | None) -> None:
+    def tare(self, dt: float, side: str, cells: np.ndarray, time_constant: float) -> None:
         """
         Foot ``side`` is in the air: low-pass its cells' readings into their zero offsets.
 
-        (``fsr_tare_time_constant``; nothing without cells or with the tare off.) A cell whose
-        offset is negative reads 0 in the air (it cannot report a pull): its offset estimate
-        stays 0.
+        The offsets are subtracted from the cells' readings from then on (``cell_offset``,
+        zero until a tare; ``PhysicsParams.fsr_tare_time_constant`` in ``run_physics``). A
+        cell whose offset is negative reads 0 in the air (it cannot report a pull): its
+        offset estimate stays 0.
+
+        :param time_constant: [s] > 0.
         """
-        tau = self.params.fsr_tare_time_constant
-        if cells is None or tau <= 0.0:
-            return
         off = self.cell_offset[side]
-        off += min(dt / tau, 1.0) * (np.asarray(cells, dtype=float) - off)
+        off += min(dt / time_constant, 1.0) * (np.asarray(cells, dtype=float) - off)
 
     def update(self, sensors: Sensors, attitude=None) -> KinematicEstimate:
         """

@@ -101,6 +101,12 @@ class PhysicsParams(ParamGroup):
                                       'anchor until it swings again', 'm/s', 0.0, 1.0)
     late_contact_depth: float = param(0.015, 'Largest descent below the landing target of a '
                                       'late foot', 'm', 0.0, 0.1)
+    fsr_tare_time_constant: float = param(0.0, 'FSR tare: while a foot is surely in the air '
+                                          '(the second quarter of its swing), each of its '
+                                          'cells\' readings is low-passed with this time '
+                                          'constant into its zero offset, subtracted from then '
+                                          'on (KinematicEstimator.tare; 0: off; on, it lost '
+                                          'walks in the campaign)', 's', 0.0, 10.0)
     blend_duration: float = param(0.0, 'The CoM target moves from the previous plan to the '
                                   'new one over this time after each MPC tick (smoothstep); '
                                   '0 switches at once', 's', 0.0, 1.0)
@@ -345,8 +351,9 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
         measured = delays.advance(plant, ik_res.q[7:], sensor_model.measure)
         raw_prev = estimate.com[:2].copy()
         for side in ('left', 'right'):      # a foot surely in the air: its cells' zeros
-            if measured.cells is not None and _in_air(sched.swings.get(side), t, targets[side]):
-                estimator.tare(dt, side, measured.cells[side])
+            if params.fsr_tare_time_constant > 0.0 and measured.cells is not None and \
+                    _in_air(sched.swings.get(side), t, targets[side]):
+                estimator.tare(dt, side, measured.cells[side], params.fsr_tare_time_constant)
         estimate = estimator.update(measured, _attitude_of(
             attitude, dt, measured, executed[0][0].acceleration[:2]))
         filt.predict(executed[0][1])
