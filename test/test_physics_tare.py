@@ -17,10 +17,10 @@ import pytest
 from walking_mpc.exceptions import ConfigError
 from walking_mpc.ik.model import load_robot
 from walking_mpc.ik.swing import xyzyaw_to_pose
-from walking_mpc.physics.estimator import EstimatorParams, KinematicEstimator
+from walking_mpc.physics.estimator import EstimatorParams, in_air, KinematicEstimator
 from walking_mpc.physics.plant import FootPressure, Sensors
 from walking_mpc.physics.sensors import FSR_POSITIONS, fsr_cells, SensorModel, SensorParams
-from walking_mpc.physics.walk import _in_air, PhysicsParams
+from walking_mpc.physics.walk import PhysicsParams
 
 ROBOT = load_robot('nao')
 SOLES = {'left': xyzyaw_to_pose(np.array([0.0, 0.05, 0.0, 0.0])),
@@ -102,9 +102,9 @@ def test_a_heel_load_reads_nearer_the_heel_cells_once_tared():
 def test_a_foot_is_tared_only_in_the_second_quarter_of_its_swing(u, air):
     swing = SimpleNamespace(t0=1.2, t1=1.6)
     t = swing.t0 + u * (swing.t1 - swing.t0)
-    assert _in_air(swing, t, (None, False)) is air
-    assert _in_air(swing, t, (None, True)) is False     # in support: never
-    assert _in_air(None, t, (None, False)) is False
+    assert in_air(swing, t, (None, False)) is air
+    assert in_air(swing, t, (None, True)) is False     # in support: never
+    assert in_air(None, t, (None, False)) is False
 
 
 def test_the_tare_is_off_by_default_and_untared_cells_give_their_raw_cop():

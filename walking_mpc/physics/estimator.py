@@ -343,6 +343,23 @@ class KinematicEstimator:
         return {s: pin.SE3(data.oMf[self._sole_id[s]]) for s in SIDES}
 
 
+def in_air(swing, t: float, target) -> bool:
+    """
+    Tell whether a foot is surely in the air at t: in the second quarter of its swing.
+
+    From a quarter of the swing (past the lift-off, the sole 8 mm up at a 20 mm apex, and past
+    the sensing delay) to its middle (before any early touch-down, which
+    ``PhysicsParams.early_contact_hold`` looks for in the second half).
+
+    :param swing: The foot's ``SwingTrajectory`` (t0, t1), or None.
+    :param target: ``SoleScheduler.sample``'s (pose, in support) of the foot.
+    """
+    if target[1] or swing is None:
+        return False
+    u = (t - swing.t0) / (swing.t1 - swing.t0)
+    return 0.25 <= u < 0.5
+
+
 def skew(w: np.ndarray) -> np.ndarray:
     """(3, 3) cross-product matrix of w."""
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])

@@ -48,7 +48,8 @@ from ..mpc import WalkingMpc
 from ..params import ParamGroup, param, WalkingConfig
 from ..simulation import Push
 from .controller import anchored_soles, mean_yaw
-from .estimator import AttitudeFilter, EstimatorParams, KinematicEstimator, LipmFilter
+from .estimator import AttitudeFilter, EstimatorParams, in_air, KinematicEstimator, \
+    LipmFilter
 from .model import PlantParams
 from .model_error import ModelError
 from .plant import MujocoPlant
@@ -101,12 +102,10 @@ class PhysicsParams(ParamGroup):
                                       'anchor until it swings again', 'm/s', 0.0, 1.0)
     late_contact_depth: float = param(0.015, 'Largest descent below the landing target of a '
                                       'late foot', 'm', 0.0, 0.1)
-    fsr_tare_time_constant: float = param(0.0, 'FSR tare: while a foot is surely in the air '
-                                          '(the second quarter of its swing), each of its '
-                                          'cells\' readings is low-passed with this time '
-                                          'constant into its zero offset, subtracted from then '
-                                          'on (KinematicEstimator.tare; 0: off; on, it lost '
-                                          'walks in the campaign)', 's', 0.0, 10.0)
+    fsr_tare_time_constant: float = param(0.0, 'FSR tare (KinematicEstimator.tare) in the '
+                                          'second quarter of each swing, time constant (0: '
+                                          'off; on, it lost walks in the campaign)', 's', 0.0,
+                                          10.0)
     blend_duration: float = param(0.0, 'The CoM target moves from the previous plan to the '
                                   'new one over this time after each MPC tick (smoothstep); '
                                   '0 switches at once', 's', 0.0, 1.0)
@@ -350,9 +349,8 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
         plant.set_push(force)
         measured = delays.advance(plant, ik_res.q[7:], sensor_model.measure)
         raw_prev = estimate.com[:2].copy()
-        for side in ('left', 'right'):      # a foot surely in the air: its cells' zeros
-            if params.fsr_tare_time_constant > 0.0 and measured.cells is not None and \
-                    _in_air(sched.swings.get(side), t, targets[side]):
+        for side in ('left', 'right') if params.fsr_tare_time_constant > 0.0 else ():
+            if measured.cells is not None and in_air(sched.swings.get(side), t, targets[side]):
                 estimator.tare(dt, side, measured.cells[side], params.fsr_tare_time_constant)
         estimate = estimator.update(measured, _attitude_of(
             attitude, dt, measured, executed[0][0].acceleration[:2]))
@@ -441,20 +439,6 @@ class TerrainAdapter:
         else:
             self.height += min(dt / tau, 1.0) * (z - self.height)
         return self.height
-
-
-def _in_air(swing, t: float, target) -> bool:
-    """
-    Tell whether a foot is surely in the air at t: in the second quarter of its swing.
-
-    From a quarter of the swing (past the lift-off, the sole 8 mm up at a 20 mm apex, and past
-    the sensing delay) to its middle (before any early touch-down, which the
-    ``early_contact_hold`` looks for in the second half).
-    """
-    if target[1] or swing is None:
-        return False
-    u = (t - swing.t0) / (swing.t1 - swing.t0)
-    return 0.25 <= u < 0.5
 
 
 def _attitude_of(attitude: AttitudeFilter | None, dt: float, measured, acceleration):
