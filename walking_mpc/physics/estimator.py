@@ -209,6 +209,7 @@ class KinematicEstimate:
     soles: dict                # side -> pin.SE3, estimated
     q: np.ndarray              # (nq,) estimated configuration
     loaded: dict = None        # side -> bool, normal force above touchdown_force
+    feet: dict = None          # side -> FootPressure (sole frame) as used (cells tared)
 
 
 class KinematicEstimator:
@@ -231,6 +232,21 @@ class KinematicEstimator:
         self._sole_id = {'left': robot.left_sole_id, 'right': robot.right_sole_id}
         self.switches = 0
         self._loaded = {s: True for s in SIDES}
+        self.cell_offset = {s: np.zeros(len(FSR_POSITIONS[s])) for s in SIDES}
+
+    def tare(self, dt: float, side: str, cells: np.ndarray, time_constant: float) -> None:
+        """
+        Foot ``side`` is in the air: low-pass its cells' readings into their zero offsets.
+
+        The offsets are subtracted from the cells' readings from then on (``cell_offset``,
+        zero until a tare; ``PhysicsParams.fsr_tare_time_constant`` in ``run_physics``). A
+        cell whose offset is negative reads 0 in the air (it cannot report a pull): its
+        offset estimate stays 0.
+
+        :param time_constant: [s] > 0.
+        """
+        off = self.cell_offset[side]
+        off += min(dt / time_constant, 1.0) * (np.asarray(cells, dtype=float) - off)
 
     def update(self, sensors: Sensors, attitude=None) -> KinematicEstimate:
         """
@@ -247,8 +263,9 @@ class KinematicEstimator:
             imu_quat = attitude
         feet = sensors.feet
         if sensors.cells is not None:       # NAO: the CoP of each foot from its four cells
-            cells = sensors.cells
-            feet = {s: FootPressure(*cells_cop(cells[s], FSR_POSITIONS[s])) for s in SIDES}
+            cells, offset = sensors.cells, self.cell_offset     # offset: the tare (0: off)
+            feet = {s: FootPressure(*cells_cop(np.maximum(cells[s] - offset[s], 0.0),
+                                               FSR_POSITIONS[s])) for s in SIDES}
         f_left, f_right = feet['left'].force, feet['right'].force
         forces = {'left': f_left, 'right': f_right}
         c = p.contact_force
@@ -292,7 +309,8 @@ class KinematicEstimator:
                     # '@', not '.dot': on this strided 2x2 block they differ in the last bits
                     zmp += forces[s] * (t[:2] + R[:2, :2] @ feet[s].cop)
             zmp /= total
-        return KinematicEstimate(com, zmp, contacts, self.stance, soles, q.copy(), loaded)
+        return KinematicEstimate(com, zmp, contacts, self.stance, soles, q.copy(), loaded,
+                                 feet)
 
     def _touchdown(self, sole: pin.SE3) -> pin.SE3:
         """Anchor of a foot touching down: flat, at the floor height (``floor_height``)."""
@@ -339,6 +357,23 @@ class KinematicEstimator:
         pin.framesForwardKinematics(model, data, q)
         oMf, ids = data.oMf, self._sole_id
         return {'left': pin.SE3(oMf[ids['left']]), 'right': pin.SE3(oMf[ids['right']])}
+
+
+def in_air(swing, t: float, target) -> bool:
+    """
+    Tell whether a foot is surely in the air at t: in the second quarter of its swing.
+
+    From a quarter of the swing (past the lift-off, the sole 8 mm up at a 20 mm apex, and past
+    the sensing delay) to its middle (before any early touch-down, which
+    ``PhysicsParams.early_contact_hold`` looks for in the second half).
+
+    :param swing: The foot's ``SwingTrajectory`` (t0, t1), or None.
+    :param target: ``SoleScheduler.sample``'s (pose, in support) of the foot.
+    """
+    if target[1] or swing is None:
+        return False
+    u = (t - swing.t0) / (swing.t1 - swing.t0)
+    return 0.25 <= u < 0.5
 
 
 def skew(w: np.ndarray) -> np.ndarray:

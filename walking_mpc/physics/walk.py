@@ -48,7 +48,8 @@ from ..mpc import WalkingMpc
 from ..params import ParamGroup, param, WalkingConfig
 from ..simulation import Push
 from .controller import anchored_soles, mean_yaw
-from .estimator import AttitudeFilter, EstimatorParams, KinematicEstimator, LipmFilter
+from .estimator import AttitudeFilter, EstimatorParams, in_air, KinematicEstimator, \
+    LipmFilter
 from .model import PlantParams
 from .model_error import ModelError
 from .plant import MujocoPlant
@@ -104,6 +105,10 @@ class PhysicsParams(ParamGroup):
                                       'anchor until it swings again', 'm/s', 0.0, 1.0)
     late_contact_depth: float = param(0.015, 'Largest descent below the landing target of a '
                                       'late foot', 'm', 0.0, 0.1)
+    fsr_tare_time_constant: float = param(0.0, 'FSR tare (KinematicEstimator.tare) in the '
+                                          'second quarter of each swing, time constant (0: '
+                                          'off; on, it lost walks in the campaign)', 's', 0.0,
+                                          10.0)
     blend_duration: float = param(0.0, 'The CoM target moves from the previous plan to the '
                                   'new one over this time after each MPC tick (smoothstep); '
                                   '0 switches at once', 's', 0.0, 1.0)
@@ -349,13 +354,16 @@ def run_physics(config: WalkingConfig, plan: FootstepPlan | None = None,
         plant.set_push(force)
         measured = delays.advance(plant, ik_res.q[7:], sensor_model.measure)
         raw_prev = estimate.com[:2].copy()
+        for side in ('left', 'right') if params.fsr_tare_time_constant > 0.0 else ():
+            if measured.cells is not None and in_air(sched.swings.get(side), t, targets[side]):
+                estimator.tare(dt, side, measured.cells[side], params.fsr_tare_time_constant)
         estimate = estimator.update(measured, _attitude_of(
             attitude, dt, measured, executed[0][0].acceleration[:2]))
         filt.predict(executed[0][1])
         filt.correct(estimate.com, estimate.zmp)
         if damping is not None:
             tilts = damping.update(dt, None if out is None else out.zmp_desired,
-                                   estimate.soles, {s: measured.feet[s].cop for s in
+                                   estimate.soles, {s: estimate.feet[s].cop for s in
                                                     ('left', 'right')}, estimate.loaded)
         if params.stabilizer:
             stab.update_sag(dt, executed[0][2], estimate.com)
