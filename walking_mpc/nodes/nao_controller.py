@@ -93,6 +93,10 @@ class NaoControllerParams(ParamGroup):
                                  positive=True)
     max_age: float = param(0.05, 'A sample needs every reading received within this before '
                            'its joint positions', 's', 0.001, 10.0, positive=True)
+    calibration_samples: int = param(50, 'estimator.attitude filter: standing samples that '
+                                     'calibrate the gyro bias and attitude before the first '
+                                     'estimate (as nao_estimator)', '', 1, 100000,
+                                     read_only=True)
     initial_com: tuple = param((0.0, 0.0), 'Midpoint (x, y) of the initial feet, world', 'm',
                                -1000.0, 1000.0, read_only=True)
     step_width: float = param(0.1, 'Lateral distance of the initial feet', 'm', 0.01, 1.0,
@@ -158,7 +162,8 @@ class NaoController(Node):
         self.robot = load_robot('nao')
         self.joint_map = nao_msgs.LolaJointMap(self.robot.joint_names)
         soles = initial_soles(p.initial_com, p.step_width)
-        self.core = StateEstimator(self.robot, est, soles, 'right', p.sample_period, self.lipm)
+        self.core = StateEstimator(self.robot, est, soles, 'right', p.sample_period, self.lipm,
+                                   p.calibration_samples)
         self.ik = WholeBodyIk(self.robot)
         self.q0 = self.ik.initialize(np.array([*p.initial_com, self.lipm.com_height]),
                                      soles['left'], soles['right'], 0.0).q
@@ -240,7 +245,9 @@ class NaoController(Node):
 
     def on_sample(self, sample, t_ns: int) -> None:
         """One LoLA cycle: estimate from the sample, then answer it with the joint command."""
-        if not self.core.started:
+        if self.core.collect(sample):       # attitude filter: calibrating, standing
+            pass
+        elif not self.core.started:
             self.core.start(sample)
         else:
             plan = self.follower.com_plan
@@ -255,7 +262,7 @@ class NaoController(Node):
         self._command(t_ns * 1e-9)
 
     def _command(self, now: float) -> None:
-        if self.follower.ready:
+        if self.follower.ready and self.core.started:
             self._check_stale(now)
             try:
                 self.targets, self._jerk = self.follower.command(now)

@@ -155,12 +155,11 @@ class NaoEstimator(Node):
         p = self.params
         self.robot = load_robot('nao')
         self.core = StateEstimator(self.robot, est, initial_soles(p.initial_com, p.step_width),
-                                   'right', p.sample_period, self.lipm)
+                                   'right', p.sample_period, self.lipm, p.calibration_samples)
         self.inputs = InputGate(p.frame_id, None, self.get_logger(),
                                 (JOINTS, *READINGS, 'com_trajectory'), ordered=False)
         self.sampler = LolaSampler(self, types, nao_msgs.LolaJointMap(self.robot.joint_names),
                                    self.inputs, self.on_sample, p.max_age)
-        self._calibration = [] if self.core.attitude is not None else None
         self._jerk_plan = None
         self._com_plan = None
         self._last_sample_ns = None
@@ -216,13 +215,9 @@ class NaoEstimator(Node):
         if last is not None and abs((t_ns - last) * 1e-9 - self.params.sample_period) > \
                 0.5 * self.params.sample_period:
             self.irregular += 1
-        if self._calibration is not None:           # attitude filter: calibrate first
-            self._calibration.append(sample)
-            if len(self._calibration) < self.params.calibration_samples:
-                self._publish_diagnostics(t_ns, WARN, 'calibrating: the robot must stand still')
-                return
-            self.core.calibrate(self._calibration)
-            self._calibration = None
+        if self.core.collect(sample):           # attitude filter: calibrate first
+            self._publish_diagnostics(t_ns, WARN, 'calibrating: the robot must stand still')
+            return
         jerk = acc = None
         if self._jerk_plan is not None:
             jerk = self._jerk_plan.jerk_at(t_ns - 0.5 * self.params.sample_period * 1e9)
@@ -254,7 +249,7 @@ class NaoEstimator(Node):
                   'odometry.tf': ('off' if not self.params.publish_odometry else 'published'
                                   if self._tf_type is not None else
                                   'not published: tf2_msgs is not installed'),
-                  'calibrating': self._calibration is not None, **self.inputs.values()}
+                  'calibrating': self.core.calibrating, **self.inputs.values()}
         if est is not None:
             force = self.core.force
             values.update({'stance': est.stance, 'contact.left': bool(est.contacts['left']),

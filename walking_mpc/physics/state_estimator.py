@@ -40,10 +40,14 @@ class StateEstimator:
     :param stance: Initial anchor side.
     :param period: Sample period dt [s] of the filters.
     :param lipm: c_z and g of the LIPM filter.
+    :param calibration_samples: With the attitude filter: the first this many samples given
+        to :meth:`collect` calibrate it (the robot standing still), as ``run_physics``'s
+        ``calibration_duration``; 0: :meth:`calibrate` is called by the caller.
     """
 
     def __init__(self, robot: RobotModel, params: EstimatorParams, soles: dict,
-                 stance: str = 'right', period: float = 0.01, lipm: LipmParams | None = None):
+                 stance: str = 'right', period: float = 0.01, lipm: LipmParams | None = None,
+                 calibration_samples: int = 0):
         lipm = lipm or LipmParams()
         self.params = params
         self.period = period
@@ -53,6 +57,32 @@ class StateEstimator:
             AttitudeFilter(params, lipm.gravity)
         self.last: KinematicEstimate | None = None
         self.samples = 0
+        self.calibration_samples = int(calibration_samples)
+        #: standing samples collected for the calibration (None: calibrated or not needed)
+        self.calibration: list[Sensors] | None = \
+            [] if self.attitude is not None and self.calibration_samples > 0 else None
+
+    @property
+    def calibrating(self) -> bool:
+        """Return whether the attitude filter still collects its standing samples."""
+        return self.calibration is not None
+
+    def collect(self, sample: Sensors) -> bool:
+        """
+        Take a sample for the calibration while it lasts; return whether it still does.
+
+        The ``calibration_samples``-th sample calibrates the filter (:meth:`calibrate`) and is
+        the first to estimate from (False); the ones before are only collected (True: the
+        robot stands still meanwhile, no estimate).
+        """
+        if self.calibration is None:
+            return False
+        self.calibration.append(sample)
+        if len(self.calibration) < self.calibration_samples:
+            return True
+        self.calibrate(self.calibration)
+        self.calibration = None
+        return False
 
     @property
     def started(self) -> bool:
