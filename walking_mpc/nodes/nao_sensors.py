@@ -33,12 +33,35 @@ READINGS = {
 }
 JOINTS = 'sensors/joint_positions'
 NO_CLOCK = 'no clock yet (use_sim_time and no /clock received)'
-#: ``estimator.sigma_cop`` of the nao nodes [m]: the ZMP of four FSR cells (a CoP outside the
-#: cells' hull is reported on its border) is trusted less than an exact CoP (0.01 m, the
-#: physics default). Measured on the robot graph against ``mujoco_simulator`` (nao_lola,
-#: exact readings through the cells, cmd_vel 0.08 m/s): 0.01 fell at 1.4-3.0 s in 5 of 5
-#: runs, 0.05 walked 12 s (19 steps, a 0.3 rad/s turn) without a fall.
-LOLA_SIGMA_COP = 0.05
+
+
+def nao_estimator_params():
+    """
+    The ``estimator.*`` defaults of the nao nodes: ``run_physics``'s choice for NAO's sensors.
+
+    :meth:`walking_mpc.physics.estimator.EstimatorParams.from_sensors` of NAO's sensor model
+    (``SensorParams()``: noise, FSR cells, 10 + 10 ms delays): the attitude filter (gyro +
+    accelerometer + the stance leg's tilt, calibrated standing: ``calibration_samples``) and
+    the noise model of those sensors. The board's attitude (its 0.5 deg noise, 0.2 deg offset)
+    with a 0.05 m FSR ZMP noise, the nodes' defaults before, let the in-process robot graph fall
+    2-3 s into the walk under NAO's sensor models (issue 24; README "Running on a NAO").
+    """
+    from walking_mpc.physics.estimator import EstimatorParams
+    from walking_mpc.physics.sensors import SensorParams
+    return EstimatorParams.from_sensors(SensorParams())
+
+
+def nao_stabilizer_params():
+    """
+    ``nao_controller``'s ``stabilizer.*`` defaults: ``run_physics``'s for NAO's sensors.
+
+    :meth:`walking_mpc.physics.stabilizer.StabilizerParams.from_sensors` (CoM admittance
+    0.5 / s under the sensing and actuation delays), without its foot damping (``cop_gain``
+    0: the plan follower has no per-foot CoP control; the graph walks without it, measured).
+    """
+    from walking_mpc.physics.sensors import SensorParams
+    from walking_mpc.physics.stabilizer import StabilizerParams
+    return StabilizerParams.from_sensors(SensorParams(), cop_gain=0.0)
 
 
 class LolaSampler:
@@ -130,4 +153,4 @@ class LolaSampler:
         self.on_sample(sample, now)
 
 
-__all__ = ['JOINTS', 'LolaSampler', 'READINGS']
+__all__ = ['JOINTS', 'LolaSampler', 'nao_estimator_params', 'nao_stabilizer_params', 'READINGS']
