@@ -5,6 +5,7 @@ The robot graph on nao_lola: the LoLA joint map, ``nao_estimator``, ``nao_contro
 ``mujoco_simulator`` as a drop-in NAO walking with the generator (in-process, simulated time,
 lockstep).
 """
+import contextlib
 import math
 
 import numpy as np
@@ -123,14 +124,20 @@ def test_estimator_node_estimates_from_nao_lola_samples(ros_context, nao_types):
         for sub in node.subscriptions:
             handlers[sub.topic_name.lstrip('/')] = sub.callback
         t0 = 1000 * 10 ** 9
-        for k in range(20):
+        # the attitude filter (the default) calibrates on the first calibration_samples
+        # samples, the last of them the first estimated: nothing published before it
+        n_cal = node.params.calibration_samples
+        assert node.core.params.attitude == 'filter' and n_cal == 50
+        for k in range(n_cal - 1 + 20):
             set_time(node, t0 + k * 10 ** 7)
             for topic in ('sensors/accelerometer', 'sensors/angle', 'sensors/gyroscope',
                           'sensors/fsr', 'sensors/joint_positions'):
                 handlers[topic](msgs[topic])
+            assert node.core.calibrating == (k < n_cal - 1)
+            assert len(got['com_state']) == max(0, k - n_cal + 2)
         assert len(got['com_state']) == 20 and len(got['zmp_measured']) == 20
         sec, nsec, xy = got['com_state'][-1]
-        assert sec * 10 ** 9 + nsec == t0 + 19 * 10 ** 7
+        assert sec * 10 ** 9 + nsec == t0 + (n_cal - 1 + 19) * 10 ** 7
         # independent: the CoM of the posture with the right sole on its initial pose
         robot = runner.robot
         qq = robot.q_nominal.copy()
@@ -165,7 +172,8 @@ def test_estimator_publishes_the_odometry_on_tf(ros_context, executor, spin_unti
     from tf2_msgs.msg import TFMessage      # installed, or built with the nao_lola packages
     from walking_mpc.nodes.nao_estimator import NaoEstimator
     node = NaoEstimator(context=ros_context,
-                        parameter_overrides=[Parameter('use_sim_time', value=True)])
+                        parameter_overrides=[Parameter('use_sim_time', value=True),
+                                             Parameter('calibration_samples', value=1)])
     peer = rclpy.node.Node('tf_listener', context=ros_context)
     tfs, odoms = [], []
     peer.create_subscription(TFMessage, '/tf', tfs.append, 100)
@@ -277,21 +285,21 @@ GENERATOR_ESTIMATOR = {'estimator.innovation_position': 0.002,
                        'estimator.innovation_timeout': 10.0}
 
 
-@pytest.mark.slow
-def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
+@contextlib.contextmanager
+def robot_graph(ros_context, duration: float, sim_params=(), node_params=()):
     """
-    mujoco_simulator (nao_lola), nao_estimator, walking_pattern_generator, nao_controller.
+    Walk the robot graph in one executor (simulated time, lockstep) and yield it.
 
-    One executor, simulated time, lockstep: a walk from cmd_vel 0.08 m/s; the robot must not
-    fall, must land steps with the estimate following MuJoCo's CoM, and every joint command
-    on the wire is a nao_lola JointPositions.
+    mujoco_simulator (nao_lola, ``sim_params`` added), nao_estimator and nao_controller
+    (``node_params`` added to both), walking_pattern_generator; cmd_vel 0.08 m/s from 0.5 s,
+    turning at 0.3 rad/s from 3 s, for ``duration`` of simulated time or until the plant falls.
+    Yields a namespace: sim, est, gen, ctl, odom (the odometry messages heard), t (walked).
     """
+    import types as pytypes
     import rclpy
     from geometry_msgs.msg import Twist
-    from helpers.ros import stamp_ns
     from nav_msgs.msg import Odometry
     from rclpy.executors import SingleThreadedExecutor
-    from walking_mpc.odometry import footprint
     from walking_mpc.nodes.mujoco_simulator import MujocoSimulator
     from walking_mpc.nodes.nao_controller import NaoController
     from walking_mpc.nodes.nao_estimator import NaoEstimator
@@ -299,12 +307,13 @@ def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
     sim_time = [Parameter('use_sim_time', value=True)]
     sim = MujocoSimulator(context=ros_context, parameter_overrides=[
         Parameter('interface', value='nao_lola'), Parameter('lockstep', value=True),
-        Parameter('settle_duration', value=0.3), Parameter('real_time_factor', value=100.0)])
-    est = NaoEstimator(context=ros_context, parameter_overrides=sim_time)
+        Parameter('settle_duration', value=0.3), Parameter('real_time_factor', value=100.0),
+        *sim_params])
+    est = NaoEstimator(context=ros_context, parameter_overrides=sim_time + list(node_params))
     gen = PatternGenerator(context=ros_context, parameter_overrides=sim_time + [
         Parameter(k, value=v) for k, v in GENERATOR_ESTIMATOR.items()],
         cli_args=['--ros-args', '-r', 'zmp_measured:=zmp_measured_unused'])
-    ctl = NaoController(context=ros_context, parameter_overrides=sim_time)
+    ctl = NaoController(context=ros_context, parameter_overrides=sim_time + list(node_params))
     driver = rclpy.create_node('driver', context=ros_context, parameter_overrides=sim_time)
     nodes = [sim, est, gen, ctl, driver]
     ex = SingleThreadedExecutor(context=ros_context)
@@ -318,8 +327,6 @@ def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
         goal.linear.x = 0.08
         next_goal = 0.0
         start = sim.time
-        x0 = sim.runner.plant.com()[0]
-        duration = 6.0
         while sim.time - start < duration and not sim.runner.plant.fallen:
             now = sim.time - start
             if now >= 0.5 and now >= next_goal:
@@ -327,7 +334,35 @@ def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
                 cmd.publish(goal)
                 next_goal = now + 0.1
             ex.spin_once(timeout_sec=0.01)
-        assert not sim.runner.plant.fallen, f'fell at {sim.time - start:.2f} s'
+        yield pytypes.SimpleNamespace(sim=sim, est=est, gen=gen, ctl=ctl, odom=odom,
+                                      t=sim.time - start)
+    finally:
+        ex.shutdown(timeout_sec=1.0)
+        for n in nodes:
+            n.destroy_node()
+
+
+def landed_steps(gen) -> int:
+    """Steps the generator reports landed."""
+    res = gen.last_result
+    return 1 + max((s.index for s in res.plan.footsteps if s.landed), default=-1)
+
+
+@pytest.mark.slow
+def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
+    """
+    mujoco_simulator (nao_lola), nao_estimator, walking_pattern_generator, nao_controller.
+
+    One executor, simulated time, lockstep: a walk from cmd_vel 0.08 m/s; the robot must not
+    fall, must land steps with the estimate following MuJoCo's CoM, and every joint command
+    on the wire is a nao_lola JointPositions.
+    """
+    from helpers.ros import stamp_ns
+    from walking_mpc.odometry import footprint
+    duration = 6.0
+    with robot_graph(ros_context, duration) as g:
+        sim, est, gen, ctl, odom = g.sim, g.est, g.gen, g.ctl, g.odom
+        assert not sim.runner.plant.fallen, f'fell at {g.t:.2f} s'
         types = dict(sim.get_topic_names_and_types())
         assert types['/effectors/joint_positions'] == ['nao_lola_command_msgs/msg/JointPositions']
         assert types['/sensors/joint_positions'] == ['nao_lola_sensor_msgs/msg/JointPositions']
@@ -335,11 +370,10 @@ def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
         assert abs(sim.nao.commands - ctl.commands) <= 1
         assert ctl.commands >= 0.95 * duration / 0.01
         assert sim.nao.stiffness[:23].min() == 1.0
-        res = gen.last_result
-        landed = 1 + max((s.index for s in res.plan.footsteps if s.landed), default=-1)
-        assert landed >= 8, landed
+        assert landed_steps(gen) >= 8
         c1 = sim.runner.plant.com()[:2]
-        assert c1[0] - x0 > 0.2, (x0, c1)        # walked forward (MuJoCo's ground truth)
+        x0 = 0.0                                 # the initial feet's midpoint (initial_com)
+        assert c1[0] - x0 > 0.2, c1              # walked forward (MuJoCo's ground truth)
         assert c1[1] > 0.01, c1                  # and turned left
         # the kinematic odometry drifts (measured 72 mm after 6 s with the turn, mostly y)
         assert np.linalg.norm(est.core.state[0] - c1) < 0.1
@@ -356,10 +390,40 @@ def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
         assert truth[2] > 0.3 and truth[0] > 0.2, truth      # it walked and turned
         assert np.hypot(*(np.array(got[:2]) - truth[:2])) < 0.12, (got, truth)
         assert abs(math.remainder(got[2] - truth[2], math.tau)) < 0.35, (got, truth)
-    finally:
-        ex.shutdown(timeout_sec=1.0)
-        for n in nodes:
-            n.destroy_node()
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize('delays, seed', [(False, 1), (True, 0)])
+def test_robot_graph_walks_on_nao_sensor_models(ros_context, nao_types, delays, seed):
+    """
+    NAO's sensor models (noise, biases, FSR cells; then their 10 + 10 ms delays) in the plant:
+    the nodes' defaults (run_physics's for NAO's sensors) walk 6 s with the turn, the estimate
+    on MuJoCo's CoM (the walk's CoM error measured 1-7 mm rms, seeds 0-4).
+    """
+    sim = [Parameter('sensor_noise', value=True), Parameter('sensor_delays', value=delays),
+           Parameter('seed', value=seed)]
+    with robot_graph(ros_context, 6.0, sim) as g:
+        assert not g.sim.runner.plant.fallen, f'fell at {g.t:.2f} s'
+        assert g.est.core.params.attitude == 'filter' and not g.ctl.core.calibrating
+        assert landed_steps(g.gen) >= 8
+        c1 = g.sim.runner.plant.com()[:2]
+        assert c1[0] > 0.2 and c1[1] > 0.01, c1         # forward, then left (ground truth)
+        for core in (g.est.core, g.ctl.core):           # independent: MuJoCo's CoM
+            assert np.linalg.norm(core.state[0] - c1) < 0.03, (core.state[0], c1)
+        assert g.ctl.ik_failures == 0 and g.ctl.safe_stops == 0
+
+
+@pytest.mark.slow
+def test_robot_graph_falls_on_sensor_models_with_the_board_attitude(ros_context, nao_types):
+    """
+    Negative control: the IMU board's attitude (0.5 deg noise, 0.2 deg offset) instead of the
+    attitude filter, the rest as in the test above: the walk falls (measured at 1.36-1.37 s,
+    seeds 0 and 1, with and without the delays).
+    """
+    sim = [Parameter('sensor_noise', value=True), Parameter('seed', value=0)]
+    board = [Parameter('estimator.attitude', value='board')]
+    with robot_graph(ros_context, 6.0, sim, board) as g:
+        assert g.sim.runner.plant.fallen and g.t < 4.0, g.t
 
 
 def test_controller_safe_stop_of_a_stale_plan(ros_context, nao_types):
