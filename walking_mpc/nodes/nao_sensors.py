@@ -37,7 +37,7 @@ NO_CLOCK = 'no clock yet (use_sim_time and no /clock received)'
 
 def nao_estimator_params():
     """
-    The ``estimator.*`` defaults of the nao nodes: ``run_physics``'s choice for NAO's sensors.
+    Return the nao nodes' ``estimator.*`` defaults: ``run_physics``'s for NAO's sensors.
 
     :meth:`walking_mpc.physics.estimator.EstimatorParams.from_sensors` of NAO's sensor model
     (``SensorParams()``: noise, FSR cells, 10 + 10 ms delays): the attitude filter (gyro +
@@ -53,7 +53,7 @@ def nao_estimator_params():
 
 def nao_stabilizer_params():
     """
-    ``nao_controller``'s ``stabilizer.*`` defaults: ``run_physics``'s for NAO's sensors.
+    Return ``nao_controller``'s ``stabilizer.*`` defaults: ``run_physics``'s, NAO's sensors.
 
     :meth:`walking_mpc.physics.stabilizer.StabilizerParams.from_sensors` (CoM admittance
     0.5 / s under the sensing and actuation delays), without its foot damping (``cop_gain``

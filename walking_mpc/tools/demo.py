@@ -96,7 +96,8 @@ MUJOCO_ESTIMATOR = {'estimator.innovation_position': 0.002,
 
 
 class CmdVelSchedule:
-    """The scenario's ``cmd_vel`` goals, as a teleop sends them.
+    """
+    The scenario's ``cmd_vel`` goals, as a teleop sends them.
 
     Each event ``(t, vx, wz)`` is the goal from time ``t`` on; the current goal is sent again
     every :data:`CMD_VEL_PERIOD` (the generator's ``cmd_vel_timeout`` needs a repeated goal).
