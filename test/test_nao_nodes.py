@@ -6,6 +6,7 @@ The robot graph on nao_lola: the LoLA joint map, ``nao_estimator``, ``nao_contro
 lockstep).
 """
 import contextlib
+import dataclasses
 import math
 
 import numpy as np
@@ -110,7 +111,8 @@ def test_estimator_node_estimates_from_nao_lola_samples(ros_context, nao_types):
     from walking_mpc.nodes.nao_estimator import NaoEstimator
     from walking_mpc.physics.runner import PlantRunner
     node = NaoEstimator(context=ros_context,
-                        parameter_overrides=[Parameter('use_sim_time', value=True)])
+                        parameter_overrides=[Parameter('use_sim_time', value=True)]
+                        + nao_sensor_parameters(False))
     try:
         got = {'com_state': [], 'zmp_measured': []}
         for topic in got:
@@ -285,6 +287,16 @@ GENERATOR_ESTIMATOR = {'estimator.innovation_position': 0.002,
                        'estimator.innovation_timeout': 10.0}
 
 
+def nao_sensor_parameters(stabilizer: bool = True) -> list:
+    """The nao nodes' parameters for NAO's sensors (``run_physics``'s from_sensors choice)."""
+    from walking_mpc.nodes.nao_sensors import nao_estimator_params, nao_stabilizer_params
+    groups = [('estimator.', nao_estimator_params())]
+    if stabilizer:
+        groups.append(('stabilizer.', nao_stabilizer_params()))
+    return [Parameter(prefix + f.name, value=getattr(p, f.name)) for prefix, p in groups
+            for f in dataclasses.fields(p)]
+
+
 @contextlib.contextmanager
 def robot_graph(ros_context, duration: float, sim_params=(), node_params=()):
     """
@@ -397,12 +409,12 @@ def test_robot_graph_walks_against_mujoco_on_nao_lola(ros_context, nao_types):
 def test_robot_graph_walks_on_nao_sensor_models(ros_context, nao_types, delays, seed):
     """
     NAO's sensor models (noise, biases, FSR cells; then their 10 + 10 ms delays) in the plant:
-    the nodes' defaults (run_physics's for NAO's sensors) walk 6 s with the turn, the estimate
-    on MuJoCo's CoM (the walk's CoM error measured 1-7 mm rms, seeds 0-4).
+    the nodes with run_physics's parameters for NAO's sensors (from_sensors) walk 6 s with
+    the turn, the estimate on MuJoCo's CoM (its error measured 1-7 mm rms, seeds 0-4).
     """
     sim = [Parameter('sensor_noise', value=True), Parameter('sensor_delays', value=delays),
            Parameter('seed', value=seed)]
-    with robot_graph(ros_context, 6.0, sim) as g:
+    with robot_graph(ros_context, 6.0, sim, nao_sensor_parameters()) as g:
         assert not g.sim.runner.plant.fallen, f'fell at {g.t:.2f} s'
         assert g.est.core.params.attitude == 'filter' and not g.ctl.core.calibrating
         assert landed_steps(g.gen) >= 8
@@ -421,7 +433,7 @@ def test_robot_graph_falls_on_sensor_models_with_the_board_attitude(ros_context,
     seeds 0 and 1, with and without the delays).
     """
     sim = [Parameter('sensor_noise', value=True), Parameter('seed', value=0)]
-    board = [Parameter('estimator.attitude', value='board')]
+    board = nao_sensor_parameters() + [Parameter('estimator.attitude', value='board')]
     with robot_graph(ros_context, 6.0, sim, board) as g:
         assert g.sim.runner.plant.fallen and g.t < 4.0, g.t
 

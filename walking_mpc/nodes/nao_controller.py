@@ -57,8 +57,7 @@ from walking_mpc.nodes.msgs.com import com_plan_from_msg
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, OK, WARN
 from walking_mpc.nodes.msgs.footsteps import steps_from_msg
 from walking_mpc.nodes.nao_estimator import initial_soles
-from walking_mpc.nodes.nao_sensors import JOINTS, LolaSampler, nao_estimator_params, \
-    nao_stabilizer_params, READINGS
+from walking_mpc.nodes.nao_sensors import JOINTS, LOLA_SIGMA_COP, LolaSampler, READINGS
 from walking_mpc.params import GaitParams, ParamGroup, param, WalkingConfig
 from walking_mpc.physics.controller import PlanFollower
 from walking_mpc.physics.estimator import EstimatorParams
@@ -114,8 +113,8 @@ class NaoControllerParams(ParamGroup):
 
 def specs() -> list[ros_params.Spec]:
     """Parameter specifications: node, ``stabilizer.*``, ``estimator.*``, ``lipm``."""
-    groups = [('', NaoControllerParams()), ('stabilizer.', nao_stabilizer_params()),
-              ('estimator.', nao_estimator_params())]
+    groups = [('', NaoControllerParams()), ('stabilizer.', StabilizerParams()),
+              ('estimator.', EstimatorParams(sigma_cop=LOLA_SIGMA_COP))]
     out = []
     for prefix, d in groups:
         cls = type(d)

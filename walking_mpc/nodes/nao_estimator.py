@@ -54,7 +54,7 @@ from walking_mpc.nodes.msgs import odometry as odometry_msgs
 from walking_mpc.nodes.msgs.com import (com_plan_from_msg, fill_com_odometry, fill_point,
                                         jerk_plan_from_msg)
 from walking_mpc.nodes.msgs.diagnostics import DiagnosticsBuffer, OK, WARN
-from walking_mpc.nodes.nao_sensors import JOINTS, LolaSampler, nao_estimator_params, READINGS
+from walking_mpc.nodes.nao_sensors import JOINTS, LOLA_SIGMA_COP, LolaSampler, READINGS
 from walking_mpc.nodes.msgs.odometry import tf_message_type
 from walking_mpc.odometry import FootprintOdometry
 from walking_mpc.params import ParamGroup, param, WalkingConfig
@@ -105,7 +105,7 @@ class NaoEstimatorParams(ParamGroup):
 
 def specs() -> list[ros_params.Spec]:
     """Parameter specifications: the node's fields, ``estimator.*``, then the ``lipm`` group."""
-    node, est = NaoEstimatorParams(), nao_estimator_params()
+    node, est = NaoEstimatorParams(), EstimatorParams(sigma_cop=LOLA_SIGMA_COP)
     return ([(f.name, getattr(node, f.name), dict(f.metadata))
              for f in dataclasses.fields(NaoEstimatorParams)]
             + [(f'estimator.{f.name}', getattr(est, f.name), dict(f.metadata))

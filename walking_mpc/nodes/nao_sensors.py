@@ -34,16 +34,21 @@ READINGS = {
 JOINTS = 'sensors/joint_positions'
 NO_CLOCK = 'no clock yet (use_sim_time and no /clock received)'
 
+#: ``estimator.sigma_cop`` of the nao nodes [m] by default (exact readings through the cells):
+#: measured on the robot graph against ``mujoco_simulator`` (nao_lola, exact readings, cmd_vel
+#: 0.08 m/s): 0.01 fell at 1.4-3.0 s in 5 of 5 runs, 0.05 walked 12 s without a fall.
+LOLA_SIGMA_COP = 0.05
+
 
 def nao_estimator_params():
     """
-    Return the nao nodes' ``estimator.*`` defaults: ``run_physics``'s for NAO's sensors.
+    Return the ``estimator.*`` of the nao nodes under NAO's sensors: ``run_physics``'s choice.
 
     :meth:`walking_mpc.physics.estimator.EstimatorParams.from_sensors` of NAO's sensor model
     (``SensorParams()``: noise, FSR cells, 10 + 10 ms delays): the attitude filter (gyro +
     accelerometer + the stance leg's tilt, calibrated standing: ``calibration_samples``) and
     the noise model of those sensors. The board's attitude (its 0.5 deg noise, 0.2 deg offset)
-    with a 0.05 m FSR ZMP noise, the nodes' defaults before, let the in-process robot graph fall
+    with a 0.05 m FSR ZMP noise, the nodes' defaults, let the in-process robot graph fall
     2-3 s into the walk under NAO's sensor models (issue 24; README "Running on a NAO").
     """
     from walking_mpc.physics.estimator import EstimatorParams
@@ -53,7 +58,7 @@ def nao_estimator_params():
 
 def nao_stabilizer_params():
     """
-    Return ``nao_controller``'s ``stabilizer.*`` defaults: ``run_physics``'s, NAO's sensors.
+    Return ``nao_controller``'s ``stabilizer.*`` under NAO's sensors: ``run_physics``'s choice.
 
     :meth:`walking_mpc.physics.stabilizer.StabilizerParams.from_sensors` (CoM admittance
     0.5 / s under the sensing and actuation delays), without its foot damping (``cop_gain``

@@ -84,9 +84,30 @@ def node_arguments(sensor_noise: bool = False, seed: int = 0, formulation: str =
             '-p', f'lockstep_timeout:={lockstep_timeout}'],
         'nao_estimator': list(sim_time),
         'walking_pattern_generator': generator + demo.MUJOCO_GENERATOR_ARGS[1:],
-        # the estimator's and stabilizer's defaults are run_physics's for NAO's sensors
-        'nao_controller': list(sim_time),
+        'nao_controller': sim_time + (stabilizer_arguments() if sensor_noise and sensor_delays
+                                      else []),
     }
+
+
+def stabilizer_arguments() -> list[str]:
+    """
+    ``nao_controller``'s stabilizer for NAO's delayed sensors, as the physics loop sets it.
+
+    :func:`walking_mpc.physics.stabilizer.StabilizerParams.from_sensors`: with NAO's sensing
+    and actuation delays the CoM admittance is 0.5 / s; its foot damping (``cop_gain``) runs in
+    ``run_physics`` only (the plan follower refuses it), so it stays off.
+    """
+    import dataclasses
+    from walking_mpc.physics.sensors import SensorParams
+    from walking_mpc.physics.stabilizer import StabilizerParams
+    sensors = SensorParams()
+    chosen = StabilizerParams.from_sensors(sensors, cop_gain=0.0)
+    default = StabilizerParams()
+    out = []
+    for f in dataclasses.fields(StabilizerParams):
+        if getattr(chosen, f.name) != getattr(default, f.name):
+            out += ['-p', f'stabilizer.{f.name}:={getattr(chosen, f.name)}']
+    return out
 
 
 def graph_env(domain_id: int) -> dict[str, str]:
