@@ -46,6 +46,14 @@ NODES = {'mujoco_simulator': 'mujoco_simulator', 'nao_estimator': 'nao_estimator
          'walking_pattern_generator': 'pattern_generator', 'nao_controller': 'nao_controller'}
 LOCKSTEP_TIMEOUT = 30.0     # [s] of wall time a lockstep wait lasts before the plant advances
 WALL_TIMEOUT = 3600.0       # [s] of wall time after which the demo gives up
+#: [s] of wall time for the graph's first plan after its start; then it is stopped and started
+#: again (at most START_ATTEMPTS starts, each counted in the summary's ``graph_starts``): a
+#: Fast DDS start-up where every publish of the simulator fails ("cannot publish data", seen
+#: on UDPv4 too, 1 of about 12 start-ups) never recovers by itself
+STARTUP_TIMEOUT = 120.0
+START_ATTEMPTS = 3
+#: [s] of wall time without simulated time advancing, after the first plan: the demo gives up
+STALL_TIMEOUT = 300.0
 #: Fast DDS's transports for the graph: UDP on the loopback, not its shared-memory transport.
 #: With shared memory a process's reader of a sensor topic, matched while the simulator was
 #: already publishing its first sample, stopped taking samples in 2 of 5 start-ups here (every
@@ -249,6 +257,7 @@ def _run(output, formulation, duration, push_force, domain_id, log, options: dic
         for n in nodes:
             ex.add_node(n)
         procs = start_graph(domain, out / 'logs', **options)
+        starts, started = 1, time.monotonic()
         log(f'demo: robot graph as processes ({", ".join(procs)}), domain {domain}, '
             f'{duration:.1f} s, sensor models {"on" if options["sensor_noise"] else "off"}'
             f'{", with delays" if options["sensor_delays"] else ""}, bag {bag}')
@@ -256,6 +265,7 @@ def _run(output, formulation, duration, push_force, domain_id, log, options: dic
                                         for t, vx, wz in demo.SCENARIO), log)
         push_at = demo.mid_sample(demo.PUSH_AT * scale, period)
         pushed, next_progress = None, 0.0
+        last_ns, moved = None, time.monotonic()
         deadline = time.monotonic() + wall_timeout
         types: dict[str, list[str]] = {}
         while True:
@@ -266,8 +276,23 @@ def _run(output, formulation, duration, push_force, domain_id, log, options: dic
             if time.monotonic() > deadline:
                 raise RuntimeError(f'robot graph demo: more than {wall_timeout} s of wall time')
             if state['epoch'] is None:      # the generator waits for the first estimate
+                if time.monotonic() > started + STARTUP_TIMEOUT:
+                    if starts >= START_ATTEMPTS:
+                        raise RuntimeError(f'robot graph demo: no plan after {starts} starts '
+                                           f'of {STARTUP_TIMEOUT:.0f} s (logs in {out})')
+                    log(f'demo: no plan {STARTUP_TIMEOUT:.0f} s after start {starts}: the graph '
+                        'is stopped and started again')
+                    stop_graph(procs)
+                    (out / 'logs').rename(out / f'logs_start{starts}')
+                    procs = start_graph(domain, out / 'logs', **options)
+                    starts, started = starts + 1, time.monotonic()
                 continue
             now_ns = driver.get_clock().now().nanoseconds
+            if now_ns != last_ns:
+                last_ns, moved = now_ns, time.monotonic()
+            elif time.monotonic() > moved + STALL_TIMEOUT:
+                raise RuntimeError(f'robot graph demo: simulated time stalled for '
+                                   f'{STALL_TIMEOUT:.0f} s of wall time (logs in {out / "logs"})')
             now = (now_ns - state['epoch']) * 1e-9
             if now >= duration or state['fallen']:
                 break
@@ -316,7 +341,7 @@ def _run(output, formulation, duration, push_force, domain_id, log, options: dic
                     'plant': 'mujoco, robot graph', 'topic_types': nao, 'exit_codes': codes,
                     'logs': str(out / 'logs'), 'sensor_models': bool(options['sensor_noise']),
                     'sensor_delays': bool(options['sensor_delays']),
-                    'push_force': push_force})
+                    'push_force': push_force, 'graph_starts': starts})
     return summary
 
 
