@@ -53,7 +53,7 @@ WALL_TIMEOUT = 3600.0       # [s] of wall time after which the demo gives up
 STARTUP_TIMEOUT = 120.0
 START_ATTEMPTS = 3
 #: [s] of wall time without simulated time advancing, after the first plan: the demo gives up
-STALL_TIMEOUT = 300.0
+STALL_TIMEOUT = 120.0
 #: Fast DDS's transports for the graph: UDP on the loopback, not its shared-memory transport.
 #: With shared memory a process's reader of a sensor topic, matched while the simulator was
 #: already publishing its first sample, stopped taking samples in 2 of 5 start-ups here (every
