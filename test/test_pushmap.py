@@ -77,6 +77,26 @@ def _standing(config):
     return Timeline.from_plan(plan, config.mpc.sampling_period, config.gait)
 
 
+def _standing_case(direction, axis: int, land: int):
+    """
+    The standing robot of the closed-form tests, landed at sample ``land``.
+
+    :return: config, timeline, state (c, c'), xi0, the push's sign on ``axis``, the hull's edge
+        e on that side, omega, m.
+    """
+    config = WalkingConfig()
+    tl = _standing(config)
+    tl.land(land)
+    xi0 = np.array([0.004, -0.002])
+    state = np.array([xi0, [0.0, 0.0]])
+    rect = config.mpc.zmp_rectangle
+    half = config.gait.step_width / 2
+    edges = {(0, 1): rect.front, (0, -1): rect.back, (1, 1): half + rect.left}
+    sign = int(np.sign(direction[axis]))
+    w = math.sqrt(config.lipm.gravity / config.lipm.com_height)
+    return config, tl, state, xi0, sign, edges[(axis, sign)], w, config.lipm.mass
+
+
 @pytest.mark.parametrize('direction,axis', [((1.0, 0.0), 0), ((0.0, 1.0), 1),
                                             ((-1.0, 0.0), 0)])
 @pytest.mark.parametrize('duration', [0.1, 0.3])
@@ -86,18 +106,7 @@ def test_bound_of_a_standing_robot_is_the_closed_form(direction, axis, duration)
     the hull with the ZMP held at its edge e: xi(D) = e + (xi0 - e) E - f (E - 1)/(m w^2) <= e,
     E = exp(w D), i.e. f <= m w^2 E (e - xi0) / (E - 1).
     """
-    config = WalkingConfig()
-    tl = _standing(config)
-    tl.land(30)
-    xi0 = np.array([0.004, -0.002])
-    state = np.array([xi0, [0.0, 0.0]])
-    rect = config.mpc.zmp_rectangle
-    half = config.gait.step_width / 2
-    edges = {(0, 1): rect.front, (0, -1): rect.back, (1, 1): half + rect.left}
-    sign = int(np.sign(direction[axis]))
-    e = edges[(axis, sign)]
-    w = math.sqrt(config.lipm.gravity / config.lipm.com_height)
-    m = config.lipm.mass
+    config, tl, state, xi0, sign, e, w, m = _standing_case(direction, axis, 30)
     E = math.exp(w * duration)
     f = m * w * w * E * (e - sign * xi0[axis]) / (E - 1.0)
     J = capture_bound(tl, config, 3.0, state, direction, duration)
@@ -118,18 +127,7 @@ def test_sampled_bound_of_a_standing_robot_is_the_closed_form(direction, axis, d
     e - f/(m w^2) + (xi(t1) - e + f/(m w^2)) E' <= e, i.e.
     f <= (e - xi0) E' m / ((tau^2 / 2 + tau (t1 - t0 - tau) + tau / w + 1 / w^2) E' - 1 / w^2).
     """
-    config = WalkingConfig()
-    tl = _standing(config)
-    tl.land(31)
-    xi0 = np.array([0.004, -0.002])
-    state = np.array([xi0, [0.0, 0.0]])
-    rect = config.mpc.zmp_rectangle
-    half = config.gait.step_width / 2
-    edges = {(0, 1): rect.front, (0, -1): rect.back, (1, 1): half + rect.left}
-    sign = int(np.sign(direction[axis]))
-    e = edges[(axis, sign)]
-    w = math.sqrt(config.lipm.gravity / config.lipm.com_height)
-    m = config.lipm.mass
+    config, tl, state, xi0, sign, e, w, m = _standing_case(direction, axis, 31)
     t0, t1 = 3.04, 3.1
     tau = min(t1 - t0, duration)
     Ep = math.exp(w * (duration - tau))
